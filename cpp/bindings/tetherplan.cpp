@@ -1,0 +1,316 @@
+// The only translation unit that knows about Python: numpy in and out, the
+// GIL released in batch calls, C++ exceptions turned into ValueError.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "tetherplan/ik_solver.hpp"
+#include "tetherplan/rng.hpp"
+#include "tetherplan/robot_model.hpp"
+
+namespace py = pybind11;
+using namespace tetherplan;
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// Rejects what would silently poison a solve: NaN/inf entries, a rotation
+// that is not orthonormal with det +1, or a bottom row other than 0 0 0 1.
+Eigen::Isometry3d rigidFromRowMajor(const double* m, const std::string& what) {
+  for (int i = 0; i < 16; ++i) {
+    if (!std::isfinite(m[i])) throw std::invalid_argument(what + " contains NaN or inf");
+  }
+  Eigen::Matrix4d mat = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(m);
+  if (std::abs(mat(3, 0)) > 1e-9 || std::abs(mat(3, 1)) > 1e-9 || std::abs(mat(3, 2)) > 1e-9 ||
+      std::abs(mat(3, 3) - 1.0) > 1e-9) {
+    throw std::invalid_argument(what + " is not a rigid transform: bottom row must be 0 0 0 1");
+  }
+  const Eigen::Matrix3d r = mat.topLeftCorner<3, 3>();
+  const double orth = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (orth > 1e-6 || r.determinant() < 0.0) {
+    throw std::invalid_argument(what + " is not a rigid transform: its rotation is not "
+                                       "orthonormal with determinant +1");
+  }
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = r;
+  out.translation() = mat.topRightCorner<3, 1>();
+  return out;
+}
+
+void writeRowMajor(const Eigen::Isometry3d& pose, double* out) {
+  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> target(out);
+  target = pose.matrix();
+}
+
+const double* jointVector(const Array& q, int dof, const std::string& what) {
+  if (q.ndim() != 1 || q.shape(0) != dof) {
+    throw std::invalid_argument(what + " must have shape (" + std::to_string(dof) + ",)");
+  }
+  for (int j = 0; j < dof; ++j) {
+    if (!std::isfinite(q.data()[j])) throw std::invalid_argument(what + " contains NaN or inf");
+  }
+  return q.data();
+}
+
+void requireShape(const Array& a, std::vector<py::ssize_t> shape, const std::string& what) {
+  bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
+  for (size_t i = 0; ok && i < shape.size(); ++i) ok = shape[i] < 0 || a.shape(i) == shape[i];
+  if (!ok) {
+    std::string want = "(";
+    for (size_t i = 0; i < shape.size(); ++i) {
+      want += (i ? ", " : "") + (shape[i] < 0 ? std::string("N") : std::to_string(shape[i]));
+    }
+    throw std::invalid_argument(what + " must have shape " + want + (shape.size() == 1 ? ",)" : ")"));
+  }
+}
+
+IkOptions makeOptions(int max_attempts, int max_iterations, double position_tolerance,
+                      double rotation_tolerance, double time_limit) {
+  IkOptions o;
+  if (max_attempts < 1) throw std::invalid_argument("max_attempts must be at least 1");
+  if (max_iterations < 1) throw std::invalid_argument("max_iterations must be at least 1");
+  if (!(position_tolerance > 0.0) || !(rotation_tolerance > 0.0)) {
+    throw std::invalid_argument("tolerances must be positive");
+  }
+  if (!(time_limit >= 0.0)) throw std::invalid_argument("time_limit must be >= 0");
+  o.max_attempts = max_attempts;
+  o.max_iterations = max_iterations;
+  o.position_tolerance = position_tolerance;
+  o.rotation_tolerance = rotation_tolerance;
+  o.time_limit = time_limit;
+  return o;
+}
+
+Array toArray(const ArmVector& q) {
+  Array out(q.size());
+  for (int j = 0; j < q.size(); ++j) out.mutable_data()[j] = q[j];
+  return out;
+}
+
+py::dict ikInfo(const IkResult& r) {
+  py::dict info;
+  info["success"] = r.success;
+  info["attempts"] = r.attempts;
+  info["iterations"] = r.iterations;
+  info["position_error"] = r.position_error;
+  info["rotation_error"] = r.rotation_error;
+  return info;
+}
+
+using Solver = IkResult (*)(const ArmChain&, const Eigen::Isometry3d&, const double*, uint64_t,
+                            const IkOptions&);
+
+py::tuple ikOne(const RobotModel& model, const std::string& arm_name, const Array& pose,
+                const py::object& seed, uint64_t rng_seed, const IkOptions& options,
+                Solver solver) {
+  const ArmChain& arm = model.arm(arm_name);
+  requireShape(pose, {4, 4}, "pose");
+  const Eigen::Isometry3d target = rigidFromRowMajor(pose.data(), "pose");
+  Array seed_array;
+  const double* seed_ptr = nullptr;
+  if (!seed.is_none()) {
+    seed_array = seed.cast<Array>();
+    seed_ptr = jointVector(seed_array, arm.dof(), "seed");
+  }
+  IkResult result;
+  {
+    py::gil_scoped_release release;
+    result = solver(arm, target, seed_ptr, rng_seed, options);
+  }
+  py::object q = result.success ? py::object(toArray(result.q)) : py::object(py::none());
+  return py::make_tuple(q, ikInfo(result));
+}
+
+// Solves every pose of a (N,4,4) stack; the item seed is derived from the
+// batch seed and the item index so that results do not depend on batching.
+py::tuple ikMany(const RobotModel& model, const std::string& arm_name, const Array& poses,
+                 const py::object& seeds, uint64_t rng_seed, const IkOptions& options,
+                 Solver solver) {
+  const ArmChain& arm = model.arm(arm_name);
+  requireShape(poses, {-1, 4, 4}, "poses");
+  const py::ssize_t count = poses.shape(0);
+  const int n = arm.dof();
+  Array seed_array;
+  const double* seed_ptr = nullptr;
+  bool one_seed = false;
+  if (!seeds.is_none()) {
+    seed_array = seeds.cast<Array>();
+    if (seed_array.ndim() == 1) {
+      jointVector(seed_array, n, "seeds");
+      one_seed = true;
+    } else {
+      requireShape(seed_array, {count, n}, "seeds");
+      for (py::ssize_t i = 0; i < count * n; ++i) {
+        if (!std::isfinite(seed_array.data()[i])) {
+          throw std::invalid_argument("seeds row " + std::to_string(i / n) + " contains NaN or inf");
+        }
+      }
+    }
+    seed_ptr = seed_array.data();
+  }
+  std::vector<Eigen::Isometry3d> targets(count);
+  for (py::ssize_t i = 0; i < count; ++i) {
+    targets[i] = rigidFromRowMajor(poses.data() + 16 * i, "poses[" + std::to_string(i) + "]");
+  }
+  Array q_out({count, static_cast<py::ssize_t>(n)});
+  py::array_t<bool> ok({count});
+  py::array_t<int> attempts({count});
+  double* q_ptr = q_out.mutable_data();
+  bool* ok_ptr = ok.mutable_data();
+  int* attempts_ptr = attempts.mutable_data();
+  {
+    py::gil_scoped_release release;
+    for (py::ssize_t i = 0; i < count; ++i) {
+      const double* s = seed_ptr == nullptr ? nullptr : (one_seed ? seed_ptr : seed_ptr + i * n);
+      const IkResult r = solver(arm, targets[i], s, Rng::derive(rng_seed, i), options);
+      ok_ptr[i] = r.success;
+      attempts_ptr[i] = r.attempts;
+      for (int j = 0; j < n; ++j) q_ptr[i * n + j] = r.success ? r.q[j] : NAN;
+    }
+  }
+  return py::make_tuple(q_out, ok, attempts);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "tetherplan's compiled core: kinematics, IK (and later collision, planning).";
+  py::register_exception<ModelError>(m, "ModelError", PyExc_ValueError);
+
+  py::class_<RobotModel>(m, "RobotModel")
+      .def_static("from_urdf_file", &RobotModel::fromUrdfFile, py::arg("path"))
+      .def_static("from_urdf_string", &RobotModel::fromUrdfString, py::arg("xml"),
+                  py::arg("source"))
+      .def_property_readonly("name", &RobotModel::name)
+      .def_property_readonly("root_link", &RobotModel::rootLink)
+      .def("link_names", &RobotModel::linkNames)
+      .def("movable_joint_names", &RobotModel::movableJointNames)
+      .def("has_link", &RobotModel::hasLink)
+      .def("joint_names", [](const RobotModel& self) {
+        std::vector<std::string> names;
+        for (const JointInfo& j : self.joints()) names.push_back(j.name);
+        return names;
+      })
+      .def("joint_info", [](const RobotModel& self, const std::string& name) {
+        const JointInfo& j = self.joint(name);
+        py::dict d;
+        d["name"] = j.name;
+        d["parent_link"] = j.parent_link;
+        d["child_link"] = j.child_link;
+        d["movable"] = j.movable;
+        d["continuous"] = j.continuous;
+        d["lower"] = j.lower;
+        d["upper"] = j.upper;
+        return d;
+      })
+      .def("set_joint_position", &RobotModel::setJointPosition)
+      .def("joint_positions", [](const RobotModel& self) { return Eigen::VectorXd(self.jointPositions()); })
+      .def("add_arm", [](RobotModel& self, const std::string& arm, const std::string& base,
+                         const std::string& tip) { self.addArm(arm, base, tip); })
+      .def("arm_names", &RobotModel::armNames)
+      .def("arm_joint_names", [](const RobotModel& self, const std::string& arm) {
+        return self.arm(arm).jointNames();
+      })
+      .def("arm_urdf_limits", [](const RobotModel& self, const std::string& arm) {
+        const ArmChain& a = self.arm(arm);
+        return py::make_tuple(a.urdfLower(), a.urdfUpper());
+      })
+      .def("arm_limits", [](const RobotModel& self, const std::string& arm) {
+        const ArmChain& a = self.arm(arm);
+        return py::make_tuple(Eigen::VectorXd(a.lower()), Eigen::VectorXd(a.upper()));
+      })
+      .def("set_planning_limits", [](RobotModel& self, const std::string& arm,
+                                     const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+        self.mutableArm(arm).setPlanningLimits(lo, hi);
+      })
+      .def("arm_base_pose", [](const RobotModel& self, const std::string& arm) {
+        return Eigen::Matrix4d(self.arm(arm).basePose().matrix());
+      })
+      .def("link_pose", [](const RobotModel& self, const std::string& link) {
+        return Eigen::Matrix4d(self.linkPose(link).matrix());
+      })
+      .def("fk", [](const RobotModel& self, const std::string& arm_name, const Array& q) {
+        const ArmChain& arm = self.arm(arm_name);
+        const double* qp = jointVector(q, arm.dof(), "q");
+        Array out({4, 4});
+        writeRowMajor(arm.fk(qp), out.mutable_data());
+        return out;
+      }, py::arg("arm"), py::arg("q"))
+      .def("fk_batch", [](const RobotModel& self, const std::string& arm_name, const Array& qs) {
+        const ArmChain& arm = self.arm(arm_name);
+        const int n = arm.dof();
+        requireShape(qs, {-1, n}, "qs");
+        const py::ssize_t count = qs.shape(0);
+        for (py::ssize_t i = 0; i < count * n; ++i) {
+          if (!std::isfinite(qs.data()[i])) {
+            throw std::invalid_argument("qs row " + std::to_string(i / n) + " contains NaN or inf");
+          }
+        }
+        Array out({count, py::ssize_t(4), py::ssize_t(4)});
+        double* o = out.mutable_data();
+        const double* in = qs.data();
+        {
+          py::gil_scoped_release release;
+          for (py::ssize_t i = 0; i < count; ++i) writeRowMajor(arm.fk(in + i * n), o + 16 * i);
+        }
+        return out;
+      }, py::arg("arm"), py::arg("qs"))
+      .def("jacobian", [](const RobotModel& self, const std::string& arm_name, const Array& q) {
+        const ArmChain& arm = self.arm(arm_name);
+        const double* qp = jointVector(q, arm.dof(), "q");
+        Eigen::Isometry3d tip;
+        ArmJacobian jac;
+        arm.fkWithJacobian(qp, tip, jac);
+        return Eigen::MatrixXd(jac);
+      }, py::arg("arm"), py::arg("q"))
+      .def("manipulability", [](const RobotModel& self, const std::string& arm_name,
+                                const Array& q, bool penalized) {
+        const ArmChain& arm = self.arm(arm_name);
+        const double* qp = jointVector(q, arm.dof(), "q");
+        return penalized ? arm.penalizedManipulability(qp) : arm.manipulability(qp);
+      }, py::arg("arm"), py::arg("q"), py::arg("penalized") = false)
+      .def("link_poses", [](const RobotModel& self, const Array& q_full) {
+        const int n = static_cast<int>(self.movableJointNames().size());
+        const double* qp = jointVector(q_full, n, "q_full");
+        std::vector<Eigen::Isometry3d> poses;
+        self.linkPoses(Eigen::Map<const Eigen::VectorXd>(qp, n), poses);
+        Array out({static_cast<py::ssize_t>(poses.size()), py::ssize_t(4), py::ssize_t(4)});
+        for (size_t i = 0; i < poses.size(); ++i) writeRowMajor(poses[i], out.mutable_data() + 16 * i);
+        return out;
+      }, py::arg("q_full"))
+      .def("ik", [](const RobotModel& self, const std::string& arm, const Array& pose,
+                    const py::object& seed, uint64_t rng_seed, int max_attempts,
+                    int max_iterations, double pos_tol, double rot_tol, double time_limit) {
+        return ikOne(self, arm, pose, seed, rng_seed,
+                     makeOptions(max_attempts, max_iterations, pos_tol, rot_tol, time_limit),
+                     &solveIk);
+      }, py::arg("arm"), py::arg("pose"), py::arg("seed") = py::none(), py::arg("rng_seed") = 0,
+         py::arg("max_attempts") = 100, py::arg("max_iterations") = 60,
+         py::arg("position_tolerance") = 1e-5, py::arg("rotation_tolerance") = 1e-4,
+         py::arg("time_limit") = 0.0)
+      .def("ik_batch", [](const RobotModel& self, const std::string& arm, const Array& poses,
+                          const py::object& seeds, uint64_t rng_seed, int max_attempts,
+                          int max_iterations, double pos_tol, double rot_tol, double time_limit) {
+        return ikMany(self, arm, poses, seeds, rng_seed,
+                      makeOptions(max_attempts, max_iterations, pos_tol, rot_tol, time_limit),
+                      &solveIk);
+      }, py::arg("arm"), py::arg("poses"), py::arg("seeds") = py::none(), py::arg("rng_seed") = 0,
+         py::arg("max_attempts") = 100, py::arg("max_iterations") = 60,
+         py::arg("position_tolerance") = 1e-5, py::arg("rotation_tolerance") = 1e-4,
+         py::arg("time_limit") = 0.0)
+      .def("ik_batch_kdl_nr_jl", [](const RobotModel& self, const std::string& arm,
+                                    const Array& poses, uint64_t rng_seed, int max_attempts,
+                                    int max_iterations, double pos_tol, double rot_tol) {
+        return ikMany(self, arm, poses, py::none(), rng_seed,
+                      makeOptions(max_attempts, max_iterations, pos_tol, rot_tol, 0.0),
+                      &solveIkKdlNrJl);
+      }, py::arg("arm"), py::arg("poses"), py::arg("rng_seed") = 0, py::arg("max_attempts") = 100,
+         py::arg("max_iterations") = 60, py::arg("position_tolerance") = 1e-5,
+         py::arg("rotation_tolerance") = 1e-4);
+}

@@ -1,0 +1,168 @@
+#include "tetherplan/ik_solver.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_nr_jl.hpp>
+#include <kdl/chainiksolvervel_pinv.hpp>
+
+#include "tetherplan/rng.hpp"
+
+namespace tetherplan {
+namespace {
+
+using ArmMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxArmDof, kMaxArmDof>;
+using Clock = std::chrono::steady_clock;
+
+void keepInLimits(const ArmChain& arm, ArmVector& q) {
+  for (int j = 0; j < arm.dof(); ++j) {
+    if (arm.continuous()[j]) {
+      q[j] = std::remainder(q[j], 2.0 * M_PI);
+    }
+    q[j] = std::min(std::max(q[j], arm.lower()[j]), arm.upper()[j]);
+  }
+}
+
+void randomConfiguration(const ArmChain& arm, Rng& rng, ArmVector& q) {
+  q.resize(arm.dof());
+  for (int j = 0; j < arm.dof(); ++j) q[j] = rng.uniform(arm.lower()[j], arm.upper()[j]);
+}
+
+bool converged(const Eigen::Matrix<double, 6, 1>& err, const IkOptions& options) {
+  return err.head<3>().norm() <= options.position_tolerance &&
+         err.tail<3>().norm() <= options.rotation_tolerance;
+}
+
+// One Levenberg-Marquardt descent from q (modified in place). Returns whether
+// it reached the tolerances; `iterations` accumulates the steps taken.
+bool descend(const ArmChain& arm, const Eigen::Isometry3d& target, const IkOptions& options,
+             ArmVector& q, int& iterations, Eigen::Matrix<double, 6, 1>& err) {
+  const int n = arm.dof();
+  keepInLimits(arm, q);
+  Eigen::Isometry3d tip;
+  ArmJacobian jac;
+  arm.fkWithJacobian(q.data(), tip, jac);
+  err = poseError(tip, target);
+  double cost = err.squaredNorm();
+  double lambda = 1e-2;
+  ArmVector candidate(n);
+  ArmJacobian candidate_jac;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    if (converged(err, options)) return true;
+    ++iterations;
+    const ArmMatrix normal = jac.transpose() * jac;
+    const ArmVector gradient = jac.transpose() * err;
+    ArmMatrix damped = normal;
+    // Marquardt's scaling plus a floor keeps the step defined at singular
+    // configurations, where a diagonal entry of J^T J can vanish.
+    for (int j = 0; j < n; ++j) damped(j, j) += lambda * (normal(j, j) + 1e-6);
+    ArmVector step = damped.ldlt().solve(gradient);
+    const double largest = step.cwiseAbs().maxCoeff();
+    if (largest > 0.5) step *= 0.5 / largest;  // keep each step in the linear regime
+    candidate = q + step;
+    keepInLimits(arm, candidate);
+    Eigen::Isometry3d candidate_tip;
+    arm.fkWithJacobian(candidate.data(), candidate_tip, candidate_jac);
+    const Eigen::Matrix<double, 6, 1> candidate_err = poseError(candidate_tip, target);
+    const double candidate_cost = candidate_err.squaredNorm();
+    if (candidate_cost < cost) {
+      q = candidate;
+      jac = candidate_jac;
+      err = candidate_err;
+      cost = candidate_cost;
+      lambda = std::max(lambda * 0.2, 1e-9);
+    } else {
+      lambda *= 8.0;
+      // Pinned against a limit or in a local minimum: a restart is cheaper.
+      if (lambda > 1e4) break;
+    }
+  }
+  return converged(err, options);
+}
+
+template <typename Attempt>
+IkResult restartLoop(const ArmChain& arm, const double* seed, uint64_t rng_seed,
+                     const IkOptions& options, Attempt&& attempt) {
+  const int n = arm.dof();
+  Rng rng(rng_seed);
+  IkResult best;
+  best.q = ArmVector::Zero(n);
+  double best_distance = INFINITY;
+  int solutions = 0;
+  const auto started = Clock::now();
+  ArmVector q(n);
+  for (int a = 0; a < options.max_attempts; ++a) {
+    if (a == 0 && seed != nullptr) {
+      q = Eigen::Map<const Eigen::VectorXd>(seed, n);
+    } else {
+      randomConfiguration(arm, rng, q);
+    }
+    ++best.attempts;
+    Eigen::Matrix<double, 6, 1> err;
+    if (attempt(q, best.iterations, err)) {
+      const double distance =
+          seed == nullptr ? 0.0 : (q - Eigen::Map<const Eigen::VectorXd>(seed, n)).norm();
+      if (distance < best_distance) {
+        best_distance = distance;
+        best.success = true;
+        best.q = q;
+        best.position_error = err.head<3>().norm();
+        best.rotation_error = err.tail<3>().norm();
+      }
+      ++solutions;
+      if (seed == nullptr || a == 0 || solutions >= options.solutions_to_compare) break;
+    }
+    if (options.time_limit > 0.0 &&
+        std::chrono::duration<double>(Clock::now() - started).count() > options.time_limit) {
+      break;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+IkResult solveIk(const ArmChain& arm, const Eigen::Isometry3d& target, const double* seed,
+                 uint64_t rng_seed, const IkOptions& options) {
+  return restartLoop(arm, seed, rng_seed, options,
+                     [&](ArmVector& q, int& iterations, Eigen::Matrix<double, 6, 1>& err) {
+                       return descend(arm, target, options, q, iterations, err);
+                     });
+}
+
+IkResult solveIkKdlNrJl(const ArmChain& arm, const Eigen::Isometry3d& target, const double* seed,
+                        uint64_t rng_seed, const IkOptions& options) {
+  // KDL works in the chain's base frame.
+  const KDL::Chain& chain = arm.kdlChain();
+  const Eigen::Isometry3d local = arm.basePose().inverse() * target;
+  KDL::Frame goal;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) goal.M(r, c) = local.linear()(r, c);
+    goal.p(r) = local.translation()(r);
+  }
+  const int n = arm.dof();
+  KDL::JntArray lo(n), hi(n), q_init(n), q_out(n);
+  for (int j = 0; j < n; ++j) {
+    lo(j) = arm.lower()[j];
+    hi(j) = arm.upper()[j];
+  }
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::ChainIkSolverVel_pinv vel(chain);
+  // KDL's NR_JL stops on a twist-norm eps; the tighter of our two tolerances
+  // is used and the result re-checked against both below.
+  KDL::ChainIkSolverPos_NR_JL solver(chain, lo, hi, fk, vel, options.max_iterations,
+                                     std::min(options.position_tolerance,
+                                              options.rotation_tolerance));
+  return restartLoop(arm, seed, rng_seed, options,
+                     [&](ArmVector& q, int& iterations, Eigen::Matrix<double, 6, 1>& err) {
+                       for (int j = 0; j < n; ++j) q_init(j) = q[j];
+                       solver.CartToJnt(q_init, goal, q_out);
+                       iterations += options.max_iterations;
+                       for (int j = 0; j < n; ++j) q[j] = q_out(j);
+                       err = poseError(arm.fk(q.data()), target);
+                       return converged(err, options) && arm.withinLimits(q.data(), 1e-12);
+                     });
+}
+
+}  // namespace tetherplan

@@ -1,0 +1,81 @@
+"""Argument checks shared by the public API: they turn bad numbers into
+ValueErrors that name the argument before anything reaches the C++ core."""
+
+from __future__ import annotations
+
+import numpy as np
+
+RIGID_TOLERANCE = 1e-6
+
+
+def joint_vector(value, dof: int, name: str) -> np.ndarray:
+    try:
+        q = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected {dof} numbers, got {value!r}") from exc
+    if q.shape != (dof,):
+        raise ValueError(f"{name}: expected shape ({dof},), got {q.shape}")
+    if not np.all(np.isfinite(q)):
+        raise ValueError(f"{name}: contains NaN or inf: {q.tolist()}")
+    return q
+
+
+def joint_matrix(value, dof: int, name: str) -> np.ndarray:
+    try:
+        q = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected an (N, {dof}) array of numbers") from exc
+    if q.ndim != 2 or q.shape[1] != dof:
+        raise ValueError(f"{name}: expected shape (N, {dof}), got {q.shape}")
+    bad = ~np.all(np.isfinite(q), axis=1)
+    if bad.any():
+        raise ValueError(f"{name}: row {int(np.argmax(bad))} contains NaN or inf")
+    return q
+
+
+def _rigid_problem(m: np.ndarray) -> str | None:
+    if not np.all(np.isfinite(m)):
+        return "contains NaN or inf"
+    if not np.allclose(m[3], [0.0, 0.0, 0.0, 1.0], atol=1e-9, rtol=0.0):
+        return f"bottom row must be [0, 0, 0, 1], got {m[3].tolist()}"
+    r = m[:3, :3]
+    if np.abs(r.T @ r - np.eye(3)).max() > RIGID_TOLERANCE:
+        return "rotation part is not orthonormal"
+    if np.linalg.det(r) < 0.0:
+        return "rotation part has determinant -1 (a reflection)"
+    return None
+
+
+def pose(value, name: str) -> np.ndarray:
+    try:
+        m = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected a 4x4 homogeneous transform") from exc
+    if m.shape != (4, 4):
+        raise ValueError(f"{name}: expected shape (4, 4), got {m.shape}")
+    problem = _rigid_problem(m)
+    if problem:
+        raise ValueError(f"{name}: not a rigid transform: {problem}")
+    return m
+
+
+def pose_stack(value, name: str) -> np.ndarray:
+    try:
+        m = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected an (N, 4, 4) array of transforms") from exc
+    if m.ndim != 3 or m.shape[1:] != (4, 4):
+        raise ValueError(f"{name}: expected shape (N, 4, 4), got {m.shape}")
+    r = m[:, :3, :3]
+    with np.errstate(invalid="ignore"):
+        orth = np.abs(np.einsum("nji,njk->nik", r, r) - np.eye(3)).max(axis=(1, 2), initial=0.0)
+        bad = (
+            ~np.isfinite(m).all(axis=(1, 2))
+            | (np.abs(m[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1, initial=0.0) > 1e-9)
+            | ~(orth <= RIGID_TOLERANCE)
+            | (np.linalg.det(np.nan_to_num(r)) < 0.0)
+        )
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"{name}[{i}]: not a rigid transform: {_rigid_problem(m[i])}")
+    return m

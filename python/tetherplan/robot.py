@@ -1,0 +1,237 @@
+"""tp.Robot: a URDF plus its robot description, with FK, IK and Jacobians
+computed by the C++ core."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+from . import _validate as check
+from .errors import TaskError
+from .robot_description import RobotDescription, load_description, resolve_description_path
+
+IK_DEFAULTS = dict(
+    max_attempts=100,
+    max_iterations=60,
+    position_tolerance=1e-5,
+    rotation_tolerance=1e-4,
+    time_limit=0.0,
+)
+
+
+class Robot:
+    """A dual-arm (or any multi-arm) robot. Load it with ``Robot.load``."""
+
+    def __init__(self, description: RobotDescription):
+        self.description = description
+        try:
+            self._model = _core.RobotModel.from_urdf_file(str(description.urdf_path))
+        except ValueError as exc:
+            raise TaskError(str(exc)) from exc
+        self._check_links_and_joints()
+        for name, arm in description.arms.items():
+            try:
+                self._model.add_arm(name, arm.base_link, arm.tcp_link)
+            except ValueError as exc:
+                raise TaskError(f"{description.path}: arms.{name}: {exc}") from exc
+            chain_joints = tuple(self._model.arm_joint_names(name))
+            if chain_joints != arm.joints:
+                raise TaskError(
+                    f"{description.path}: arms.{name}.joints: the chain {arm.base_link} -> "
+                    f"{arm.tcp_link} has joints {list(chain_joints)}, the description lists "
+                    f"{list(arm.joints)}"
+                )
+            lo, hi = self._model.arm_urdf_limits(name)
+            margin = description.planning_limit_margin
+            lo_p, hi_p = lo + margin, hi - margin
+            if np.any(lo_p > hi_p):
+                j = int(np.argmax(lo_p > hi_p))
+                raise TaskError(
+                    f"{description.path}: planning_limit_margin: {margin} leaves no range for "
+                    f"joint {arm.joints[j]} (URDF limits [{lo[j]}, {hi[j]}])"
+                )
+            self._model.set_planning_limits(name, lo_p, hi_p)
+            home = np.asarray(arm.home)
+            outside = (home < lo_p - 1e-12) | (home > hi_p + 1e-12)
+            if outside.any():
+                j = int(np.argmax(outside))
+                raise TaskError(
+                    f"{description.path}: home.{name}[{j}]: {home[j]} is outside the planning "
+                    f"limits [{lo_p[j]:.6f}, {hi_p[j]:.6f}] of joint {arm.joints[j]}"
+                )
+        for joint, value in description.fixed_joints.items():
+            try:
+                self._model.set_joint_position(joint, value)
+            except ValueError as exc:
+                raise TaskError(f"{description.path}: fixed_joints.{joint}: {exc}") from exc
+
+    def _check_links_and_joints(self) -> None:
+        d = self.description
+        for name, arm in d.arms.items():
+            links = [("base_link", arm.base_link), ("tcp_link", arm.tcp_link)]
+            if arm.gripper:
+                links += [(f"finger_links", l) for l in arm.gripper.finger_links]
+                links += [(f"body_links", l) for l in arm.gripper.body_links]
+            for key, link in links:
+                if not self._model.has_link(link):
+                    where = f"arms.{name}.{key}" if key in ("base_link", "tcp_link") else f"gripper.{name}.{key}"
+                    raise TaskError(
+                        f"{d.path}: {where}: link {link!r} is not in the URDF {d.urdf_path}"
+                    )
+        movable = set(self._model.movable_joint_names())
+        for joint in d.fixed_joints:
+            if joint not in movable:
+                raise TaskError(
+                    f"{d.path}: fixed_joints.{joint}: no movable joint of that name in the URDF"
+                )
+
+    @classmethod
+    def load(cls, name_or_path: str | Path = "nextage") -> "Robot":
+        """A built-in robot by name ("nextage") or a robot description YAML path."""
+        return cls(load_description(resolve_description_path(name_or_path)))
+
+    # -- description -----------------------------------------------------
+    @property
+    def name(self) -> str:
+        return self.description.name
+
+    @property
+    def urdf_path(self) -> str:
+        return str(self.description.urdf_path)
+
+    @property
+    def arms(self) -> tuple[str, ...]:
+        return tuple(self.description.arms)
+
+    def _arm(self, arm: str):
+        try:
+            return self.description.arms[arm]
+        except (KeyError, TypeError):
+            raise ValueError(f"arm: unknown arm {arm!r}; this robot has {list(self.arms)}") from None
+
+    def dof(self, arm: str) -> int:
+        return len(self._arm(arm).joints)
+
+    def joint_names(self, arm: str) -> list[str]:
+        return list(self._arm(arm).joints)
+
+    def limits(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
+        """Planning limits (URDF limits shrunk by the description's margin)."""
+        self._arm(arm)
+        lo, hi = self._model.arm_limits(arm)
+        return np.array(lo), np.array(hi)
+
+    def urdf_limits(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
+        self._arm(arm)
+        lo, hi = self._model.arm_urdf_limits(arm)
+        return np.array(lo), np.array(hi)
+
+    def tcp_link(self, arm: str) -> str:
+        return self._arm(arm).tcp_link
+
+    def base_link(self, arm: str) -> str:
+        return self._arm(arm).base_link
+
+    def home(self, arm: str) -> np.ndarray:
+        return np.array(self._arm(arm).home)
+
+    def gripper(self, arm: str):
+        return self._arm(arm).gripper
+
+    @property
+    def fixed_joints(self) -> dict[str, float]:
+        return dict(self.description.fixed_joints)
+
+    @property
+    def link_names(self) -> list[str]:
+        return list(self._model.link_names())
+
+    # -- kinematics ------------------------------------------------------
+    def fk(self, arm: str, q) -> np.ndarray:
+        """4x4 pose of the arm's TCP link in the world frame."""
+        q = check.joint_vector(q, self.dof(arm), "q")
+        return self._model.fk(arm, q)
+
+    def fk_batch(self, arm: str, qs) -> np.ndarray:
+        """(N, dof) -> (N, 4, 4) TCP poses, in one call."""
+        qs = check.joint_matrix(qs, self.dof(arm), "qs")
+        return self._model.fk_batch(arm, qs)
+
+    def jacobian(self, arm: str, q) -> np.ndarray:
+        """6 x dof geometric Jacobian of the TCP in the world frame
+        (rows: linear velocity, then angular velocity)."""
+        q = check.joint_vector(q, self.dof(arm), "q")
+        return self._model.jacobian(arm, q)
+
+    def manipulability(self, arm: str, q, penalized: bool = False) -> float:
+        """Yoshikawa's sqrt(det(J J^T)); with ``penalized`` times the
+        joint-limit penalty of docs/kinematics.md."""
+        q = check.joint_vector(q, self.dof(arm), "q")
+        return float(self._model.manipulability(arm, q, bool(penalized)))
+
+    def full_configuration(self, q_by_arm: dict[str, np.ndarray] | None = None) -> np.ndarray:
+        """The vector of every movable URDF joint: fixed joints at their
+        description values, arms at ``q_by_arm`` (home when omitted)."""
+        names = self._model.movable_joint_names()
+        q_full = np.array(self._model.joint_positions(), dtype=float)
+        index = {n: i for i, n in enumerate(names)}
+        q_by_arm = dict(q_by_arm or {})
+        for arm in q_by_arm:
+            self._arm(arm)
+        for arm in self.arms:
+            q = check.joint_vector(q_by_arm.get(arm, self.home(arm)), self.dof(arm), f"q_by_arm[{arm!r}]")
+            for joint, value in zip(self.joint_names(arm), q):
+                q_full[index[joint]] = value
+        return q_full
+
+    def link_poses(self, q_by_arm: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+        """World pose of every URDF link for the given arm configurations."""
+        poses = self._model.link_poses(self.full_configuration(q_by_arm))
+        return dict(zip(self._model.link_names(), poses))
+
+    def ik(self, arm: str, pose, seed=None, rng_seed: int = 0, **options) -> np.ndarray | None:
+        """Joint configuration (inside the planning limits) whose TCP reaches
+        ``pose`` within 1e-5 m and 1e-4 rad, or None. With ``seed`` the
+        solution nearest the seed wins. Deterministic for a given rng_seed."""
+        q, _ = self.ik_with_info(arm, pose, seed=seed, rng_seed=rng_seed, **options)
+        return q
+
+    def ik_with_info(self, arm: str, pose, seed=None, rng_seed: int = 0, **options):
+        dof = self.dof(arm)
+        pose = check.pose(pose, "pose")
+        if seed is not None:
+            seed = check.joint_vector(seed, dof, "seed")
+        return self._model.ik(arm, pose, seed, _rng_seed(rng_seed), **_ik_options(options))
+
+    def ik_batch(self, arm: str, poses, seeds=None, rng_seed: int = 0, **options) -> np.ndarray:
+        """(N, 4, 4) poses -> (N, dof) configurations, NaN rows where IK failed.
+        One C++ call with the GIL released. ``seeds`` is one configuration for
+        all poses or an (N, dof) array."""
+        dof = self.dof(arm)
+        poses = check.pose_stack(poses, "poses")
+        if seeds is not None:
+            seeds = np.asarray(seeds, dtype=float)
+            seeds = (check.joint_vector(seeds, dof, "seeds") if seeds.ndim == 1
+                     else check.joint_matrix(seeds, dof, "seeds"))
+            if seeds.ndim == 2 and seeds.shape[0] != poses.shape[0]:
+                raise ValueError(f"seeds: expected {poses.shape[0]} rows (one per pose), got {seeds.shape[0]}")
+        q, _, _ = self._model.ik_batch(arm, poses, seeds, _rng_seed(rng_seed), **_ik_options(options))
+        return q
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, urdf={self.urdf_path!r}, arms={self.arms})"
+
+
+def _rng_seed(value) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"rng_seed: expected a non-negative integer, got {value!r}")
+    return int(value)
+
+
+def _ik_options(options: dict) -> dict:
+    unknown = set(options) - set(IK_DEFAULTS)
+    if unknown:
+        raise ValueError(f"unknown IK option(s) {sorted(unknown)}; known: {sorted(IK_DEFAULTS)}")
+    return {**IK_DEFAULTS, **options}
