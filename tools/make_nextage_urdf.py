@@ -100,14 +100,15 @@ def torso():
     out += link("WAIST", [cyl(0.11, 0.083, (0, 0, -0.0415))], "grey")
     out += joint("CHEST_JOINT0", "revolute", "WAIST", "CHEST_JOINT0_Link",
                  axis=(0, 0, 1), limits=(-2.84489, 2.84489))
-    # Three tiers, each shaped by what moves past it: the abdomen is narrow
-    # (|y| <= 0.10) because the elbows and inboard forearms hang beside it;
-    # the full-width chest stops below the shoulder-pitch housings, which sweep
-    # around the JOINT0 axes; above that only a narrow neck base remains,
-    # leaving the shoulder housings free to turn through their whole range.
+    # Three tiers, each shaped by what moves past it. The JOINT0 axes lean in
+    # 15 deg, so with the upper arms hanging the elbows orbit JOINT0 only ~0.08
+    # off the midline: a slim round waist column (not a box) is what lets the
+    # arms yaw about +-50 deg there. The full-width chest stops below the
+    # shoulder-pitch housings, which sweep around the JOINT0 axes; above it
+    # only a narrow neck base remains, so the shoulders turn freely.
     out += link("CHEST_JOINT0_Link", [
-        span_box((-0.13, -0.10, 0.0), (0.09, 0.10, 0.22)),
-        span_box((-0.145, -0.15, 0.22), (0.085, 0.15, 0.31)),
+        cyl(0.09, 0.22, (0, 0, 0.11)),
+        span_box((-0.15, -0.15, 0.23), (0.075, 0.15, 0.31)),
         span_box((-0.12, -0.075, 0.31), (0.06, 0.075, 0.45)),
     ])
     return out

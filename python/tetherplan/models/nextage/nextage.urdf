@@ -27,10 +27,10 @@
   </joint>
   <link name="CHEST_JOINT0_Link">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
-    <visual><origin xyz="-0.02 0 0.11" rpy="0 0 0"/><geometry><box size="0.22 0.2 0.22"/></geometry><material name="white"/></visual>
-    <collision><origin xyz="-0.02 0 0.11" rpy="0 0 0"/><geometry><box size="0.22 0.2 0.22"/></geometry></collision>
-    <visual><origin xyz="-0.03 0 0.265" rpy="0 0 0"/><geometry><box size="0.23 0.3 0.09"/></geometry><material name="white"/></visual>
-    <collision><origin xyz="-0.03 0 0.265" rpy="0 0 0"/><geometry><box size="0.23 0.3 0.09"/></geometry></collision>
+    <visual><origin xyz="0 0 0.11" rpy="0 0 0"/><geometry><cylinder radius="0.09" length="0.22"/></geometry><material name="white"/></visual>
+    <collision><origin xyz="0 0 0.11" rpy="0 0 0"/><geometry><cylinder radius="0.09" length="0.22"/></geometry></collision>
+    <visual><origin xyz="-0.0375 0 0.27" rpy="0 0 0"/><geometry><box size="0.225 0.3 0.08"/></geometry><material name="white"/></visual>
+    <collision><origin xyz="-0.0375 0 0.27" rpy="0 0 0"/><geometry><box size="0.225 0.3 0.08"/></geometry></collision>
     <visual><origin xyz="-0.03 0 0.38" rpy="0 0 0"/><geometry><box size="0.18 0.15 0.14"/></geometry><material name="white"/></visual>
     <collision><origin xyz="-0.03 0 0.38" rpy="0 0 0"/><geometry><box size="0.18 0.15 0.14"/></geometry></collision>
   </link>

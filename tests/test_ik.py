@@ -1,0 +1,69 @@
+"""IK round trips: every target is the FK of a random in-limit configuration,
+so it is reachable; the solver must find some configuration reaching it."""
+
+import numpy as np
+import pytest
+
+from conftest import random_configurations
+
+POSITION_TOLERANCE = 1e-5
+ROTATION_TOLERANCE = 1e-4
+
+
+def rotation_error(a, b):
+    c = np.clip((np.trace(a[:3, :3].T @ b[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)
+    return float(np.arccos(c))
+
+
+@pytest.mark.parametrize("arm", ["right", "left"])
+def test_round_trip_success_rate(nextage, arm):
+    qs = random_configurations(nextage, arm, 1000, seed=11 if arm == "right" else 12)
+    targets = nextage.fk_batch(arm, qs)
+    solutions = nextage.ik_batch(arm, targets, rng_seed=3)
+    solved = ~np.isnan(solutions).any(axis=1)
+    assert solved.mean() >= 0.995, f"{arm}: {solved.sum()} / {len(qs)} solved"
+    lo, hi = nextage.limits(arm)
+    reached = nextage.fk_batch(arm, solutions[solved])
+    for q, pose, target in zip(solutions[solved], reached, targets[solved]):
+        assert np.all(q >= lo) and np.all(q <= hi)
+        assert np.linalg.norm(pose[:3, 3] - target[:3, 3]) <= POSITION_TOLERANCE
+        assert rotation_error(pose, target) <= ROTATION_TOLERANCE
+
+
+def test_batch_equals_single_calls_and_is_deterministic(nextage):
+    qs = random_configurations(nextage, "right", 20, seed=21)
+    targets = nextage.fk_batch("right", qs)
+    batch = nextage.ik_batch("right", targets, rng_seed=8)
+    np.testing.assert_array_equal(batch, nextage.ik_batch("right", targets, rng_seed=8))
+    # Item seeds come from (batch seed, index): a batch of one at index 0
+    # reproduces the first row.
+    np.testing.assert_array_equal(batch[:1], nextage.ik_batch("right", targets[:1], rng_seed=8))
+    assert nextage.ik("right", targets[0], rng_seed=5) is not None
+    np.testing.assert_array_equal(nextage.ik("right", targets[0], rng_seed=5),
+                                  nextage.ik("right", targets[0], rng_seed=5))
+
+
+def test_seed_picks_the_nearby_solution(nextage):
+    q_true = np.array([0.3, -0.7, -1.6, -0.4, 0.5, -0.9])
+    target = nextage.fk("right", q_true)
+    q = nextage.ik("right", target, seed=q_true + 0.03)
+    assert np.linalg.norm(q - q_true) < 1e-3
+    # A per-pose seed array in a batch does the same.
+    batch = nextage.ik_batch("right", target[None], seeds=(q_true + 0.03)[None])
+    np.testing.assert_allclose(batch[0], q, atol=1e-12)
+
+
+def test_unreachable_pose_returns_none_and_nan(nextage):
+    far = np.eye(4)
+    far[:3, 3] = [2.5, 0.0, 1.2]
+    assert nextage.ik("right", far, max_attempts=5) is None
+    q = nextage.ik_batch("right", np.stack([far, nextage.fk("right", nextage.home("right"))]),
+                         max_attempts=5)
+    assert np.isnan(q[0]).all() and not np.isnan(q[1]).any()
+
+
+def test_ik_reports_attempts(nextage):
+    target = nextage.fk("left", nextage.home("left"))
+    q, info = nextage.ik_with_info("left", target, seed=nextage.home("left"))
+    assert info["success"] and info["attempts"] == 1
+    assert info["position_error"] <= POSITION_TOLERANCE
