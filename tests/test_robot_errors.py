@@ -1,5 +1,6 @@
 """Bad input names the problem: argument, file, key."""
 
+import copy
 import shutil
 
 import numpy as np
@@ -90,7 +91,7 @@ def description_copy(tmp_path, nextage):
     doc = yaml.safe_load(open(nextage.description.path))
 
     def write(mutate=None, urdf_text=None):
-        d = yaml.safe_load(yaml.safe_dump(doc))
+        d = copy.deepcopy(doc)
         if mutate:
             mutate(d)
         if urdf_text is not None:
