@@ -291,7 +291,7 @@ PYBIND11_MODULE(_core, m) {
                      makeOptions(max_attempts, max_iterations, pos_tol, rot_tol, time_limit),
                      &solveIk);
       }, py::arg("arm"), py::arg("pose"), py::arg("seed") = py::none(), py::arg("rng_seed") = 0,
-         py::arg("max_attempts") = 100, py::arg("max_iterations") = 60,
+         py::arg("max_attempts") = 100, py::arg("max_iterations") = 40,
          py::arg("position_tolerance") = 1e-5, py::arg("rotation_tolerance") = 1e-4,
          py::arg("time_limit") = 0.0)
       .def("ik_batch", [](const RobotModel& self, const std::string& arm, const Array& poses,
@@ -301,7 +301,7 @@ PYBIND11_MODULE(_core, m) {
                       makeOptions(max_attempts, max_iterations, pos_tol, rot_tol, time_limit),
                       &solveIk);
       }, py::arg("arm"), py::arg("poses"), py::arg("seeds") = py::none(), py::arg("rng_seed") = 0,
-         py::arg("max_attempts") = 100, py::arg("max_iterations") = 60,
+         py::arg("max_attempts") = 100, py::arg("max_iterations") = 40,
          py::arg("position_tolerance") = 1e-5, py::arg("rotation_tolerance") = 1e-4,
          py::arg("time_limit") = 0.0)
       .def("ik_batch_kdl_nr_jl", [](const RobotModel& self, const std::string& arm,
@@ -311,6 +311,6 @@ PYBIND11_MODULE(_core, m) {
                       makeOptions(max_attempts, max_iterations, pos_tol, rot_tol, 0.0),
                       &solveIkKdlNrJl);
       }, py::arg("arm"), py::arg("poses"), py::arg("rng_seed") = 0, py::arg("max_attempts") = 100,
-         py::arg("max_iterations") = 60, py::arg("position_tolerance") = 1e-5,
+         py::arg("max_iterations") = 40, py::arg("position_tolerance") = 1e-5,
          py::arg("rotation_tolerance") = 1e-4);
 }

@@ -15,6 +15,9 @@ namespace {
 using ArmMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxArmDof, kMaxArmDof>;
 using Clock = std::chrono::steady_clock;
 
+constexpr int kStallWindow = 10;
+constexpr double kStallRatio = 0.1;
+
 void keepInLimits(const ArmChain& arm, ArmVector& q) {
   for (int j = 0; j < arm.dof(); ++j) {
     if (arm.continuous()[j]) {
@@ -34,6 +37,16 @@ bool converged(const Eigen::Matrix<double, 6, 1>& err, const IkOptions& options)
          err.tail<3>().norm() <= options.rotation_tolerance;
 }
 
+ArmVector dampedStep(const ArmJacobian& jac, const Eigen::Matrix<double, 6, 1>& err,
+                     double lambda) {
+  const ArmMatrix normal = jac.transpose() * jac;
+  ArmMatrix damped = normal;
+  // Marquardt's scaling plus a floor keeps the step defined at singular
+  // configurations and for frozen (zeroed) columns.
+  for (int j = 0; j < jac.cols(); ++j) damped(j, j) += lambda * (normal(j, j) + 1e-6);
+  return damped.ldlt().solve(jac.transpose() * err);
+}
+
 // One Levenberg-Marquardt descent from q (modified in place). Returns whether
 // it reached the tolerances; `iterations` accumulates the steps taken.
 bool descend(const ArmChain& arm, const Eigen::Isometry3d& target, const IkOptions& options,
@@ -45,19 +58,35 @@ bool descend(const ArmChain& arm, const Eigen::Isometry3d& target, const IkOptio
   arm.fkWithJacobian(q.data(), tip, jac);
   err = poseError(tip, target);
   double cost = err.squaredNorm();
-  double lambda = 1e-2;
+  double lambda = 1e-3;
   ArmVector candidate(n);
   ArmJacobian candidate_jac;
+  double checkpoint_cost = cost;
   for (int it = 0; it < options.max_iterations; ++it) {
     if (converged(err, options)) return true;
+    // A descent heading for a solution shrinks the error by orders of
+    // magnitude within a few steps; one that has not is in a local minimum or
+    // pinned at a limit, and a fresh restart is the cheaper bet.
+    if (it > 0 && it % kStallWindow == 0) {
+      if (cost > kStallRatio * checkpoint_cost) break;
+      checkpoint_cost = cost;
+    }
     ++iterations;
-    const ArmMatrix normal = jac.transpose() * jac;
-    const ArmVector gradient = jac.transpose() * err;
-    ArmMatrix damped = normal;
-    // Marquardt's scaling plus a floor keeps the step defined at singular
-    // configurations, where a diagonal entry of J^T J can vanish.
-    for (int j = 0; j < n; ++j) damped(j, j) += lambda * (normal(j, j) + 1e-6);
-    ArmVector step = damped.ldlt().solve(gradient);
+    ArmVector step = dampedStep(jac, err, lambda);
+    // Joints resting on a limit that the step would push further out are
+    // frozen and the step re-solved without them, so that the others still
+    // make full progress instead of being dragged by a clamped joint.
+    bool frozen = false;
+    ArmJacobian free_jac = jac;
+    for (int j = 0; j < n; ++j) {
+      const bool at_lower = q[j] <= arm.lower()[j] + 1e-12 && step[j] < 0.0;
+      const bool at_upper = q[j] >= arm.upper()[j] - 1e-12 && step[j] > 0.0;
+      if (at_lower || at_upper) {
+        free_jac.col(j).setZero();
+        frozen = true;
+      }
+    }
+    if (frozen) step = dampedStep(free_jac, err, lambda);
     const double largest = step.cwiseAbs().maxCoeff();
     if (largest > 0.5) step *= 0.5 / largest;  // keep each step in the linear regime
     candidate = q + step;
@@ -71,7 +100,7 @@ bool descend(const ArmChain& arm, const Eigen::Isometry3d& target, const IkOptio
       jac = candidate_jac;
       err = candidate_err;
       cost = candidate_cost;
-      lambda = std::max(lambda * 0.2, 1e-9);
+      lambda = std::max(lambda * 0.1, 1e-9);
     } else {
       lambda *= 8.0;
       // Pinned against a limit or in a local minimum: a restart is cheaper.

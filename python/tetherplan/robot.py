@@ -14,7 +14,7 @@ from .robot_description import RobotDescription, load_description, resolve_descr
 
 IK_DEFAULTS = dict(
     max_attempts=100,
-    max_iterations=60,
+    max_iterations=40,
     position_tolerance=1e-5,
     rotation_tolerance=1e-4,
     time_limit=0.0,

@@ -14,7 +14,7 @@ struct IkOptions {
   // Attempts in all: the first starts from the seed (if one is given), the
   // others from uniform random configurations inside the planning limits.
   int max_attempts = 100;
-  int max_iterations = 60;  // per attempt
+  int max_iterations = 40;  // per attempt (stalled descents stop earlier)
   double position_tolerance = 1e-5;
   double rotation_tolerance = 1e-4;
   // When the attempt from the seed fails, this many solutions from random
