@@ -67,3 +67,14 @@ def test_ik_reports_attempts(nextage):
     q, info = nextage.ik_with_info("left", target, seed=nextage.home("left"))
     assert info["success"] and info["attempts"] == 1
     assert info["position_error"] <= POSITION_TOLERANCE
+
+
+def test_arms_are_mirror_images(nextage):
+    """NEXTAGE is symmetric about the xz plane: the left arm at the mirrored
+    configuration reaches the mirrored pose (z- and x-axis joints flip sign)."""
+    flip = np.array([-1, 1, 1, -1, 1, -1])
+    mirror = np.diag([1.0, -1.0, 1.0, 1.0])
+    hand = np.diag([1.0, -1.0, 1.0, 1.0])  # the URDF's left hand frame flips its y axis
+    for q in random_configurations(nextage, "right", 50, seed=31):
+        np.testing.assert_allclose(nextage.fk("left", q * flip),
+                                   mirror @ nextage.fk("right", q) @ hand, atol=1e-12)

@@ -1,5 +1,6 @@
 // The only translation unit that knows about Python: numpy in and out, the
 // GIL released in batch calls, C++ exceptions turned into ValueError.
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -129,6 +130,8 @@ py::tuple ikOne(const RobotModel& model, const std::string& arm_name, const Arra
 
 // Solves every pose of a (N,4,4) stack; the item seed is derived from the
 // batch seed and the item index so that results do not depend on batching.
+// Returns (q, success, attempts, seconds per item) so that benchmarks can
+// time each solve without Python's call overhead.
 py::tuple ikMany(const RobotModel& model, const std::string& arm_name, const Array& poses,
                  const py::object& seeds, uint64_t rng_seed, const IkOptions& options,
                  Solver solver) {
@@ -161,20 +164,24 @@ py::tuple ikMany(const RobotModel& model, const std::string& arm_name, const Arr
   Array q_out({count, static_cast<py::ssize_t>(n)});
   py::array_t<bool> ok({count});
   py::array_t<int> attempts({count});
+  Array seconds({count});
   double* q_ptr = q_out.mutable_data();
+  double* seconds_ptr = seconds.mutable_data();
   bool* ok_ptr = ok.mutable_data();
   int* attempts_ptr = attempts.mutable_data();
   {
     py::gil_scoped_release release;
     for (py::ssize_t i = 0; i < count; ++i) {
       const double* s = seed_ptr == nullptr ? nullptr : (one_seed ? seed_ptr : seed_ptr + i * n);
+      const auto started = std::chrono::steady_clock::now();
       const IkResult r = solver(arm, targets[i], s, Rng::derive(rng_seed, i), options);
+      seconds_ptr[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       ok_ptr[i] = r.success;
       attempts_ptr[i] = r.attempts;
       for (int j = 0; j < n; ++j) q_ptr[i * n + j] = r.success ? r.q[j] : NAN;
     }
   }
-  return py::make_tuple(q_out, ok, attempts);
+  return py::make_tuple(q_out, ok, attempts, seconds);
 }
 
 }  // namespace

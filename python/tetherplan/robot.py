@@ -217,7 +217,7 @@ class Robot:
                      else check.joint_matrix(seeds, dof, "seeds"))
             if seeds.ndim == 2 and seeds.shape[0] != poses.shape[0]:
                 raise ValueError(f"seeds: expected {poses.shape[0]} rows (one per pose), got {seeds.shape[0]}")
-        q, _, _ = self._model.ik_batch(arm, poses, seeds, _rng_seed(rng_seed), **_ik_options(options))
+        q, _, _, _ = self._model.ik_batch(arm, poses, seeds, _rng_seed(rng_seed), **_ik_options(options))
         return q
 
     def __repr__(self) -> str:
