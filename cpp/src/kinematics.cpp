@@ -34,6 +34,36 @@ Eigen::Isometry3d CompiledJoint::motion(double q) const {
   }
 }
 
+void CompiledJoint::detectPrincipalAxis() {
+  principal_axis = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(std::abs(axis[i]) - 1.0) < 1e-15) {
+      principal_axis = i;
+      principal_sign = axis[i] > 0.0 ? 1.0 : -1.0;
+    }
+  }
+}
+
+void CompiledJoint::apply(double q, Eigen::Matrix3d& rotation, Eigen::Vector3d& position) const {
+  position += rotation * origin.translation();
+  rotation = rotation * origin.linear();
+  if (type == Type::Prismatic) {
+    position += rotation * (axis * q);
+  } else if (type == Type::Revolute) {
+    if (principal_axis >= 0) {
+      // R * Rot_i(q): column i stays, the other two turn into each other.
+      const double angle = principal_sign * q;
+      const double c = std::cos(angle), s = std::sin(angle);
+      const int a = (principal_axis + 1) % 3, b = (principal_axis + 2) % 3;
+      const Eigen::Vector3d col_a = rotation.col(a), col_b = rotation.col(b);
+      rotation.col(a) = c * col_a + s * col_b;
+      rotation.col(b) = c * col_b - s * col_a;
+    } else {
+      rotation = rotation * Eigen::AngleAxisd(q, axis).toRotationMatrix();
+    }
+  }
+}
+
 CompiledJoint compileSegment(const KDL::Segment& segment) {
   // KDL poses a segment as "rotate about (or slide along) the joint axis given
   // in the parent frame, through the joint origin, then apply the rest pose".
@@ -69,6 +99,7 @@ CompiledJoint compileSegment(const KDL::Segment& segment) {
     out.type = CompiledJoint::Type::Prismatic;
   }
   out.axis = axis;
+  out.detectPrincipalAxis();
   return out;
 }
 
@@ -123,8 +154,12 @@ void ArmChain::setPlanningLimits(const Eigen::VectorXd& lower, const Eigen::Vect
 }
 
 Eigen::Isometry3d ArmChain::fk(const double* q) const {
-  Eigen::Isometry3d pose = base_;
-  for (int j = 0; j < dof(); ++j) pose = pose * joints_[j].motion(q[j]);
+  Eigen::Matrix3d rotation = base_.linear();
+  Eigen::Vector3d position = base_.translation();
+  for (int j = 0; j < dof(); ++j) joints_[j].apply(q[j], rotation, position);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = rotation;
+  pose.translation() = position;
   return pose * tip_offset_;
 }
 
@@ -132,15 +167,19 @@ void ArmChain::fkWithJacobian(const double* q, Eigen::Isometry3d& tip, ArmJacobi
   const int n = dof();
   jac.resize(6, n);
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxArmDof> axes(3, n), points(3, n);
-  Eigen::Isometry3d pose = base_;
+  Eigen::Matrix3d rotation = base_.linear();
+  Eigen::Vector3d position = base_.translation();
   for (int j = 0; j < n; ++j) {
     const CompiledJoint& joint = joints_[j];
-    const Eigen::Isometry3d at_joint = pose * joint.origin;
-    axes.col(j) = at_joint.linear() * joint.axis;
-    points.col(j) = at_joint.translation();
-    pose = pose * joint.motion(q[j]);
+    const Eigen::Matrix3d at_joint = rotation * joint.origin.linear();
+    axes.col(j) = at_joint * joint.axis;
+    points.col(j) = position + rotation * joint.origin.translation();
+    joint.apply(q[j], rotation, position);
   }
-  tip = pose * tip_offset_;
+  tip = Eigen::Isometry3d::Identity();
+  tip.linear() = rotation;
+  tip.translation() = position;
+  tip = tip * tip_offset_;
   const Eigen::Vector3d p_tip = tip.translation();
   for (int j = 0; j < n; ++j) {
     const Eigen::Vector3d z = axes.col(j);

@@ -29,8 +29,15 @@ struct CompiledJoint {
   Type type = Type::Fixed;
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit, in the joint frame
+  // When the axis is +-x, +-y or +-z: its index and sign. A rotation about a
+  // coordinate axis only mixes two columns, which the chain's hot loop uses.
+  int principal_axis = -1;
+  double principal_sign = 1.0;
 
   Eigen::Isometry3d motion(double q) const;          // origin * joint motion
+  void detectPrincipalAxis();
+  // (R, p) <- (R, p) * origin * motion(q), without forming 4x4 products.
+  void apply(double q, Eigen::Matrix3d& rotation, Eigen::Vector3d& position) const;
 };
 
 class ArmChain {
