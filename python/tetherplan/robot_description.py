@@ -131,7 +131,18 @@ def load_description(path: Path) -> RobotDescription:
         raise TaskError(f"{path}: cannot read: {exc.strerror}") from exc
     doc = r.mapping(raw, "(top level)")
     name = r.string(r.require(doc, "name", ""), "name")
-    urdf_path = (path.parent / r.string(r.require(doc, "urdf", ""), "urdf")).resolve()
+    if "urdf_builder" in doc:
+        # Robots assembled from files another package ships (e.g. two Panda
+        # arms from pybullet_data): the URDF is written to a cache at load time.
+        from .robot_builders import build_urdf
+
+        builder = r.string(doc["urdf_builder"], "urdf_builder")
+        try:
+            urdf_path = build_urdf(builder, path.parent)
+        except (KeyError, ImportError, OSError) as exc:
+            r.fail("urdf_builder", f"cannot assemble the URDF with builder {builder!r}: {exc}")
+    else:
+        urdf_path = (path.parent / r.string(r.require(doc, "urdf", ""), "urdf")).resolve()
     if not urdf_path.is_file():
         r.fail("urdf", f"URDF file {urdf_path} does not exist")
 
@@ -160,6 +171,6 @@ def load_description(path: Path) -> RobotDescription:
     margin = r.number(doc.get("planning_limit_margin", 0.0), "planning_limit_margin")
     if margin < 0.0:
         r.fail("planning_limit_margin", f"expected a value >= 0, got {margin}")
-    known = {"name", "urdf", "arms", "fixed_joints", "planning_limit_margin", "gripper", "home"}
+    known = {"name", "urdf", "urdf_builder", "arms", "fixed_joints", "planning_limit_margin", "gripper", "home"}
     extra = {k: v for k, v in doc.items() if k not in known}
     return RobotDescription(path, name, urdf_path, arms, fixed, margin, extra)
