@@ -14,18 +14,24 @@ option(TETHERPLAN_BUILD_PYTHON "Build the pybind11 module tetherplan._core" ON)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
+find_package(fcl REQUIRED)
+find_package(ompl REQUIRED)
 
 add_library(tetherplan_core STATIC
   cpp/src/robot_model.cpp
   cpp/src/kinematics.cpp
   cpp/src/ik_solver.cpp
   cpp/src/rng.cpp
+  cpp/src/collision.cpp
+  cpp/src/motion.cpp
 )
 target_include_directories(tetherplan_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include
   ${orocos_kdl_INCLUDE_DIRS}
-  ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(tetherplan_core PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
+  ${urdfdom_INCLUDE_DIRS}
+  ${OMPL_INCLUDE_DIRS})
+target_link_libraries(tetherplan_core PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
+  fcl ${OMPL_LIBRARIES})
 target_compile_options(tetherplan_core PRIVATE -Wall -Wextra)
 
 if(TETHERPLAN_BUILD_PYTHON)
@@ -41,7 +47,9 @@ if(TETHERPLAN_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_executable(tetherplan_tests
     cpp/tests/test_robot_model.cpp
-    cpp/tests/test_ik.cpp)
+    cpp/tests/test_ik.cpp
+    cpp/tests/test_collision.cpp
+    cpp/tests/test_motion.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(tetherplan_tests PRIVATE
     TETHERPLAN_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python/tetherplan/models")

@@ -8,7 +8,8 @@ VPY        := $(VENV)/bin/python
 BUILD_DIR  := build/py
 OUT        ?= out
 APT_PACKAGES := g++ make cmake pkg-config libeigen3-dev libfcl-dev libccd-dev \
-                liborocos-kdl-dev liburdfdom-dev libompl-dev libboost-dev libgtest-dev
+                liborocos-kdl-dev liburdfdom-dev libompl-dev libboost-dev libgtest-dev \
+                libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 SUDO       := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CORE_SOURCES := $(shell find cpp -type f) CMakeLists.txt pyproject.toml
 
@@ -18,7 +19,7 @@ all: .stamp-install
 
 deps: .stamp-apt
 
-.stamp-apt:
+.stamp-apt: Makefile
 	@missing=""; for p in $(APT_PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \

@@ -78,3 +78,50 @@ def test_arms_are_mirror_images(nextage):
     for q in random_configurations(nextage, "right", 50, seed=31):
         np.testing.assert_allclose(nextage.fk("left", q * flip),
                                    mirror @ nextage.fk("right", q) @ hand, atol=1e-12)
+
+
+def test_wild_seed_is_clamped(nextage):
+    pose = nextage.fk("right", nextage.home("right"))
+    seed = nextage.home("right").copy()
+    seed[0] = 1e200
+    q = nextage.ik("right", pose, seed=seed)
+    assert q is not None
+    assert not np.isnan(nextage.ik_batch("right", pose[None], seeds=seed)).any()
+
+
+def test_single_call_matches_batch_row_zero(nextage):
+    qs = random_configurations(nextage, "left", 5, seed=41)
+    targets = nextage.fk_batch("left", qs)
+    np.testing.assert_array_equal(nextage.ik("left", targets[0], rng_seed=9),
+                                  nextage.ik_batch("left", targets, rng_seed=9)[0])
+
+
+def test_failure_reports_no_residual(nextage):
+    far = np.eye(4)
+    far[:3, 3] = [3.0, 0, 0]
+    q, info = nextage.ik_with_info("right", far, max_attempts=3)
+    assert q is None and not info["success"]
+    assert np.isnan(info["position_error"]) and np.isnan(info["rotation_error"])
+
+
+def test_continuous_joint_wraps_and_keeps_full_range(tmp_path, nextage):
+    import yaml
+
+    import tetherplan as tp
+
+    text = open(nextage.urdf_path).read()
+    start = text.index('<joint name="RARM_JOINT5" type="revolute">')
+    end = text.index("</joint>", start)
+    joint = text[start:end].replace('type="revolute"', 'type="continuous"')
+    (tmp_path / "nextage.urdf").write_text(text[:start] + joint + text[end:])
+    doc = yaml.safe_load(open(nextage.description.path))
+    (tmp_path / "robot.yaml").write_text(yaml.safe_dump(doc, sort_keys=False))
+    robot = tp.Robot.load(tmp_path / "robot.yaml")
+    lo, hi = robot.limits("right")
+    assert lo[5] == -np.pi and hi[5] == np.pi
+    q = robot.home("right").copy()
+    q[5] = np.pi - 1e-3
+    target = robot.fk("right", q)
+    solution = robot.ik("right", target, seed=q)
+    assert solution is not None
+    np.testing.assert_allclose(robot.fk("right", solution), target, atol=1e-5)

@@ -70,7 +70,7 @@ def test_bad_seed_and_options(nextage):
         nextage.ik_batch("right", np.stack([_pose()] * 2), seeds=np.zeros((3, 6)))
     with pytest.raises(ValueError, match=r"unknown IK option\(s\) \['attempts'\]"):
         nextage.ik("right", _pose(), attempts=3)
-    with pytest.raises(ValueError, match=r"rng_seed: expected a non-negative integer"):
+    with pytest.raises(ValueError, match=r"rng_seed: expected an integer in \[0, 2\*\*64\)"):
         nextage.ik("right", _pose(), rng_seed=-1)
 
 
@@ -172,3 +172,77 @@ def test_invalid_yaml(tmp_path):
     path.write_text("arms: [unclosed\n")
     with pytest.raises(tp.TaskError, match=r"bad.yaml: not valid YAML"):
         tp.Robot.load(path)
+
+
+def test_complex_and_none_entries_are_refused(nextage):
+    with pytest.raises(ValueError, match=r"q: expected 6 numbers"):
+        nextage.fk("right", np.zeros(6) + 1j)
+    with pytest.raises(ValueError, match=r"q: expected 6 numbers"):
+        nextage.fk("right", [None] * 6)
+
+
+def test_bad_ik_option_types(nextage):
+    for options, message in [({"max_attempts": 1.5}, "max_attempts: expected an integer"),
+                             ({"max_iterations": True}, "max_iterations: expected an integer"),
+                             ({"time_limit": None}, "time_limit: expected a non-negative number"),
+                             ({"position_tolerance": 0}, "position_tolerance: expected a positive number")]:
+        with pytest.raises(ValueError, match=message):
+            nextage.ik("right", _pose(), **options)
+    with pytest.raises(ValueError, match=r"rng_seed: expected an integer in"):
+        nextage.ik("right", _pose(), rng_seed=2**64)
+    with pytest.raises(ValueError, match=r"'seeds'"):
+        nextage.ik_batch("right", _pose()[None], seed=np.zeros(6))
+    with pytest.raises(ValueError, match=r"seeds: expected 6 numbers"):
+        nextage.ik_batch("right", _pose()[None], seeds=["a"] * 6)
+
+
+def test_load_with_a_non_path(tmp_path):
+    with pytest.raises(tp.TaskError, match=r"robot: expected a built-in robot name"):
+        tp.Robot.load(None)
+
+
+def test_fixed_joint_on_an_arm_chain(description_copy):
+    path = description_copy(lambda d: d["fixed_joints"].__setitem__("RARM_JOINT0", 0.5))
+    with pytest.raises(tp.TaskError, match=r"arms.right: joint RARM_JOINT0 is also in fixed_joints"):
+        tp.Robot.load(path)
+
+
+def test_joint_shared_by_two_arms(description_copy):
+    def share(d):
+        d["arms"]["right"]["base_link"] = "WAIST"
+        d["arms"]["left"]["base_link"] = "WAIST"
+        d["arms"]["right"]["joints"].insert(0, "CHEST_JOINT0")
+        d["arms"]["left"]["joints"].insert(0, "CHEST_JOINT0")
+        d["home"]["right"].insert(0, 0.0)
+        d["home"]["left"].insert(0, 0.0)
+        d["fixed_joints"].pop("CHEST_JOINT0")
+    with pytest.raises(tp.TaskError, match=r"arms.left: joint CHEST_JOINT0 is also in arms.right"):
+        tp.Robot.load(description_copy(share))
+
+
+def test_description_odd_yaml_values(description_copy, tmp_path):
+    path = description_copy(lambda d: d["arms"].__setitem__(1, d["arms"].pop("left")))
+    with pytest.raises(tp.TaskError, match=r"arms.1: arm names must be strings"):
+        tp.Robot.load(path)
+    path = description_copy(lambda d: d.__setitem__("planning_limit_margin", 10**400))
+    with pytest.raises(tp.TaskError, match=r"planning_limit_margin: expected a finite number"):
+        tp.Robot.load(path)
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(b"name: \xff\xfe\n")
+    with pytest.raises(tp.TaskError, match=r"binary.yaml: not a text \(UTF-8\) file"):
+        tp.Robot.load(binary)
+
+
+def test_zero_joint_axis_names_the_file(description_copy, nextage):
+    text = open(nextage.urdf_path).read().replace('<axis xyz="1 0 0"/>', '<axis xyz="0 0 0"/>', 1)
+    with pytest.raises(tp.TaskError, match=r"nextage.urdf: joint '.*' has a zero-length axis"):
+        tp.Robot.load(description_copy(urdf_text=text))
+
+
+def test_demo_output_path_is_a_file(tmp_path, capsys):
+    from tetherplan.cli import main
+
+    blocker = tmp_path / "taken"
+    blocker.write_text("")
+    assert main(["demo", "--out", str(blocker)]) == 1
+    assert "Traceback" not in capsys.readouterr().err

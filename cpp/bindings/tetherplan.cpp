@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <map>
 #include <vector>
 
 #include <pybind11/eigen.h>
@@ -10,7 +11,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "tetherplan/collision.hpp"
 #include "tetherplan/ik_solver.hpp"
+#include "tetherplan/motion.hpp"
 #include "tetherplan/rng.hpp"
 #include "tetherplan/robot_model.hpp"
 
@@ -122,14 +125,14 @@ py::tuple ikOne(const RobotModel& model, const std::string& arm_name, const Arra
   IkResult result;
   {
     py::gil_scoped_release release;
-    result = solver(arm, target, seed_ptr, rng_seed, options);
+    result = solver(arm, target, seed_ptr, Rng::derive(rng_seed, 0), options);
   }
   py::object q = result.success ? py::object(toArray(result.q)) : py::object(py::none());
   return py::make_tuple(q, ikInfo(result));
 }
 
-// Solves every pose of a (N,4,4) stack; the item seed is derived from the
-// batch seed and the item index so that results do not depend on batching.
+// Solves every pose of a (N,4,4) stack; item i's random stream is seeded from
+// (rng_seed, i), so a single ik() call matches row 0 of a batch.
 // Returns (q, success, attempts, seconds per item) so that benchmarks can
 // time each solve without Python's call overhead.
 py::tuple ikMany(const RobotModel& model, const std::string& arm_name, const Array& poses,
@@ -184,6 +187,68 @@ py::tuple ikMany(const RobotModel& model, const std::string& arm_name, const Arr
   return py::make_tuple(q_out, ok, attempts, seconds);
 }
 
+
+Shape shapeFromDict(const py::dict& d, const std::string& what) {
+  if (!d.contains("kind")) throw std::invalid_argument(what + ": shape needs a 'kind'");
+  const std::string kind = d["kind"].cast<std::string>();
+  Eigen::Vector3d dims = Eigen::Vector3d::Zero();
+  if (d.contains("dims")) {
+    const std::vector<double> v = d["dims"].cast<std::vector<double>>();
+    for (size_t i = 0; i < std::min<size_t>(3, v.size()); ++i) dims[i] = v[i];
+  }
+  if (kind == "box") return Shape::box(dims);
+  if (kind == "cylinder") return Shape::cylinder(dims[0], dims[1]);
+  if (kind == "sphere") return Shape::sphere(dims[0]);
+  if (kind == "capsule") return Shape::capsule(dims[0], dims[1]);
+  if (kind == "mesh" || kind == "convex") {
+    const Array vertices = d["vertices"].cast<Array>();
+    const py::array_t<int, py::array::c_style | py::array::forcecast> triangles =
+        d["triangles"].cast<py::array_t<int, py::array::c_style | py::array::forcecast>>();
+    requireShape(vertices, {-1, 3}, what + ": mesh vertices");
+    if (triangles.ndim() != 2 || triangles.shape(1) != 3) {
+      throw std::invalid_argument(what + ": mesh triangles must have shape (M, 3)");
+    }
+    std::vector<Eigen::Vector3d> vs(vertices.shape(0));
+    for (py::ssize_t i = 0; i < vertices.shape(0); ++i) {
+      vs[i] = Eigen::Vector3d(vertices.data() + 3 * i);
+    }
+    std::vector<Eigen::Vector3i> ts(triangles.shape(0));
+    for (py::ssize_t i = 0; i < triangles.shape(0); ++i) {
+      ts[i] = Eigen::Vector3i(triangles.data() + 3 * i);
+    }
+    return kind == "mesh" ? Shape::mesh(std::move(vs), std::move(ts))
+                          : Shape::convex(std::move(vs), std::move(ts));
+  }
+  throw std::invalid_argument(what + ": unknown shape kind '" + kind +
+                              "' (expected box, cylinder, sphere, capsule, mesh or convex)");
+}
+
+Eigen::Isometry3d poseArg(const Array& a, const std::string& what) {
+  requireShape(a, {4, 4}, what);
+  return rigidFromRowMajor(a.data(), what);
+}
+
+const double* armsVector(const CollisionScene& scene, const Array& q, const std::string& what) {
+  return jointVector(q, scene.totalArmDof(), what);
+}
+
+CablePolyline cableArg(const py::object& cable, Array& storage) {
+  CablePolyline out;
+  if (cable.is_none()) return out;
+  storage = cable.cast<Array>();
+  requireShape(storage, {-1, 3}, "cable");
+  if (storage.shape(0) < 2) throw std::invalid_argument("cable needs at least 2 points");
+  out.points = storage.data();
+  out.count = static_cast<int>(storage.shape(0));
+  return out;
+}
+
+py::list pairList(const std::vector<NamePair>& pairs) {
+  py::list out;
+  for (const NamePair& p : pairs) out.append(py::make_tuple(p.first, p.second));
+  return out;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -212,10 +277,28 @@ PYBIND11_MODULE(_core, m) {
         d["child_link"] = j.child_link;
         d["movable"] = j.movable;
         d["continuous"] = j.continuous;
+        d["prismatic"] = j.prismatic;
         d["lower"] = j.lower;
         d["upper"] = j.upper;
         return d;
       })
+      .def("collision_elements", [](const RobotModel& self) {
+        py::list out;
+        for (const CollisionElement& e : self.collisionElements()) {
+          py::dict d;
+          static const char* kinds[] = {"box", "cylinder", "sphere", "mesh"};
+          d["link"] = e.link;
+          d["kind"] = kinds[static_cast<int>(e.kind)];
+          d["dims"] = std::vector<double>{e.dims.x(), e.dims.y(), e.dims.z()};
+          d["origin"] = Eigen::Matrix4d(e.origin.matrix());
+          d["mesh_filename"] = e.mesh_filename;
+          d["mesh_scale"] = std::vector<double>{e.mesh_scale.x(), e.mesh_scale.y(), e.mesh_scale.z()};
+          out.append(d);
+        }
+        return out;
+      })
+      .def("parent_link", &RobotModel::parentLink)
+      .def("arm_tip_link", &RobotModel::armTipLink)
       .def("set_joint_position", &RobotModel::setJointPosition)
       .def("joint_positions", [](const RobotModel& self) { return Eigen::VectorXd(self.jointPositions()); })
       .def("add_arm", [](RobotModel& self, const std::string& arm, const std::string& base,
@@ -320,4 +403,174 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("arm"), py::arg("poses"), py::arg("rng_seed") = 0, py::arg("max_attempts") = 100,
          py::arg("max_iterations") = 40, py::arg("position_tolerance") = 1e-5,
          py::arg("rotation_tolerance") = 1e-4);
+
+  py::class_<CollisionScene>(m, "CollisionScene")
+      .def(py::init<const RobotModel&>(), py::arg("model"))
+      .def_property_readonly("total_arm_dof", &CollisionScene::totalArmDof)
+      .def("add_link_shape", [](CollisionScene& self, const std::string& link, const py::dict& shape,
+                                const Array& offset) {
+        self.addLinkShape(link, shapeFromDict(shape, "link " + link), poseArg(offset, "offset"));
+      })
+      .def("allow_collision", &CollisionScene::allowCollision)
+      .def("disallow_collision", &CollisionScene::disallowCollision)
+      .def("is_allowed", &CollisionScene::isAllowed)
+      .def("allowed_pairs", [](const CollisionScene& self) { return pairList(self.allowedPairs()); })
+      .def("add_object", [](CollisionScene& self, const std::string& name, const py::list& shapes,
+                            const py::list& offsets, const Array& pose) {
+        std::vector<Shape> ss;
+        std::vector<Eigen::Isometry3d> os;
+        for (size_t i = 0; i < shapes.size(); ++i) {
+          ss.push_back(shapeFromDict(shapes[i].cast<py::dict>(), "object " + name));
+        }
+        for (size_t i = 0; i < offsets.size(); ++i) {
+          os.push_back(poseArg(offsets[i].cast<Array>(), "offsets[" + std::to_string(i) + "]"));
+        }
+        self.addObject(name, ss, os, poseArg(pose, "pose"));
+      })
+      .def("set_object_pose", [](CollisionScene& self, const std::string& name, const Array& pose) {
+        self.setObjectPose(name, poseArg(pose, "pose"));
+      })
+      .def("attach_object", [](CollisionScene& self, const std::string& name, const std::string& arm,
+                               const Array& object_in_tcp, const std::vector<std::string>& touch) {
+        self.attachObject(name, arm, poseArg(object_in_tcp, "object_in_tcp"), touch);
+      })
+      .def("detach_object", [](CollisionScene& self, const std::string& name, const Array& arm_q) {
+        self.detachObject(name, armsVector(self, arm_q, "q"));
+      })
+      .def("remove_object", &CollisionScene::removeObject)
+      .def("object_names", &CollisionScene::objectNames)
+      .def("link_names_with_geometry", &CollisionScene::linkNamesWithGeometry)
+      .def("set_cable_options", &CollisionScene::setCableOptions, py::arg("radius"),
+           py::arg("tail_trim"), py::arg("ignore"))
+      .def_property_readonly("check_count", &CollisionScene::checkCount)
+      .def_property_readonly("narrow_phase_count", &CollisionScene::narrowPhaseCount)
+      .def("is_valid", [](CollisionScene& self, const Array& q, const py::object& cable) {
+        Array storage;
+        const double* qp = armsVector(self, q, "q");
+        const CablePolyline c = cableArg(cable, storage);
+        py::gil_scoped_release release;
+        return self.isValid(qp, c);
+      }, py::arg("q"), py::arg("cable") = py::none())
+      .def("collisions", [](CollisionScene& self, const Array& q, const py::object& cable) {
+        Array storage;
+        const double* qp = armsVector(self, q, "q");
+        const CablePolyline c = cableArg(cable, storage);
+        std::vector<NamePair> pairs;
+        {
+          py::gil_scoped_release release;
+          pairs = self.collisions(qp, c);
+        }
+        return pairList(pairs);
+      }, py::arg("q"), py::arg("cable") = py::none())
+      .def("distance", [](CollisionScene& self, const Array& q, const py::object& cable) {
+        Array storage;
+        const double* qp = armsVector(self, q, "q");
+        const CablePolyline c = cableArg(cable, storage);
+        DistanceAnswer d;
+        {
+          py::gil_scoped_release release;
+          d = self.distance(qp, c);
+        }
+        py::dict out;
+        out["distance"] = d.distance;
+        out["in_collision"] = d.in_collision;
+        out["pair"] = py::make_tuple(d.pair.first, d.pair.second);
+        out["points"] = py::make_tuple(Eigen::Vector3d(d.point_a), Eigen::Vector3d(d.point_b));
+        return out;
+      }, py::arg("q"), py::arg("cable") = py::none())
+      .def("check_path", [](CollisionScene& self, const Array& qs, const py::object& cables) {
+        const int n = self.totalArmDof();
+        requireShape(qs, {-1, n}, "qs");
+        const py::ssize_t count = qs.shape(0);
+        Array cable_storage;
+        int k = 0;
+        if (!cables.is_none()) {
+          cable_storage = cables.cast<Array>();
+          requireShape(cable_storage, {count, -1, 3}, "cables");
+          k = static_cast<int>(cable_storage.shape(1));
+          if (k < 2) throw std::invalid_argument("cables need at least 2 points per state");
+        }
+        for (py::ssize_t i = 0; i < count * n; ++i) {
+          if (!std::isfinite(qs.data()[i])) {
+            throw std::invalid_argument("qs row " + std::to_string(i / n) + " contains NaN or inf");
+          }
+        }
+        py::array_t<bool> ok({count});
+        std::vector<std::vector<NamePair>> pairs(count);
+        bool* okp = ok.mutable_data();
+        {
+          py::gil_scoped_release release;
+          for (py::ssize_t i = 0; i < count; ++i) {
+            CablePolyline c;
+            if (k) {
+              c.points = cable_storage.data() + static_cast<py::ssize_t>(3) * k * i;
+              c.count = k;
+            }
+            okp[i] = self.isValid(qs.data() + n * i, c);
+            if (!okp[i]) pairs[i] = self.collisions(qs.data() + n * i, c);
+          }
+        }
+        py::list named;
+        for (const auto& p : pairs) named.append(pairList(p));
+        return py::make_tuple(ok, named);
+      }, py::arg("qs"), py::arg("cables") = py::none())
+      .def("robot_contact_counts", [](CollisionScene& self, const Array& qs) {
+        const int n = self.totalArmDof();
+        requireShape(qs, {-1, n}, "qs");
+        std::map<NamePair, int> counts;
+        {
+          py::gil_scoped_release release;
+          for (py::ssize_t i = 0; i < qs.shape(0); ++i) {
+            for (const NamePair& p : self.allRobotContacts(qs.data() + n * i)) ++counts[p];
+          }
+        }
+        py::dict out;
+        for (const auto& [p, c] : counts) out[py::make_tuple(p.first, p.second)] = c;
+        return out;
+      })
+      .def("plan_arm", [](CollisionScene& self, const std::string& arm, const Array& start,
+                          const Array& goal, const Array& all_arms, const py::object& other_path,
+                          double resolution, double time_limit, uint64_t seed, int shortcut_rounds) {
+        PlanRequest request;
+        request.arm = arm;
+        const int dof = self.model().arm(arm).dof();
+        const double* s = jointVector(start, dof, "q_start");
+        const double* g = jointVector(goal, dof, "q_goal");
+        const double* o = armsVector(self, all_arms, "q_other");
+        request.start.assign(s, s + dof);
+        request.goal.assign(g, g + dof);
+        request.all_arms.assign(o, o + self.totalArmDof());
+        if (!other_path.is_none()) {
+          const Array path = other_path.cast<Array>();
+          requireShape(path, {-1, self.totalArmDof()}, "other_path");
+          for (py::ssize_t i = 0; i < path.shape(0); ++i) {
+            request.other_path.emplace_back(path.data() + i * self.totalArmDof(),
+                                            path.data() + (i + 1) * self.totalArmDof());
+          }
+        }
+        request.resolution = resolution;
+        request.time_limit = time_limit;
+        request.seed = seed;
+        request.shortcut_rounds = shortcut_rounds;
+        PlanResult r;
+        {
+          py::gil_scoped_release release;
+          r = planArm(self, request);
+        }
+        py::dict out;
+        out["success"] = r.success;
+        out["reason"] = r.reason;
+        Array path({static_cast<py::ssize_t>(r.path.size()), static_cast<py::ssize_t>(dof)});
+        for (size_t i = 0; i < r.path.size(); ++i) {
+          std::copy(r.path[i].begin(), r.path[i].end(), path.mutable_data() + i * dof);
+        }
+        out["path"] = path;
+        out["waypoints"] = r.waypoints;
+        out["direct"] = r.direct;
+        out["validity_checks"] = r.validity_checks;
+        out["seconds"] = r.seconds;
+        return out;
+      }, py::arg("arm"), py::arg("q_start"), py::arg("q_goal"), py::arg("q_all"),
+         py::arg("other_path") = py::none(), py::arg("resolution") = 0.02,
+         py::arg("time_limit") = 1.0, py::arg("seed") = 0, py::arg("shortcut_rounds") = 100);
 }

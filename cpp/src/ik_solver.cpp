@@ -21,9 +21,10 @@ constexpr double kStallRatio = 0.1;
 void keepInLimits(const ArmChain& arm, ArmVector& q) {
   for (int j = 0; j < arm.dof(); ++j) {
     if (arm.continuous()[j]) {
-      q[j] = std::remainder(q[j], 2.0 * M_PI);
+      q[j] = std::remainder(q[j], 2.0 * M_PI);  // a continuous joint wraps, it has no stop
+    } else {
+      q[j] = std::min(std::max(q[j], arm.lower()[j]), arm.upper()[j]);
     }
-    q[j] = std::min(std::max(q[j], arm.lower()[j]), arm.upper()[j]);
   }
 }
 
@@ -117,21 +118,28 @@ IkResult restartLoop(const ArmChain& arm, const double* seed, uint64_t rng_seed,
   Rng rng(rng_seed);
   IkResult best;
   best.q = ArmVector::Zero(n);
+  best.position_error = best.rotation_error = NAN;
   double best_distance = INFINITY;
+  // Distances are measured to the seed as clamped into the limits: a wild
+  // seed (1e200) would otherwise make every distance inf and lose solutions.
+  ArmVector seed_in_limits(n);
+  if (seed != nullptr) {
+    seed_in_limits = Eigen::Map<const Eigen::VectorXd>(seed, n);
+    keepInLimits(arm, seed_in_limits);
+  }
   int solutions = 0;
   const auto started = Clock::now();
   ArmVector q(n);
   for (int a = 0; a < options.max_attempts; ++a) {
     if (a == 0 && seed != nullptr) {
-      q = Eigen::Map<const Eigen::VectorXd>(seed, n);
+      q = seed_in_limits;
     } else {
       randomConfiguration(arm, rng, q);
     }
     ++best.attempts;
     Eigen::Matrix<double, 6, 1> err;
     if (attempt(q, best.iterations, err)) {
-      const double distance =
-          seed == nullptr ? 0.0 : (q - Eigen::Map<const Eigen::VectorXd>(seed, n)).norm();
+      const double distance = seed == nullptr ? 0.0 : (q - seed_in_limits).norm();
       if (distance < best_distance) {
         best_distance = distance;
         best.success = true;

@@ -35,9 +35,12 @@ Eigen::Isometry3d CompiledJoint::motion(double q) const {
 }
 
 void CompiledJoint::detectPrincipalAxis() {
+  // Only an axis whose other two components are zero to rounding takes the
+  // fast path; a slightly tilted axis must keep its tilt.
   principal_axis = -1;
   for (int i = 0; i < 3; ++i) {
-    if (std::abs(std::abs(axis[i]) - 1.0) < 1e-15) {
+    const double others = std::abs(axis[(i + 1) % 3]) + std::abs(axis[(i + 2) % 3]);
+    if (others < 1e-15) {
       principal_axis = i;
       principal_sign = axis[i] > 0.0 ? 1.0 : -1.0;
     }

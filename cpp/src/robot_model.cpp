@@ -58,6 +58,54 @@ KDL::Joint toKdlJoint(const urdf::Joint& joint, const KDL::Frame& parent_to_join
   }
 }
 
+Eigen::Isometry3d toEigenPose(const urdf::Pose& pose) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  const urdf::Rotation& r = pose.rotation;
+  out.linear() = Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix();
+  out.translation() << pose.position.x, pose.position.y, pose.position.z;
+  return out;
+}
+
+void collectCollisions(const urdf::Link& link, const std::string& source,
+                       std::vector<CollisionElement>& out) {
+  for (const urdf::CollisionSharedPtr& collision : link.collision_array) {
+    if (!collision || !collision->geometry) continue;
+    CollisionElement e;
+    e.link = link.name;
+    e.origin = toEigenPose(collision->origin);
+    const urdf::Geometry& g = *collision->geometry;
+    switch (g.type) {
+      case urdf::Geometry::BOX: {
+        const auto& box = static_cast<const urdf::Box&>(g);
+        e.kind = CollisionElement::Kind::Box;
+        e.dims << box.dim.x, box.dim.y, box.dim.z;
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& cyl = static_cast<const urdf::Cylinder&>(g);
+        e.kind = CollisionElement::Kind::Cylinder;
+        e.dims << cyl.radius, cyl.length, 0.0;
+        break;
+      }
+      case urdf::Geometry::SPHERE: {
+        e.kind = CollisionElement::Kind::Sphere;
+        e.dims << static_cast<const urdf::Sphere&>(g).radius, 0.0, 0.0;
+        break;
+      }
+      case urdf::Geometry::MESH: {
+        const auto& mesh = static_cast<const urdf::Mesh&>(g);
+        e.kind = CollisionElement::Kind::Mesh;
+        e.mesh_filename = mesh.filename;
+        e.mesh_scale << mesh.scale.x, mesh.scale.y, mesh.scale.z;
+        break;
+      }
+      default:
+        throw ModelError(source + ": link '" + link.name + "' has an unsupported collision geometry");
+    }
+    out.push_back(e);
+  }
+}
+
 }  // namespace
 
 RobotModel RobotModel::fromUrdfFile(const std::string& path) {
@@ -100,6 +148,8 @@ void RobotModel::build(const std::string& xml, const std::string& source) {
 
   link_names_.push_back(root_link_);
   link_index_[root_link_] = 0;
+  parent_link_[root_link_] = "";
+  collectCollisions(*root, source, collision_elements_);
   steps_.push_back(TreeStep{0, -1, -1, CompiledJoint{}});
 
   // Depth-first so that every parent is posed before its children.
@@ -121,6 +171,7 @@ void RobotModel::build(const std::string& xml, const std::string& source) {
                          joint->type == urdf::Joint::CONTINUOUS ||
                          joint->type == urdf::Joint::PRISMATIC;
           info.continuous = joint->type == urdf::Joint::CONTINUOUS;
+          info.prismatic = joint->type == urdf::Joint::PRISMATIC;
           if (info.continuous) {
             info.lower = -M_PI;
             info.upper = M_PI;
@@ -141,13 +192,19 @@ void RobotModel::build(const std::string& xml, const std::string& source) {
           TreeStep step;
           step.link = static_cast<int>(link_names_.size());
           step.parent = link_index_.at(link->name);
-          step.joint = compileSegment(segment);
+          try {
+            step.joint = compileSegment(segment);
+          } catch (const std::invalid_argument& e) {
+            throw ModelError(source + ": " + e.what());
+          }
           if (info.movable) {
             step.joint_slot = static_cast<int>(movable_names_.size());
             movable_index_[info.name] = step.joint_slot;
             movable_names_.push_back(info.name);
           }
           link_index_[child->name] = step.link;
+          parent_link_[child->name] = link->name;
+          collectCollisions(*child, source, collision_elements_);
           link_names_.push_back(child->name);
           steps_.push_back(step);
           visit(child);
@@ -158,6 +215,29 @@ void RobotModel::build(const std::string& xml, const std::string& source) {
 }
 
 bool RobotModel::hasLink(const std::string& link) const { return link_index_.count(link) > 0; }
+
+int RobotModel::linkIndex(const std::string& link) const {
+  auto it = link_index_.find(link);
+  return it == link_index_.end() ? -1 : it->second;
+}
+
+const std::string& RobotModel::parentLink(const std::string& link) const {
+  auto it = parent_link_.find(link);
+  if (it == parent_link_.end()) {
+    throw std::invalid_argument(source_ + ": no link named '" + link + "'");
+  }
+  return it->second;
+}
+
+const std::string& RobotModel::armTipLink(const std::string& arm_name) const {
+  arm(arm_name);
+  return arm_tip_links_[arm_index_.at(arm_name)];
+}
+
+const std::string& RobotModel::armBaseLink(const std::string& arm_name) const {
+  arm(arm_name);
+  return arm_base_links_[arm_index_.at(arm_name)];
+}
 
 int RobotModel::movableJointIndex(const std::string& joint) const {
   auto it = movable_index_.find(joint);
@@ -265,6 +345,7 @@ const ArmChain& RobotModel::addArm(const std::string& arm_name, const std::strin
   Eigen::VectorXd upper = Eigen::Map<Eigen::VectorXd>(hi.data(), hi.size());
   arms_.emplace_back(arm_name, chain, names, lower, upper, continuous);
   arm_base_links_.push_back(base_link);
+  arm_tip_links_.push_back(tip_link);
   arm_index_[arm_name] = static_cast<int>(arms_.size()) - 1;
   refreshArmBases();
   return arms_.back();

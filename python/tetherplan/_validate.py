@@ -8,11 +8,20 @@ import numpy as np
 RIGID_TOLERANCE = 1e-6
 
 
-def joint_vector(value, dof: int, name: str) -> np.ndarray:
+def _real_array(value, name: str, expected: str) -> np.ndarray:
+    """A float array, refusing complex numbers and non-numbers (None, strings)
+    instead of letting numpy drop imaginary parts or turn None into NaN."""
     try:
-        q = np.asarray(value, dtype=float)
+        raw = np.asarray(value)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected {dof} numbers, got {value!r}") from exc
+        raise ValueError(f"{name}: expected {expected}") from exc
+    if raw.dtype.kind not in "biuf":
+        raise ValueError(f"{name}: expected {expected}, got {value!r}"[:300])
+    return raw.astype(float)
+
+
+def joint_vector(value, dof: int, name: str) -> np.ndarray:
+    q = _real_array(value, name, f"{dof} numbers")
     if q.shape != (dof,):
         raise ValueError(f"{name}: expected shape ({dof},), got {q.shape}")
     if not np.all(np.isfinite(q)):
@@ -21,10 +30,7 @@ def joint_vector(value, dof: int, name: str) -> np.ndarray:
 
 
 def joint_matrix(value, dof: int, name: str) -> np.ndarray:
-    try:
-        q = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected an (N, {dof}) array of numbers") from exc
+    q = _real_array(value, name, f"an (N, {dof}) array of numbers")
     if q.ndim != 2 or q.shape[1] != dof:
         raise ValueError(f"{name}: expected shape (N, {dof}), got {q.shape}")
     bad = ~np.all(np.isfinite(q), axis=1)
@@ -47,10 +53,7 @@ def _rigid_problem(m: np.ndarray) -> str | None:
 
 
 def pose(value, name: str) -> np.ndarray:
-    try:
-        m = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected a 4x4 homogeneous transform") from exc
+    m = _real_array(value, name, "a 4x4 homogeneous transform")
     if m.shape != (4, 4):
         raise ValueError(f"{name}: expected shape (4, 4), got {m.shape}")
     problem = _rigid_problem(m)
@@ -60,10 +63,7 @@ def pose(value, name: str) -> np.ndarray:
 
 
 def pose_stack(value, name: str) -> np.ndarray:
-    try:
-        m = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected an (N, 4, 4) array of transforms") from exc
+    m = _real_array(value, name, "an (N, 4, 4) array of transforms")
     if m.ndim != 3 or m.shape[1:] != (4, 4):
         raise ValueError(f"{name}: expected shape (N, 4, 4), got {m.shape}")
     r = m[:, :3, :3]

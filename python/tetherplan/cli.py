@@ -46,6 +46,9 @@ def main(argv=None) -> int:
     except PlanningError as exc:
         print(f"tetherplan: planning failed: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        print(f"tetherplan: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

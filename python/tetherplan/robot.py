@@ -31,6 +31,7 @@ class Robot:
         except ValueError as exc:
             raise TaskError(str(exc)) from exc
         self._check_links_and_joints()
+        self._check_joint_roles()
         for name, arm in description.arms.items():
             try:
                 self._model.add_arm(name, arm.base_link, arm.tcp_link)
@@ -44,8 +45,13 @@ class Robot:
                     f"{list(arm.joints)}"
                 )
             lo, hi = self._model.arm_urdf_limits(name)
+            # The margin is an angle: continuous joints have no stops to keep
+            # away from and prismatic joints are in metres, so both keep
+            # their URDF range.
+            angular = np.array([not (self._model.joint_info(j)["continuous"] or
+                                     self._model.joint_info(j)["prismatic"]) for j in arm.joints])
             margin = description.planning_limit_margin
-            lo_p, hi_p = lo + margin, hi - margin
+            lo_p, hi_p = lo + margin * angular, hi - margin * angular
             if np.any(lo_p > hi_p):
                 j = int(np.argmax(lo_p > hi_p))
                 raise TaskError(
@@ -66,6 +72,14 @@ class Robot:
                 self._model.set_joint_position(joint, value)
             except ValueError as exc:
                 raise TaskError(f"{description.path}: fixed_joints.{joint}: {exc}") from exc
+        # Fingers are not planned; they are held open so that collision
+        # checks see the widest hand.
+        for name, arm in description.arms.items():
+            for joint in arm.gripper.joints if arm.gripper else ():
+                try:
+                    self._model.set_joint_position(joint, self._model.joint_info(joint)["upper"])
+                except ValueError as exc:
+                    raise TaskError(f"{description.path}: gripper.{name}.joints: {exc}") from exc
 
     def _check_links_and_joints(self) -> None:
         d = self.description
@@ -87,9 +101,38 @@ class Robot:
                     f"{d.path}: fixed_joints.{joint}: no movable joint of that name in the URDF"
                 )
 
+    def _check_joint_roles(self) -> None:
+        """A joint is planned by one arm, or held fixed, or a finger: never two
+        of these, or the arms would disagree about where the links are."""
+        d = self.description
+        owner: dict[str, str] = {}
+        for joint in d.fixed_joints:
+            owner[joint] = "fixed_joints"
+        for name, arm in d.arms.items():
+            chain = self._chain_joints(arm.base_link, arm.tcp_link)
+            roles = [(j, f"arms.{name}") for j in chain]
+            roles += [(j, f"gripper.{name}.joints") for j in (arm.gripper.joints if arm.gripper else ())]
+            for joint, role in roles:
+                if joint in owner and owner[joint] != role:
+                    raise TaskError(f"{d.path}: {role}: joint {joint} is also in {owner[joint]}")
+                owner[joint] = role
+
+    def _chain_joints(self, base: str, tip: str) -> list[str]:
+        joints, link = [], tip
+        movable = set(self._model.movable_joint_names())
+        by_child = {self._model.joint_info(j)["child_link"]: j for j in self._model.joint_names()}
+        while link != base and link in by_child:
+            joint = by_child[link]
+            if joint in movable:
+                joints.append(joint)
+            link = self._model.joint_info(joint)["parent_link"]
+        return joints[::-1]
+
     @classmethod
     def load(cls, name_or_path: str | Path = "nextage") -> "Robot":
         """A built-in robot by name ("nextage") or a robot description YAML path."""
+        if not isinstance(name_or_path, (str, Path)):
+            raise TaskError(f"robot: expected a built-in robot name or a description path, got {name_or_path!r}")
         return cls(load_description(resolve_description_path(name_or_path)))
 
     # -- description -----------------------------------------------------
@@ -212,8 +255,7 @@ class Robot:
         dof = self.dof(arm)
         poses = check.pose_stack(poses, "poses")
         if seeds is not None:
-            seeds = np.asarray(seeds, dtype=float)
-            seeds = (check.joint_vector(seeds, dof, "seeds") if seeds.ndim == 1
+            seeds = (check.joint_vector(seeds, dof, "seeds") if np.ndim(seeds) == 1
                      else check.joint_matrix(seeds, dof, "seeds"))
             if seeds.ndim == 2 and seeds.shape[0] != poses.shape[0]:
                 raise ValueError(f"seeds: expected {poses.shape[0]} rows (one per pose), got {seeds.shape[0]}")
@@ -225,13 +267,26 @@ class Robot:
 
 
 def _rng_seed(value) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
-        raise ValueError(f"rng_seed: expected a non-negative integer, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 <= value < 2**64:
+        raise ValueError(f"rng_seed: expected an integer in [0, 2**64), got {value!r}")
     return int(value)
 
 
 def _ik_options(options: dict) -> dict:
     unknown = set(options) - set(IK_DEFAULTS)
     if unknown:
-        raise ValueError(f"unknown IK option(s) {sorted(unknown)}; known: {sorted(IK_DEFAULTS)}")
-    return {**IK_DEFAULTS, **options}
+        hint = " (the batch seeds argument is 'seeds')" if "seed" in unknown else ""
+        raise ValueError(f"unknown IK option(s) {sorted(unknown)}; known: {sorted(IK_DEFAULTS)}{hint}")
+    merged = {**IK_DEFAULTS, **options}
+    for key in ("max_attempts", "max_iterations"):
+        v = merged[key]
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 1 <= v < 2**31:
+            raise ValueError(f"{key}: expected an integer >= 1, got {v!r}")
+        merged[key] = int(v)
+    for key in ("position_tolerance", "rotation_tolerance", "time_limit"):
+        v = merged[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or not np.isfinite(v) or v < 0 \
+                or (v == 0 and key != "time_limit"):
+            raise ValueError(f"{key}: expected a {'non-negative' if key == 'time_limit' else 'positive'} number, got {v!r}")
+        merged[key] = float(v)
+    return merged

@@ -75,7 +75,13 @@ class _Reader:
         return value
 
     def number(self, value, key: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(key, f"expected a finite number, got {value!r}")
+        try:
+            finite = math.isfinite(value)
+        except OverflowError:  # an integer too large for a float
+            finite = False
+        if not finite:
             self.fail(key, f"expected a finite number, got {value!r}")
         return float(value)
 
@@ -127,6 +133,8 @@ def load_description(path: Path) -> RobotDescription:
         raw = yaml.safe_load(path.read_text())
     except yaml.YAMLError as exc:
         raise TaskError(f"{path}: not valid YAML: {exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise TaskError(f"{path}: not a text (UTF-8) file") from exc
     except OSError as exc:
         raise TaskError(f"{path}: cannot read: {exc.strerror}") from exc
     doc = r.mapping(raw, "(top level)")
@@ -144,7 +152,7 @@ def load_description(path: Path) -> RobotDescription:
     else:
         urdf_path = (path.parent / r.string(r.require(doc, "urdf", ""), "urdf")).resolve()
     if not urdf_path.is_file():
-        r.fail("urdf", f"URDF file {urdf_path} does not exist")
+        r.fail("urdf", f"URDF file {urdf_path} does not exist or is not a file")
 
     grippers = r.mapping(doc.get("gripper", {}), "gripper")
     homes = r.mapping(r.require(doc, "home", ""), "home")
@@ -154,6 +162,8 @@ def load_description(path: Path) -> RobotDescription:
     arms: dict[str, ArmSpec] = {}
     for arm_name, spec in arms_raw.items():
         key = f"arms.{arm_name}"
+        if not isinstance(arm_name, str):
+            r.fail(key, f"arm names must be strings, got {type(arm_name).__name__} {arm_name!r}")
         spec = r.mapping(spec, key)
         joints = r.strings(r.require(spec, "joints", key), f"{key}.joints")
         if arm_name not in homes:

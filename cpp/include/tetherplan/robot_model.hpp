@@ -21,12 +21,25 @@ class ModelError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// One <collision> element of a URDF link. Meshes are named, not loaded: the
+// Python side reads them (trimesh) and hands vertices to the collision scene.
+struct CollisionElement {
+  enum class Kind { Box, Cylinder, Sphere, Mesh };
+  std::string link;
+  Kind kind = Kind::Box;
+  Eigen::Vector3d dims = Eigen::Vector3d::Zero();  // box: sizes; cylinder: (radius, length, 0); sphere: (radius, 0, 0)
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in the link frame
+  std::string mesh_filename;
+  Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();
+};
+
 struct JointInfo {
   std::string name;
   std::string parent_link;
   std::string child_link;
   bool movable = false;  // revolute, continuous or prismatic
   bool continuous = false;
+  bool prismatic = false;
   double lower = 0.0;
   double upper = 0.0;
 };
@@ -48,6 +61,10 @@ class RobotModel {
   int movableJointIndex(const std::string& joint) const;  // -1 when unknown
   const JointInfo& joint(const std::string& name) const;
   const KDL::Tree& tree() const { return *tree_; }
+  const std::vector<CollisionElement>& collisionElements() const { return collision_elements_; }
+  int linkIndex(const std::string& link) const;  // -1 when unknown
+  // The link's parent link, or "" for the root.
+  const std::string& parentLink(const std::string& link) const;
 
   // Values of joints that are not planned (waist, head, fingers). Setting one
   // re-poses the bases of the arms that sit downstream of it.
@@ -59,6 +76,8 @@ class RobotModel {
   const ArmChain& addArm(const std::string& arm, const std::string& base_link,
                          const std::string& tip_link);
   const ArmChain& arm(const std::string& arm) const;
+  const std::string& armTipLink(const std::string& arm) const;
+  const std::string& armBaseLink(const std::string& arm) const;
   ArmChain& mutableArm(const std::string& arm);  // to shrink planning limits
   bool hasArm(const std::string& arm) const { return arm_index_.count(arm) > 0; }
   std::vector<std::string> armNames() const;
@@ -95,6 +114,9 @@ class RobotModel {
   Eigen::VectorXd q_full_;
   std::vector<ArmChain> arms_;
   std::vector<std::string> arm_base_links_;
+  std::vector<std::string> arm_tip_links_;
+  std::vector<CollisionElement> collision_elements_;
+  std::map<std::string, std::string> parent_link_;
   std::map<std::string, int> arm_index_;
 };
 

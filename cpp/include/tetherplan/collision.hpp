@@ -1,0 +1,145 @@
+// The collision scene: robot links posed by FK, obstacles, objects attached
+// to a hand, and the cable as a chain of capsules, checked with FCL.
+//
+// A query takes the configurations of all arms (concatenated in the model's
+// arm order) and optionally a cable polyline; it poses every body, then runs
+// the narrow phase only on pairs that the allowed-collision matrix keeps and
+// whose bounding spheres overlap.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "tetherplan/robot_model.hpp"
+
+namespace fcl {
+template <typename S>
+class CollisionGeometry;
+}
+
+namespace tetherplan {
+
+struct Shape {
+  // Mesh: a triangle soup checked through a BVH (surfaces only: a mesh fully
+  // inside another body is not a contact). Convex: a convex hull's vertices
+  // and triangles, checked as a solid.
+  enum class Kind { Box, Cylinder, Sphere, Capsule, Mesh, Convex };
+  Kind kind = Kind::Box;
+  // box: full sizes; cylinder/capsule: (radius, length, 0) along local z;
+  // sphere: (radius, 0, 0); mesh: unused.
+  Eigen::Vector3d dims = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> vertices;   // mesh only
+  std::vector<Eigen::Vector3i> triangles;  // mesh only
+
+  static Shape box(const Eigen::Vector3d& size);
+  static Shape cylinder(double radius, double length);
+  static Shape sphere(double radius);
+  static Shape capsule(double radius, double length);
+  static Shape mesh(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> triangles);
+  static Shape convex(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> triangles);
+};
+
+using NamePair = std::pair<std::string, std::string>;
+
+// The cable for one query: K >= 2 points from the tail point T outwards.
+struct CablePolyline {
+  const double* points = nullptr;  // K x 3, row-major
+  int count = 0;
+};
+
+struct DistanceAnswer {
+  double distance = 0.0;  // 0 when some pair is in collision
+  bool in_collision = false;
+  NamePair pair;
+  Eigen::Vector3d point_a = Eigen::Vector3d::Zero(), point_b = Eigen::Vector3d::Zero();
+};
+
+class CollisionScene {
+ public:
+  explicit CollisionScene(const RobotModel& model);
+  ~CollisionScene();
+  CollisionScene(const CollisionScene&) = delete;
+  CollisionScene& operator=(const CollisionScene&) = delete;
+
+  const RobotModel& model() const { return model_; }
+  int totalArmDof() const { return total_dof_; }
+
+  // --- geometry -----------------------------------------------------------
+  void addLinkShape(const std::string& link, const Shape& shape, const Eigen::Isometry3d& offset);
+  // Two names (links, objects, "cable") that are never checked against each other.
+  void allowCollision(const std::string& a, const std::string& b);
+  void disallowCollision(const std::string& a, const std::string& b);
+  bool isAllowed(const std::string& a, const std::string& b) const;
+  std::vector<NamePair> allowedPairs() const;
+
+  // Obstacles and free objects: fixed in the world at `pose` until moved.
+  void addObject(const std::string& name, const std::vector<Shape>& shapes,
+                 const std::vector<Eigen::Isometry3d>& offsets, const Eigen::Isometry3d& pose);
+  void setObjectPose(const std::string& name, const Eigen::Isometry3d& pose);
+  // An object fixed in `arm`'s TCP frame at `object_in_tcp`, never checked
+  // against `touch_links` (e.g. the fingers holding it).
+  void attachObject(const std::string& name, const std::string& arm,
+                    const Eigen::Isometry3d& object_in_tcp, const std::vector<std::string>& touch_links);
+  // Back to a free object at its current world pose for `arm_q`.
+  void detachObject(const std::string& name, const double* arm_q);
+  void removeObject(const std::string& name);
+  bool hasObject(const std::string& name) const;
+  std::vector<std::string> objectNames() const;
+  std::vector<std::string> linkNamesWithGeometry() const;
+
+  // Cable capsules: radius; the first `tail_trim` metres from T are not
+  // checked (the cable leaves the tool there); names in `ignore` are never
+  // checked against the cable (e.g. the fingers holding the slider).
+  void setCableOptions(double radius, double tail_trim, const std::vector<std::string>& ignore);
+
+  // --- queries (thread-safe; one query at a time per scene) ----------------
+  bool isValid(const double* arm_q, const CablePolyline& cable);
+  std::vector<NamePair> collisions(const double* arm_q, const CablePolyline& cable);
+  DistanceAnswer distance(const double* arm_q, const CablePolyline& cable);
+  // Every colliding pair of robot links, with no allowed-collision filter
+  // except same-link pairs: used to build the allowed-collision matrix.
+  std::vector<NamePair> allRobotContacts(const double* arm_q);
+
+  std::uint64_t checkCount() const { return check_count_; }
+  std::uint64_t narrowPhaseCount() const { return narrow_count_; }
+
+ private:
+  struct Body;
+  enum class Filter { Matrix, SelfOnly };
+  void poseBodies(const double* arm_q);
+  void poseCable(const CablePolyline& cable);
+  void rebuildPairs();
+  template <typename Visit>
+  void forEachCandidatePair(Filter filter, Visit&& visit);
+  bool bodiesCollide(const Body& a, const Body& b);
+  int armIndexOf(const std::string& arm) const;
+
+  RobotModel model_;
+  std::vector<std::string> arm_names_;
+  std::vector<std::vector<int>> arm_slots_;   // arm -> full-configuration slots
+  std::vector<int> arm_tip_link_;             // arm -> link index of its TCP
+  int total_dof_ = 0;
+  std::vector<std::unique_ptr<Body>> bodies_;
+  std::vector<std::unique_ptr<Body>> cable_bodies_;
+  int active_cable_segments_ = 0;
+  double cable_radius_ = 0.004;
+  double cable_tail_trim_ = 0.03;
+  std::set<std::string> cable_ignore_;
+  std::set<NamePair> allowed_;
+  std::vector<std::pair<int, int>> pairs_;
+  bool pairs_dirty_ = true;
+  std::vector<Eigen::Isometry3d> link_poses_;
+  Eigen::VectorXd q_full_;
+  std::mutex mutex_;
+  std::uint64_t check_count_ = 0;
+  std::uint64_t narrow_count_ = 0;
+};
+
+}  // namespace tetherplan

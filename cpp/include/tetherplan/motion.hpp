@@ -1,0 +1,48 @@
+// Joint-space motion planning for one arm: OMPL's RRT-Connect with a
+// fixed-resolution motion check, our own seeded sampler (OMPL's generator is
+// process-global, so it cannot make one query reproducible), shortcutting
+// and discretisation.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tetherplan/collision.hpp"
+#include "tetherplan/kinematics.hpp"
+
+namespace tetherplan {
+
+struct PlanRequest {
+  std::string arm;
+  std::vector<double> start;   // the arm's joints
+  std::vector<double> goal;
+  // Configuration of every arm (scene order); the planned arm's entries are
+  // ignored. The other arms hold still here unless `other_path` is given.
+  std::vector<double> all_arms;
+  // Optional: states (each a full all-arms vector) that the other arms move
+  // through meanwhile. A planned state must then be valid against every one
+  // of them: conservative, so any timing of the two motions is safe.
+  std::vector<std::vector<double>> other_path;
+  double resolution = 0.02;  // max joint step (rad) between checked states
+  double time_limit = 1.0;   // seconds for RRT-Connect
+  std::uint64_t seed = 0;
+  int shortcut_rounds = 100;
+};
+
+struct PlanResult {
+  bool success = false;
+  std::string reason;                   // why not, for a person to act on
+  std::vector<std::vector<double>> path;  // discretised, start and goal included
+  int waypoints = 0;                    // before discretisation, after shortcutting
+  bool direct = false;                  // the straight segment was valid: no RRT needed
+  std::uint64_t validity_checks = 0;
+  double seconds = 0.0;
+};
+
+PlanResult planArm(CollisionScene& scene, const PlanRequest& request);
+
+// Number of equal steps so that no joint moves more than `resolution` in one.
+int stepsBetween(const double* a, const double* b, int dof, double resolution);
+
+}  // namespace tetherplan

@@ -1,0 +1,537 @@
+#include "tetherplan/collision.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/convex.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+namespace tetherplan {
+
+using Geometry = fcl::CollisionGeometry<double>;
+
+struct CollisionScene::Body {
+  enum class Kind { Link, Object, Cable };
+  Kind kind = Kind::Link;
+  std::string owner;
+  int link = -1;          // Link: index into the model's links
+  int attached_arm = -1;  // Object: arm index while attached, else -1
+  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();  // shape in its owner's frame
+  Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();   // owner pose: world, or in TCP if attached
+  std::set<std::string> touch;  // attached objects: never checked against these
+  std::shared_ptr<Geometry> geometry;
+  Eigen::Vector3d bound_center = Eigen::Vector3d::Zero();  // in the shape frame
+  double bound_radius = 0.0;
+  Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d world_center = Eigen::Vector3d::Zero();
+};
+
+namespace {
+
+void requirePositive(double v, const std::string& what) {
+  if (!(v > 0.0) || !std::isfinite(v)) {
+    throw std::invalid_argument(what + " must be a positive finite number, got " + std::to_string(v));
+  }
+}
+
+NamePair ordered(const std::string& a, const std::string& b) {
+  return a < b ? NamePair(a, b) : NamePair(b, a);
+}
+
+std::shared_ptr<Geometry> makeGeometry(const Shape& shape, Eigen::Vector3d& center, double& radius) {
+  center.setZero();
+  const Eigen::Vector3d& d = shape.dims;
+  switch (shape.kind) {
+    case Shape::Kind::Box:
+      requirePositive(d.minCoeff(), "box size");
+      radius = 0.5 * d.norm();
+      return std::make_shared<fcl::Boxd>(d.x(), d.y(), d.z());
+    case Shape::Kind::Cylinder:
+      requirePositive(d.x(), "cylinder radius");
+      requirePositive(d.y(), "cylinder length");
+      radius = std::hypot(d.x(), 0.5 * d.y());
+      return std::make_shared<fcl::Cylinderd>(d.x(), d.y());
+    case Shape::Kind::Sphere:
+      requirePositive(d.x(), "sphere radius");
+      radius = d.x();
+      return std::make_shared<fcl::Sphered>(d.x());
+    case Shape::Kind::Capsule:
+      requirePositive(d.x(), "capsule radius");
+      if (!(d.y() >= 0.0)) throw std::invalid_argument("capsule length must be >= 0");
+      radius = d.x() + 0.5 * d.y();
+      return std::make_shared<fcl::Capsuled>(d.x(), d.y());
+    case Shape::Kind::Mesh:
+    case Shape::Kind::Convex: {
+      if (shape.vertices.empty() || shape.triangles.empty()) {
+        throw std::invalid_argument("mesh needs vertices and triangles");
+      }
+      const int nv = static_cast<int>(shape.vertices.size());
+      Eigen::Vector3d lo = shape.vertices[0], hi = shape.vertices[0];
+      for (const Eigen::Vector3d& v : shape.vertices) {
+        if (!v.allFinite()) throw std::invalid_argument("mesh vertex is not finite");
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+      std::vector<fcl::Triangle> triangles;
+      triangles.reserve(shape.triangles.size());
+      for (const Eigen::Vector3i& t : shape.triangles) {
+        if (t.minCoeff() < 0 || t.maxCoeff() >= nv) {
+          throw std::invalid_argument("mesh triangle index out of range");
+        }
+        triangles.emplace_back(t[0], t[1], t[2]);
+      }
+      center = 0.5 * (lo + hi);
+      radius = 0.0;
+      for (const Eigen::Vector3d& v : shape.vertices) radius = std::max(radius, (v - center).norm());
+      if (shape.kind == Shape::Kind::Convex) {
+        auto vertices = std::make_shared<std::vector<Eigen::Vector3d>>(shape.vertices);
+        auto faces = std::make_shared<std::vector<int>>();
+        for (const Eigen::Vector3i& t : shape.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+        auto convex = std::make_shared<fcl::Convexd>(vertices, static_cast<int>(shape.triangles.size()), faces);
+        convex->computeLocalAABB();
+        return convex;
+      }
+      auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      model->beginModel();
+      model->addSubModel(shape.vertices, triangles);
+      model->endModel();
+      model->computeLocalAABB();
+      return model;
+    }
+  }
+  throw std::invalid_argument("unknown shape kind");
+}
+
+}  // namespace
+
+Shape Shape::box(const Eigen::Vector3d& size) {
+  Shape s;
+  s.kind = Kind::Box;
+  s.dims = size;
+  return s;
+}
+Shape Shape::cylinder(double radius, double length) {
+  Shape s;
+  s.kind = Kind::Cylinder;
+  s.dims << radius, length, 0.0;
+  return s;
+}
+Shape Shape::sphere(double radius) {
+  Shape s;
+  s.kind = Kind::Sphere;
+  s.dims << radius, 0.0, 0.0;
+  return s;
+}
+Shape Shape::capsule(double radius, double length) {
+  Shape s;
+  s.kind = Kind::Capsule;
+  s.dims << radius, length, 0.0;
+  return s;
+}
+Shape Shape::convex(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> triangles) {
+  Shape s = mesh(std::move(vertices), std::move(triangles));
+  s.kind = Kind::Convex;
+  return s;
+}
+
+Shape Shape::mesh(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> triangles) {
+  Shape s;
+  s.kind = Kind::Mesh;
+  s.vertices = std::move(vertices);
+  s.triangles = std::move(triangles);
+  return s;
+}
+
+CollisionScene::CollisionScene(const RobotModel& model) : model_(model) {
+  arm_names_ = model_.armNames();
+  if (arm_names_.empty()) throw std::invalid_argument("the robot model has no arms");
+  for (const std::string& arm : arm_names_) {
+    std::vector<int> slots;
+    for (const std::string& joint : model_.arm(arm).jointNames()) {
+      slots.push_back(model_.movableJointIndex(joint));
+    }
+    total_dof_ += static_cast<int>(slots.size());
+    arm_slots_.push_back(slots);
+    arm_tip_link_.push_back(model_.linkIndex(model_.armTipLink(arm)));
+  }
+  q_full_ = model_.jointPositions();
+}
+
+CollisionScene::~CollisionScene() = default;
+
+int CollisionScene::armIndexOf(const std::string& arm) const {
+  for (size_t i = 0; i < arm_names_.size(); ++i) {
+    if (arm_names_[i] == arm) return static_cast<int>(i);
+  }
+  throw std::invalid_argument("unknown arm '" + arm + "'");
+}
+
+void CollisionScene::addLinkShape(const std::string& link, const Shape& shape,
+                                  const Eigen::Isometry3d& offset) {
+  const int index = model_.linkIndex(link);
+  if (index < 0) throw std::invalid_argument("no link named '" + link + "' in the robot model");
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto body = std::make_unique<Body>();
+  body->kind = Body::Kind::Link;
+  body->owner = link;
+  body->link = index;
+  body->offset = offset;
+  body->geometry = makeGeometry(shape, body->bound_center, body->bound_radius);
+  bodies_.push_back(std::move(body));
+  pairs_dirty_ = true;
+}
+
+void CollisionScene::allowCollision(const std::string& a, const std::string& b) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  allowed_.insert(ordered(a, b));
+  pairs_dirty_ = true;
+}
+
+void CollisionScene::disallowCollision(const std::string& a, const std::string& b) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  allowed_.erase(ordered(a, b));
+  pairs_dirty_ = true;
+}
+
+bool CollisionScene::isAllowed(const std::string& a, const std::string& b) const {
+  return allowed_.count(ordered(a, b)) > 0;
+}
+
+std::vector<NamePair> CollisionScene::allowedPairs() const {
+  return std::vector<NamePair>(allowed_.begin(), allowed_.end());
+}
+
+bool CollisionScene::hasObject(const std::string& name) const {
+  for (const auto& body : bodies_) {
+    if (body->kind == Body::Kind::Object && body->owner == name) return true;
+  }
+  return false;
+}
+
+std::vector<std::string> CollisionScene::objectNames() const {
+  std::vector<std::string> names;
+  for (const auto& body : bodies_) {
+    if (body->kind == Body::Kind::Object &&
+        std::find(names.begin(), names.end(), body->owner) == names.end()) {
+      names.push_back(body->owner);
+    }
+  }
+  return names;
+}
+
+std::vector<std::string> CollisionScene::linkNamesWithGeometry() const {
+  std::vector<std::string> names;
+  for (const auto& body : bodies_) {
+    if (body->kind == Body::Kind::Link &&
+        std::find(names.begin(), names.end(), body->owner) == names.end()) {
+      names.push_back(body->owner);
+    }
+  }
+  return names;
+}
+
+void CollisionScene::addObject(const std::string& name, const std::vector<Shape>& shapes,
+                               const std::vector<Eigen::Isometry3d>& offsets,
+                               const Eigen::Isometry3d& pose) {
+  if (name.empty() || name == "cable") throw std::invalid_argument("object name '" + name + "' is reserved");
+  if (model_.hasLink(name)) throw std::invalid_argument("object name '" + name + "' is a robot link");
+  if (shapes.empty() || shapes.size() != offsets.size()) {
+    throw std::invalid_argument("object '" + name + "' needs one offset per shape and at least one shape");
+  }
+  std::vector<std::unique_ptr<Body>> made;
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    auto body = std::make_unique<Body>();
+    body->kind = Body::Kind::Object;
+    body->owner = name;
+    body->offset = offsets[i];
+    body->frame = pose;
+    body->geometry = makeGeometry(shapes[i], body->bound_center, body->bound_radius);
+    made.push_back(std::move(body));
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (hasObject(name)) throw std::invalid_argument("an object named '" + name + "' already exists");
+  for (auto& body : made) bodies_.push_back(std::move(body));
+  pairs_dirty_ = true;
+}
+
+void CollisionScene::setObjectPose(const std::string& name, const Eigen::Isometry3d& pose) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  bool found = false;
+  for (auto& body : bodies_) {
+    if (body->kind != Body::Kind::Object || body->owner != name) continue;
+    if (body->attached_arm >= 0) {
+      throw std::invalid_argument("object '" + name + "' is attached; detach it to place it");
+    }
+    body->frame = pose;
+    found = true;
+  }
+  if (!found) throw std::invalid_argument("no object named '" + name + "'");
+}
+
+void CollisionScene::attachObject(const std::string& name, const std::string& arm,
+                                  const Eigen::Isometry3d& object_in_tcp,
+                                  const std::vector<std::string>& touch_links) {
+  const int arm_index = armIndexOf(arm);
+  for (const std::string& link : touch_links) {
+    if (!model_.hasLink(link)) throw std::invalid_argument("touch link '" + link + "' is not a robot link");
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  bool found = false;
+  for (auto& body : bodies_) {
+    if (body->kind != Body::Kind::Object || body->owner != name) continue;
+    body->attached_arm = arm_index;
+    body->frame = object_in_tcp;
+    body->touch = std::set<std::string>(touch_links.begin(), touch_links.end());
+    found = true;
+  }
+  if (!found) throw std::invalid_argument("no object named '" + name + "'");
+  pairs_dirty_ = true;
+}
+
+void CollisionScene::detachObject(const std::string& name, const double* arm_q) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  poseBodies(arm_q);
+  bool found = false;
+  for (auto& body : bodies_) {
+    if (body->kind != Body::Kind::Object || body->owner != name) continue;
+    if (body->attached_arm >= 0) {
+      body->frame = link_poses_[arm_tip_link_[body->attached_arm]] * body->frame;
+    }
+    body->attached_arm = -1;
+    body->touch.clear();
+    found = true;
+  }
+  if (!found) throw std::invalid_argument("no object named '" + name + "'");
+  pairs_dirty_ = true;
+}
+
+void CollisionScene::removeObject(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const size_t before = bodies_.size();
+  bodies_.erase(std::remove_if(bodies_.begin(), bodies_.end(),
+                               [&](const std::unique_ptr<Body>& b) {
+                                 return b->kind == Body::Kind::Object && b->owner == name;
+                               }),
+                bodies_.end());
+  if (bodies_.size() == before) throw std::invalid_argument("no object named '" + name + "'");
+  pairs_dirty_ = true;
+}
+
+void CollisionScene::setCableOptions(double radius, double tail_trim,
+                                     const std::vector<std::string>& ignore) {
+  requirePositive(radius, "cable radius");
+  if (!(tail_trim >= 0.0) || !std::isfinite(tail_trim)) {
+    throw std::invalid_argument("cable tail trim must be >= 0");
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  cable_radius_ = radius;
+  cable_tail_trim_ = tail_trim;
+  cable_ignore_ = std::set<std::string>(ignore.begin(), ignore.end());
+}
+
+void CollisionScene::rebuildPairs() {
+  pairs_.clear();
+  for (size_t i = 0; i < bodies_.size(); ++i) {
+    for (size_t j = i + 1; j < bodies_.size(); ++j) {
+      const Body& a = *bodies_[i];
+      const Body& b = *bodies_[j];
+      if (a.owner == b.owner) continue;
+      const bool a_static = a.kind == Body::Kind::Object && a.attached_arm < 0;
+      const bool b_static = b.kind == Body::Kind::Object && b.attached_arm < 0;
+      if (a_static && b_static) continue;  // the world does not move against itself
+      if (a.touch.count(b.owner) || b.touch.count(a.owner)) continue;
+      if (isAllowed(a.owner, b.owner)) continue;
+      pairs_.emplace_back(static_cast<int>(i), static_cast<int>(j));
+    }
+  }
+  pairs_dirty_ = false;
+}
+
+void CollisionScene::poseBodies(const double* arm_q) {
+  int offset = 0;
+  for (size_t a = 0; a < arm_slots_.size(); ++a) {
+    for (size_t j = 0; j < arm_slots_[a].size(); ++j) {
+      const double q = arm_q[offset + j];
+      if (!std::isfinite(q)) throw std::invalid_argument("arm configuration contains NaN or inf");
+      q_full_[arm_slots_[a][j]] = q;
+    }
+    offset += static_cast<int>(arm_slots_[a].size());
+  }
+  model_.linkPoses(q_full_, link_poses_);
+  for (auto& body : bodies_) {
+    switch (body->kind) {
+      case Body::Kind::Link:
+        body->world = link_poses_[body->link] * body->offset;
+        break;
+      case Body::Kind::Object:
+        body->world = (body->attached_arm >= 0
+                           ? link_poses_[arm_tip_link_[body->attached_arm]] * body->frame
+                           : body->frame) *
+                      body->offset;
+        break;
+      case Body::Kind::Cable:
+        break;
+    }
+    body->world_center = body->world * body->bound_center;
+  }
+}
+
+void CollisionScene::poseCable(const CablePolyline& cable) {
+  active_cable_segments_ = 0;
+  if (cable.count == 0) return;
+  if (cable.count < 2) throw std::invalid_argument("a cable needs at least 2 points");
+  const int segments = cable.count - 1;
+  while (static_cast<int>(cable_bodies_.size()) < segments) {
+    auto body = std::make_unique<Body>();
+    body->kind = Body::Kind::Cable;
+    body->owner = "cable";
+    body->geometry = std::make_shared<fcl::Capsuled>(cable_radius_, 0.0);
+    cable_bodies_.push_back(std::move(body));
+  }
+  for (int s = 0; s < segments; ++s) {
+    Eigen::Vector3d a(cable.points + 3 * s), b(cable.points + 3 * (s + 1));
+    if (!a.allFinite() || !b.allFinite()) throw std::invalid_argument("cable point is not finite");
+    Eigen::Vector3d dir = b - a;
+    double length = dir.norm();
+    if (length < 1e-12) continue;
+    dir /= length;
+    if (s == 0) {
+      // The cable leaves the tool at T: its first stretch touches the tool
+      // (and the fingers near it) by construction.
+      if (length <= cable_tail_trim_) continue;
+      a += dir * cable_tail_trim_;
+      length -= cable_tail_trim_;
+    }
+    Body& body = *cable_bodies_[active_cable_segments_++];
+    auto* capsule = static_cast<fcl::Capsuled*>(body.geometry.get());
+    capsule->radius = cable_radius_;
+    capsule->lz = length;
+    capsule->computeLocalAABB();
+    body.world = Eigen::Isometry3d::Identity();
+    body.world.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir).toRotationMatrix();
+    body.world.translation() = 0.5 * (a + b);
+    body.bound_radius = cable_radius_ + 0.5 * length;
+    body.world_center = body.world.translation();
+  }
+}
+
+bool CollisionScene::bodiesCollide(const Body& a, const Body& b) {
+  const double reach = a.bound_radius + b.bound_radius;
+  if ((a.world_center - b.world_center).squaredNorm() > reach * reach) return false;
+  ++narrow_count_;
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  fcl::collide(a.geometry.get(), a.world, b.geometry.get(), b.world, request, result);
+  return result.isCollision();
+}
+
+template <typename Visit>
+void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit) {
+  if (filter == Filter::SelfOnly) {
+    for (size_t i = 0; i < bodies_.size(); ++i) {
+      for (size_t j = i + 1; j < bodies_.size(); ++j) {
+        const Body& a = *bodies_[i];
+        const Body& b = *bodies_[j];
+        if (a.kind != Body::Kind::Link || b.kind != Body::Kind::Link || a.owner == b.owner) continue;
+        if (!visit(a, b)) return;
+      }
+    }
+    return;
+  }
+  if (pairs_dirty_) rebuildPairs();
+  for (const auto& [i, j] : pairs_) {
+    if (!visit(*bodies_[i], *bodies_[j])) return;
+  }
+  for (int s = 0; s < active_cable_segments_; ++s) {
+    const Body& segment = *cable_bodies_[s];
+    for (const auto& body : bodies_) {
+      if (cable_ignore_.count(body->owner) || isAllowed("cable", body->owner)) continue;
+      if (!visit(segment, *body)) return;
+    }
+  }
+}
+
+bool CollisionScene::isValid(const double* arm_q, const CablePolyline& cable) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++check_count_;
+  poseBodies(arm_q);
+  poseCable(cable);
+  bool valid = true;
+  forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
+    if (bodiesCollide(a, b)) valid = false;
+    return valid;
+  });
+  return valid;
+}
+
+std::vector<NamePair> CollisionScene::collisions(const double* arm_q, const CablePolyline& cable) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++check_count_;
+  poseBodies(arm_q);
+  poseCable(cable);
+  std::set<NamePair> found;
+  forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
+    if (bodiesCollide(a, b)) found.insert(ordered(a.owner, b.owner));
+    return true;
+  });
+  return std::vector<NamePair>(found.begin(), found.end());
+}
+
+std::vector<NamePair> CollisionScene::allRobotContacts(const double* arm_q) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  poseBodies(arm_q);
+  std::set<NamePair> found;
+  forEachCandidatePair(Filter::SelfOnly, [&](const Body& a, const Body& b) {
+    if (!found.count(ordered(a.owner, b.owner)) && bodiesCollide(a, b)) {
+      found.insert(ordered(a.owner, b.owner));
+    }
+    return true;
+  });
+  return std::vector<NamePair>(found.begin(), found.end());
+}
+
+DistanceAnswer CollisionScene::distance(const double* arm_q, const CablePolyline& cable) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++check_count_;
+  poseBodies(arm_q);
+  poseCable(cable);
+  DistanceAnswer best;
+  best.distance = INFINITY;
+  forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
+    // Bounding spheres give a lower bound: skip pairs that cannot beat the best.
+    const double lower = (a.world_center - b.world_center).norm() - a.bound_radius - b.bound_radius;
+    if (lower >= best.distance) return true;
+    ++narrow_count_;
+    fcl::CollisionRequestd crequest;
+    fcl::CollisionResultd cresult;
+    fcl::collide(a.geometry.get(), a.world, b.geometry.get(), b.world, crequest, cresult);
+    if (cresult.isCollision()) {
+      best.distance = 0.0;
+      best.in_collision = true;
+      best.pair = ordered(a.owner, b.owner);
+      return false;
+    }
+    fcl::DistanceRequestd request(true);
+    fcl::DistanceResultd result;
+    fcl::distance(a.geometry.get(), a.world, b.geometry.get(), b.world, request, result);
+    if (result.min_distance < best.distance) {
+      best.distance = std::max(result.min_distance, 0.0);
+      const bool swap = !(a.owner < b.owner);
+      best.pair = ordered(a.owner, b.owner);
+      best.point_a = swap ? result.nearest_points[1] : result.nearest_points[0];
+      best.point_b = swap ? result.nearest_points[0] : result.nearest_points[1];
+    }
+    return true;
+  });
+  return best;
+}
+
+}  // namespace tetherplan

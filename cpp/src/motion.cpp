@@ -1,0 +1,288 @@
+#include "tetherplan/motion.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/StateSampler.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/datastructures/NearestNeighborsLinear.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+
+#include "tetherplan/rng.hpp"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace tetherplan {
+namespace {
+
+using Config = std::vector<double>;
+using Validity = std::function<bool(const double*)>;
+
+double* values(ob::State* s) { return s->as<ob::RealVectorStateSpace::StateType>()->values; }
+const double* values(const ob::State* s) {
+  return s->as<ob::RealVectorStateSpace::StateType>()->values;
+}
+
+class SeededSampler : public ob::StateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint64_t seed)
+      : ob::StateSampler(space), rng_(seed),
+        bounds_(space->as<ob::RealVectorStateSpace>()->getBounds()) {}
+
+  void sampleUniform(ob::State* state) override {
+    double* v = values(state);
+    for (size_t i = 0; i < bounds_.low.size(); ++i) v[i] = rng_.uniform(bounds_.low[i], bounds_.high[i]);
+  }
+  void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
+    double* v = values(state);
+    const double* c = values(near);
+    for (size_t i = 0; i < bounds_.low.size(); ++i) {
+      v[i] = rng_.uniform(std::max(bounds_.low[i], c[i] - distance),
+                          std::min(bounds_.high[i], c[i] + distance));
+    }
+  }
+  void sampleGaussian(ob::State* state, const ob::State* mean, double stddev) override {
+    double* v = values(state);
+    const double* c = values(mean);
+    for (size_t i = 0; i < bounds_.low.size(); ++i) {
+      const double u1 = std::max(rng_.uniform(), 1e-300), u2 = rng_.uniform();
+      const double g = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+      v[i] = std::min(std::max(c[i] + stddev * g, bounds_.low[i]), bounds_.high[i]);
+    }
+  }
+
+ private:
+  Rng rng_;
+  ob::RealVectorBounds bounds_;
+};
+
+// Checks the very states that discretisation will later emit, so a path that
+// passes here is valid state by state.
+class ResolutionMotionValidator : public ob::MotionValidator {
+ public:
+  ResolutionMotionValidator(const ob::SpaceInformationPtr& si, int dof, double resolution,
+                            Validity valid)
+      : ob::MotionValidator(si), dof_(dof), resolution_(resolution), valid_(std::move(valid)) {}
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    return check(values(s1), values(s2), nullptr);
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2,
+                   std::pair<ob::State*, double>& last_valid) const override {
+    double fraction = 0.0;
+    const bool ok = check(values(s1), values(s2), &fraction);
+    if (!ok) {
+      if (last_valid.first != nullptr) {
+        double* out = values(last_valid.first);
+        for (int j = 0; j < dof_; ++j) out[j] = values(s1)[j] + fraction * (values(s2)[j] - values(s1)[j]);
+      }
+      last_valid.second = fraction;
+    }
+    return ok;
+  }
+
+  bool check(const double* a, const double* b, double* last_valid_fraction) const {
+    const int steps = stepsBetween(a, b, dof_, resolution_);
+    Config q(dof_);
+    for (int k = 1; k <= steps; ++k) {
+      const double t = static_cast<double>(k) / steps;
+      for (int j = 0; j < dof_; ++j) q[j] = a[j] + t * (b[j] - a[j]);
+      if (!valid_(q.data())) {
+        if (last_valid_fraction) *last_valid_fraction = static_cast<double>(k - 1) / steps;
+        return false;
+      }
+    }
+    return true;
+  }
+
+ private:
+  int dof_;
+  double resolution_;
+  Validity valid_;
+};
+
+std::string describeLimits(const ArmChain& arm, const Config& q, const char* what) {
+  for (int j = 0; j < arm.dof(); ++j) {
+    if (q[j] < arm.lower()[j] || q[j] > arm.upper()[j]) {
+      std::ostringstream out;
+      out << what << " is outside the planning limits: joint " << arm.jointNames()[j] << " = "
+          << q[j] << " not in [" << arm.lower()[j] << ", " << arm.upper()[j] << "]";
+      return out.str();
+    }
+  }
+  return "";
+}
+
+std::string describePairs(const std::vector<NamePair>& pairs) {
+  std::string out;
+  for (const NamePair& p : pairs) out += (out.empty() ? "" : ", ") + p.first + " - " + p.second;
+  return out;
+}
+
+void shortcut(std::vector<Config>& path, int rounds, Rng& rng, const ResolutionMotionValidator& motion) {
+  for (int r = 0; r < rounds && path.size() > 2; ++r) {
+    const int n = static_cast<int>(path.size());
+    int i = static_cast<int>(rng.uniform() * n);
+    int j = static_cast<int>(rng.uniform() * n);
+    if (i > j) std::swap(i, j);
+    if (j - i < 2) continue;
+    if (motion.check(path[i].data(), path[j].data(), nullptr)) {
+      path.erase(path.begin() + i + 1, path.begin() + j);
+    }
+  }
+}
+
+std::vector<Config> discretize(const std::vector<Config>& waypoints, int dof, double resolution) {
+  std::vector<Config> out{waypoints.front()};
+  for (size_t w = 1; w < waypoints.size(); ++w) {
+    const Config& a = waypoints[w - 1];
+    const Config& b = waypoints[w];
+    const int steps = stepsBetween(a.data(), b.data(), dof, resolution);
+    for (int k = 1; k <= steps; ++k) {
+      const double t = static_cast<double>(k) / steps;
+      Config q(dof);
+      for (int j = 0; j < dof; ++j) q[j] = a[j] + t * (b[j] - a[j]);
+      out.push_back(q);
+    }
+  }
+  return out;
+}
+
+void checkFinite(const Config& q, size_t size, const std::string& what) {
+  if (q.size() != size) {
+    throw std::invalid_argument(what + " needs " + std::to_string(size) + " values, got " +
+                                std::to_string(q.size()));
+  }
+  for (double v : q) {
+    if (!std::isfinite(v)) throw std::invalid_argument(what + " contains NaN or inf");
+  }
+}
+
+}  // namespace
+
+int stepsBetween(const double* a, const double* b, int dof, double resolution) {
+  double largest = 0.0;
+  for (int j = 0; j < dof; ++j) largest = std::max(largest, std::abs(b[j] - a[j]));
+  return std::max(1, static_cast<int>(std::ceil(largest / resolution - 1e-9)));
+}
+
+PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
+  const auto started = std::chrono::steady_clock::now();
+  const RobotModel& model = scene.model();
+  const ArmChain& arm = model.arm(request.arm);
+  const int dof = arm.dof();
+  checkFinite(request.start, dof, "start");
+  checkFinite(request.goal, dof, "goal");
+  checkFinite(request.all_arms, scene.totalArmDof(), "configuration of the other arms");
+  for (size_t k = 0; k < request.other_path.size(); ++k) {
+    checkFinite(request.other_path[k], scene.totalArmDof(), "other_path[" + std::to_string(k) + "]");
+  }
+  if (!(request.resolution > 0.0) || !(request.time_limit > 0.0)) {
+    throw std::invalid_argument("resolution and time_limit must be positive");
+  }
+  int offset = 0;
+  for (const std::string& name : model.armNames()) {
+    if (name == request.arm) break;
+    offset += model.arm(name).dof();
+  }
+
+  PlanResult result;
+  const std::uint64_t checks_before = scene.checkCount();
+  auto finish = [&](bool success, const std::string& reason) {
+    result.success = success;
+    result.reason = reason;
+    result.validity_checks = scene.checkCount() - checks_before;
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return result;
+  };
+  const CablePolyline no_cable;
+  std::vector<Config> contexts = request.other_path.empty()
+                                     ? std::vector<Config>{request.all_arms}
+                                     : request.other_path;
+  Config buffer;
+  auto valid = [&](const double* q) {
+    for (const Config& context : contexts) {
+      buffer = context;
+      std::copy(q, q + dof, buffer.begin() + offset);
+      if (!scene.isValid(buffer.data(), no_cable)) return false;
+    }
+    return true;
+  };
+  auto explain = [&](const Config& q) {
+    for (const Config& context : contexts) {
+      buffer = context;
+      std::copy(q.begin(), q.end(), buffer.begin() + offset);
+      const auto pairs = scene.collisions(buffer.data(), no_cable);
+      if (!pairs.empty()) return describePairs(pairs);
+    }
+    return std::string("unknown pair");
+  };
+
+  for (const auto& [q, what] : {std::make_pair(&request.start, "start"), std::make_pair(&request.goal, "goal")}) {
+    const std::string limits = describeLimits(arm, *q, what);
+    if (!limits.empty()) return finish(false, limits);
+    if (!valid(q->data())) return finish(false, std::string(what) + " is in collision: " + explain(*q));
+  }
+
+  auto space = std::make_shared<ob::RealVectorStateSpace>(dof);
+  ob::RealVectorBounds bounds(dof);
+  for (int j = 0; j < dof; ++j) {
+    bounds.setLow(j, arm.lower()[j]);
+    bounds.setHigh(j, arm.upper()[j]);
+  }
+  space->setBounds(bounds);
+  const std::uint64_t seed = request.seed;
+  space->setStateSamplerAllocator([seed](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+    return std::make_shared<SeededSampler>(s, seed);
+  });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker([&](const ob::State* s) { return valid(values(s)); });
+  auto motion = std::make_shared<ResolutionMotionValidator>(si, dof, request.resolution, valid);
+  si->setMotionValidator(motion);
+  si->setup();
+
+  std::vector<Config> waypoints;
+  if (motion->check(request.start.data(), request.goal.data(), nullptr)) {
+    waypoints = {request.start, request.goal};
+    result.direct = true;
+  } else {
+    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+    ob::ScopedState<> start(space), goal(space);
+    for (int j = 0; j < dof; ++j) {
+      start[j] = request.start[j];
+      goal[j] = request.goal[j];
+    }
+    auto problem = std::make_shared<ob::ProblemDefinition>(si);
+    problem->setStartAndGoalStates(start, goal);
+    auto planner = std::make_shared<og::RRTConnect>(si);
+    // GNAT, OMPL's default, picks pivots with its own process-global RNG.
+    planner->setNearestNeighbors<ompl::NearestNeighborsLinear>();
+    planner->setProblemDefinition(problem);
+    planner->setup();
+    const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(request.time_limit));
+    if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+      std::ostringstream why;
+      why << "no path found within the time limit of " << request.time_limit << " s (RRT-Connect)";
+      return finish(false, why.str());
+    }
+    auto* path = problem->getSolutionPath()->as<og::PathGeometric>();
+    for (const ob::State* s : path->getStates()) waypoints.emplace_back(values(s), values(s) + dof);
+    Rng rng(Rng::derive(seed, 1));
+    shortcut(waypoints, request.shortcut_rounds, rng, *motion);
+  }
+  result.waypoints = static_cast<int>(waypoints.size());
+  result.path = discretize(waypoints, dof, request.resolution);
+  return finish(true, "");
+}
+
+}  // namespace tetherplan
