@@ -404,6 +404,13 @@ PYBIND11_MODULE(_core, m) {
          py::arg("max_iterations") = 40, py::arg("position_tolerance") = 1e-5,
          py::arg("rotation_tolerance") = 1e-4);
 
+  m.def("shape_distance", [](const py::dict& a, const Array& pose_a, const py::dict& b,
+                             const Array& pose_b) {
+    const DistanceAnswer d = shapeDistance(shapeFromDict(a, "a"), poseArg(pose_a, "pose_a"),
+                                           shapeFromDict(b, "b"), poseArg(pose_b, "pose_b"));
+    return py::make_tuple(d.distance, d.in_collision);
+  }, py::arg("a"), py::arg("pose_a"), py::arg("b"), py::arg("pose_b"));
+
   py::class_<CollisionScene>(m, "CollisionScene")
       .def(py::init<const RobotModel&>(), py::arg("model"))
       .def_property_readonly("total_arm_dof", &CollisionScene::totalArmDof)

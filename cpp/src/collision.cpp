@@ -110,7 +110,50 @@ std::shared_ptr<Geometry> makeGeometry(const Shape& shape, Eigen::Vector3d& cent
   throw std::invalid_argument("unknown shape kind");
 }
 
+// Narrow phase of one pair: collision first (exact boolean), then the
+// distance only when apart.
+DistanceAnswer pairDistance(const Geometry* ga, const Eigen::Isometry3d& ta, const Geometry* gb,
+                            const Eigen::Isometry3d& tb) {
+  DistanceAnswer out;
+  fcl::CollisionRequestd crequest;
+  fcl::CollisionResultd cresult;
+  fcl::collide(ga, ta, gb, tb, crequest, cresult);
+  if (cresult.isCollision()) {
+    out.in_collision = true;
+    out.distance = 0.0;
+    return out;
+  }
+  // A tight GJK tolerance: FCL's default (1e-6 relative) left capsule-box
+  // distances up to 8e-5 m off the closed form; 1e-8 brings them under 1e-6.
+  fcl::DistanceRequestd request(true, false, 0.0, 0.0, 1e-8, fcl::GST_LIBCCD);
+  fcl::DistanceResultd result;
+  fcl::distance(ga, ta, gb, tb, request, result);
+  out.distance = std::max(result.min_distance, 0.0);
+  out.point_a = result.nearest_points[0];
+  out.point_b = result.nearest_points[1];
+  return out;
+}
+
 }  // namespace
+
+Eigen::Isometry3d segmentPose(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d dir = b - a;
+  if (dir.norm() > 1e-12) {
+    pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir).toRotationMatrix();
+  }
+  pose.translation() = 0.5 * (a + b);
+  return pose;
+}
+
+DistanceAnswer shapeDistance(const Shape& a, const Eigen::Isometry3d& pose_a, const Shape& b,
+                             const Eigen::Isometry3d& pose_b) {
+  Eigen::Vector3d ca, cb;
+  double ra, rb;
+  const auto ga = makeGeometry(a, ca, ra);
+  const auto gb = makeGeometry(b, cb, rb);
+  return pairDistance(ga.get(), pose_a, gb.get(), pose_b);
+}
 
 Shape Shape::box(const Eigen::Vector3d& size) {
   Shape s;
@@ -415,9 +458,7 @@ void CollisionScene::poseCable(const CablePolyline& cable) {
     capsule->radius = cable_radius_;
     capsule->lz = length;
     capsule->computeLocalAABB();
-    body.world = Eigen::Isometry3d::Identity();
-    body.world.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir).toRotationMatrix();
-    body.world.translation() = 0.5 * (a + b);
+    body.world = segmentPose(a, b);
     body.bound_radius = cable_radius_ + 0.5 * length;
     body.world_center = body.world.translation();
   }
@@ -510,24 +551,17 @@ DistanceAnswer CollisionScene::distance(const double* arm_q, const CablePolyline
     const double lower = (a.world_center - b.world_center).norm() - a.bound_radius - b.bound_radius;
     if (lower >= best.distance) return true;
     ++narrow_count_;
-    fcl::CollisionRequestd crequest;
-    fcl::CollisionResultd cresult;
-    fcl::collide(a.geometry.get(), a.world, b.geometry.get(), b.world, crequest, cresult);
-    if (cresult.isCollision()) {
-      best.distance = 0.0;
-      best.in_collision = true;
+    const DistanceAnswer d = pairDistance(a.geometry.get(), a.world, b.geometry.get(), b.world);
+    if (d.in_collision) {
+      best = d;
       best.pair = ordered(a.owner, b.owner);
       return false;
     }
-    fcl::DistanceRequestd request(true);
-    fcl::DistanceResultd result;
-    fcl::distance(a.geometry.get(), a.world, b.geometry.get(), b.world, request, result);
-    if (result.min_distance < best.distance) {
-      best.distance = std::max(result.min_distance, 0.0);
+    if (d.distance < best.distance) {
       const bool swap = !(a.owner < b.owner);
+      best = d;
       best.pair = ordered(a.owner, b.owner);
-      best.point_a = swap ? result.nearest_points[1] : result.nearest_points[0];
-      best.point_b = swap ? result.nearest_points[0] : result.nearest_points[1];
+      if (swap) std::swap(best.point_a, best.point_b);
     }
     return true;
   });

@@ -32,6 +32,7 @@ class Robot:
             raise TaskError(str(exc)) from exc
         self._check_links_and_joints()
         self._check_joint_roles()
+        self._sampled_allowed = self._read_allowed_collisions()
         for name, arm in description.arms.items():
             try:
                 self._model.add_arm(name, arm.base_link, arm.tcp_link)
@@ -100,6 +101,21 @@ class Robot:
                 raise TaskError(
                     f"{d.path}: fixed_joints.{joint}: no movable joint of that name in the URDF"
                 )
+
+    def _read_allowed_collisions(self) -> list[tuple[str, str]]:
+        d = self.description
+        raw = d.extra.get("allowed_collisions", []) or []
+        if not isinstance(raw, list):
+            raise TaskError(f"{d.path}: allowed_collisions: expected a list of [link, link, reason]")
+        pairs = []
+        for i, entry in enumerate(raw):
+            if not isinstance(entry, list) or len(entry) < 2 or not all(isinstance(x, str) for x in entry[:2]):
+                raise TaskError(f"{d.path}: allowed_collisions[{i}]: expected [link, link, reason], got {entry!r}")
+            for link in entry[:2]:
+                if not self._model.has_link(link):
+                    raise TaskError(f"{d.path}: allowed_collisions[{i}]: link {link!r} is not in the URDF")
+            pairs.append((entry[0], entry[1]))
+        return pairs
 
     def _check_joint_roles(self) -> None:
         """A joint is planned by one arm, or held fixed, or a finger: never two
@@ -186,6 +202,16 @@ class Robot:
     @property
     def fixed_joints(self) -> dict[str, float]:
         return dict(self.description.fixed_joints)
+
+    def allowed_collisions(self) -> list[tuple[str, str]]:
+        """Link pairs never checked against each other: the adjacent pairs
+        plus the description's sampled `allowed_collisions`."""
+        from .allowed_collisions import adjacent_pairs
+
+        pairs = set(adjacent_pairs(self))
+        for a, b in self._sampled_allowed:
+            pairs.add(tuple(sorted((a, b))))
+        return sorted(pairs)
 
     @property
     def link_names(self) -> list[str]:

@@ -42,8 +42,7 @@ def _pose_from(center, yaw=0.0) -> np.ndarray:
 
 
 def _vector(value, n, name):
-    v = check.joint_vector(value, n, name)
-    return v
+    return check.joint_vector(value, n, name)
 
 
 def _positive(value, name):
@@ -89,7 +88,7 @@ def _resolve_mesh_path(filename: str, urdf_path: str) -> Path:
         filename = filename[len("file://"):]
     if filename.startswith("package://"):
         # Without a ROS package index, package:// is taken relative to the URDF.
-        filename = filename[len("package://"):].split("/", 1)[-1] if False else filename[len("package://"):]
+        filename = filename[len("package://"):]
     path = Path(filename)
     return path if path.is_absolute() else Path(urdf_path).parent / path
 
@@ -275,3 +274,26 @@ class Scene:
         if not result["success"]:
             raise PlanningError(f"{arm} arm: {result['reason']}")
         return np.asarray(result["path"])
+
+
+def shape_distance(shape_a: dict, pose_a, shape_b: dict, pose_b) -> tuple[float, bool]:
+    """(distance, in_collision) of two posed shapes through the core's FCL
+    path (shape dicts as in Scene.add_object). For diagnostics and tests."""
+    d, hit = _core.shape_distance(shape_a, check.pose(pose_a, "pose_a"), shape_b, check.pose(pose_b, "pose_b"))
+    return float(d), bool(hit)
+
+
+def segment_pose(a, b) -> np.ndarray:
+    """Pose of a capsule (axis along local z) spanning the segment a-b."""
+    a, b = _vector(a, 3, "a"), _vector(b, 3, "b")
+    d = b - a
+    pose = np.eye(4)
+    pose[:3, 3] = (a + b) / 2
+    n = np.linalg.norm(d)
+    if n > 1e-12:
+        z = d / n
+        helper = np.array([1.0, 0, 0]) if abs(z[0]) < 0.9 else np.array([0, 1.0, 0])
+        x = np.cross(helper, z)
+        x /= np.linalg.norm(x)
+        pose[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+    return pose

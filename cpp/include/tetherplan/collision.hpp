@@ -61,6 +61,14 @@ struct DistanceAnswer {
   Eigen::Vector3d point_a = Eigen::Vector3d::Zero(), point_b = Eigen::Vector3d::Zero();
 };
 
+// Distance between two posed shapes through the same FCL path the scene
+// uses (0 and in_collision when they touch). For tests and diagnostics.
+DistanceAnswer shapeDistance(const Shape& a, const Eigen::Isometry3d& pose_a, const Shape& b,
+                             const Eigen::Isometry3d& pose_b);
+
+// The pose of a capsule (axis along local z) spanning segment a-b.
+Eigen::Isometry3d segmentPose(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
 class CollisionScene {
  public:
   explicit CollisionScene(const RobotModel& model);
