@@ -51,6 +51,7 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/test_collision.cpp
     cpp/tests/test_motion.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)
+  target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests)
   target_compile_definitions(tetherplan_tests PRIVATE
     TETHERPLAN_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python/tetherplan/models")
   include(GoogleTest)

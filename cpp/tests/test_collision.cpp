@@ -1,1 +1,101 @@
 #include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "scene_fixture.hpp"
+#include "tetherplan/rng.hpp"
+
+using namespace tetherplan;
+using namespace tetherplan::testing;
+
+namespace {
+
+bool hasPair(const std::vector<NamePair>& pairs, const std::string& a, const std::string& b) {
+  return std::find(pairs.begin(), pairs.end(), NamePair(std::min(a, b), std::max(a, b))) != pairs.end();
+}
+
+}  // namespace
+
+TEST(Collision, HomeIsFreeOnlyOnceAdjacentLinksAreAllowed) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  std::vector<double> q = home();
+  EXPECT_TRUE(scene.isValid(q.data(), CablePolyline{}));
+  const DistanceAnswer d = scene.distance(q.data(), CablePolyline{});
+  EXPECT_FALSE(d.in_collision);
+  EXPECT_GT(d.distance, 0.005);
+  EXPECT_NEAR((d.point_a - d.point_b).norm(), d.distance, 1e-6);
+  scene.disallowCollision("RARM_JOINT4_Link", "RARM_JOINT5_Link");
+  EXPECT_TRUE(hasPair(scene.collisions(q.data(), CablePolyline{}), "RARM_JOINT4_Link", "RARM_JOINT5_Link"));
+}
+
+TEST(Collision, ObstacleAtTheHandAndAttachedObjects) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  std::vector<double> q = home();
+  const Eigen::Isometry3d tcp = scene.model().arm("right").fk(q.data());
+  scene.addObject("crate", {Shape::box(Eigen::Vector3d(0.12, 0.12, 0.12))}, {Eigen::Isometry3d::Identity()}, tcp);
+  auto pairs = scene.collisions(q.data(), CablePolyline{});
+  EXPECT_TRUE(hasPair(pairs, "RARM_FINGER_L", "crate") || hasPair(pairs, "RARM_FINGER_R", "crate"));
+  // Held by the right hand with its fingers as touch links, it is fine there...
+  scene.attachObject("crate", "right", Eigen::Isometry3d::Identity(),
+                     {"RARM_FINGER_L", "RARM_FINGER_R", "RARM_GRIPPER"});
+  EXPECT_TRUE(scene.isValid(q.data(), CablePolyline{}));
+  // ...and follows the hand into the table.
+  scene.addObject("table", {Shape::box(Eigen::Vector3d(0.6, 0.9, 0.03))}, {Eigen::Isometry3d::Identity()},
+                  Eigen::Isometry3d(Eigen::Translation3d(0.49, 0.0, tcp.translation().z() - 0.07)));
+  pairs = scene.collisions(q.data(), CablePolyline{});
+  EXPECT_TRUE(hasPair(pairs, "crate", "table"));
+}
+
+TEST(Collision, CableTrimAndIgnores) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  std::vector<double> q = home();
+  scene.addObject("post", {Shape::box(Eigen::Vector3d(0.05, 0.05, 0.05))}, {Eigen::Isometry3d::Identity()},
+                  Eigen::Isometry3d(Eigen::Translation3d(0.45, 0.0, 1.5)));
+  const double through[] = {0.45, 0, 1.40, 0.45, 0, 1.80};
+  const double from_inside[] = {0.45, 0, 1.49, 0.45, 0, 1.40};
+  EXPECT_TRUE(hasPair(scene.collisions(q.data(), CablePolyline{through, 2}), "cable", "post"));
+  scene.setCableOptions(0.004, 0.03, {});
+  EXPECT_TRUE(scene.isValid(q.data(), CablePolyline{from_inside, 2}));
+  scene.setCableOptions(0.004, 0.0, {});
+  EXPECT_FALSE(scene.isValid(q.data(), CablePolyline{from_inside, 2}));
+  scene.setCableOptions(0.004, 0.03, {"post"});
+  EXPECT_TRUE(scene.isValid(q.data(), CablePolyline{through, 2}));
+}
+
+TEST(Collision, CapsulePairsMatchSegmentDistance) {
+  Rng rng(4);
+  for (int trial = 0; trial < 200; ++trial) {
+    // Two parallel segments along z, offset in x: distance is the offset
+    // minus the radii when their z ranges overlap.
+    const double gap = rng.uniform(0.01, 0.3);
+    const double r1 = rng.uniform(0.002, 0.02), r2 = rng.uniform(0.002, 0.02);
+    const Eigen::Vector3d a0(0, 0, 0), a1(0, 0, 0.2), b0(gap, 0, 0.05), b1(gap, 0, 0.3);
+    const DistanceAnswer d = shapeDistance(Shape::capsule(r1, 0.2), segmentPose(a0, a1),
+                                           Shape::capsule(r2, 0.25), segmentPose(b0, b1));
+    if (gap - r1 - r2 > 1e-6) {
+      EXPECT_FALSE(d.in_collision);
+      EXPECT_NEAR(d.distance, gap - r1 - r2, 1e-6);
+    } else if (gap - r1 - r2 < -1e-6) {
+      EXPECT_TRUE(d.in_collision);
+    }
+  }
+}
+
+TEST(Collision, BadInputIsRejected) {
+  CollisionScene scene(nextageModel());
+  EXPECT_THROW(scene.addLinkShape("NO_LINK", Shape::sphere(0.1), Eigen::Isometry3d::Identity()),
+               std::invalid_argument);
+  EXPECT_THROW(scene.addObject("x", {Shape::box(Eigen::Vector3d(0.1, -0.1, 0.1))},
+                               {Eigen::Isometry3d::Identity()}, Eigen::Isometry3d::Identity()),
+               std::invalid_argument);
+  EXPECT_THROW(scene.addObject("cable", {Shape::sphere(0.1)}, {Eigen::Isometry3d::Identity()},
+                               Eigen::Isometry3d::Identity()),
+               std::invalid_argument);
+  std::vector<double> q = home();
+  q[3] = NAN;
+  EXPECT_THROW(scene.isValid(q.data(), CablePolyline{}), std::invalid_argument);
+  EXPECT_THROW(scene.setCableOptions(-1.0, 0.0, {}), std::invalid_argument);
+}

@@ -1,1 +1,89 @@
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scene_fixture.hpp"
+#include "tetherplan/motion.hpp"
+
+using namespace tetherplan;
+using namespace tetherplan::testing;
+
+namespace {
+
+PlanRequest aroundAWall() {
+  PlanRequest request;
+  request.arm = "right";
+  request.all_arms = home();
+  request.start = {-0.8, -0.6, -1.6, 0.0, 0.3, 0.0};
+  request.goal = {0.4, -0.6, -1.6, 0.0, 0.3, 0.0};
+  request.time_limit = 5.0;
+  request.seed = 11;
+  return request;
+}
+
+void addWall(CollisionScene& scene) {
+  // A block where the hand is halfway along the straight joint-space
+  // segment, so that the direct motion collides and RRT-Connect must work.
+  const PlanRequest request = aroundAWall();
+  std::vector<double> middle(6);
+  for (int j = 0; j < 6; ++j) middle[j] = 0.5 * (request.start[j] + request.goal[j]);
+  const Eigen::Isometry3d hand = scene.model().arm("right").fk(middle.data());
+  scene.addObject("wall", {Shape::box(Eigen::Vector3d(0.08, 0.08, 0.08))}, {Eigen::Isometry3d::Identity()},
+                  Eigen::Isometry3d(Eigen::Translation3d(hand.translation())));
+}
+
+}  // namespace
+
+TEST(Motion, PlansAValidDiscretisedPathAroundAWall) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  addWall(scene);
+  const PlanRequest request = aroundAWall();
+  const PlanResult result = planArm(scene, request);
+  ASSERT_TRUE(result.success) << result.reason;
+  EXPECT_FALSE(result.direct);
+  ASSERT_GE(result.path.size(), 2u);
+  EXPECT_EQ(result.path.front(), request.start);
+  std::vector<double> all = request.all_arms;
+  for (size_t i = 0; i < result.path.size(); ++i) {
+    std::copy(result.path[i].begin(), result.path[i].end(), all.begin());
+    EXPECT_TRUE(scene.isValid(all.data(), CablePolyline{})) << "state " << i;
+    if (i > 0) {
+      for (int j = 0; j < 6; ++j) {
+        EXPECT_LE(std::abs(result.path[i][j] - result.path[i - 1][j]), request.resolution + 1e-12);
+      }
+    }
+  }
+  for (int j = 0; j < 6; ++j) EXPECT_NEAR(result.path.back()[j], request.goal[j], 1e-12);
+}
+
+TEST(Motion, SameSeedSamePath) {
+  CollisionScene a(nextageModel()), b(nextageModel());
+  for (CollisionScene* scene : {&a, &b}) {
+    addRobotGeometry(*scene);
+    addWall(*scene);
+  }
+  const PlanResult first = planArm(a, aroundAWall());
+  PlanRequest other = aroundAWall();
+  other.seed = 99;
+  planArm(b, other);  // unrelated query in between
+  const PlanResult second = planArm(b, aroundAWall());
+  ASSERT_TRUE(first.success && second.success);
+  EXPECT_EQ(first.path, second.path);
+}
+
+TEST(Motion, FailuresSayWhy) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  addWall(scene);
+  PlanRequest request = aroundAWall();
+  request.goal[2] = 0.5;  // JOINT2 only bends one way
+  PlanResult r = planArm(scene, request);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.reason.find("goal is outside the planning limits: joint RARM_JOINT2"), std::string::npos) << r.reason;
+  request = aroundAWall();
+  request.time_limit = 1e-9;
+  r = planArm(scene, request);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.reason.find("no path found within the time limit"), std::string::npos) << r.reason;
+}

@@ -1,0 +1,118 @@
+"""Arm motion planning: valid, discretised, reproducible paths; failures that
+say why."""
+
+import numpy as np
+import pytest
+
+import tetherplan as tp
+
+RESOLUTION = 0.02
+
+
+@pytest.fixture(scope="module", params=["nextage", "dual_panda"])
+def robot(request):
+    return tp.Robot.load(request.param)
+
+
+def straight_line_valid(scene, arm, qa, qb, q_other):
+    steps = int(np.ceil(np.abs(qb - qa).max() / RESOLUTION)) + 1
+    line = np.linspace(qa, qb, steps)
+    other = np.repeat(q_other[None], steps, axis=0)
+    ok, _ = scene.check_path(line, other) if arm == "right" else scene.check_path(other, line)
+    return ok.all()
+
+
+def blocked_pair(robot, scene, arm, q_other, seed):
+    """Two valid configurations whose straight joint-space segment collides.
+    Drawn around home: uniform samples over the whole range include poses
+    folded behind the torso that no planner connects in seconds."""
+    lo, hi = robot.limits(arm)
+    rng = np.random.default_rng(seed)
+    candidates = np.clip(robot.home(arm) + rng.uniform(-1.0, 1.0, (400, len(lo))), lo, hi)
+    other = np.repeat(q_other[None], len(candidates), axis=0)
+    ok, _ = scene.check_path(candidates, other) if arm == "right" else scene.check_path(other, candidates)
+    valid = candidates[ok]
+    for qa, qb in zip(valid[::2], valid[1::2]):
+        if not straight_line_valid(scene, arm, qa, qb, q_other):
+            return qa, qb
+    raise AssertionError("no blocked pair found")
+
+
+def assert_valid_path(scene, arm, path, q_start, q_goal, q_other):
+    np.testing.assert_array_equal(path[0], q_start)
+    np.testing.assert_allclose(path[-1], q_goal, atol=1e-12)
+    assert np.abs(np.diff(path, axis=0)).max() <= RESOLUTION + 1e-12
+    other = np.repeat(q_other[None], len(path), axis=0)
+    ok, pairs = scene.check_path(path, other) if arm == "right" else scene.check_path(other, path)
+    assert ok.all(), [p for p in pairs if p][:3]
+
+
+@pytest.mark.parametrize("arm", ["right", "left"])
+def test_plan_around_obstacles_is_valid_and_reproducible(robot, arm):
+    scene = tp.Scene(robot)
+    q_other = robot.home("left" if arm == "right" else "right")
+    q_start, q_goal = blocked_pair(robot, scene, arm, q_other, seed=3 if arm == "right" else 4)
+    path = scene.plan_arm(arm, q_start, q_goal, q_other, seed=7, time_limit=5.0)
+    assert_valid_path(scene, arm, path, q_start, q_goal, q_other)
+    again = scene.plan_arm(arm, q_start, q_goal, q_other, seed=7, time_limit=5.0)
+    np.testing.assert_array_equal(path, again)
+    # Another scene built the same way, after other queries: still the same path.
+    other_scene = tp.Scene(robot)
+    other_scene.plan_arm(arm, q_goal, q_start, q_other, seed=1, time_limit=5.0)
+    np.testing.assert_array_equal(path, other_scene.plan_arm(arm, q_start, q_goal, q_other, seed=7, time_limit=5.0))
+
+
+def test_direct_path_when_the_segment_is_free(robot):
+    scene = tp.Scene(robot)
+    q_start = robot.home("right")
+    q_goal = q_start + 0.1
+    path = scene.plan_arm("right", q_start, q_goal, robot.home("left"))
+    assert len(path) == int(np.ceil(0.1 / RESOLUTION - 1e-9)) + 1
+    assert_valid_path(scene, "right", path, q_start, q_goal, robot.home("left"))
+
+
+def test_plan_against_a_moving_other_arm(nextage):
+    scene = tp.Scene(nextage)
+    left_path = np.linspace(nextage.home("left"), nextage.home("left") + [0.3, -0.3, 0.4, 0, 0, 0], 6)
+    q_start, q_goal = nextage.home("right"), nextage.home("right") + [0.2, -0.4, 0.5, 0.3, 0, 0]
+    path = scene.plan_arm("right", q_start, q_goal, nextage.home("left"), other_path=left_path, seed=2)
+    for q_left in left_path:
+        assert_valid_path(scene, "right", path, q_start, q_goal, q_left)
+
+
+def test_start_in_collision_names_the_pair(nextage):
+    scene = tp.Scene(nextage)
+    tcp = nextage.fk("right", nextage.home("right"))[:3, 3]
+    scene.add_box("crate", tcp, [0.15, 0.15, 0.15])
+    with pytest.raises(tp.PlanningError, match=r"right arm: start is in collision: .*crate"):
+        scene.plan_arm("right", nextage.home("right"), nextage.home("right") + 0.2, nextage.home("left"))
+
+
+def test_goal_outside_limits_names_the_joint(nextage):
+    scene = tp.Scene(nextage)
+    goal = nextage.home("right").copy()
+    goal[2] = 0.0  # JOINT2's planning range ends at -5 degrees
+    with pytest.raises(tp.PlanningError, match=r"goal is outside the planning limits: joint RARM_JOINT2 = 0"):
+        scene.plan_arm("right", nextage.home("right"), goal, nextage.home("left"))
+
+
+def test_time_limit_reported(nextage):
+    scene = tp.Scene(nextage)
+    q_start, q_goal = blocked_pair(nextage, scene, "right", nextage.home("left"), seed=3)
+    with pytest.raises(tp.PlanningError, match=r"no path found within the time limit of 1e-09 s"):
+        scene.plan_arm("right", q_start, q_goal, nextage.home("left"), time_limit=1e-9)
+
+
+def test_bad_planning_arguments(nextage):
+    scene = tp.Scene(nextage)
+    home_r, home_l = nextage.home("right"), nextage.home("left")
+    with pytest.raises(ValueError, match=r"q_goal: contains NaN"):
+        scene.plan_arm("right", home_r, home_r * np.nan, home_l)
+    with pytest.raises(ValueError, match=r"q_other: expected shape \(6,\)"):
+        scene.plan_arm("right", home_r, home_r, home_l[:3])
+    with pytest.raises(ValueError, match=r"arm: unknown arm 'up'"):
+        scene.plan_arm("up", home_r, home_r, home_l)
+    with pytest.raises(ValueError, match=r"time_limit: expected a positive number"):
+        scene.plan_arm("right", home_r, home_r, home_l, time_limit=0)
+    with pytest.raises(ValueError, match=r"seed: expected a non-negative integer"):
+        scene.plan_arm("right", home_r, home_r, home_l, seed=-2)
