@@ -513,8 +513,9 @@ PYBIND11_MODULE(_core, m) {
               c.points = cable_storage.data() + static_cast<py::ssize_t>(3) * k * i;
               c.count = k;
             }
-            okp[i] = self.isValid(qs.data() + n * i, c);
-            if (!okp[i]) pairs[i] = self.collisions(qs.data() + n * i, c);
+            // One full pass gives both answers: a state is valid when no pair collides.
+            pairs[i] = self.collisions(qs.data() + n * i, c);
+            okp[i] = pairs[i].empty();
           }
         }
         py::list named;

@@ -215,10 +215,11 @@ def assemble_dual_panda(panda_xml: str, mesh_root: Path, mounts=DUAL_PANDA_MOUNT
 def _build_dual_panda(description_dir: Path) -> Path:
     source = _panda_source()
     panda_xml = source.read_text()
-    # The mesh paths written into the URDF depend on where pybullet_data is
-    # installed, so its location is part of the key along with its content.
-    key = f"dual_panda v{DUAL_PANDA_VERSION}\n{source}\n{panda_xml}"
-    return _cached("dual_panda", key, lambda: assemble_dual_panda(panda_xml, source.parent))
+    # Keyed by the assembled text itself (a few milliseconds to build): a
+    # changed mount, torso, source file or pybullet_data location (the mesh
+    # paths are absolute) can never be served a stale copy.
+    text = assemble_dual_panda(panda_xml, source.parent)
+    return _cached("dual_panda", text, lambda: text)
 
 
 _BUILDERS: dict[str, Callable[[Path], Path]] = {
