@@ -411,6 +411,41 @@ PYBIND11_MODULE(_core, m) {
     return py::make_tuple(d.distance, d.in_collision);
   }, py::arg("a"), py::arg("pose_a"), py::arg("b"), py::arg("pose_b"));
 
+  // Rigid group A (shapes at offsets in its frame) against group B, for N
+  // relative poses of A in B's frame: one call per candidate list (grasp
+  // generation checks every candidate gripper pose against the object).
+  m.def("groups_collide", [](const py::list& shapes_a, const py::list& offsets_a,
+                             const py::list& shapes_b, const py::list& offsets_b,
+                             const Array& poses) {
+    std::vector<Shape> sa, sb;
+    std::vector<Eigen::Isometry3d> oa, ob;
+    for (size_t i = 0; i < shapes_a.size(); ++i) {
+      sa.push_back(shapeFromDict(shapes_a[i].cast<py::dict>(), "shapes_a[" + std::to_string(i) + "]"));
+      oa.push_back(poseArg(offsets_a[i].cast<Array>(), "offsets_a[" + std::to_string(i) + "]"));
+    }
+    for (size_t i = 0; i < shapes_b.size(); ++i) {
+      sb.push_back(shapeFromDict(shapes_b[i].cast<py::dict>(), "shapes_b[" + std::to_string(i) + "]"));
+      ob.push_back(poseArg(offsets_b[i].cast<Array>(), "offsets_b[" + std::to_string(i) + "]"));
+    }
+    if (sa.size() != offsets_a.size() || sb.size() != offsets_b.size()) {
+      throw std::invalid_argument("groups_collide: one offset per shape");
+    }
+    requireShape(poses, {-1, 4, 4}, "poses");
+    std::vector<Eigen::Isometry3d> relative(poses.shape(0));
+    for (py::ssize_t i = 0; i < poses.shape(0); ++i) {
+      relative[i] = rigidFromRowMajor(poses.data() + 16 * i, "poses[" + std::to_string(i) + "]");
+    }
+    py::array_t<bool> out({poses.shape(0)});
+    bool* o = out.mutable_data();
+    {
+      py::gil_scoped_release release;
+      const std::vector<bool> hits = groupsCollide(sa, oa, sb, ob, relative);
+      for (size_t i = 0; i < hits.size(); ++i) o[i] = hits[i];
+    }
+    return out;
+  }, py::arg("shapes_a"), py::arg("offsets_a"), py::arg("shapes_b"), py::arg("offsets_b"),
+     py::arg("poses"));
+
   py::class_<CollisionScene>(m, "CollisionScene")
       .def(py::init<const RobotModel&>(), py::arg("model"))
       .def_property_readonly("total_arm_dof", &CollisionScene::totalArmDof)

@@ -240,12 +240,18 @@ class Robot:
         q = check.joint_vector(q, self.dof(arm), "q")
         return float(self._model.manipulability(arm, q, bool(penalized)))
 
-    def full_configuration(self, q_by_arm: dict[str, np.ndarray] | None = None) -> np.ndarray:
+    def full_configuration(self, q_by_arm: dict[str, np.ndarray] | None = None,
+                           joint_values: dict[str, float] | None = None) -> np.ndarray:
         """The vector of every movable URDF joint: fixed joints at their
-        description values, arms at ``q_by_arm`` (home when omitted)."""
+        description values (or `joint_values`, e.g. a finger opening), arms
+        at ``q_by_arm`` (home when omitted)."""
         names = self._model.movable_joint_names()
         q_full = np.array(self._model.joint_positions(), dtype=float)
         index = {n: i for i, n in enumerate(names)}
+        for joint, value in (joint_values or {}).items():
+            if joint not in index:
+                raise ValueError(f"joint_values: no movable joint named {joint!r}")
+            q_full[index[joint]] = float(value)
         q_by_arm = dict(q_by_arm or {})
         for arm in q_by_arm:
             self._arm(arm)
@@ -255,9 +261,10 @@ class Robot:
                 q_full[index[joint]] = value
         return q_full
 
-    def link_poses(self, q_by_arm: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+    def link_poses(self, q_by_arm: dict[str, np.ndarray] | None = None,
+                   joint_values: dict[str, float] | None = None) -> dict[str, np.ndarray]:
         """World pose of every URDF link for the given arm configurations."""
-        poses = self._model.link_poses(self.full_configuration(q_by_arm))
+        poses = self._model.link_poses(self.full_configuration(q_by_arm, joint_values))
         return dict(zip(self._model.link_names(), poses))
 
     def ik(self, arm: str, pose, seed=None, rng_seed: int = 0, **options) -> np.ndarray | None:

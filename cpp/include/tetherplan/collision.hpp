@@ -66,6 +66,14 @@ struct DistanceAnswer {
 DistanceAnswer shapeDistance(const Shape& a, const Eigen::Isometry3d& pose_a, const Shape& b,
                              const Eigen::Isometry3d& pose_b);
 
+// For each relative pose P_k of group A in B's frame: does any shape of A
+// (at its offset, then P_k) touch any shape of B (at its offset)?
+std::vector<bool> groupsCollide(const std::vector<Shape>& shapes_a,
+                                const std::vector<Eigen::Isometry3d>& offsets_a,
+                                const std::vector<Shape>& shapes_b,
+                                const std::vector<Eigen::Isometry3d>& offsets_b,
+                                const std::vector<Eigen::Isometry3d>& poses);
+
 // The pose of a capsule (axis along local z) spanning segment a-b.
 Eigen::Isometry3d segmentPose(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
