@@ -14,7 +14,7 @@ import pytest
 import tetherplan as tp
 from conftest import random_configurations
 from tetherplan import robot_builders
-from urdf_reference import UrdfReference
+from tetherplan.urdf_fk import UrdfReference
 
 pybullet = pytest.importorskip("pybullet")
 pytest.importorskip("pybullet_data")

@@ -1,5 +1,5 @@
 """FK of the C++ core against two independent readings of the same URDF:
-PyBullet, and a plain NumPy walk of the URDF XML (tests/urdf_reference.py).
+PyBullet, and a plain NumPy walk of the URDF XML (tetherplan/urdf_fk.py).
 
 PyBullet's PyPI build computes link states in single precision (btScalar is
 float: getLinkState returns float32-rounded quaternions), so it can confirm
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from conftest import random_configurations
-from urdf_reference import UrdfReference
+from tetherplan.urdf_fk import UrdfReference
 
 pybullet = pytest.importorskip("pybullet")
 

@@ -8,6 +8,8 @@ from pathlib import Path
 
 from .errors import PlanningError, TaskError
 
+PLANNERS = ("omms", "handover")
+
 
 def _demo(args) -> int:
     from .robot import Robot
@@ -19,11 +21,64 @@ def _demo(args) -> int:
     return 0
 
 
+def _plan(args) -> int:
+    from .planning import plan_task
+
+    result = plan_task(args.task, args.planner, quiet=args.quiet)
+    from .result import write_result
+
+    path = write_result(result, args.output)
+    s = result["summary"]
+    if s["success"]:
+        print(f"{args.planner}: {s['states']} states, max A_cc {s['max_acc_deg']:.2f} deg, "
+              f"mean {s['mean_acc_deg']:.2f} deg -> {path}")
+        return 0
+    print(f"{args.planner}: no plan: {s['failure_reason']} -> {path}", file=sys.stderr)
+    return 2
+
+
+def _check(args) -> int:
+    from .check import check_result
+    from .result import read_result
+
+    result = read_result(args.result)
+    report = check_result(result, collisions=not args.no_collisions)
+    for problem in report.problems:
+        print(f"{args.result}: {problem}")
+    if report.ok:
+        checked = ", ".join(f"{k} {v}" for k, v in report.checked.items())
+        status = "success" if result["summary"]["success"] else "a reported failure"
+        print(f"{args.result}: ok ({status}; checked {checked})")
+        return 0
+    print(f"{args.result}: {len(report.problems)} problem(s)", file=sys.stderr)
+    return 1
+
+
+def _grasps(args) -> int:
+    from .grasps import grasp_database
+    from .robot import Robot
+    from .tool import load_object, load_tool
+
+    robot = Robot.load(args.robot)
+    try:
+        obj = load_tool(args.tool)
+    except TaskError:
+        obj = load_object(args.tool)
+    grasps = grasp_database(obj, robot, args.arm)
+    summary = grasps.summary()
+    print(f"{obj.name} with the {args.arm} gripper of {robot.name}: {summary['count']} grasps")
+    for key, value in summary.items():
+        if key != "count":
+            print(f"  {key}: {value}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tetherplan",
         description="Dual-arm manipulation planning for tethered tools.")
     commands = parser.add_subparsers(dest="command", required=True)
+
     demo = commands.add_parser(
         "demo", help="the main job on built-in defaults",
         description="Run the built-in demonstration on the default robot and write its "
@@ -33,6 +88,30 @@ def build_parser() -> argparse.ArgumentParser:
                       help="built-in robot name or robot description YAML (default: nextage)")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
     demo.set_defaults(run=_demo)
+
+    plan = commands.add_parser("plan", help="plan a task file and write a result file",
+                               description="Plan TASK with a planner; exit status 2 when no plan is found "
+                                           "(the result file then says why).")
+    plan.add_argument("task", help="task file (YAML)")
+    plan.add_argument("--planner", choices=PLANNERS, default="omms")
+    plan.add_argument("-o", "--output", required=True, help="result file to write (JSON)")
+    plan.add_argument("--quiet", action="store_true", help="no progress display")
+    plan.set_defaults(run=_plan)
+
+    check = commands.add_parser("check", help="re-validate a result file independently",
+                                description="Check limits, continuity, tool poses, cable endpoints, collisions "
+                                            "(PyBullet) and A_cc (NumPy) of a result file; exit status 1 when "
+                                            "anything is wrong.")
+    check.add_argument("result", help="result file (JSON)")
+    check.add_argument("--no-collisions", action="store_true", help="skip the PyBullet collision pass")
+    check.set_defaults(run=_check)
+
+    grasps = commands.add_parser("grasps", help="build (or read from the cache) a grasp database",
+                                 description="Report the count and spread of an object's grasps.")
+    grasps.add_argument("tool", nargs="?", default="screwdriver", help="tool or object name or YAML path")
+    grasps.add_argument("--robot", default="nextage")
+    grasps.add_argument("--arm", default="right")
+    grasps.set_defaults(run=_grasps)
     return parser
 
 

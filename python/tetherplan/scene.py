@@ -201,7 +201,11 @@ class Scene:
         return list(self._scene.object_names())
 
     def allow_collision(self, a: str, b: str) -> None:
+        """Never check names `a` and `b` (links, objects, "cable") against each other."""
         self._scene.allow_collision(a, b)
+
+    def disallow_collision(self, a: str, b: str) -> None:
+        self._scene.disallow_collision(a, b)
 
     def set_cable(self, radius: float = 0.004, tail_trim: float = 0.03, ignore=()) -> None:
         """Cable capsules: `radius`; the first `tail_trim` metres from the tail

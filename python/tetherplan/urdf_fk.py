@@ -1,6 +1,7 @@
 """A deliberately plain NumPy forward kinematics that reads the URDF XML
 itself: an implementation independent of urdfdom, KDL and the C++ core, in
-double precision, used as the tight reference in tests."""
+double precision. `tetherplan check` uses it to re-derive tool poses, and the
+tests use it as the tight reference for the core's FK."""
 
 import xml.etree.ElementTree as ET
 

@@ -1,0 +1,233 @@
+"""`tetherplan check`: re-validate a result file along code paths that the
+planners do not use — a NumPy forward kinematics read straight from the URDF
+(urdf_fk.py), PyBullet for collisions, and the NumPy statement of A_cc
+(acc_reference.py) — and list everything that is wrong."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .acc_reference import reference_acc
+from .urdf_fk import UrdfReference
+
+POSE_TOLERANCE = 1e-6
+ACC_TOLERANCE = 1e-6
+PENETRATION_TOLERANCE = 1e-3   # PyBullet contacts deeper than this count
+
+
+@dataclass
+class CheckReport:
+    problems: list[str] = field(default_factory=list)
+    checked: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+    def add(self, message: str, limit: int = 200):
+        if len(self.problems) < limit:
+            self.problems.append(message)
+
+
+def _arrays(result, key):
+    return np.array([s[key] for s in result["states"]], dtype=float)
+
+
+def check_limits_and_continuity(result, report):
+    robot = result["robot"]
+    for arm in ("right", "left"):
+        q = _arrays(result, f"q_{arm}")
+        lo, hi = (np.asarray(v) for v in robot["planning_limits"][arm])
+        bad = np.argwhere((q < lo - 1e-9) | (q > hi + 1e-9))
+        for i, j in bad[:10]:
+            report.add(f"state {i}: {robot['joint_names'][arm][j]} = {q[i, j]:.6f} outside the planning limits "
+                       f"[{lo[j]:.6f}, {hi[j]:.6f}]")
+        if len(q) > 1:
+            steps = np.abs(np.diff(q, axis=0)).max(axis=1)
+            for i in np.flatnonzero(steps > robot["resolution"] + 1e-9)[:10]:
+                report.add(f"states {i}-{i + 1}: the {arm} arm jumps {steps[i]:.4f} rad "
+                           f"(resolution {robot['resolution']})")
+    report.checked["states"] = len(result["states"])
+
+
+def check_tool_and_cable(result, report):
+    robot, fk = result["robot"], UrdfReference(result["robot"]["urdf_path"])
+    tool = result["tool"]
+    tail = np.asarray(tool["tail"])
+    anchor = np.asarray(result["cable"]["anchor"])
+    previous_free = None
+    for i, s in enumerate(result["states"]):
+        pose = np.asarray(s["tool_pose"])
+        if s["holding_arm"] is not None:
+            values = dict(robot["joint_values"])
+            for arm in ("right", "left"):
+                values.update(zip(robot["joint_names"][arm], s[f"q_{arm}"]))
+            tcp = fk.link_pose(robot["tcp_links"][s["holding_arm"]], values)
+            grasp = result["grasps"][s["grasp"]]
+            expected = tcp @ np.asarray(grasp["tool_in_tcp"])
+            err = np.abs(expected - pose).max()
+            if err > POSE_TOLERANCE:
+                report.add(f"state {i}: tool pose is {err:.2e} away from FK({s['holding_arm']} TCP) * grasp")
+            previous_free = None
+        else:
+            if previous_free is not None and np.abs(previous_free - pose).max() > POSE_TOLERANCE:
+                report.add(f"state {i}: the tool moves while no hand holds it")
+            previous_free = pose
+        cable = np.asarray(s["cable"])
+        t_world = pose[:3, :3] @ tail + pose[:3, 3]
+        if np.linalg.norm(cable[0] - t_world) > POSE_TOLERANCE:
+            report.add(f"state {i}: the cable does not start at the tail point T")
+        if result["cable"]["mode"] == "balancer" and np.linalg.norm(cable[-1] - anchor) > POSE_TOLERANCE:
+            report.add(f"state {i}: the cable does not end at the balancer {anchor.tolist()}")
+        if s["slider"] is not None and not np.any(np.linalg.norm(cable - np.asarray(s["slider"]), axis=1) < POSE_TOLERANCE):
+            report.add(f"state {i}: the cable does not pass through the slider")
+
+
+def _bullet_world(result):
+    import pybullet as p
+
+    client = p.connect(p.DIRECT)
+    robot = p.loadURDF(result["robot"]["urdf_path"], useFixedBase=True,
+                       flags=p.URDF_USE_SELF_COLLISION | p.URDF_USE_IMPLICIT_CYLINDER, physicsClientId=client)
+    names = {-1: p.getBodyInfo(robot, physicsClientId=client)[0].decode()}
+    joints = {}
+    for j in range(p.getNumJoints(robot, physicsClientId=client)):
+        info = p.getJointInfo(robot, j, physicsClientId=client)
+        joints[info[1].decode()] = j
+        names[j] = info[12].decode()
+    bodies = {robot: "robot"}
+    task = result["task"]
+    boxes = [("table", [0.49, 0.0, 0.882], [0.60, 0.90, 0.03], 0.0)]
+    boxes += [(o["name"], o["center"], o["size"], o.get("yaw", 0.0)) for o in task.get("obstacles", [])]
+    for name, center, size, yaw in boxes:
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=np.asarray(size) / 2, physicsClientId=client)
+        body = p.createMultiBody(0, shape, basePosition=center,
+                                 baseOrientation=p.getQuaternionFromEuler([0, 0, yaw]), physicsClientId=client)
+        bodies[body] = name
+    tool = p.createMultiBody(0, _tool_shape(p, client, result["tool"]), physicsClientId=client)
+    bodies[tool] = "tool"
+    return p, client, robot, tool, joints, names, bodies
+
+
+def _tool_shape(p, client, tool):
+    """One PyBullet collision shape (an array for several primitives) of the
+    tool's shapes at their offsets in the tool frame."""
+    shapes = tool["shapes"]
+    offsets = [np.asarray(o) for o in tool["offsets"]]
+    if any(s["kind"] in ("mesh", "convex") for s in shapes):
+        if len(shapes) != 1:
+            raise ValueError("the checker handles a mesh tool of one mesh only")
+        s, o = shapes[0], offsets[0]
+        return p.createCollisionShape(p.GEOM_MESH, vertices=s["vertices"], indices=np.ravel(s["triangles"]).tolist(),
+                                      collisionFramePosition=o[:3, 3].tolist(),
+                                      collisionFrameOrientation=_quat(o[:3, :3]), physicsClientId=client)
+    types = {"box": p.GEOM_BOX, "cylinder": p.GEOM_CYLINDER, "sphere": p.GEOM_SPHERE}
+    return p.createCollisionShapeArray(
+        shapeTypes=[types[s["kind"]] for s in shapes],
+        radii=[s["dims"][0] for s in shapes],
+        halfExtents=[(np.asarray(s["dims"]) / 2).tolist() for s in shapes],
+        lengths=[s["dims"][1] for s in shapes],
+        collisionFramePositions=[o[:3, 3].tolist() for o in offsets],
+        collisionFrameOrientations=[_quat(o[:3, :3]) for o in offsets],
+        physicsClientId=client)
+
+
+def _quat(r):
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_matrix(r).as_quat().tolist()
+
+
+def check_collisions(result, report):
+    p, client, robot, tool, joints, names, bodies = _bullet_world(result)
+    allowed = {tuple(sorted(pair)) for pair in result["robot"]["allowed_collisions"]}
+    touch = result["robot"]["touch_links"]
+    base_values = result["robot"]["joint_values"]
+    try:
+        for i, s in enumerate(result["states"]):
+            values = dict(base_values)
+            for arm in ("right", "left"):
+                values.update(zip(result["robot"]["joint_names"][arm], s[f"q_{arm}"]))
+            for name, value in values.items():
+                p.resetJointState(robot, joints[name], value, physicsClientId=client)
+            pose = np.asarray(s["tool_pose"])
+            p.resetBasePositionAndOrientation(tool, pose[:3, 3].tolist(), _quat(pose[:3, :3]), physicsClientId=client)
+            p.performCollisionDetection(physicsClientId=client)
+            found = set()
+            for c in p.getContactPoints(physicsClientId=client):
+                if c[8] > -PENETRATION_TOLERANCE:
+                    continue
+                a = names[c[3]] if c[1] == robot else bodies[c[1]]
+                b = names[c[4]] if c[2] == robot else bodies[c[2]]
+                if c[1] == c[2] == robot and tuple(sorted((a, b))) in allowed:
+                    continue
+                if c[1] == c[2] and c[1] != robot:
+                    continue
+                if "tool" in (a, b) and s["holding_arm"] is not None:
+                    hands = [s["holding_arm"]] + ([x for x in ("right", "left") if x != s["holding_arm"]]
+                                                  if s.get("both_hands") else [])
+                    if set((a, b)) - {"tool"} <= {l for h in hands for l in touch.get(h, [])}:
+                        continue
+                found.add(tuple(sorted((a, b))))
+            for a, b in sorted(found):
+                report.add(f"state {i}: {a} collides with {b} (PyBullet)")
+        report.checked["collision_states"] = len(result["states"])
+    finally:
+        p.disconnect(client)
+
+
+def check_acc(result, report):
+    states = result["states"]
+    held = [i for i, s in enumerate(states) if s["grasp"] is not None]
+    if not held:
+        return
+    grasp_ids = {states[i]["grasp"] for i in held}
+    if len(grasp_ids) > 1:
+        report.checked["acc_segments"] = len(grasp_ids)
+    for g in grasp_ids:
+        idx = [i for i in held if states[i]["grasp"] == g]
+        grasp = result["grasps"][g]
+        poses = np.array([states[i]["tool_pose"] for i in idx])
+        anchors = np.array([states[i]["slider"] if states[i]["slider"] is not None else states[i]["cable"][-1]
+                            for i in idx])
+        bending, phi, acc, acc_ee, acc_tool, sparse = reference_acc(
+            poses, anchors, result["tool"]["tail"], result["tool"]["tail_normal"], grasp["u"], grasp["beta"])
+        for k in sparse[:5]:
+            report.add(f"states {idx[k]}-{idx[k + 1]}: the cable turns pi/2 or more in one step; A_cc is ambiguous")
+        for name, ours in (("acc", acc), ("bending", bending), ("phi_unwrapped", phi)):
+            recorded = np.array([states[i][name] for i in idx])
+            worst = np.abs(recorded - ours).max()
+            if worst > ACC_TOLERANCE:
+                k = int(np.argmax(np.abs(recorded - ours)))
+                report.add(f"state {idx[k]}: {name} recorded {recorded[k]:.6f}, recomputed {ours[k]:.6f}")
+    acc_all = np.array([s["acc"] for s in states])
+    summary = result["summary"]
+    if summary.get("max_acc_deg") is not None and abs(np.degrees(acc_all.max()) - summary["max_acc_deg"]) > 1e-6:
+        report.add(f"summary: max_acc_deg {summary['max_acc_deg']} but the states give {np.degrees(acc_all.max())}")
+    report.checked["acc_states"] = len(held)
+
+
+def check_result(result: dict, collisions: bool = True) -> CheckReport:
+    report = CheckReport()
+    summary = result.get("summary", {})
+    states = result.get("states", [])
+    if not summary.get("success"):
+        if not summary.get("failure_reason"):
+            report.add("summary: success is false but no failure_reason is given")
+        if states:
+            report.add("summary: a failed plan must not carry states")
+        return report
+    if not states:
+        report.add("summary: success is true but there are no states")
+        return report
+    check_limits_and_continuity(result, report)
+    check_tool_and_cable(result, report)
+    if collisions:
+        check_collisions(result, report)
+    check_acc(result, report)
+    for i, s in enumerate(states):
+        if s["collisions"]:
+            report.add(f"state {i}: the planner itself recorded collisions {s['collisions']}")
+    return report

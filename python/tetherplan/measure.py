@@ -1,0 +1,87 @@
+"""What a plan is judged by, computed once its states exist: A_cc along each
+stretch held by one grasp, and the named collisions and cable contacts of
+every state, each from batched core calls."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import acc as acc_metric
+from .cell import TOOL_OBJECT, WorkCell
+from .plan_types import GraspUse, PlanState, StageClock
+
+
+def grasp_use(cell: WorkCell, arm: str, grasp_index: int) -> GraspUse:
+    tool = cell.tool
+    object_in_tcp = cell.grasps[arm].object_in_tcp[grasp_index]
+    # The TCP of a grasp across the tool lies on the tool's axis (often the
+    # tail axis too), so the side of the hand is taken at the flange, the
+    # centre of the palm behind the fingers.
+    flange = np.array([0.0, 0.0, -cell.robot.gripper(arm).tcp_from_flange])
+    u = acc_metric.side_axis(object_in_tcp, tool.tail, tool.tail_normal, hand_point=flange)
+    beta = acc_metric.grasp_angle(cell.robot, arm, object_in_tcp, tool.tail, tool.tail_normal)
+    return GraspUse(arm, object_in_tcp, float(beta), np.asarray(u))
+
+
+def _runs(states: list[PlanState]):
+    """Maximal stretches of consecutive states held with the same grasp."""
+    start = None
+    for i, s in enumerate(states + [None]):
+        key = None if s is None else s.grasp
+        if start is not None and key != states[start].grasp:
+            yield start, i
+            start = None
+        if start is None and key is not None:
+            start = i
+
+
+def measure_acc(cell: WorkCell, states: list[PlanState], grasps: list[GraspUse], clock: StageClock) -> None:
+    """A_cc for the holding hand. The unwrapped angle starts afresh whenever
+    the grasp changes (a handover): accumulation is around the hand that
+    holds the tool."""
+    with clock.stage("acc"):
+        for start, end in _runs(states):
+            run = states[start:end]
+            grasp = grasps[run[0].grasp]
+            poses = np.array([s.tool_pose for s in run])
+            anchors = np.array([s.slider if s.slider is not None else s.cable[-1] for s in run])
+            r = acc_metric.angle_accumulation(poses, anchors, cell.tool.tail, cell.tool.tail_normal,
+                                              grasp.u, grasp.beta)
+            for s, b, phi, a, ee, tool in zip(run, r.bending, r.phi_unwrapped, r.acc, r.acc_ee, r.acc_tool):
+                s.bending, s.phi_unwrapped, s.acc, s.acc_ee, s.acc_tool = map(float, (b, phi, a, ee, tool))
+
+
+def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[GraspUse],
+                      start_pose: np.ndarray, clock: StageClock) -> None:
+    """Named collisions (robot, tool, environment) and cable contacts outside
+    the ignore zones, per state. States are grouped by how the tool is held
+    (free, or by which grasp, with or without the second hand on it)."""
+    robot, scene = cell.robot, cell.scene
+    groups: dict = {}
+    for i, s in enumerate(states):
+        groups.setdefault((s.grasp, s.both_hands), []).append(i)
+    for (grasp_id, both), idx in groups.items():
+        allowed = []
+        if grasp_id is None:
+            scene.move_object(TOOL_OBJECT, states[idx[0]].tool_pose)
+        else:
+            g = grasps[grasp_id]
+            scene.attach(TOOL_OBJECT, g.arm, g.tool_in_tcp)
+            if both:
+                other = next(a for a in robot.arms if a != g.arm)
+                gr = robot.gripper(other)
+                allowed = list(gr.finger_links + gr.body_links)
+                for link in allowed:
+                    scene.allow_collision(TOOL_OBJECT, link)
+        qr = np.array([states[i].q_right for i in idx])
+        ql = np.array([states[i].q_left for i in idx])
+        _, pairs = scene.check_path(qr, ql, np.array([states[i].cable for i in idx]))
+        clock.count("collision_checks", len(idx))
+        for i, ps in zip(idx, pairs):
+            states[i].collisions = [list(p) for p in ps if "cable" not in p]
+            states[i].cable_contacts = [list(p) for p in ps if "cable" in p]
+        for link in allowed:
+            scene.disallow_collision(TOOL_OBJECT, link)
+        if grasp_id is not None:
+            scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+    scene.move_object(TOOL_OBJECT, start_pose)

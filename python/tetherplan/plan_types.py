@@ -1,0 +1,74 @@
+"""The planners' common output: synchronised robot states, the grasps they
+use, timings and counters. Result files (result.py) are written from it."""
+
+from __future__ import annotations
+
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+
+import numpy as np
+
+PHASES = ("approach", "grasp", "transfer", "handover", "release")
+
+
+@dataclass
+class GraspUse:
+    arm: str
+    tool_in_tcp: np.ndarray   # 4x4: the tool frame in the TCP frame
+    beta: float
+    u: np.ndarray             # side axis in the tool frame
+
+
+@dataclass
+class PlanState:
+    q_right: np.ndarray
+    q_left: np.ndarray
+    tool_pose: np.ndarray     # 4x4 in the world frame
+    holding_arm: str | None
+    grasp: int | None         # index into Plan.grasps
+    slider: np.ndarray | None
+    cable: np.ndarray         # (K, 3) from T to the far anchor
+    phase: str
+    both_hands: bool = False  # during a handover both grippers touch the tool
+    bending: float = 0.0
+    phi_unwrapped: float = 0.0
+    acc: float = 0.0
+    acc_ee: float = 0.0
+    acc_tool: float = 0.0
+    collisions: list = field(default_factory=list)
+    cable_contacts: list = field(default_factory=list)
+
+
+@dataclass
+class Plan:
+    planner: str
+    success: bool
+    failure_reason: str | None
+    states: list[PlanState]
+    grasps: list[GraspUse]
+    stage_seconds: dict[str, float] = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def acc(self) -> np.ndarray:
+        return np.array([s.acc for s in self.states])
+
+
+class StageClock:
+    """Accumulates wall time per named stage and simple counters."""
+
+    def __init__(self):
+        self.seconds: dict[str, float] = {}
+        self.counts: dict[str, int] = {}
+
+    @contextmanager
+    def stage(self, name: str):
+        started = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - started
+
+    def count(self, name: str, n: int = 1):
+        self.counts[name] = self.counts.get(name, 0) + int(n)
