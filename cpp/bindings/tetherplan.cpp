@@ -11,6 +11,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "tetherplan/cable.hpp"
 #include "tetherplan/collision.hpp"
 #include "tetherplan/ik_solver.hpp"
 #include "tetherplan/motion.hpp"
@@ -616,4 +617,61 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("arm"), py::arg("q_start"), py::arg("q_goal"), py::arg("q_all"),
          py::arg("other_path") = py::none(), py::arg("resolution") = 0.02,
          py::arg("time_limit") = 1.0, py::arg("seed") = 0, py::arg("shortcut_rounds") = 100);
+
+  // --- angle accumulation ---
+  {
+    // NaN and range checks live in the core, which names the argument too.
+    const auto vec3 = [](const Array& a, const char* what) {
+      requireShape(a, {3}, what);
+      return Eigen::Vector3d(a.data());
+    };
+    m.def("angle_accumulation", [vec3](const Array& tool_poses, const Array& anchors, const Array& tail,
+                                       const Array& tail_normal, const Array& side_axis, double beta,
+                                       int max_depth) {
+      requireShape(tool_poses, {-1, 4, 4}, "tool_poses");
+      const py::ssize_t n = tool_poses.shape(0);
+      requireShape(anchors, {n, 3}, "anchors");
+      TailGeometry geometry;
+      geometry.tail = vec3(tail, "tail");
+      geometry.tail_normal = vec3(tail_normal, "tail_normal");
+      geometry.side_axis = vec3(side_axis, "side_axis");
+      geometry.beta = beta;
+      AccOptions options;
+      options.max_depth = max_depth;
+      Array bending(n), phi(n), unwrapped(n), acc(n), acc_ee(n), acc_tool(n);
+      const AccOutputs out{bending.mutable_data(), phi.mutable_data(), unwrapped.mutable_data(),
+                           acc.mutable_data(), acc_ee.mutable_data(), acc_tool.mutable_data()};
+      AccSummary summary;
+      {
+        py::gil_scoped_release release;
+        summary = angleAccumulation(tool_poses.data(), anchors.data(), static_cast<std::size_t>(n), geometry,
+                                    out, options);
+      }
+      py::dict d;
+      d["bending"] = bending;
+      d["phi"] = phi;
+      d["phi_unwrapped"] = unwrapped;
+      d["acc"] = acc;
+      d["acc_ee"] = acc_ee;
+      d["acc_tool"] = acc_tool;
+      d["subdivisions"] = summary.subdivided_intervals;
+      d["midpoints"] = summary.midpoints;
+      d["unresolved_steps"] = py::array_t<int>(static_cast<py::ssize_t>(summary.unresolved.size()),
+                                               summary.unresolved.data());
+      return d;
+    }, py::arg("tool_poses"), py::arg("anchors"), py::arg("tail"), py::arg("tail_normal"),
+       py::arg("side_axis"), py::arg("beta"), py::arg("max_depth") = 12,
+       "A_cc of SPEC 4 over a state sequence: (N,4,4) tool poses, (N,3) anchors.");
+    m.def("side_axis", [vec3](const Array& hand_point, const Array& tail, const Array& tail_normal,
+                              double min_offset) {
+      return sideAxis(vec3(hand_point, "hand_point"), vec3(tail, "tail"), vec3(tail_normal, "tail_normal"),
+                      min_offset);
+    }, py::arg("hand_point"), py::arg("tail"), py::arg("tail_normal"), py::arg("min_offset") = 1e-9);
+    m.def("grasp_angle", [vec3](const Array& points, const Array& tail, const Array& tail_normal) {
+      requireShape(points, {-1, 3}, "points");
+      return graspAngle(points.data(), static_cast<std::size_t>(points.shape(0)), vec3(tail, "tail"),
+                        vec3(tail_normal, "tail_normal"));
+    }, py::arg("points"), py::arg("tail"), py::arg("tail_normal"));
+    m.attr("MIN_GRASP_ANGLE") = kMinGraspAngle;
+  }
 }

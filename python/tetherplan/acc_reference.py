@@ -25,7 +25,9 @@ def reference_acc(tool_poses, anchors, tail, tail_normal, side_axis, beta):
     alpha = np.einsum("nji,nj->ni", rotations, anchors - tails)  # R^T (a - T)
     alpha /= np.linalg.norm(alpha, axis=1, keepdims=True)
     bending = np.arccos(np.clip(alpha @ normal, -1.0, 1.0))
-    phi = np.where(alpha @ u >= 0.0, bending, -bending)
+    # The cable's angle about w = υ × u, in the (υ, u) plane (docs/angle_accumulation.md).
+    phi = np.arctan2(alpha @ u, alpha @ normal)
+    phi = np.where(phi <= -np.pi, np.pi, phi)
     steps = _wrap(np.diff(phi))
     # wrap() maps pi to -pi; a half-turn step is ambiguous either way.
     sparse = np.flatnonzero(np.abs(steps) >= np.pi / 2)
