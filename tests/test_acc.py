@@ -145,7 +145,8 @@ def test_sparse_full_turn_is_subdivided_to_the_dense_answer():
     # right, but each is bisected and reported.
     back = angle_accumulation(*tool_turn(-2.5 * np.pi, 4)[:2], TAIL, NORMAL, U, 0.6)
     assert back.phi_unwrapped[-1] == pytest.approx(-2.5 * np.pi, abs=1e-9)
-    assert (back.subdivisions, back.midpoints, back.unresolved) == (3, 3, 0)
+    # Each 150° step is halved twice, to pieces under 45°: 3 midpoints apiece.
+    assert (back.subdivisions, back.midpoints, back.unresolved) == (3, 9, 0)
     assert back.acc_tool[-1] == pytest.approx(2.0 * np.pi, abs=1e-9)
     flagged = angle_accumulation(*tool_turn(-2.5 * np.pi, 4)[:2], TAIL, NORMAL, U, 0.6, max_depth=0)
     assert flagged.unresolved_steps.tolist() == [1, 2, 3]
@@ -188,7 +189,8 @@ def reference(poses, anchors, tail, normal, u, beta):
     """The package's plain NumPy statement of the metric (acc_reference.py,
     also used by `tetherplan check`), without subdivision."""
     bending, unwrapped, acc, acc_ee, acc_tool, sparse = reference_acc(poses, anchors, tail, normal, u, beta)
-    phi = np.arctan2(_alpha(poses, anchors, tail) @ u, _alpha(poses, anchors, tail) @ (normal / np.linalg.norm(normal)))
+    alpha = _alpha(poses, anchors, tail)
+    phi = np.where(alpha @ u >= 0, bending, -bending)
     return dict(bending=bending, phi=np.where(phi <= -np.pi, np.pi, phi), phi_unwrapped=unwrapped, acc=acc,
                 acc_ee=acc_ee, acc_tool=acc_tool, sparse=len(sparse))
 
@@ -255,9 +257,9 @@ def test_random_paths_match_the_numpy_reference(planar):
         compared += 1
         for key in ("phi_unwrapped", "acc", "acc_ee", "acc_tool"):
             np.testing.assert_allclose(getattr(got, key), want[key], atol=1e-6, err_msg=key)
-    # Dense states never jump, in or out of the (υ, u) plane: φ is the
-    # continuous angle about w = υ × u (SPEC's ±b sign rule jumped by 2b in
-    # 124 of these 150 out-of-plane paths).
+    # Dense states need no bisection, in or out of the (υ, u) plane; out of
+    # it, φ's sign flips where the cable crosses α·u = 0 sideways, and the
+    # crossing rule keeps Φ from taking those flips as winding.
     assert compared == 150
 
 

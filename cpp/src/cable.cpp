@@ -15,6 +15,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kHalfPi = 0.5 * kPi;
+// Consecutive cable directions this far apart (45°) are too sparse to say how
+// the cable moved between them: the interval is bisected.
+constexpr double kSparseStep = 0.25 * kPi;
 constexpr double kRigidTolerance = 1e-6;  // the same bound the Python checks use
 constexpr double kPerpendicularTolerance = 1e-6;
 // Below this distance the anchor sits on the tail and the cable has no direction.
@@ -83,26 +86,47 @@ void readPose(const double* m, std::size_t i, Eigen::Matrix3d& r, Eigen::Vector3
   }
 }
 
-// b and φ of the cable from the tail (tool pose r, t) to anchor a. False when
-// the anchor is on the tail. atan2(|υ×α|, υ·α) keeps b accurate near 0 and π,
-// where acos of a dot product loses half the digits.
+// b, φ and the unit direction of the cable from the tail (tool pose r, t) to
+// anchor a, in Σt. False when the anchor is on the tail. atan2(|υ×α|, υ·α)
+// keeps b accurate near 0 and π, where acos of a dot product loses digits.
 inline bool signedBending(const Eigen::Matrix3d& r, const Eigen::Vector3d& t, const Eigen::Vector3d& a,
-                          const Frame& f, double& bending, double& phi) {
+                          const Frame& f, double& bending, double& phi, Eigen::Vector3d& direction) {
   const Eigen::Vector3d d = a - (r * f.tail + t);
   if (!(d.squaredNorm() > kMinCableLength * kMinCableLength)) return false;
-  const Eigen::Vector3d alpha = r.transpose() * d;  // not normalised: angles only
-  bending = std::atan2(f.normal.cross(alpha).norm(), f.normal.dot(alpha));
-  // φ is the cable's angle about w = υ × u, in the (υ, u) plane: ±b when the
-  // cable lies in that plane (paper Fig. 3), continuous when it swings out of
-  // it. SPEC's ±b-by-side rule jumps by 2b whenever the cable crosses the
-  // plane α·u = 0 away from the axis, which 3-D motions do all the time.
-  phi = std::atan2(f.side.dot(alpha), f.normal.dot(alpha));
-  if (phi <= -kPi) phi = kPi;  // keep φ in (−π, π]
+  direction = (r.transpose() * d).normalized();
+  bending = std::atan2(f.normal.cross(direction).norm(), f.normal.dot(direction));
+  phi = direction.dot(f.side) >= 0.0 ? bending : -bending;
+  if (phi <= -kPi) phi = kPi;  // b = π with α·u rounding below 0: keep φ in (−π, π]
   return true;
 }
 
-// One interval i-1 -> i whose φ jumped by π/2 or more: the states alone do not
-// say which way the cable went, so follow the interpolated motion instead.
+// The change of Φ between two nearby cable directions. On one side of the
+// plane α·u = 0, φ = ±b is continuous and Φ follows it. Crossing that plane
+// flips the sign of φ; where the crossing happens decides what it means:
+// behind the tail (nearer −υ than the sideways axis w = υ × u) the cable has
+// gone round the back and keeps winding, SPEC's wrap; in front or sideways
+// it has not wound round anything and Φ simply changes sign. (Wrapping every
+// crossing, as SPEC's wording does, turns a cable swinging sideways past the
+// hand at b just above 90° into half a turn of winding.)
+inline double stepAngle(const Eigen::Vector3d& a0, double phi0, const Eigen::Vector3d& a1, double phi1,
+                        const Frame& f) {
+  const double s0 = a0.dot(f.side), s1 = a1.dot(f.side);
+  // Same side: the small change (φ = +π and −π are one direction at b = π).
+  if ((s0 >= 0.0) == (s1 >= 0.0)) return wrapAngle(phi1 - phi0);
+  const double t = s0 / (s0 - s1);
+  const Eigen::Vector3d c = a0 + t * (a1 - a0);
+  const double behind = -c.dot(f.normal);
+  const double sideways = std::abs(c.dot(f.normal.cross(f.side)));
+  return behind > sideways ? wrapAngle(phi1 - phi0) : phi1 - phi0;
+}
+
+inline double directionChange(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1) {
+  return std::atan2(a0.cross(a1).norm(), a0.dot(a1));
+}
+
+// One interval i-1 -> i over which the cable direction turned by kSparseStep
+// or more: too far apart to tell how the cable got from one to the other, so
+// follow the interpolated motion instead.
 struct Bisection {
   const Frame& frame;
   Eigen::Quaterniond q0, q1;
@@ -111,12 +135,12 @@ struct Bisection {
   int midpoints = 0;
   bool unresolved = false;
 
-  double accumulate(double s0, double s1, double phi0, double phi1, int depth) {
-    const double d = wrapAngle(phi1 - phi0);
-    if (std::abs(d) < kHalfPi) return d;
+  double accumulate(double s0, double s1, const Eigen::Vector3d& d0, double phi0, const Eigen::Vector3d& d1,
+                    double phi1, int depth) {
+    if (directionChange(d0, d1) < kSparseStep) return stepAngle(d0, phi0, d1, phi1, frame);
     if (depth >= max_depth) {
       unresolved = true;
-      return d;
+      return stepAngle(d0, phi0, d1, phi1, frame);
     }
     const double s = 0.5 * (s0 + s1);
     const Eigen::Matrix3d r = q0.slerp(s, q1).toRotationMatrix();
@@ -124,13 +148,14 @@ struct Bisection {
     const Eigen::Vector3d a = (1.0 - s) * a0 + s * a1;
     ++midpoints;
     double b = 0.0, phi = 0.0;
-    if (!signedBending(r, t, a, frame, b, phi)) {
+    Eigen::Vector3d d;
+    if (!signedBending(r, t, a, frame, b, phi, d)) {
       // The interpolated anchor passes through the tail: no direction there,
       // hence no way to tell how the cable got round.
       unresolved = true;
-      return d;
+      return stepAngle(d0, phi0, d1, phi1, frame);
     }
-    return accumulate(s0, s, phi0, phi, depth + 1) + accumulate(s, s1, phi, phi1, depth + 1);
+    return accumulate(s0, s, d0, phi0, d, phi, depth + 1) + accumulate(s, s1, d, phi, d1, phi1, depth + 1);
   }
 };
 
@@ -152,31 +177,29 @@ AccSummary angleAccumulation(const double* tool_poses, const double* anchors, st
   }
   AccSummary summary;
   Eigen::Matrix3d r, r_prev;
-  Eigen::Vector3d t, t_prev, a, a_prev;
+  Eigen::Vector3d t, t_prev, a, a_prev, dir, dir_prev;
   double phi_prev = 0.0, unwrapped = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     readPose(tool_poses + 16 * i, i, r, t);
     a = Eigen::Map<const Eigen::Vector3d>(anchors + 3 * i);
     if (!finite(a)) throw std::invalid_argument(indexed("anchors", i) + ": contains NaN or inf");
     double b = 0.0, phi = 0.0;
-    if (!signedBending(r, t, a, f, b, phi)) {
+    if (!signedBending(r, t, a, f, b, phi, dir)) {
       throw std::invalid_argument(indexed("anchors", i) + ": coincides with the tail point of " +
                                   indexed("tool_poses", i) + ", so the cable has no direction");
     }
     if (i == 0) {
       unwrapped = phi;
+    } else if (directionChange(dir_prev, dir) < kSparseStep) {
+      unwrapped += stepAngle(dir_prev, phi_prev, dir, phi, f);
     } else {
-      double d = wrapAngle(phi - phi_prev);
-      if (std::abs(d) >= kHalfPi) {
-        Bisection step{f, Eigen::Quaterniond(r_prev), Eigen::Quaterniond(r), t_prev, t, a_prev, a,
-                       options.max_depth};
-        d = step.accumulate(0.0, 1.0, phi_prev, phi, 0);
-        if (std::abs(step.q0.dot(step.q1)) < kHalfTurnDot) step.unresolved = true;
-        ++summary.subdivided_intervals;
-        summary.midpoints += step.midpoints;
-        if (step.unresolved) summary.unresolved.push_back(static_cast<int>(i));
-      }
-      unwrapped += d;
+      Bisection step{f, Eigen::Quaterniond(r_prev), Eigen::Quaterniond(r), t_prev, t, a_prev, a,
+                     options.max_depth};
+      unwrapped += step.accumulate(0.0, 1.0, dir_prev, phi_prev, dir, phi, 0);
+      if (std::abs(step.q0.dot(step.q1)) < kHalfTurnDot) step.unresolved = true;
+      ++summary.subdivided_intervals;
+      summary.midpoints += step.midpoints;
+      if (step.unresolved) summary.unresolved.push_back(static_cast<int>(i));
     }
     out.bending[i] = b;
     out.phi[i] = phi;
@@ -187,6 +210,7 @@ AccSummary angleAccumulation(const double* tool_poses, const double* anchors, st
     r_prev = r;
     t_prev = t;
     a_prev = a;
+    dir_prev = dir;
     phi_prev = phi;
   }
   return summary;

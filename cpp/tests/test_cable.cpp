@@ -125,11 +125,11 @@ TEST(Cable, SparseStatesAreSubdividedThroughTheInterpolatedMotion) {
   EXPECT_NEAR(dense.phi_unwrapped.back(), 2.0 * kPi, 1e-9);
   EXPECT_NEAR(sparse.phi_unwrapped.back(), dense.phi_unwrapped.back(), 1e-9);
   EXPECT_TRUE(sparse.summary.unresolved.empty());
-  // 150 degree steps the other way round: each bisected once, all resolved.
+  // 150 degree steps the other way round: each bisected, all resolved.
   const AccResult back = run(toolTurn(g, -2.5 * kPi, 4), g);
   EXPECT_NEAR(back.phi_unwrapped.back(), -2.5 * kPi, 1e-9);
   EXPECT_EQ(back.summary.subdivided_intervals, 3);
-  EXPECT_EQ(back.summary.midpoints, 3);
+  EXPECT_EQ(back.summary.midpoints, 9);  // each 150° step halved twice, under 45°
   EXPECT_TRUE(back.summary.unresolved.empty());
   // Without bisection the same steps are all flagged.
   const AccResult none = run(toolTurn(g, -2.5 * kPi, 4), g, AccOptions{0});

@@ -42,7 +42,7 @@ MAX_DEPTH = 12  # bisection levels per sparse interval (see the C++ AccOptions)
 class AccResult:
     """Per state (N each, radians): bending b, signed φ in (−π, π], unwrapped
     Φ, A_cc and its two terms. `subdivisions`: intervals i−1 → i whose φ
-    jumped by π/2 or more and were bisected through the interpolated motion
+    turned by 45° or more and were bisected through the interpolated motion
     (`midpoints` interpolated states in all); `unresolved`: how many of them
     stayed ambiguous, listed by their end state i in `unresolved_steps`."""
 
@@ -126,7 +126,7 @@ def angle_accumulation(tool_poses, anchors, tail, tail_normal, side_axis, beta,
     side_axis: u in Σt, perpendicular to υ (see `side_axis`).
     beta: the grasp angle, in (0, π/2] (see `grasp_angle`).
     max_depth: bisection levels for sparse intervals (0 disables bisection:
-        every step of π/2 or more is then reported unresolved).
+        every step turning the cable by 45° or more is then reported unresolved).
     """
     # Shapes here; NaN/inf and rigidity per state in the core, in the same
     # words as check.pose_stack but without numpy's passes over the batch.

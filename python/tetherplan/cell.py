@@ -43,9 +43,13 @@ def build_cell(task, robot: Robot | None = None) -> WorkCell:
     slider = load_object(task.slider)
     scene = Scene(robot)
     for obstacle in task.obstacles:
-        scene.add_box(obstacle["name"], obstacle["center"], obstacle["size"], yaw=obstacle.get("yaw", 0.0))
+        if obstacle.get("type", "box") == "box":
+            scene.add_box(obstacle["name"], obstacle["center"], obstacle["size"], yaw=obstacle.get("yaw", 0.0))
+        else:
+            scene.add_cylinder(obstacle["name"], obstacle["center"], obstacle["radius"], obstacle["length"],
+                               yaw=obstacle.get("yaw", 0.0))
     scene.add_object(TOOL_OBJECT, tool.shapes, task.initial_tool_pose, offsets=tool.offsets)
-    scene.set_cable(radius=task.cable_radius)
+    scene.set_cable(radius=task.cable.radius)
     grasps = {arm: grasp_database(tool, robot, arm) for arm in robot.arms}
-    return WorkCell(robot, scene, tool, slider, grasps, np.asarray(task.cable_anchor, float),
-                    task.cable_mode, task.cable_radius, task.cable_length)
+    return WorkCell(robot, scene, tool, slider, grasps, np.asarray(task.cable.anchor, float),
+                    task.cable.mode, task.cable.radius, task.cable.length)
