@@ -56,6 +56,7 @@ test-python: .stamp-install
 bench: .stamp-install
 	$(VPY) benchmarks/kinematics.py --out $(OUT)/bench
 	$(VPY) benchmarks/collision.py --out $(OUT)/bench
+	$(VPY) benchmarks/planners.py --out $(OUT)/bench
 
 clean:
 	rm -rf build $(OUT) .stamp-install

@@ -41,8 +41,8 @@ MAX_DEPTH = 12  # bisection levels per sparse interval (see the C++ AccOptions)
 @dataclass(frozen=True)
 class AccResult:
     """Per state (N each, radians): bending b, signed φ in (−π, π], unwrapped
-    Φ, A_cc and its two terms. `subdivisions`: intervals i−1 → i whose φ
-    turned by 45° or more and were bisected through the interpolated motion
+    Φ, A_cc and its two terms. `subdivisions`: intervals i−1 → i over which
+    the cable direction turned by 45° or more and were bisected through the interpolated motion
     (`midpoints` interpolated states in all); `unresolved`: how many of them
     stayed ambiguous, listed by their end state i in `unresolved_steps`."""
 

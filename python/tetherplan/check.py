@@ -85,8 +85,28 @@ def check_tool_and_cable(result, report):
             report.add(f"state {i}: the cable does not pass through the slider")
 
 
+def _import_pybullet():
+    """pybullet prints its build time on stdout when first imported; a
+    checker's output should be its findings only."""
+    import os
+    import sys
+
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            import pybullet
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+    return pybullet
+
+
 def _bullet_world(result):
-    import pybullet as p
+    p = _import_pybullet()
 
     client = p.connect(p.DIRECT)
     robot = p.loadURDF(result["robot"]["urdf_path"], useFixedBase=True,

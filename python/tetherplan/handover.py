@@ -57,8 +57,14 @@ class HandoverPlanner:
         self.robot = cell.robot
 
     def subset(self, arm, count):
+        """An even subsample of `count` grasps; smaller subsets are taken
+        from the larger one, so that a grasp found at a handover pose is one
+        that was also tried at the task's poses."""
         n = len(self.cell.grasps[arm])
-        return np.unique(np.linspace(0, n - 1, min(count, n)).astype(int))
+        base = np.unique(np.linspace(0, n - 1, min(GRASPS_PER_ARM, n)).astype(int))
+        if count >= len(base):
+            return base
+        return base[np.unique(np.linspace(0, len(base) - 1, count).astype(int))]
 
     def holders_at(self, pose, count=GRASPS_PER_ARM) -> dict[Holder, np.ndarray]:
         """(arm, grasp) -> IK solution, for holders valid at `pose` with the

@@ -16,9 +16,16 @@ def grasp_use(cell: WorkCell, arm: str, grasp_index: int) -> GraspUse:
     object_in_tcp = cell.grasps[arm].object_in_tcp[grasp_index]
     # The TCP of a grasp across the tool lies on the tool's axis (often the
     # tail axis too), so the side of the hand is taken at the flange, the
-    # centre of the palm behind the fingers.
-    flange = np.array([0.0, 0.0, -cell.robot.gripper(arm).tcp_from_flange])
-    u = acc_metric.side_axis(object_in_tcp, tool.tail, tool.tail_normal, hand_point=flange)
+    # centre of the palm behind the fingers. A grasp from the tool's end puts
+    # the palm on the axis as well; the hand is then on the side of its
+    # +y finger (the jaw opening direction), a documented convention.
+    gripper = cell.robot.gripper(arm)
+    flange = np.array([0.0, 0.0, -gripper.tcp_from_flange])
+    finger = np.array([0.0, gripper.stroke / 2, 0.0])
+    try:
+        u = acc_metric.side_axis(object_in_tcp, tool.tail, tool.tail_normal, hand_point=flange)
+    except ValueError:
+        u = acc_metric.side_axis(object_in_tcp, tool.tail, tool.tail_normal, hand_point=finger)
     beta = acc_metric.grasp_angle(cell.robot, arm, object_in_tcp, tool.tail, tool.tail_normal)
     return GraspUse(arm, object_in_tcp, float(beta), np.asarray(u))
 
