@@ -199,8 +199,8 @@ def _plan_steps(hp: HandoverPlanner, layers, exchanges, handover_pose_list, firs
     return segments
 
 
-def plan_handover(cell: WorkCell, task) -> Plan:
-    clock = StageClock()
+def plan_handover(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
+    clock = clock or StageClock()
     hp = HandoverPlanner(cell, task, clock)
     poses = [("start", task.initial_tool_pose)] + list(task.goals)
     layers = [hp.holders_at(p) for _, p in poses]

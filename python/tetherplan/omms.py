@@ -123,10 +123,10 @@ def plan_sequence(cell: WorkCell, task, arm: str, clock: StageClock, grasp_index
     return segments
 
 
-def plan_omms(cell: WorkCell, task) -> Plan:
+def plan_omms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     """The OMMS plan of a task, or a Plan with success False and the reason."""
     arm = task.planner.get("holding_arm", "right")
-    clock = StageClock()
+    clock = clock or StageClock()
     poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
     try:
         candidates = common_grasps(cell, arm, poses, clock)

@@ -56,14 +56,18 @@ class Plan:
 
 
 class StageClock:
-    """Accumulates wall time per named stage and simple counters."""
+    """Accumulates wall time per named stage and simple counters; `on_stage`
+    (if given) is told each time a stage starts, for a progress display."""
 
-    def __init__(self):
+    def __init__(self, on_stage=None):
         self.seconds: dict[str, float] = {}
         self.counts: dict[str, int] = {}
+        self.on_stage = on_stage
 
     @contextmanager
     def stage(self, name: str):
+        if self.on_stage is not None:
+            self.on_stage(name)
         started = time.perf_counter()
         try:
             yield

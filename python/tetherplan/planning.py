@@ -2,36 +2,44 @@
 
 from __future__ import annotations
 
-import sys
-
 from .cell import build_cell
 from .errors import TaskError
+from .plan_types import StageClock
 from .result import result_dict
 
 
-def _progress(quiet: bool):
-    if quiet:
-        return lambda message: None
-    return lambda message: print(f"  {message}", file=sys.stderr, flush=True)
+def _progress_bar(quiet: bool, name: str, planner: str):
+    """A tqdm bar on stderr counting planner stages (IK batches, RRT queries,
+    checks); off when quiet or when stderr is not a terminal."""
+    from tqdm import tqdm
+
+    return tqdm(desc=f"{name} [{planner}]", unit=" stage", disable=quiet or None, leave=False)
 
 
 def plan_task(task_or_path, planner: str = "omms", quiet: bool = True) -> dict:
     from .task import load_task
 
-    say = _progress(quiet)
     task = load_task(task_or_path) if not hasattr(task_or_path, "goals") else task_or_path
-    say(f"{task.name}: building the work cell (grasps are cached after the first run)")
-    cell = build_cell(task)
-    say(f"{task.name}: planning with {planner}")
-    if planner == "omms":
-        from .omms import plan_omms
+    bar = _progress_bar(quiet, task.name, planner)
 
-        plan = plan_omms(cell, task)
-    elif planner == "handover":
-        from .handover import plan_handover
+    def on_stage(stage: str):
+        bar.set_postfix_str(stage, refresh=False)
+        bar.update(1)
 
-        plan = plan_handover(cell, task)
-    else:
-        raise TaskError(f"planner: {planner!r} is not available (known: omms, handover)")
-    say(f"{task.name}: {'done' if plan.success else 'no plan: ' + plan.failure_reason}")
+    try:
+        on_stage("work cell and grasps")
+        cell = build_cell(task)
+        clock = StageClock(on_stage)
+        if planner == "omms":
+            from .omms import plan_omms
+
+            plan = plan_omms(cell, task, clock)
+        elif planner == "handover":
+            from .handover import plan_handover
+
+            plan = plan_handover(cell, task, clock)
+        else:
+            raise TaskError(f"planner: {planner!r} is not available (known: omms, handover)")
+    finally:
+        bar.close()
     return result_dict(plan, task, cell)
