@@ -90,7 +90,7 @@ def main(argv=None):
 
         plan_scene = tp.Scene(robot)
         rng = np.random.default_rng(5)
-        times, lengths, direct, failures = [], [], 0, 0
+        times, lengths, failures = [], [], 0
         lo, hi = robot.limits("right")
         attempts = 0
         while len(times) + failures < args.plans and attempts < 50 * args.plans:

@@ -9,7 +9,6 @@ import numpy as np
 from tetherplan.acc_reference import reference_acc
 import pytest
 
-import tetherplan as tp
 from tetherplan.acc import (ACC_THRESHOLD, DEFAULT_TAIL, DEFAULT_TAIL_NORMAL, MIN_GRASP_ANGLE, AccResult,
                             angle_accumulation, grasp_angle, grasp_angle_of_points, gripper_points, side_axis)
 

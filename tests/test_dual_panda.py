@@ -4,7 +4,6 @@ and the NumPy URDF walk, IK round trips on the 7-DoF arms, the home
 configuration and the URDF cache."""
 
 import itertools
-import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 

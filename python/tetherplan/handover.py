@@ -20,7 +20,7 @@ import numpy as np
 from .cell import WorkCell
 from .errors import PlanningError
 from .measure import measure_acc, record_collisions
-from .omms import PRE_GRASP_DISTANCE, _plan, plan_pick, plan_transfer
+from .omms import PRE_GRASP_DISTANCE, _plan, back_off, plan_pick, plan_transfer
 from .plan_types import Plan, StageClock
 from .rng_seeds import derive_seed
 from .sequence import Holder, Segment, by_arm, other_arm, segments_to_states, tool_held
@@ -43,12 +43,6 @@ def handover_poses() -> list[np.ndarray]:
             pose[:3, 3] = [0.40, 0.0, height]
             poses.append(pose)
     return poses
-
-
-def _back_off(frame):
-    back = np.eye(4)
-    back[2, 3] = -PRE_GRASP_DISTANCE
-    return frame @ back
 
 
 class HandoverPlanner:
@@ -172,10 +166,11 @@ def _plan_steps(hp: HandoverPlanner, layers, exchanges, handover_pose_list, firs
             pose = handover_pose_list[pose_index]
             home_taker, home_giver = robot.home(taker.arm), robot.home(giver.arm)
             segments.append(plan_transfer(cell, task, giver, q_from, q_g, home_taker, s, clock))
+            distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
             frame_t = pose @ cell.grasps[taker.arm].tcp_in_object[taker.grasp]
-            q_pre_t = robot.ik(taker.arm, _back_off(frame_t), seed=q_t)
+            q_pre_t = robot.ik(taker.arm, back_off(frame_t, distance), seed=q_t)
             frame_g = pose @ cell.grasps[giver.arm].tcp_in_object[giver.grasp]
-            q_pre_g = robot.ik(giver.arm, _back_off(frame_g), seed=q_g)
+            q_pre_g = robot.ik(giver.arm, back_off(frame_g, distance), seed=q_g)
             clock.count("ik_calls", 2)
             if q_pre_t is None or q_pre_g is None:
                 raise PlanningError("no IK solution for a pre-grasp or pre-release pose at the handover")

@@ -15,7 +15,7 @@ from .plan_types import Plan, StageClock
 from .rng_seeds import derive_seed
 from .sequence import Holder, Segment, by_arm, other_arm, segments_to_states, tool_held
 
-PRE_GRASP_DISTANCE = 0.08   # approach along the gripper axis (SPEC §5)
+PRE_GRASP_DISTANCE = 0.08   # approach along the gripper axis (SPEC §5), unless the task says
 MAX_GRASPS_TRIED = 5        # common grasps tried when a transfer cannot be planned
 SELECTION_IK_ATTEMPTS = 20  # restarts per grasp and pose while looking for common grasps
 
@@ -76,12 +76,16 @@ def _plan(cell, arm, start, goal, q_other, seed, task, clock):
     return path
 
 
-def _pre_grasp(cell, arm, grasp_index, q_grasp, start_pose):
-    robot = cell.robot
-    frame = start_pose @ cell.grasps[arm].tcp_in_object[grasp_index]
+def back_off(frame, distance):
+    """The TCP pose `distance` back along the approach (TCP z) from `frame`."""
     back = np.eye(4)
-    back[2, 3] = -PRE_GRASP_DISTANCE
-    return robot.ik(arm, frame @ back, seed=q_grasp)
+    back[2, 3] = -distance
+    return frame @ back
+
+
+def _pre_grasp(cell, arm, grasp_index, q_grasp, start_pose, distance):
+    frame = start_pose @ cell.grasps[arm].tcp_in_object[grasp_index]
+    return cell.robot.ik(arm, back_off(frame, distance), seed=q_grasp)
 
 
 def plan_pick(cell: WorkCell, task, arm: str, grasp_index: int, q_grasp: np.ndarray, q_other: np.ndarray,
@@ -91,10 +95,11 @@ def plan_pick(cell: WorkCell, task, arm: str, grasp_index: int, q_grasp: np.ndar
     grasp itself."""
     robot = cell.robot
     start_pose = task.initial_tool_pose
-    q_pre = _pre_grasp(cell, arm, grasp_index, q_grasp, start_pose)
+    distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
+    q_pre = _pre_grasp(cell, arm, grasp_index, q_grasp, start_pose, distance)
     clock.count("ik_calls")
     if q_pre is None:
-        raise PlanningError(f"no IK solution for the pre-grasp pose {PRE_GRASP_DISTANCE} m behind grasp {grasp_index}")
+        raise PlanningError(f"no IK solution for the pre-grasp pose {distance} m behind grasp {grasp_index}")
     start_q = robot.home(arm) if start_q is None else start_q
     with tool_held(cell, None, False, start_pose):
         to_pre = _plan(cell, arm, start_q, q_pre, q_other, derive_seed(seed, 0), task, clock)

@@ -87,8 +87,8 @@ class Robot:
         for name, arm in d.arms.items():
             links = [("base_link", arm.base_link), ("tcp_link", arm.tcp_link)]
             if arm.gripper:
-                links += [(f"finger_links", l) for l in arm.gripper.finger_links]
-                links += [(f"body_links", l) for l in arm.gripper.body_links]
+                links += [("finger_links", l) for l in arm.gripper.finger_links]
+                links += [("body_links", l) for l in arm.gripper.body_links]
             for key, link in links:
                 if not self._model.has_link(link):
                     where = f"arms.{name}.{key}" if key in ("base_link", "tcp_link") else f"gripper.{name}.{key}"

@@ -1,0 +1,123 @@
+"""The OMMS and handover planners end to end: task file in, result file out,
+re-validated by the independent checker."""
+
+import json
+
+import numpy as np
+import pytest
+
+from tetherplan.check import check_result
+from tetherplan.cli import main
+from tetherplan.planning import plan_task
+from tetherplan.result import read_result, without_timing
+
+DOWN = "[[0, 0, 1], [0, 1, 0], [-1, 0, 0]]"        # tool tip (+x) pointing down
+FORWARD = "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]"
+
+SMALL = f"""format: tetherplan.task/1
+name: small
+goals:
+  - {{name: down, position: [0.40, -0.10, 1.15], rotation: {DOWN}}}
+  - {{name: forward, position: [0.45, -0.05, 1.20], rotation: {FORWARD}}}
+seed: 3
+"""
+
+
+def task_file(tmp_path, text, name="task.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(autouse=True)
+def grasp_cache(tmp_path_factory, monkeypatch):
+    monkeypatch.setenv("TETHERPLAN_CACHE", str(tmp_path_factory.getbasetemp() / "cache"))
+
+
+@pytest.mark.parametrize("planner", ["omms", "handover"])
+def test_plan_passes_the_independent_check(tmp_path, planner):
+    result = plan_task(task_file(tmp_path, SMALL), planner)
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    report = check_result(result)
+    assert report.ok, report.problems
+    assert report.checked["collision_states"] == len(result["states"])
+    phases = [st["phase"] for st in result["states"]]
+    assert phases[0] == "approach" and "grasp" in phases and phases[-1] == "transfer"
+    # Held states carry a grasp, and the tool ends at the last goal.
+    last = np.array(result["states"][-1]["tool_pose"])
+    np.testing.assert_allclose(last[:3, 3], [0.45, -0.05, 1.20], atol=1e-4)
+    assert s["max_acc_deg"] == pytest.approx(np.degrees(max(st["acc"] for st in result["states"])))
+
+
+def test_same_task_and_seed_same_result(tmp_path):
+    path = task_file(tmp_path, SMALL)
+    a, b = plan_task(path, "omms"), plan_task(path, "omms")
+    assert json.dumps(without_timing(a)) == json.dumps(without_timing(b))
+
+
+def test_checker_catches_tampering(tmp_path):
+    result = plan_task(task_file(tmp_path, SMALL), "omms")
+    bad = json.loads(json.dumps(result))
+    held = next(i for i, s in enumerate(bad["states"]) if s["holding_arm"])
+    bad["states"][held + 5]["q_right"][2] += 0.1          # a jump and a wrong tool pose
+    bad["states"][-1]["acc"] += 0.2                        # a wrong A_cc
+    report = check_result(bad)
+    text = "\n".join(report.problems)
+    assert "jumps" in text and "tool pose" in text and "acc recorded" in text
+
+
+def test_handover_when_no_single_hand_reaches_every_goal(tmp_path):
+    text = f"""format: tetherplan.task/1
+name: swap
+goals:
+  - {{name: right_side, position: [0.38, -0.32, 1.05], rotation: {DOWN}}}
+  - {{name: left_side, position: [0.38, 0.32, 1.05], rotation: {DOWN}}}
+seed: 1
+"""
+    result = plan_task(task_file(tmp_path, text), "handover")
+    assert result["summary"]["success"], result["summary"]["failure_reason"]
+    assert result["summary"]["counts"]["handovers"] >= 1
+    holders = [s["holding_arm"] for s in result["states"] if s["holding_arm"]]
+    assert "right" in holders and "left" in holders
+    assert any(s["both_hands"] for s in result["states"])
+    report = check_result(result)
+    assert report.ok, report.problems
+    omms = plan_task(task_file(tmp_path, text), "omms")
+    assert not omms["summary"]["success"]
+
+
+def test_unreachable_goal_is_a_reported_failure(tmp_path, capsys):
+    text = SMALL.replace("[0.45, -0.05, 1.20]", "[1.40, -0.05, 1.20]")
+    out = tmp_path / "r.json"
+    assert main(["plan", str(task_file(tmp_path, text)), "--planner", "omms", "-o", str(out), "--quiet"]) == 2
+    result = read_result(out)
+    assert not result["summary"]["success"] and result["states"] == []
+    assert "goal forward" in result["summary"]["failure_reason"]
+    assert "no plan" in capsys.readouterr().err
+    assert main(["check", str(out)]) == 0   # a reported failure is a valid result file
+
+
+def test_goal_inside_an_obstacle_is_a_reported_failure(tmp_path):
+    text = SMALL + "obstacles:\n  - {name: crate, center: [0.45, -0.05, 1.20], size: [0.2, 0.2, 0.2]}\n"
+    result = plan_task(task_file(tmp_path, text), "omms")
+    assert not result["summary"]["success"]
+    assert "collide" in result["summary"]["failure_reason"]
+
+
+def test_malformed_task_and_unknown_planner(tmp_path, capsys):
+    bad = task_file(tmp_path, SMALL.replace("[0.40, -0.10, 1.15]", "high"))
+    assert main(["plan", str(bad), "-o", str(tmp_path / "r.json"), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "goals[0].position" in err and "Traceback" not in err
+    with pytest.raises(SystemExit) as exit_info:
+        main(["plan", str(bad), "--planner", "teleport", "-o", str(tmp_path / "r.json")])
+    assert exit_info.value.code == 2
+    assert "invalid choice: 'teleport'" in capsys.readouterr().err
+
+
+def test_check_rejects_a_non_result(tmp_path, capsys):
+    path = tmp_path / "x.json"
+    path.write_text('{"format": "something/else"}')
+    assert main(["check", str(path)]) == 1
+    assert "format: expected 'tetherplan.result/1'" in capsys.readouterr().err
