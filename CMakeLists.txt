@@ -24,6 +24,7 @@ add_library(tetherplan_core STATIC
   cpp/src/rng.cpp
   cpp/src/collision.cpp
   cpp/src/motion.cpp
+  cpp/src/cmms.cpp
   cpp/src/cable.cpp
 )
 target_include_directories(tetherplan_core PUBLIC
@@ -51,6 +52,7 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/test_ik.cpp
     cpp/tests/test_collision.cpp
     cpp/tests/test_motion.cpp
+    cpp/tests/test_cmms.cpp
     cpp/tests/test_cable.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)
   target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests)

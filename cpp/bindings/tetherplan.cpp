@@ -12,6 +12,7 @@
 #include <pybind11/stl.h>
 
 #include "tetherplan/cable.hpp"
+#include "tetherplan/cmms.hpp"
 #include "tetherplan/collision.hpp"
 #include "tetherplan/ik_solver.hpp"
 #include "tetherplan/motion.hpp"
@@ -674,4 +675,64 @@ PYBIND11_MODULE(_core, m) {
     }, py::arg("points"), py::arg("tail"), py::arg("tail_normal"));
     m.attr("MIN_GRASP_ANGLE") = kMinGraspAngle;
   }
+
+  // --- CMMS slider candidates ---
+  m.def("slider_candidates", [](CollisionScene& scene, const std::string& slider_arm,
+                                const std::string& slider_object, const std::vector<std::string>& touch_links,
+                                const Array& tool_poses, const Array& all_arms, const Array& tail,
+                                const Array& tail_normal, const Array& anchor, double alpha_s, double z_min,
+                                const Array& tcp_in_slider, const Array& seed, int max_attempts) {
+    SliderCandidateRequest request;
+    request.slider_arm = slider_arm;
+    request.slider_object = slider_object;
+    request.touch_links = touch_links;
+    requireShape(tool_poses, {-1, 4, 4}, "tool_poses");
+    const py::ssize_t n = tool_poses.shape(0);
+    const int total = scene.totalArmDof();
+    requireShape(all_arms, {n, total}, "all_arms");
+    for (py::ssize_t i = 0; i < n; ++i) {
+      request.tool_poses.push_back(rigidFromRowMajor(tool_poses.data() + 16 * i, "tool_poses[" + std::to_string(i) + "]"));
+      request.all_arms.emplace_back(all_arms.data() + i * total, all_arms.data() + (i + 1) * total);
+    }
+    for (const auto& [arr, dst, what] : {std::make_tuple(&tail, &request.tail, "tail"),
+                                         std::make_tuple(&tail_normal, &request.tail_normal, "tail_normal"),
+                                         std::make_tuple(&anchor, &request.anchor, "anchor")}) {
+      *dst = Eigen::Vector3d(jointVector(*arr, 3, what));
+    }
+    requireShape(tcp_in_slider, {-1, 4, 4}, "tcp_in_slider");
+    for (py::ssize_t g = 0; g < tcp_in_slider.shape(0); ++g) {
+      request.tcp_in_slider.push_back(rigidFromRowMajor(tcp_in_slider.data() + 16 * g, "tcp_in_slider[" + std::to_string(g) + "]"));
+    }
+    const int dof = scene.model().arm(slider_arm).dof();
+    const double* s = jointVector(seed, dof, "seed");
+    request.seed.assign(s, s + dof);
+    request.alpha_s = alpha_s;
+    request.z_min = z_min;
+    request.ik.max_attempts = max_attempts;
+    SliderCandidates c;
+    {
+      py::gil_scoped_release release;
+      c = sliderCandidates(scene, request);
+    }
+    Array positions({n, py::ssize_t(3)}), poses({n, py::ssize_t(4), py::ssize_t(4)}), q({n, py::ssize_t(dof)});
+    py::array_t<int> grasp({n}), verdict({n});
+    for (py::ssize_t i = 0; i < n; ++i) {
+      for (int k = 0; k < 3; ++k) positions.mutable_data()[3 * i + k] = c.positions[i][k];
+      writeRowMajor(c.slider_poses[i], poses.mutable_data() + 16 * i);
+      grasp.mutable_data()[i] = c.grasp[i];
+      verdict.mutable_data()[i] = static_cast<int>(c.verdict[i]);
+      for (int j = 0; j < dof; ++j) q.mutable_data()[i * dof + j] = c.q[i].empty() ? NAN : c.q[i][j];
+    }
+    py::dict out;
+    out["positions"] = positions;
+    out["slider_poses"] = poses;
+    out["grasp"] = grasp;
+    out["q"] = q;
+    out["verdict"] = verdict;
+    out["ik_calls"] = c.ik_calls;
+    out["collision_checks"] = c.collision_checks;
+    return out;
+  }, py::arg("scene"), py::arg("slider_arm"), py::arg("slider_object"), py::arg("touch_links"),
+     py::arg("tool_poses"), py::arg("all_arms"), py::arg("tail"), py::arg("tail_normal"), py::arg("anchor"),
+     py::arg("alpha_s"), py::arg("z_min"), py::arg("tcp_in_slider"), py::arg("seed"), py::arg("max_attempts") = 20);
 }

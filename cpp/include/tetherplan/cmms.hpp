@@ -1,0 +1,62 @@
+// Slider candidates of the CMMS (SPEC §6.1-6.2, paper Eq. 5): for every
+// state of a tool-holding path, where the slider should hold the cable, and
+// whether the cable-holding arm can put it there: one batch call over the
+// whole path.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "tetherplan/collision.hpp"
+#include "tetherplan/ik_solver.hpp"
+
+namespace tetherplan {
+
+enum class CandidateVerdict : int {
+  Kept = 0,
+  NoIk = 1,            // no slider grasp has an IK solution within the limits
+  ArmCollision = 2,    // every reachable grasp collides (arm, slider, tool, environment)
+  CableCollision = 3,  // the arm fits but a cable segment T-S-B hits something
+};
+
+struct SliderCandidateRequest {
+  std::string slider_arm;
+  std::string slider_object;                   // scene object attached to the slider arm per grasp
+  std::vector<std::string> touch_links;        // the slider arm's fingers, allowed to touch the slider
+  std::vector<Eigen::Isometry3d> tool_poses;   // N, world
+  std::vector<std::vector<double>> all_arms;   // N full configurations; the slider arm's entries are replaced
+  Eigen::Vector3d tail = Eigen::Vector3d(-0.11, 0, 0);
+  Eigen::Vector3d tail_normal = Eigen::Vector3d(-1, 0, 0);
+  Eigen::Vector3d anchor = Eigen::Vector3d(0.45, 0, 1.80);
+  double alpha_s = 0.12;
+  double z_min = 0.947;
+  std::vector<Eigen::Isometry3d> tcp_in_slider;  // the slider grasps
+  std::vector<double> seed;                      // slider arm configuration before the path
+  IkOptions ik;
+};
+
+struct SliderCandidates {
+  std::vector<Eigen::Vector3d> positions;       // p_i of Eq. 5 (with the lift h_i)
+  std::vector<Eigen::Isometry3d> slider_poses;  // slider frame, its z axis along S -> anchor
+  std::vector<int> grasp;                       // chosen grasp, -1 when discarded
+  std::vector<std::vector<double>> q;           // slider arm solution (empty when discarded)
+  std::vector<CandidateVerdict> verdict;
+  long ik_calls = 0;
+  long collision_checks = 0;
+};
+
+// The slider position of Eq. 5 for one tool pose: T + R_t (alpha_s υ), lifted
+// to z_min when it would be lower.
+Eigen::Vector3d sliderPosition(const Eigen::Isometry3d& tool_pose, const Eigen::Vector3d& tail,
+                               const Eigen::Vector3d& tail_normal, double alpha_s, double z_min);
+
+// Candidates for a whole path. Grasps are tried nearest-first to the previous
+// kept solution (the seed for the first state), so that the arm's motion
+// stays continuous; the first grasp whose IK solution is collision-free with
+// the cable T -> S -> anchor wins. The scene's cable options (radius, ignored
+// names) are the caller's.
+SliderCandidates sliderCandidates(CollisionScene& scene, const SliderCandidateRequest& request);
+
+}  // namespace tetherplan
