@@ -6,7 +6,7 @@ import pytest
 
 import tetherplan as tp
 from tetherplan.cell import build_cell
-from tetherplan.cmms_candidates import slider_candidates
+from tetherplan.cmms_candidates import rank_slider_grasps, slider_candidates
 from tetherplan.omms import plan_omms
 from tetherplan.plan_types import GraspUse
 
@@ -30,12 +30,14 @@ def planned(tmp_path_factory):
     plan = plan_omms(cell, task)
     assert plan.success
     held = [s for s in plan.states if s.grasp is not None]
-    return task, cell, plan, held
+    ranked = rank_slider_grasps(cell, held, plan.grasps[0], "left", samples=4, grasps=24)
+    assert ranked[0][0] == 4, ranked[:3]
+    return task, cell, plan, held, ranked[0][1]
 
 
 def test_candidates_follow_eq5_and_are_kept(planned):
-    task, cell, plan, held = planned
-    c = slider_candidates(cell, held, plan.grasps[0], "left")
+    task, cell, plan, held, sg = planned
+    c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
     assert c.kept.all(), c.reasons()
     for s, p, pose in zip(held, c.positions, c.slider_poses):
         tail = s.tool_pose[:3, :3] @ cell.tool.tail + s.tool_pose[:3, 3]
@@ -47,8 +49,10 @@ def test_candidates_follow_eq5_and_are_kept(planned):
     lo, hi = cell.robot.limits("left")
     assert np.all(c.q >= lo) and np.all(c.q <= hi)
     # The slider's hole is where the left hand holds it.
-    for q, g, pose in zip(c.q[::10], c.grasp[::10], c.slider_poses[::10]):
-        np.testing.assert_allclose(cell.robot.fk("left", q), pose @ c.tcp_in_slider[g], atol=1e-4)
+    for q, turn, pose in zip(c.q[::10], c.grasp[::10], c.slider_poses[::10]):
+        np.testing.assert_allclose(cell.robot.fk("left", q), pose @ c.tcp_in_slider[turn], atol=1e-4)
+    # One grasp throughout: every variant is that grasp turned about the hole axis.
+    np.testing.assert_allclose(c.tcp_in_slider[:, 2, 3], c.tcp_in_slider[0, 2, 3], atol=1e-12)
     assert c.acc.max() <= np.radians(30)
     # Grasps are tried nearest-first, so the arm mostly moves a little from
     # state to state; where it has to change grasp it jumps, and bridging
@@ -58,48 +62,48 @@ def test_candidates_follow_eq5_and_are_kept(planned):
 
 
 def test_out_of_reach_is_discarded_for_no_ik(planned):
-    task, cell, plan, held = planned
-    c = slider_candidates(cell, held[:10], plan.grasps[0], "left", alpha_s=1.5)
+    task, cell, plan, held, sg = planned
+    c = slider_candidates(cell, held[:10], plan.grasps[0], "left", slider_grasp=sg, alpha_s=1.5)
     assert (c.verdict == 1).all(), c.reasons()
 
 
 def test_obstacle_at_the_slider_is_an_arm_collision(planned):
-    task, cell, plan, held = planned
+    task, cell, plan, held, sg = planned
     k = len(held) // 2
-    free = slider_candidates(cell, held[k:k + 1], plan.grasps[0], "left")
+    free = slider_candidates(cell, held[k:k + 1], plan.grasps[0], "left", slider_grasp=sg)
     cell.scene.add_box("block", free.positions[0], [0.08, 0.08, 0.08])
     try:
-        c = slider_candidates(cell, held[k:k + 1], plan.grasps[0], "left")
+        c = slider_candidates(cell, held[k:k + 1], plan.grasps[0], "left", slider_grasp=sg)
     finally:
         cell.scene.remove("block")
     assert c.verdict.tolist() == [2], c.reasons()
 
 
 def test_obstacle_on_the_cable_is_a_cable_collision(planned):
-    task, cell, plan, held = planned
+    task, cell, plan, held, sg = planned
     k = len(held) // 2
-    free = slider_candidates(cell, held[k:k + 1], plan.grasps[0], "left")
+    free = slider_candidates(cell, held[k:k + 1], plan.grasps[0], "left", slider_grasp=sg)
     s = free.positions[0]
     cell.scene.add_box("beam", s + 0.7 * (cell.anchor - s), [0.03, 0.03, 0.03])
     try:
-        c = slider_candidates(cell, held[k:k + 1], plan.grasps[0], "left")
+        c = slider_candidates(cell, held[k:k + 1], plan.grasps[0], "left", slider_grasp=sg)
     finally:
         cell.scene.remove("beam")
     assert c.verdict.tolist() == [3], c.reasons()
 
 
 def test_bending_over_the_threshold_is_discarded(planned):
-    task, cell, plan, held = planned
+    task, cell, plan, held, sg = planned
     # A clearance that lifts the sliders far above their Eq. 5 place bends
     # the cable at T (towards the tool's side for this grasp, under 90°, so
     # A_cc stays 0); judged for a hand on the other side with a small grasp
     # angle, the same bending is accumulation, and those states go.
     g = plan.grasps[0]
     lifted_grasp = GraspUse(g.arm, g.tool_in_tcp, beta=np.radians(5.0), u=-g.u)
-    c = slider_candidates(cell, held, lifted_grasp, "left", clearance=0.65)
+    c = slider_candidates(cell, held, lifted_grasp, "left", slider_grasp=sg, clearance=0.65)
     over = c.acc > np.radians(30)
     assert over.any() and (~over).any()
     assert (c.verdict[over] == 4).all()
     assert (c.verdict[~over] == 0).all()
-    plain = slider_candidates(cell, held, g, "left", clearance=0.65)
+    plain = slider_candidates(cell, held, g, "left", slider_grasp=sg, clearance=0.65)
     assert plain.kept.all() and plain.acc.max() == 0.0

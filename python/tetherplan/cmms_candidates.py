@@ -1,7 +1,8 @@
 """CMMS candidates and discarding (SPEC §6.1-6.2): for every state of a
 tool-holding path, the slider position of the paper's Eq. 5 and whether the
 cable-holding arm can hold the slider there. One core call does the whole
-path (IK over the slider grasps seeded from the neighbour's solution,
+path (IK over the slider's orientations about the cable for one slider
+grasp, seeded from the neighbour's solution,
 left-arm and cable collisions); A_cc with the cable through the slider is
 then computed over the whole path in one more call, and states over the
 threshold are discarded too. The connection of kept states into a motion is
@@ -21,7 +22,7 @@ from .plan_types import GraspUse, PlanState
 from .scene import TABLE_TOP
 
 SLIDER_OBJECT = "slider"
-SLIDER_GRASPS = 48   # an even subsample of the slider's grasp database, tried per state
+TURNS = 16           # slider orientations about the cable tried per state
 VERDICTS = {
     0: "kept",
     1: "no IK solution for any slider grasp within the joint limits",
@@ -34,9 +35,9 @@ VERDICTS = {
 @dataclass
 class SliderCandidateSet:
     positions: np.ndarray      # (N, 3) slider centres S
-    slider_poses: np.ndarray   # (N, 4, 4), z along the cable towards the anchor
-    grasp: np.ndarray          # (N,) index into `tcp_in_slider`, -1 when discarded
-    tcp_in_slider: np.ndarray  # (G, 4, 4) the slider grasps tried
+    slider_poses: np.ndarray   # (N, 4, 4), z along the cable towards the anchor, before `turn`
+    grasp: np.ndarray          # (N,) index into `tcp_in_slider` (the turn used), -1 when discarded
+    tcp_in_slider: np.ndarray  # (TURNS, 4, 4) the one slider grasp, the slider turned about the cable
     q: np.ndarray              # (N, dof) the cable arm's solution, NaN rows when discarded
     verdict: np.ndarray        # (N,) keys of VERDICTS
     acc: np.ndarray            # (N,) A_cc with the cable through S
@@ -52,17 +53,33 @@ class SliderCandidateSet:
         return {VERDICTS[int(v)]: int(c) for v, c in zip(values, counts)}
 
 
+def turned_grasp(tcp_in_slider: np.ndarray, turns: int = TURNS) -> np.ndarray:
+    """One slider grasp with the slider turned about its hole (z) axis: the
+    cable is round, so while the hand holds the slider it may turn it about
+    the cable freely; these are the orientations tried at each state."""
+    out = []
+    for k in range(turns):
+        a = 2 * np.pi * k / turns
+        turn = np.eye(4)
+        turn[:2, :2] = [[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]
+        out.append(turn @ tcp_in_slider)
+    return np.array(out)
+
+
 def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
-                      alpha_s: float = 0.12, threshold: float = acc_metric.ACC_THRESHOLD,
-                      clearance: float = 0.05, grasps: int = SLIDER_GRASPS) -> SliderCandidateSet:
+                      slider_grasp: int = 0, alpha_s: float = 0.12, threshold: float = acc_metric.ACC_THRESHOLD,
+                      clearance: float = 0.05) -> SliderCandidateSet:
     """Candidates for `states` (all held by `grasp`), the slider held by
-    `slider_arm`, with the other arm following the states' own joints."""
+    `slider_arm` with grasp `slider_grasp` of its database throughout (the
+    hand does not regrasp; it may turn the slider about the cable), the
+    other arm following the states' own joints."""
     robot, scene = cell.robot, cell.scene
     if any(s.holding_arm != grasp.arm for s in states):
         raise ValueError("states: every state must hold the tool with the given grasp")
     database = grasp_database(cell.slider, robot, slider_arm)
-    pick = np.unique(np.linspace(0, len(database) - 1, min(grasps, len(database))).astype(int))
-    tcp_in_slider = database.tcp_in_object[pick]
+    if not 0 <= slider_grasp < len(database):
+        raise ValueError(f"slider_grasp: expected an index below {len(database)}, got {slider_grasp}")
+    tcp_in_slider = turned_grasp(database.tcp_in_object[slider_grasp])
     gripper = robot.gripper(slider_arm)
     touch = list(gripper.finger_links + gripper.body_links)
     if SLIDER_OBJECT not in scene.objects:
@@ -92,3 +109,19 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     q[verdict != 0] = np.nan
     return SliderCandidateSet(positions, np.asarray(out["slider_poses"]), grasp_index, tcp_in_slider, q,
                               verdict, acc, int(out["ik_calls"]), int(out["collision_checks"]))
+
+
+def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
+                       samples: int = 5, grasps: int = 64, **options) -> list[tuple[int, int]]:
+    """(kept count, slider grasp) over an even subsample of the slider's
+    grasps, judged at `samples` evenly spaced states, best first: a cheap
+    first cut before running the candidates over the whole path."""
+    database = grasp_database(cell.slider, cell.robot, slider_arm)
+    tried = np.unique(np.linspace(0, len(database) - 1, min(grasps, len(database))).astype(int))
+    probe = [states[i] for i in np.unique(np.linspace(0, len(states) - 1, samples).astype(int))]
+    ranked = []
+    for g in tried:
+        c = slider_candidates(cell, probe, grasp, slider_arm, slider_grasp=int(g), **options)
+        ranked.append((int(c.kept.sum()), int(g)))
+    ranked.sort(key=lambda item: (-item[0], item[1]))
+    return ranked

@@ -16,7 +16,7 @@ namespace tetherplan {
 
 enum class CandidateVerdict : int {
   Kept = 0,
-  NoIk = 1,            // no slider grasp has an IK solution within the limits
+  NoIk = 1,            // no grasp variant has an IK solution within the limits
   ArmCollision = 2,    // every reachable grasp collides (arm, slider, tool, environment)
   CableCollision = 3,  // the arm fits but a cable segment T-S-B hits something
 };
@@ -32,7 +32,7 @@ struct SliderCandidateRequest {
   Eigen::Vector3d anchor = Eigen::Vector3d(0.45, 0, 1.80);
   double alpha_s = 0.12;
   double z_min = 0.947;
-  std::vector<Eigen::Isometry3d> tcp_in_slider;  // the slider grasps
+  std::vector<Eigen::Isometry3d> tcp_in_slider;  // the allowed grasp variants
   std::vector<double> seed;                      // slider arm configuration before the path
   IkOptions ik;
 };
@@ -52,11 +52,13 @@ struct SliderCandidates {
 Eigen::Vector3d sliderPosition(const Eigen::Isometry3d& tool_pose, const Eigen::Vector3d& tail,
                                const Eigen::Vector3d& tail_normal, double alpha_s, double z_min);
 
-// Candidates for a whole path. Grasps are tried nearest-first to the previous
-// kept solution (the seed for the first state), so that the arm's motion
-// stays continuous; the first grasp whose IK solution is collision-free with
-// the cable T -> S -> anchor wins. The scene's cable options (radius, ignored
-// names) are the caller's.
+// Candidates for a whole path. `tcp_in_slider` lists the variants the hand
+// may use at any state — one slider grasp with the slider turned about the
+// cable, since the hand does not regrasp. They are tried nearest-first to
+// the previous kept solution (the seed for the first state), so that the
+// arm's motion stays continuous; the first whose IK solution is
+// collision-free, also with the cable T -> S -> anchor, wins. The scene's
+// cable options (radius, ignored names) are the caller's.
 SliderCandidates sliderCandidates(CollisionScene& scene, const SliderCandidateRequest& request);
 
 }  // namespace tetherplan
