@@ -681,8 +681,10 @@ PYBIND11_MODULE(_core, m) {
                                 const std::string& slider_object, const std::vector<std::string>& touch_links,
                                 const Array& tool_poses, const Array& all_arms, const Array& tail,
                                 const Array& tail_normal, const Array& anchor, double alpha_s, double z_min,
-                                const Array& tcp_in_slider, const Array& seed, int max_attempts) {
+                                const Array& tcp_in_slider, const Array& slider_in_tcp, const Array& seed,
+                                int max_attempts) {
     SliderCandidateRequest request;
+    request.slider_in_tcp = poseArg(slider_in_tcp, "slider_in_tcp");
     request.slider_arm = slider_arm;
     request.slider_object = slider_object;
     request.touch_links = touch_links;
@@ -734,5 +736,6 @@ PYBIND11_MODULE(_core, m) {
     return out;
   }, py::arg("scene"), py::arg("slider_arm"), py::arg("slider_object"), py::arg("touch_links"),
      py::arg("tool_poses"), py::arg("all_arms"), py::arg("tail"), py::arg("tail_normal"), py::arg("anchor"),
-     py::arg("alpha_s"), py::arg("z_min"), py::arg("tcp_in_slider"), py::arg("seed"), py::arg("max_attempts") = 20);
+     py::arg("alpha_s"), py::arg("z_min"), py::arg("tcp_in_slider"), py::arg("slider_in_tcp"), py::arg("seed"),
+     py::arg("max_attempts") = 20);
 }

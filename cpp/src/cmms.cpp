@@ -57,6 +57,7 @@ SliderCandidates sliderCandidates(CollisionScene& scene, const SliderCandidateRe
   out.grasp.assign(n, -1);
   out.q.assign(n, {});
   out.verdict.assign(n, CandidateVerdict::NoIk);
+  scene.attachObject(request.slider_object, request.slider_arm, request.slider_in_tcp, request.touch_links);
   std::vector<double> previous = request.seed;
   const size_t grasps = request.tcp_in_slider.size();
   std::vector<size_t> order(grasps);
@@ -94,8 +95,6 @@ SliderCandidates sliderCandidates(CollisionScene& scene, const SliderCandidateRe
     for (size_t g : order) {
       if (!solved[g]) break;
       std::copy(solutions[g].data(), solutions[g].data() + dof, all.begin() + offset);
-      scene.attachObject(request.slider_object, request.slider_arm, request.tcp_in_slider[g].inverse(),
-                         request.touch_links);
       ++out.collision_checks;
       if (!scene.isValid(all.data(), CablePolyline{})) {
         if (out.verdict[i] == CandidateVerdict::NoIk) out.verdict[i] = CandidateVerdict::ArmCollision;

@@ -80,6 +80,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     if not 0 <= slider_grasp < len(database):
         raise ValueError(f"slider_grasp: expected an index below {len(database)}, got {slider_grasp}")
     tcp_in_slider = turned_grasp(database.tcp_in_object[slider_grasp])
+    slider_in_tcp = np.linalg.inv(database.tcp_in_object[slider_grasp])
     gripper = robot.gripper(slider_arm)
     touch = list(gripper.finger_links + gripper.body_links)
     if SLIDER_OBJECT not in scene.objects:
@@ -93,7 +94,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
         out = _core.slider_candidates(
             scene._scene, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
             cell.tool.tail_normal, cell.anchor, float(alpha_s), TABLE_TOP + float(clearance), tcp_in_slider,
-            robot.home(slider_arm))
+            slider_in_tcp, robot.home(slider_arm))
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.detach(SLIDER_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))

@@ -25,6 +25,9 @@ struct SliderCandidateRequest {
   std::string slider_arm;
   std::string slider_object;                   // scene object attached to the slider arm per grasp
   std::vector<std::string> touch_links;        // the slider arm's fingers, allowed to touch the slider
+  // The slider frame in the hand's TCP frame: fixed while held, whichever
+  // variant (turn about the cable) a state uses.
+  Eigen::Isometry3d slider_in_tcp = Eigen::Isometry3d::Identity();
   std::vector<Eigen::Isometry3d> tool_poses;   // N, world
   std::vector<std::vector<double>> all_arms;   // N full configurations; the slider arm's entries are replaced
   Eigen::Vector3d tail = Eigen::Vector3d(-0.11, 0, 0);
