@@ -1,5 +1,6 @@
-"""CMMS slider candidates (SPEC §6.1-6.2): Eq. 5 positions and each discard
-rule, each triggered on purpose."""
+"""CMMS stages (SPEC §6.1-6.3): Eq. 5 slider positions, each discard rule
+triggered on purpose, and the connect stage (synchronisation, bridging,
+failures)."""
 
 import numpy as np
 import pytest
@@ -107,3 +108,75 @@ def test_bending_over_the_threshold_is_discarded(planned):
     assert (c.verdict[~over] == 0).all()
     plain = slider_candidates(cell, held, g, "left", slider_grasp=sg, clearance=0.65)
     assert plain.kept.all() and plain.acc.max() == 0.0
+
+
+# -- connect (SPEC §6.3) ------------------------------------------------------
+
+def _connect(planned, candidates, **kw):
+    from tetherplan.cmms_connect import connect
+    from tetherplan.grasps import grasp_database
+    from tetherplan.plan_types import StageClock
+
+    task, cell, plan, held, sg = planned
+    slider_in_tcp = np.linalg.inv(grasp_database(cell.slider, cell.robot, "left").tcp_in_object[sg])
+    return connect(cell, task, held, plan.grasps[0], candidates, "left", slider_in_tcp, candidates.q[0],
+                   StageClock(), **kw), slider_in_tcp
+
+
+def _assert_synchronised_and_valid(planned, path, slider_in_tcp):
+    task, cell, plan, held, sg = planned
+    assert path.q_right.shape == path.q_left.shape and len(path.source) == len(path.q_left)
+    assert np.all(np.diff(path.source) >= 0) and path.source[-1] == len(held) - 1
+    # Waiting repeats a held state; otherwise the tool arm follows the OMMS states exactly.
+    np.testing.assert_array_equal(path.q_right, np.array([held[i].q_right for i in path.source]))
+    for q in (path.q_right, path.q_left):
+        assert np.abs(np.diff(q, axis=0)).max() <= task.planner["resolution"] + 1e-12
+    # Independent re-check of every synchronised state with tool, slider and cable.
+    scene = cell.scene
+    gripper = cell.robot.gripper("left")
+    touch = list(gripper.finger_links + gripper.body_links)
+    scene.attach("tool", "right", plan.grasps[0].tool_in_tcp)
+    scene.attach("slider", "left", slider_in_tcp, touch)
+    scene.set_cable(ignore=["slider"] + touch)
+    try:
+        ok, pairs = scene.check_path(path.q_right, path.q_left, path.cables)
+    finally:
+        scene.set_cable()
+        scene.detach("slider", cell.robot.home("right"), cell.robot.home("left"))
+        scene.detach("tool", cell.robot.home("right"), cell.robot.home("left"))
+        scene.move_object("tool", task.initial_tool_pose)
+    assert ok.all(), [p for p in pairs if p][:3]
+    assert path.acc.max() <= np.radians(30)
+
+
+def test_connect_synchronises_both_arms(planned):
+    task, cell, plan, held, sg = planned
+    c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
+    path, slider_in_tcp = _connect(planned, c)
+    _assert_synchronised_and_valid(planned, path, slider_in_tcp)
+    again, _ = _connect(planned, c)
+    np.testing.assert_array_equal(path.q_left, again.q_left)
+
+
+def test_connect_bridges_a_gap_of_discarded_states(planned):
+    task, cell, plan, held, sg = planned
+    c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
+    gap = slice(len(held) // 3, len(held) // 3 + 25)
+    c.verdict[gap] = 3
+    c.q[gap] = np.nan
+    path, slider_in_tcp = _connect(planned, c)
+    _assert_synchronised_and_valid(planned, path, slider_in_tcp)
+    assert set(range(gap.start, gap.stop)) <= set(path.source.tolist())
+
+
+def test_connect_fails_with_a_reason(planned):
+    from tetherplan.errors import PlanningError
+
+    task, cell, plan, held, sg = planned
+    c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
+    c.verdict[-3:] = 1
+    with pytest.raises(PlanningError, match=r"cannot be placed at the end of the path"):
+        _connect(planned, c)
+    c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
+    with pytest.raises(PlanningError, match=r"A_cc reaches 0.0 deg \(threshold -57\)"):
+        _connect(planned, c, threshold=-1.0)
