@@ -121,3 +121,35 @@ def test_check_rejects_a_non_result(tmp_path, capsys):
     path.write_text('{"format": "something/else"}')
     assert main(["check", str(path)]) == 1
     assert "format: expected 'tetherplan.result/1'" in capsys.readouterr().err
+
+
+def test_cmms_plan_holds_the_cable_behind_the_tool(tmp_path):
+    path = task_file(tmp_path, SMALL)
+    result = plan_task(path, "omms+cmms")
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    report = check_result(result)
+    assert report.ok, report.problems[:5]
+    held = [st for st in result["states"] if st["slider_arm"] == "left"]
+    assert held and all(np.asarray(st["cable"]).shape == (3, 3) for st in held)
+    phases = [st["phase"] for st in result["states"]]
+    assert phases[0] == "approach" and phases[-1] == "release"
+    # While the slider is held the cable leaves the tail straight behind the
+    # tool: no accumulation; O's bending comes back only once it is released.
+    assert s["max_acc_deg_before_release"] <= 30.0
+    omms = plan_task(path, "omms")
+    assert s["max_acc_deg_before_release"] <= omms["summary"]["max_acc_deg"]
+    again = plan_task(path, "omms+cmms")
+    assert json.dumps(without_timing(result)) == json.dumps(without_timing(again))
+    # The checker places the slider too: one pushed into the table is caught.
+    bad = json.loads(json.dumps(result))
+    state = next(st for st in bad["states"] if st["slider_arm"] == "left")
+    state["slider_pose"][2][3] = 0.88
+    assert any("slider collides with table" in p for p in check_result(bad).problems)
+
+
+def test_cmms_fixed_end_mode_is_not_built_yet(tmp_path):
+    text = SMALL.replace("seed: 3", "seed: 3\ncable: {mode: fixed}")
+    result = plan_task(task_file(tmp_path, text), "omms+cmms")
+    assert not result["summary"]["success"]
+    assert "balancer-less" in result["summary"]["failure_reason"]

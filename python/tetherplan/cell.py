@@ -42,12 +42,7 @@ def build_cell(task, robot: Robot | None = None) -> WorkCell:
     tool = load_tool(task.tool)
     slider = load_object(task.slider)
     scene = Scene(robot)
-    for obstacle in task.obstacles:
-        if obstacle.get("type", "box") == "box":
-            scene.add_box(obstacle["name"], obstacle["center"], obstacle["size"], yaw=obstacle.get("yaw", 0.0))
-        else:
-            scene.add_cylinder(obstacle["name"], obstacle["center"], obstacle["radius"], obstacle["length"],
-                               yaw=obstacle.get("yaw", 0.0))
+    task.add_obstacles(scene)
     scene.add_object(TOOL_OBJECT, tool.shapes, task.initial_tool_pose, offsets=tool.offsets)
     scene.set_cable(radius=task.cable.radius)
     grasps = {arm: grasp_database(tool, robot, arm) for arm in robot.arms}

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from .errors import PlanningError, TaskError
 
-PLANNERS = ("omms", "handover")
+PLANNERS = ("omms", "handover", "omms+cmms")
 
 
 def _demo(args) -> int:

@@ -64,11 +64,23 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
     the ignore zones, per state. States are grouped by how the tool is held
     (free, or by which grasp, with or without the second hand on it)."""
     robot, scene = cell.robot, cell.scene
+    from .cmms_candidates import SLIDER_OBJECT
+
     groups: dict = {}
     for i, s in enumerate(states):
-        groups.setdefault((s.grasp, s.both_hands), []).append(i)
-    for (grasp_id, both), idx in groups.items():
+        # A slider resting on the cable (not held) is placed per group.
+        free_slider = None if s.slider_pose is None or s.slider_arm is not None else tuple(np.round(s.slider_pose, 9).ravel())
+        groups.setdefault((s.grasp, s.both_hands, s.slider_arm, free_slider, len(s.cable)), []).append(i)
+    for (grasp_id, both, slider_arm, free_slider, _), idx in groups.items():
         allowed = []
+        if free_slider is not None:
+            scene.move_object(SLIDER_OBJECT, states[idx[0]].slider_pose)
+        if slider_arm is not None:
+            g = robot.gripper(slider_arm)
+            touch = list(g.finger_links + g.body_links)
+            hand = robot.fk(slider_arm, states[idx[0]].q_left if slider_arm == "left" else states[idx[0]].q_right)
+            scene.attach(SLIDER_OBJECT, slider_arm, np.linalg.inv(hand) @ states[idx[0]].slider_pose, touch)
+            scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
         if grasp_id is None:
             scene.move_object(TOOL_OBJECT, states[idx[0]].tool_pose)
         else:
@@ -91,4 +103,11 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
             scene.disallow_collision(TOOL_OBJECT, link)
         if grasp_id is not None:
             scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+        if slider_arm is not None:
+            scene.set_cable(radius=cell.cable_radius)
+            scene.detach(SLIDER_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+        if slider_arm is not None or free_slider is not None:
+            # The slider's own pose is the next group's business; park it
+            # where the recorded states place it last.
+            scene.move_object(SLIDER_OBJECT, states[idx[-1]].slider_pose)
     scene.move_object(TOOL_OBJECT, start_pose)

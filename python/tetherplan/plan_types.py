@@ -27,10 +27,12 @@ class PlanState:
     tool_pose: np.ndarray     # 4x4 in the world frame
     holding_arm: str | None
     grasp: int | None         # index into Plan.grasps
-    slider: np.ndarray | None
+    slider: np.ndarray | None         # slider centre S while a hand holds it
     cable: np.ndarray         # (K, 3) from T to the far anchor
     phase: str
     both_hands: bool = False  # during a handover both grippers touch the tool
+    slider_pose: np.ndarray | None = None   # 4x4 while a hand holds the slider
+    slider_arm: str | None = None
     bending: float = 0.0
     phi_unwrapped: float = 0.0
     acc: float = 0.0

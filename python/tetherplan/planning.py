@@ -38,8 +38,12 @@ def plan_task(task_or_path, planner: str = "omms", quiet: bool = True) -> dict:
             from .handover import plan_handover
 
             plan = plan_handover(cell, task, clock)
+        elif planner == "omms+cmms":
+            from .cmms import plan_cmms
+
+            plan = plan_cmms(cell, task, clock)
         else:
-            raise TaskError(f"planner: {planner!r} is not available (known: omms, handover)")
+            raise TaskError(f"planner: {planner!r} is not available (known: omms, handover, omms+cmms)")
     finally:
         bar.close()
     return result_dict(plan, task, cell)

@@ -37,7 +37,8 @@ def result_dict(plan: Plan, task, cell) -> dict:
         states.append({
             "q_right": _list(s.q_right), "q_left": _list(s.q_left),
             "tool_pose": _list(s.tool_pose), "holding_arm": s.holding_arm, "grasp": s.grasp,
-            "slider": _list(s.slider), "cable": _list(s.cable),
+            "slider": _list(s.slider), "slider_pose": _list(s.slider_pose), "slider_arm": s.slider_arm,
+            "cable": _list(s.cable),
             "bending": s.bending, "phi_unwrapped": s.phi_unwrapped,
             "acc": s.acc, "acc_ee": s.acc_ee, "acc_tool": s.acc_tool,
             "phase": s.phase, "both_hands": s.both_hands,
@@ -60,7 +61,10 @@ def result_dict(plan: Plan, task, cell) -> dict:
             "touch_links": {arm: list(robot.gripper(arm).finger_links + robot.gripper(arm).body_links)
                             for arm in robot.arms if robot.gripper(arm)},
             "resolution": task.planner["resolution"],
+            "home": {arm: _list(robot.home(arm)) for arm in robot.arms},
         },
+        "slider": {"name": cell.slider.name, "shapes": [_shape(s) for s in cell.slider.shapes],
+                   "offsets": [_list(o) for o in cell.slider.offsets]},
         "tool": {"name": cell.tool.name, "tail": _list(cell.tool.tail), "tail_normal": _list(cell.tool.tail_normal),
                  "shapes": [_shape(s) for s in cell.tool.shapes], "offsets": [_list(o) for o in cell.tool.offsets]},
         "cable": {"mode": cell.cable_mode, "anchor": _list(cell.anchor), "radius": cell.cable_radius,
@@ -73,6 +77,10 @@ def result_dict(plan: Plan, task, cell) -> dict:
             "failure_reason": plan.failure_reason,
             "max_acc_deg": float(np.degrees(acc.max())) if len(acc) else None,
             "mean_acc_deg": float(np.degrees(acc.mean())) if len(acc) else None,
+            # Up to the release of the slider, if any: once let go, the cable
+            # snaps back to T -> B and shows the tool's own bending again.
+            "max_acc_deg_before_release": (float(np.degrees(max(
+                (s.acc for s in plan.states if s.phase != "release"), default=0.0))) if len(acc) else None),
             "states": len(states),
             "planning_time": {k: round(v, 6) for k, v in sorted(plan.stage_seconds.items())},
             "counts": dict(sorted(plan.counts.items())),

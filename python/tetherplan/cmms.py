@@ -1,0 +1,281 @@
+"""The paper's planner "omms+cmms" (O+C, SPEC §6, balancer mode): the
+tool-holding arm follows an OMMS while the other arm holds the cable slider
+so that the cable leaves the tail straight behind the tool.
+
+Sequence: the cable arm takes the slider where it rests on the cable; the
+tool arm picks the tool (the slider held still meanwhile); both arms move
+together through the goals, the slider placed by the CMMS stages
+(cmms_candidates.py, cmms_connect.py); the cable arm releases the slider at
+the end (it clamps the cable there) and goes home. If the CMMS fails for an
+OMMS, alpha_s is reduced by 20% and tried once more, then the next common
+grasp of the tool is tried, a bounded number of times, and every failure is
+reported."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .cell import TOOL_OBJECT, WorkCell
+from .cmms_candidates import SLIDER_OBJECT, rank_slider_grasps, slider_candidates, turned_grasp
+from .cmms_connect import connect
+from .errors import PlanningError
+from .grasps import grasp_database
+from .measure import measure_acc, record_collisions
+from .omms import PRE_GRASP_DISTANCE, _plan, back_off, common_grasps, plan_pick, plan_sequence
+from .plan_types import Plan, PlanState, StageClock
+from .rng_seeds import derive_seed
+from .sequence import by_arm, other_arm, segments_to_states, tool_held
+
+MAX_OMMS_TRIES = 4       # common tool grasps tried
+SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
+CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps tried first
+
+
+def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
+    """The slider where it rests on the hanging cable: slider_rest above T
+    along T -> anchor, its hole (z) along the cable."""
+    start = task.initial_tool_pose
+    tail = cell.tail_world(start)
+    d = cell.anchor - tail
+    d /= np.linalg.norm(d)
+    pose = np.eye(4)
+    helper = np.array([1.0, 0, 0]) if abs(d[0]) < 0.9 else np.array([0, 1.0, 0])
+    x = np.cross(helper, d)
+    x /= np.linalg.norm(x)
+    pose[:3, :3] = np.column_stack([x, np.cross(d, x), d])
+    pose[:3, 3] = tail + task.slider_rest * d
+    return pose
+
+
+def _slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
+    """Home -> pre-grasp -> grasp of the resting slider with one slider grasp
+    (any turn about the cable); the other arm at home. Returns (segments in
+    (arm, path) form, q at the grasp, the grasp variant used)."""
+    robot = cell.robot
+    variants = turned_grasp(tcp_in_slider)
+    q = robot.ik_batch(slider_arm, rest @ variants, seeds=robot.home(slider_arm))
+    clock.count("ik_calls", len(variants))
+    q_other = robot.home(other_arm(robot, slider_arm))
+    distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
+    order = np.argsort([np.inf if np.isnan(r).any() else np.abs(r - robot.home(slider_arm)).sum() for r in q])
+    for v in order:
+        if np.isnan(q[v]).any():
+            break
+        q_pre = robot.ik(slider_arm, back_off(rest @ variants[v], distance), seed=q[v])
+        clock.count("ik_calls")
+        if q_pre is None:
+            continue
+        try:
+            with tool_held(cell, None, False, task.initial_tool_pose):
+                to_pre = _plan(cell, slider_arm, robot.home(slider_arm), q_pre, q_other, derive_seed(seed, 0), task, clock)
+                in_ = _plan(cell, slider_arm, q_pre, q[v], q_other, derive_seed(seed, 1), task, clock)
+        except PlanningError:
+            continue
+        return to_pre, in_, q[v], q_pre
+    raise PlanningError("the cable arm cannot reach the resting slider with this slider grasp")
+
+
+def _states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None, slider_pose=None,
+                         slider_arm=None, holder=None, grasp_id=None):
+    """States of one arm moving with everything else still; `slider` is S
+    while held (the cable then runs T -> S -> anchor), `slider_pose` the
+    slider's pose, held or resting on the cable."""
+    robot = cell.robot
+    states = []
+    for q in path:
+        qr, ql = by_arm(robot, arm, q, q_other)
+        if slider is not None:
+            cable = np.array([cell.tail_world(tool_pose), slider, cell.anchor])
+        else:
+            cable = cell.straight_cable(tool_pose[None])[0]
+        states.append(PlanState(np.array(qr), np.array(ql), tool_pose, holder, grasp_id, slider, cable, phase,
+                                slider_pose=slider_pose, slider_arm=slider_arm))
+    return states
+
+
+def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
+    """One OMMS (tool grasp k) with the CMMS on top; PlanningError if not."""
+    robot, scene = cell.robot, cell.scene
+    rest = slider_rest_pose(cell, task)
+    segments = plan_sequence(cell, task, arm, clock, k, q_goals, derive_seed(seed, 0))
+    omms_states, uses = segments_to_states(cell, segments, task.initial_tool_pose)
+    held = [s for s in omms_states if s.grasp is not None]
+    grasp = uses[0]
+    database = grasp_database(cell.slider, robot, slider_arm)
+    threshold = np.radians(task.planner["threshold_deg"])
+    clearance = task.planner.get("slider_clearance", 0.05)
+    with clock.stage("slider_grasp_ranking"):
+        ranked = rank_slider_grasps(cell, held, grasp, slider_arm, alpha_s=alpha_s, threshold=threshold,
+                                    clearance=clearance)
+    scene.move_object(SLIDER_OBJECT, rest)
+    failures = []
+    for kept, g in ranked[:SLIDER_GRASPS_TRIED]:
+        if kept == 0:
+            break
+        try:
+            to_pre, in_, q_rest, q_pre = _slider_pick(cell, task, slider_arm, database.tcp_in_object[g], rest,
+                                                      clock, derive_seed(seed, 10 + g))
+            slider_in_tcp = np.linalg.inv(robot.fk(slider_arm, q_rest)) @ rest
+            with clock.stage("cmms_candidates"):
+                candidates = slider_candidates(cell, held, grasp, slider_arm, slider_grasp=g, alpha_s=alpha_s,
+                                               threshold=threshold, clearance=clearance)
+            scene.move_object(SLIDER_OBJECT, rest)
+            clock.count("ik_calls", candidates.ik_calls)
+            clock.count("collision_checks", candidates.collision_checks)
+            with clock.stage("cmms_connect"):
+                synced = connect(cell, task, held, grasp, candidates, slider_arm, slider_in_tcp, q_rest, clock,
+                                 seed=derive_seed(seed, 20 + g), threshold=threshold)
+            # The tool pick again, now with the cable arm holding the slider at rest.
+            scene.attach(SLIDER_OBJECT, slider_arm, slider_in_tcp,
+                         list(robot.gripper(slider_arm).finger_links + robot.gripper(slider_arm).body_links))
+            try:
+                pick = plan_pick(cell, task, arm, k, q_goals[0], q_rest, derive_seed(seed, 30 + g), clock)
+            finally:
+                scene.detach(SLIDER_OBJECT, *by_arm(robot, slider_arm, q_rest, robot.home(arm)))
+                scene.move_object(SLIDER_OBJECT, rest)
+            release = _release(cell, task, slider_arm, synced, slider_in_tcp, clock, derive_seed(seed, 40 + g))
+        except PlanningError as exc:
+            failures.append(f"slider grasp {g}: {exc}")
+            scene.move_object(SLIDER_OBJECT, rest)
+            continue
+        return _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, pick, synced,
+                         slider_in_tcp, release), uses
+    raise PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the path")
+
+
+def _release(cell, task, slider_arm, synced, slider_in_tcp, clock, seed):
+    """Open and back off from the slider where the path ends, then home; the
+    slider stays clamped on the cable."""
+    robot = cell.robot
+    q_last = synced.q_left[-1] if slider_arm == "left" else synced.q_right[-1]
+    q_tool = synced.q_right[-1] if slider_arm == "left" else synced.q_left[-1]
+    distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
+    q_back = robot.ik(slider_arm, back_off(robot.fk(slider_arm, q_last), distance), seed=q_last)
+    clock.count("ik_calls")
+    if q_back is None:
+        raise PlanningError("no IK solution to back off from the slider at the end")
+    return q_last, q_back, q_tool
+
+
+def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, pick, synced, slider_in_tcp,
+              release):
+    robot, scene = cell.robot, cell.scene
+    start = task.initial_tool_pose
+    home_arm = robot.home(arm)
+    states = []
+    states += _states_for_arm_path(cell, slider_arm, to_pre, home_arm, start, "approach", slider_pose=rest)
+    states += _states_for_arm_path(cell, slider_arm, in_[1:], home_arm, start, "approach", slider_pose=rest)
+    rest_s = rest[:3, 3]
+    states += _states_for_arm_path(cell, slider_arm, [q_rest], home_arm, start, "grasp", rest_s, rest, slider_arm)
+    # The tool pick with the slider held at rest.
+    for seg in pick:
+        rows = seg.path[1:] if states else seg.path
+        holder = seg.holder is not None
+        tool_poses = robot.fk_batch(arm, rows) @ grasp.tool_in_tcp if holder else [start] * len(rows)
+        for q, pose in zip(rows, tool_poses):
+            qr, ql = by_arm(robot, arm, q, q_rest)
+            states.append(PlanState(np.array(qr), np.array(ql), pose, arm if holder else None, 0 if holder else None,
+                                    rest_s, np.array([cell.tail_world(pose), rest_s, cell.anchor]), seg.phase,
+                                    slider_pose=rest, slider_arm=slider_arm))
+    # Both arms together through the goals.
+    tool_poses = np.array([robot.fk(arm, q) @ grasp.tool_in_tcp for q in
+                           (synced.q_right if arm == "right" else synced.q_left)])
+    slider_poses = robot.fk_batch(slider_arm, synced.q_left if slider_arm == "left" else synced.q_right) @ slider_in_tcp
+    for i in range(len(synced.q_right)):
+        states.append(PlanState(synced.q_right[i].copy(), synced.q_left[i].copy(), tool_poses[i], arm, 0,
+                                slider_poses[i][:3, 3], synced.cables[i], "transfer",
+                                slider_pose=slider_poses[i], slider_arm=slider_arm))
+    # Release: the hand opens and backs off, the slider staying where it was
+    # held; then the cable straightens (the slider clamps it and slides onto
+    # T -> anchor), and the hand goes home.
+    q_last, q_back, q_tool = release
+    final_pose = tool_poses[-1]
+    held_pose = slider_poses[-1]
+    released = released_slider_pose(cell, final_pose, held_pose)
+    scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
+    try:
+        scene.move_object(SLIDER_OBJECT, held_pose)
+        back = _plan(cell, slider_arm, q_last, q_back, q_tool, derive_seed(task.seed, 900), task, StageClock())
+        scene.move_object(SLIDER_OBJECT, released)
+        home = _plan(cell, slider_arm, q_back, robot.home(slider_arm), q_tool, derive_seed(task.seed, 901), task,
+                     StageClock())
+    finally:
+        scene.detach(TOOL_OBJECT, *by_arm(robot, arm, robot.home(arm), robot.home(slider_arm)))
+        scene.move_object(TOOL_OBJECT, start)
+        scene.move_object(SLIDER_OBJECT, rest)
+    states += _states_for_arm_path(cell, slider_arm, back[1:], q_tool, final_pose, "release",
+                                   slider=held_pose[:3, 3], slider_pose=held_pose, holder=arm, grasp_id=0)
+    # The cable straightens in steps small enough for A_cc to follow (5
+    # degrees of cable direction at T at most).
+    tail = cell.tail_world(final_pose)
+    held_s, free_s = held_pose[:3, 3], released[:3, 3]
+    a, b = held_s - tail, free_s - tail
+    turn = np.arccos(np.clip(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)), -1.0, 1.0))
+    for t in np.linspace(0.0, 1.0, max(1, int(np.ceil(turn / np.radians(5.0)))) + 1)[1:]:
+        pose = released.copy()
+        pose[:3, 3] = (1 - t) * held_s + t * free_s
+        states += _states_for_arm_path(cell, slider_arm, [q_back], q_tool, final_pose, "release",
+                                       slider=pose[:3, 3], slider_pose=pose, holder=arm, grasp_id=0)
+    states += _states_for_arm_path(cell, slider_arm, home[1:], q_tool, final_pose, "release", slider_pose=released,
+                                   holder=arm, grasp_id=0)
+    return states
+
+
+def released_slider_pose(cell: WorkCell, tool_pose: np.ndarray, held_pose: np.ndarray) -> np.ndarray:
+    """Where the released slider ends up: it clamps the cable, and the
+    balancer pulls the cable straight, so the slider sits on T -> anchor at
+    the cable length it clamped from T, its hole along the cable."""
+    tail = cell.tail_world(tool_pose)
+    d = cell.anchor - tail
+    d /= np.linalg.norm(d)
+    length = np.linalg.norm(held_pose[:3, 3] - tail)
+    pose = np.eye(4)
+    helper = np.array([1.0, 0, 0]) if abs(d[0]) < 0.9 else np.array([0, 1.0, 0])
+    x = np.cross(helper, d)
+    x /= np.linalg.norm(x)
+    pose[:3, :3] = np.column_stack([x, np.cross(d, x), d])
+    pose[:3, 3] = tail + length * d
+    return pose
+
+
+def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
+    clock = clock or StageClock()
+    if cell.cable_mode != "balancer":
+        return Plan("omms+cmms", False, "the balancer-less (fixed end) mode of the CMMS is not built yet",
+                    [], [], clock.seconds, clock.counts)
+    robot, scene = cell.robot, cell.scene
+    arm = task.planner.get("holding_arm", "right")
+    slider_arm = other_arm(robot, arm)
+    if SLIDER_OBJECT not in scene.objects:
+        scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
+    poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
+    try:
+        candidates = common_grasps(cell, arm, poses, clock)
+    except PlanningError as exc:
+        return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
+    # The slider holds the cable straight out of the tail for alpha_s: a
+    # hand that grips the tool close to the tail sits on that stretch, so
+    # grasps at least CLEAR_OF_TAIL from it go first (then by OMMS order).
+    frames = cell.grasps[arm].tcp_in_object
+    from_tail = {k: float((frames[k][:3, 3] - cell.tool.tail) @ -cell.tool.tail_normal) for k, _ in candidates}
+    candidates = sorted(candidates, key=lambda c: from_tail[c[0]] < CLEAR_OF_TAIL)
+    failures = []
+    alpha = task.planner["alpha_s"]
+    for attempt, (k, q_goals) in enumerate(candidates[:MAX_OMMS_TRIES]):
+        for alpha_s in (alpha, 0.8 * alpha):
+            try:
+                states, uses = _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock,
+                                         derive_seed(task.seed, 300 + 10 * attempt + (alpha_s != alpha)))
+            except PlanningError as exc:
+                failures.append(f"tool grasp {k}, alpha_s {alpha_s:.3f}: {exc}")
+                clock.count("cmms_retries")
+                continue
+            grasps = uses[:1]
+            measure_acc(cell, states, grasps, clock)
+            record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
+            scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
+            return Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts)
+    reason = (f"no slider motion keeps A_cc within {task.planner['threshold_deg']} deg and the cable clear for the "
+              f"first {min(len(candidates), MAX_OMMS_TRIES)} of {len(candidates)} common tool grasps: "
+              + " | ".join(failures[:6]))
+    return Plan("omms+cmms", False, reason, [], [], clock.seconds, clock.counts)
