@@ -175,22 +175,25 @@ def check_tool_and_cable(result, report):
 
 
 def _import_pybullet():
-    """pybullet prints its build time on stdout when first imported; a
-    checker's output should be its findings only."""
+    """pybullet prints its build time when first imported; a checker's
+    output should be its findings only."""
     import os
     import sys
 
     if "pybullet" in sys.modules:
         return sys.modules["pybullet"]
     sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = {fd: os.dup(fd) for fd in (1, 2)}
     try:
         with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 1)
+            for fd in saved:
+                os.dup2(devnull.fileno(), fd)
             import pybullet
     finally:
-        os.dup2(saved, 1)
-        os.close(saved)
+        for fd, copy in saved.items():
+            os.dup2(copy, fd)
+            os.close(copy)
     return pybullet
 
 
