@@ -259,6 +259,16 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     frames = cell.grasps[arm].tcp_in_object
     from_tail = {k: float((frames[k][:3, 3] - cell.tool.tail) @ -cell.tool.tail_normal) for k, _ in candidates}
     candidates = sorted(candidates, key=lambda c: from_tail[c[0]] < CLEAR_OF_TAIL)
+    # The tool arm grasps the tool while the slider rests on the cable just
+    # above it: grasps whose arm would hit the resting slider cannot start.
+    home_slider_arm = robot.home(slider_arm)
+    with tool_held(cell, None, False, task.initial_tool_pose):
+        clear = [c for c in candidates if scene.is_valid(*by_arm(robot, arm, c[1][0], home_slider_arm))]
+    clock.count("collision_checks", len(candidates))
+    if not clear:
+        return Plan("omms+cmms", False, f"all {len(candidates)} common tool grasps put the {arm} arm into the "
+                    "slider resting on the cable above the tool", [], [], clock.seconds, clock.counts)
+    candidates = clear
     failures = []
     alpha = task.planner["alpha_s"]
     for attempt, (k, q_goals) in enumerate(candidates[:MAX_OMMS_TRIES]):

@@ -22,6 +22,7 @@ from .cell import TOOL_OBJECT, WorkCell
 from .cmms_candidates import SLIDER_OBJECT, SliderCandidateSet
 from .errors import PlanningError
 from .plan_types import GraspUse, PlanState, StageClock
+from .rng_seeds import derive_seed
 
 
 @dataclass
@@ -88,13 +89,41 @@ class _Connector:
         return path
 
 
+def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, gap_rights, seed):
+    """A gap the straight motion cannot cross. First a bridge planned
+    against every tool-arm state of the gap (valid whatever the timing);
+    if there is none, the tool arm waits at the gap's start while the
+    slider arm moves on its own, then goes through the gap with the slider
+    arm still. Either is laid onto the states and re-validated."""
+    held_start = c.q_right_all[max(prev_index, 0)]
+    tries = []
+    try:
+        path = c.bridge(prev_q, q_to, np.vstack([held_start[None], gap_rights]), seed)
+        tries.append(_lay(list(path), gap_rights, indices, c.resolution))
+    except PlanningError as exc:
+        reason = str(exc)
+    try:
+        path = c.bridge(prev_q, q_to, held_start[None], derive_seed(seed, 1))
+        waits = len(path) - 1
+        right = np.vstack([np.repeat(held_start[None], waits, axis=0), gap_rights])
+        left = np.vstack([path[1:], np.repeat(q_to[None], len(gap_rights), axis=0)])
+        source = np.concatenate([np.repeat(max(prev_index, 0), waits), indices])
+        tries.append((right, left, source))
+    except PlanningError as exc:
+        reason = str(exc)
+    for right, left, source in tries:
+        ok, pairs = c.valid(right, left, source)
+        if ok.all():
+            return right, left, source
+        reason = f"{pairs[int(np.argmax(~ok))]}"
+    raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {reason}")
+
+
 def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candidates: SliderCandidateSet,
             slider_arm: str, slider_in_tcp: np.ndarray, q_start: np.ndarray, clock: StageClock,
             seed: int = 0, threshold: float = acc_metric.ACC_THRESHOLD) -> SyncedPath:
     """The slider arm from `q_start` (holding the slider before the first
     held state) through the kept candidates to the last held state."""
-    from .rng_seeds import derive_seed
-
     kept = np.flatnonzero(candidates.kept)
     n = len(held)
     if len(kept) == 0:
@@ -119,14 +148,8 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
             right, left, source = _lay([prev_q, q_to], gap_rights, indices, c.resolution)
             ok, _ = c.valid(right, left, source)
             if not ok.all():
-                other = np.vstack([c.q_right_all[max(prev_index, 0)][None], gap_rights])
-                path = c.bridge(prev_q, q_to, other, derive_seed(seed, n_gap))
-                right, left, source = _lay(list(path), gap_rights, indices, c.resolution)
-                ok, pairs = c.valid(right, left, source)
-                if not ok.all():
-                    bad = int(np.argmax(~ok))
-                    raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: "
-                                        f"{pairs[bad]}")
+                right, left, source = _bridge_gap(c, prev_index, prev_q, q_to, indices, gap_rights,
+                                                  derive_seed(seed, n_gap))
             rights.append(right)
             lefts.append(left)
             sources.append(source)
