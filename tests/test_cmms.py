@@ -11,15 +11,9 @@ from tetherplan.cmms_candidates import rank_slider_grasps, slider_candidates
 from tetherplan.omms import plan_omms
 from tetherplan.plan_types import GraspUse
 
-DOWN = "[[0, 0, 1], [0, 1, 0], [-1, 0, 0]]"
-FORWARD = "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]"
-TASK = f"""format: tetherplan.task/1
-name: small
-goals:
-  - {{name: down, position: [0.40, -0.10, 1.15], rotation: {DOWN}}}
-  - {{name: forward, position: [0.45, -0.05, 1.20], rotation: {FORWARD}}}
-seed: 3
-"""
+from conftest import SMALL_TASK
+
+TASK = SMALL_TASK
 
 
 @pytest.fixture(scope="module")

@@ -11,16 +11,9 @@ from tetherplan.cli import main
 from tetherplan.planning import plan_task
 from tetherplan.result import read_result, without_timing
 
-DOWN = "[[0, 0, 1], [0, 1, 0], [-1, 0, 0]]"        # tool tip (+x) pointing down
-FORWARD = "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]"
+from conftest import DOWN, SMALL_TASK
 
-SMALL = f"""format: tetherplan.task/1
-name: small
-goals:
-  - {{name: down, position: [0.40, -0.10, 1.15], rotation: {DOWN}}}
-  - {{name: forward, position: [0.45, -0.05, 1.20], rotation: {FORWARD}}}
-seed: 3
-"""
+SMALL = SMALL_TASK
 
 
 def task_file(tmp_path, text, name="task.yaml"):

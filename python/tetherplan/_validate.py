@@ -9,15 +9,16 @@ RIGID_TOLERANCE = 1e-6
 
 
 def _real_array(value, name: str, expected: str) -> np.ndarray:
-    """A float array, refusing complex numbers and non-numbers (None, strings)
-    instead of letting numpy drop imaginary parts or turn None into NaN."""
+    """A float64 C-contiguous array (no copy when the input already is one),
+    refusing complex numbers and non-numbers (None, strings) instead of
+    letting numpy drop imaginary parts or turn None into NaN."""
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name}: expected {expected}") from exc
     if raw.dtype.kind not in "biuf":
         raise ValueError(f"{name}: expected {expected}, got {value!r}"[:300])
-    return raw.astype(float)
+    return np.ascontiguousarray(raw, dtype=float)
 
 
 def joint_vector(value, dof: int, name: str) -> np.ndarray:

@@ -65,16 +65,7 @@ class AccResult:
         return float(self.acc.max()) if len(self.acc) else 0.0
 
 
-def _array(value, name: str, expected: str) -> np.ndarray:
-    """A float64 C-contiguous view when possible (no copy of a large batch),
-    refusing complex numbers and non-numbers like check._real_array."""
-    try:
-        raw = np.asarray(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected {expected}") from exc
-    if raw.dtype.kind not in "biuf":
-        raise ValueError(f"{name}: expected {expected}, got {value!r}"[:300])
-    return np.ascontiguousarray(raw, dtype=float)
+_array = check._real_array
 
 
 def _vector3(value, name: str) -> np.ndarray:
