@@ -68,11 +68,17 @@ def common_grasps(cell: WorkCell, arm: str, poses: list[tuple[str, np.ndarray]],
     return [(k, qs) for _, k, qs in kept]
 
 
-def _plan(cell, arm, start, goal, q_other, seed, task, clock):
-    with clock.stage("rrt"):
-        path = cell.scene.plan_arm(arm, start, goal, q_other, seed=seed, time_limit=task.planner["time_limit"],
-                                   resolution=task.planner["resolution"])
-    clock.count("rrt_queries")
+def _plan(cell, arm, start, goal, q_other, seed, task, clock, stage=None):
+    """One arm motion; a failure names `stage` (e.g. "transfer to goal g2")."""
+    clock.count("rrt_queries")  # failed queries count too
+    try:
+        with clock.stage("rrt"):
+            path = cell.scene.plan_arm(arm, start, goal, q_other, seed=seed, time_limit=task.planner["time_limit"],
+                                       resolution=task.planner["resolution"])
+    except PlanningError as exc:
+        if stage is None:
+            raise
+        raise PlanningError(f"{stage}: {exc}") from None
     return path
 
 
@@ -102,17 +108,20 @@ def plan_pick(cell: WorkCell, task, arm: str, grasp_index: int, q_grasp: np.ndar
         raise PlanningError(f"no IK solution for the pre-grasp pose {distance} m behind grasp {grasp_index}")
     start_q = robot.home(arm) if start_q is None else start_q
     with tool_held(cell, None, False, start_pose):
-        to_pre = _plan(cell, arm, start_q, q_pre, q_other, derive_seed(seed, 0), task, clock)
-        to_grasp = _plan(cell, arm, q_pre, q_grasp, q_other, derive_seed(seed, 1), task, clock)
+        to_pre = _plan(cell, arm, start_q, q_pre, q_other, derive_seed(seed, 0), task, clock,
+                       stage="approach to the pre-grasp of the tool")
+        to_grasp = _plan(cell, arm, q_pre, q_grasp, q_other, derive_seed(seed, 1), task, clock,
+                         stage="approach from the pre-grasp to the grasp")
     holder = Holder(arm, grasp_index)
     return [Segment("approach", arm, to_pre, q_other, None),
             Segment("approach", arm, to_grasp, q_other, None),
             Segment("grasp", arm, np.vstack([q_grasp, q_grasp]), q_other, holder)]
 
 
-def plan_transfer(cell: WorkCell, task, holder: Holder, q_from, q_to, q_other, seed, clock) -> Segment:
+def plan_transfer(cell: WorkCell, task, holder: Holder, q_from, q_to, q_other, seed, clock,
+                  stage: str = "transfer") -> Segment:
     with tool_held(cell, holder, False, task.initial_tool_pose):
-        path = _plan(cell, holder.arm, q_from, q_to, q_other, seed, task, clock)
+        path = _plan(cell, holder.arm, q_from, q_to, q_other, seed, task, clock, stage=stage)
     return Segment("transfer", holder.arm, path, q_other, holder)
 
 
@@ -124,7 +133,9 @@ def plan_sequence(cell: WorkCell, task, arm: str, clock: StageClock, grasp_index
     holder = Holder(arm, grasp_index)
     for i in range(1, len(q_goals)):
         segments.append(plan_transfer(cell, task, holder, q_goals[i - 1], q_goals[i], q_other,
-                                      derive_seed(seed, 1 + i), clock))
+                                      derive_seed(seed, 1 + i), clock,
+                                      stage=f"transfer to {'the first goal' if i == 1 else f'goal {i}'} "
+                                            f"({task.goals[i - 1][0]})"))
     return segments
 
 
