@@ -146,3 +146,19 @@ def test_cmms_fixed_end_mode_is_not_built_yet(tmp_path):
     result = plan_task(task_file(tmp_path, text), "omms+cmms")
     assert not result["summary"]["success"]
     assert "balancer-less" in result["summary"]["failure_reason"]
+
+
+def test_handover_back_and_forth(tmp_path):
+    """Far left, then far right: each arm reaches only its own side, so the
+    tool changes hands on the way (handover pre-grasps are checked up front)."""
+    text = f"""format: tetherplan.task/1
+name: across
+goals:
+  - {{name: far_left, position: [0.45, 0.45, 1.10], rotation: {DOWN}}}
+  - {{name: far_right, position: [0.45, -0.45, 1.10], rotation: {DOWN}}}
+"""
+    result = plan_task(task_file(tmp_path, text), "handover")
+    assert result["summary"]["success"], result["summary"]["failure_reason"]
+    assert result["summary"]["counts"]["handovers"] >= 1
+    report = check_result(result)
+    assert report.ok, report.problems[:5]

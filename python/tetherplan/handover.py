@@ -49,6 +49,7 @@ class HandoverPlanner:
     def __init__(self, cell: WorkCell, task, clock: StageClock):
         self.cell, self.task, self.clock = cell, task, clock
         self.robot = cell.robot
+        self.pre: dict[Holder, np.ndarray] = {}   # pre-grasp configurations at handover poses
 
     def subset(self, arm, count):
         """An even subsample of `count` grasps; smaller subsets are taken
@@ -60,17 +61,29 @@ class HandoverPlanner:
             return base
         return base[np.unique(np.linspace(0, len(base) - 1, count).astype(int))]
 
-    def holders_at(self, pose, count=GRASPS_PER_ARM) -> dict[Holder, np.ndarray]:
+    def holders_at(self, pose, count=GRASPS_PER_ARM, approachable=False) -> dict[Holder, np.ndarray]:
         """(arm, grasp) -> IK solution, for holders valid at `pose` with the
-        other arm at home."""
+        other arm at home. With `approachable` (handover poses), the
+        pre-grasp pose behind the grasp must have an IK solution too: the
+        taking hand comes in along it and the giving hand leaves along it."""
         robot, scene = self.robot, self.cell.scene
         out = {}
+        distance = self.task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
         for arm in robot.arms:
             ids = self.subset(arm, count)
             targets = pose @ self.cell.grasps[arm].tcp_in_object[ids]
             with self.clock.stage("ik"):
                 q = robot.ik_batch(arm, targets, seeds=robot.home(arm))
-            self.clock.count("ik_calls", len(ids))
+                if approachable:
+                    reachable = ~np.isnan(q).any(axis=1)
+                    pre = np.full_like(q, np.nan)
+                    if reachable.any():
+                        pre[reachable] = robot.ik_batch(arm, np.array([back_off(t, distance) for t in targets[reachable]]),
+                                                        seeds=q[reachable])
+                    q[np.isnan(pre).any(axis=1)] = np.nan
+                    for k, qp in zip(ids, pre):
+                        self.pre[Holder(arm, int(k))] = qp
+            self.clock.count("ik_calls", len(ids) * (2 if approachable else 1))
             home_other = robot.home(other_arm(robot, arm))
             with self.clock.stage("grasp_selection"):
                 for k, qk in zip(ids, q):
@@ -84,21 +97,39 @@ class HandoverPlanner:
         return out
 
     def exchanges(self, pose, holders):
-        """(giver, taker, q_giver, q_taker) that hold the tool at once at
-        `pose`; one batched check per giver."""
+        """(giver, taker, q_giver, q_taker) that can hand over at `pose`: both
+        hold the tool at once, the taker's pre-grasp is clear of the giver
+        holding it, and the giver's pre-release is clear of the taker holding
+        it. Batched: one path check per holder and pass."""
         robot, scene = self.robot, self.cell.scene
-        out = []
+        ok_pairs = {}
         with self.clock.stage("handover_search"):
             for giver, q_g in holders.items():
                 takers = [(h, q) for h, q in holders.items() if h.arm != giver.arm]
                 if not takers:
                     continue
+                q_t = np.array([q for _, q in takers])
+                q_pre_t = np.array([self.pre[h] for h, _ in takers])
+                fixed = np.repeat(q_g[None], len(takers), 0)
                 with tool_held(self.cell, giver, True, self.task.initial_tool_pose):
-                    q_t = np.array([q for _, q in takers])
-                    ok, _ = scene.check_path(*by_arm(robot, giver.arm, np.repeat(q_g[None], len(takers), 0), q_t))
-                self.clock.count("collision_checks", len(takers))
-                out += [(giver, t, q_g, qt) for (t, qt), good in zip(takers, ok) if good]
-        return out
+                    both, _ = scene.check_path(*by_arm(robot, giver.arm, fixed, q_t))
+                with tool_held(self.cell, giver, False, self.task.initial_tool_pose):
+                    coming, _ = scene.check_path(*by_arm(robot, giver.arm, fixed, q_pre_t))
+                self.clock.count("collision_checks", 2 * len(takers))
+                for (t, _), a, b in zip(takers, both, coming):
+                    ok_pairs[(giver, t)] = bool(a and b)
+            for taker, q_t in holders.items():
+                givers = [(h, q) for h, q in holders.items() if h.arm != taker.arm and ok_pairs.get((h, taker))]
+                if not givers:
+                    continue
+                q_pre_g = np.array([self.pre[h] for h, _ in givers])
+                with tool_held(self.cell, taker, False, self.task.initial_tool_pose):
+                    leaving, _ = scene.check_path(*by_arm(robot, taker.arm, np.repeat(q_t[None], len(givers), 0),
+                                                          q_pre_g))
+                self.clock.count("collision_checks", len(givers))
+                for (g, _), good in zip(givers, leaving):
+                    ok_pairs[(g, taker)] = bool(good)
+        return [(g, t, holders[g], holders[t]) for (g, t), good in ok_pairs.items() if good]
 
 
 def _dist(a, b):
@@ -206,7 +237,8 @@ def plan_handover(cell: WorkCell, task, clock: StageClock | None = None) -> Plan
     handover_pose_list = handover_poses()
     exchanges = []
     for index, pose in enumerate(handover_pose_list):
-        exchanges += [(index, *e) for e in hp.exchanges(pose, hp.holders_at(pose, HANDOVER_GRASPS_PER_ARM))]
+        exchanges += [(index, *e) for e in hp.exchanges(pose, hp.holders_at(pose, HANDOVER_GRASPS_PER_ARM,
+                                                                            approachable=True))]
     banned: set = set()
     failures = []
     for attempt in range(MAX_REPLANS):
