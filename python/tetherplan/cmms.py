@@ -24,6 +24,7 @@ from .measure import measure_acc, record_collisions
 from .omms import PRE_GRASP_DISTANCE, _plan, back_off, common_grasps, plan_pick, plan_sequence
 from .plan_types import Plan, PlanState, StageClock
 from .rng_seeds import derive_seed
+from .scene import frame_along
 from .sequence import by_arm, other_arm, segments_to_states, tool_held
 
 MAX_OMMS_TRIES = 4       # common tool grasps tried
@@ -31,20 +32,18 @@ SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
 CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps tried first
 
 
-def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
-    """The slider where it rests on the hanging cable: slider_rest above T
-    along T -> anchor, its hole (z) along the cable."""
-    start = task.initial_tool_pose
-    tail = cell.tail_world(start)
+def slider_on_cable(cell: WorkCell, tool_pose: np.ndarray, length: float) -> np.ndarray:
+    """The slider `length` from T along the straight cable T -> anchor, its
+    hole (z) along the cable."""
+    tail = cell.tail_world(tool_pose)
     d = cell.anchor - tail
     d /= np.linalg.norm(d)
-    pose = np.eye(4)
-    helper = np.array([1.0, 0, 0]) if abs(d[0]) < 0.9 else np.array([0, 1.0, 0])
-    x = np.cross(helper, d)
-    x /= np.linalg.norm(x)
-    pose[:3, :3] = np.column_stack([x, np.cross(d, x), d])
-    pose[:3, 3] = tail + task.slider_rest * d
-    return pose
+    return frame_along(tail + length * d, d)
+
+
+def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
+    """The slider where it rests on the hanging cable, slider_rest above T."""
+    return slider_on_cable(cell, task.initial_tool_pose, task.slider_rest)
 
 
 def _slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
@@ -178,8 +177,7 @@ def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, 
                                     rest_s, np.array([cell.tail_world(pose), rest_s, cell.anchor]), seg.phase,
                                     slider_pose=rest, slider_arm=slider_arm))
     # Both arms together through the goals.
-    tool_poses = np.array([robot.fk(arm, q) @ grasp.tool_in_tcp for q in
-                           (synced.q_right if arm == "right" else synced.q_left)])
+    tool_poses = robot.fk_batch(arm, synced.q_right if arm == "right" else synced.q_left) @ grasp.tool_in_tcp
     slider_poses = robot.fk_batch(slider_arm, synced.q_left if slider_arm == "left" else synced.q_right) @ slider_in_tcp
     for i in range(len(synced.q_right)):
         states.append(PlanState(synced.q_right[i].copy(), synced.q_left[i].copy(), tool_poses[i], arm, 0,
@@ -225,17 +223,7 @@ def released_slider_pose(cell: WorkCell, tool_pose: np.ndarray, held_pose: np.nd
     """Where the released slider ends up: it clamps the cable, and the
     balancer pulls the cable straight, so the slider sits on T -> anchor at
     the cable length it clamped from T, its hole along the cable."""
-    tail = cell.tail_world(tool_pose)
-    d = cell.anchor - tail
-    d /= np.linalg.norm(d)
-    length = np.linalg.norm(held_pose[:3, 3] - tail)
-    pose = np.eye(4)
-    helper = np.array([1.0, 0, 0]) if abs(d[0]) < 0.9 else np.array([0, 1.0, 0])
-    x = np.cross(helper, d)
-    x /= np.linalg.norm(x)
-    pose[:3, :3] = np.column_stack([x, np.cross(d, x), d])
-    pose[:3, 3] = tail + length * d
-    return pose
+    return slider_on_cable(cell, tool_pose, np.linalg.norm(held_pose[:3, 3] - cell.tail_world(tool_pose)))
 
 
 def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:

@@ -287,12 +287,12 @@ def shape_distance(shape_a: dict, pose_a, shape_b: dict, pose_b) -> tuple[float,
     return float(d), bool(hit)
 
 
-def segment_pose(a, b) -> np.ndarray:
-    """Pose of a capsule (axis along local z) spanning the segment a-b."""
-    a, b = _vector(a, 3, "a"), _vector(b, 3, "b")
-    d = b - a
+def frame_along(origin, direction) -> np.ndarray:
+    """A pose at `origin` whose z axis is `direction` (x, y chosen
+    deterministically); identity rotation for a zero direction."""
     pose = np.eye(4)
-    pose[:3, 3] = (a + b) / 2
+    pose[:3, 3] = origin
+    d = np.asarray(direction, float)
     n = np.linalg.norm(d)
     if n > 1e-12:
         z = d / n
@@ -301,3 +301,9 @@ def segment_pose(a, b) -> np.ndarray:
         x /= np.linalg.norm(x)
         pose[:3, :3] = np.column_stack([x, np.cross(z, x), z])
     return pose
+
+
+def segment_pose(a, b) -> np.ndarray:
+    """Pose of a capsule (axis along local z) spanning the segment a-b."""
+    a, b = _vector(a, 3, "a"), _vector(b, 3, "b")
+    return frame_along((a + b) / 2, b - a)
