@@ -26,6 +26,8 @@ add_library(tetherplan_core STATIC
   cpp/src/motion.cpp
   cpp/src/cmms.cpp
   cpp/src/cable.cpp
+  cpp/src/cable_shape.cpp
+  cpp/src/timed_bridge.cpp
 )
 target_include_directories(tetherplan_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include
@@ -53,7 +55,8 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/test_collision.cpp
     cpp/tests/test_motion.cpp
     cpp/tests/test_cmms.cpp
-    cpp/tests/test_cable.cpp)
+    cpp/tests/test_cable.cpp
+    cpp/tests/test_cable_shape.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)
   target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests)
   target_compile_definitions(tetherplan_tests PRIVATE

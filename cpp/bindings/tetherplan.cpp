@@ -12,11 +12,13 @@
 #include <pybind11/stl.h>
 
 #include "tetherplan/cable.hpp"
+#include "tetherplan/cable_shape.hpp"
 #include "tetherplan/cmms.hpp"
 #include "tetherplan/collision.hpp"
 #include "tetherplan/ik_solver.hpp"
 #include "tetherplan/motion.hpp"
 #include "tetherplan/rng.hpp"
+#include "tetherplan/timed_bridge.hpp"
 #include "tetherplan/robot_model.hpp"
 
 namespace py = pybind11;
@@ -680,8 +682,9 @@ PYBIND11_MODULE(_core, m) {
   m.def("slider_candidates", [](CollisionScene& scene, const std::string& slider_arm,
                                 const std::string& slider_object, const std::vector<std::string>& touch_links,
                                 const Array& tool_poses, const Array& all_arms, const Array& tail,
-                                const Array& tail_normal, const Array& anchor, double alpha_s, double z_min,
-                                const Array& tcp_in_slider, const Array& slider_in_tcp, const Array& seed,
+                                const Array& tail_normal, const Array& anchor, const Array& placements,
+                                const Array& lifts, double z_min, const Array& tcp_in_slider,
+                                const Array& slider_in_tcp, const Array& seed, const CableShapeOptions& cable,
                                 int max_attempts) {
     SliderCandidateRequest request;
     request.slider_in_tcp = poseArg(slider_in_tcp, "slider_in_tcp");
@@ -708,8 +711,13 @@ PYBIND11_MODULE(_core, m) {
     const int dof = scene.model().arm(slider_arm).dof();
     const double* s = jointVector(seed, dof, "seed");
     request.seed.assign(s, s + dof);
-    request.alpha_s = alpha_s;
+    requireShape(placements, {-1, 3}, "placements");
+    requireShape(lifts, {placements.shape(0)}, "lifts");
+    for (py::ssize_t k = 0; k < placements.shape(0); ++k) {
+      request.placements.push_back({Eigen::Vector3d(placements.data() + 3 * k), lifts.data()[k]});
+    }
     request.z_min = z_min;
+    request.cable = cable;
     request.ik.max_attempts = max_attempts;
     SliderCandidates c;
     {
@@ -717,8 +725,14 @@ PYBIND11_MODULE(_core, m) {
       c = sliderCandidates(scene, request);
     }
     Array positions({n, py::ssize_t(3)}), poses({n, py::ssize_t(4), py::ssize_t(4)}), q({n, py::ssize_t(dof)});
-    py::array_t<int> grasp({n}), verdict({n});
+    py::array_t<int> grasp({n}), verdict({n}), placement({n});
+    const py::ssize_t points = cablePointCount(cable);
+    Array cables({n, points, py::ssize_t(3)});
     for (py::ssize_t i = 0; i < n; ++i) {
+      placement.mutable_data()[i] = c.placement[i];
+      for (py::ssize_t k = 0; k < points; ++k) {
+        for (int j = 0; j < 3; ++j) cables.mutable_data()[(i * points + k) * 3 + j] = c.cables[i][k][j];
+      }
       for (int k = 0; k < 3; ++k) positions.mutable_data()[3 * i + k] = c.positions[i][k];
       writeRowMajor(c.slider_poses[i], poses.mutable_data() + 16 * i);
       grasp.mutable_data()[i] = c.grasp[i];
@@ -731,11 +745,107 @@ PYBIND11_MODULE(_core, m) {
     out["grasp"] = grasp;
     out["q"] = q;
     out["verdict"] = verdict;
+    out["placement"] = placement;
+    out["cables"] = cables;
     out["ik_calls"] = c.ik_calls;
     out["collision_checks"] = c.collision_checks;
     return out;
   }, py::arg("scene"), py::arg("slider_arm"), py::arg("slider_object"), py::arg("touch_links"),
      py::arg("tool_poses"), py::arg("all_arms"), py::arg("tail"), py::arg("tail_normal"), py::arg("anchor"),
-     py::arg("alpha_s"), py::arg("z_min"), py::arg("tcp_in_slider"), py::arg("slider_in_tcp"), py::arg("seed"),
-     py::arg("max_attempts") = 20);
+     py::arg("placements"), py::arg("lifts"), py::arg("z_min"), py::arg("tcp_in_slider"), py::arg("slider_in_tcp"),
+     py::arg("seed"), py::arg("cable"), py::arg("max_attempts") = 20);
+
+  // --- Timed bridge over a CMMS gap ---
+  m.def("timed_bridge", [](CollisionScene& scene, const std::string& arm, const Array& start, const Array& goal,
+                           const Array& others, const Array& tool_poses, const Array& tail, const Array& tail_normal,
+                           const Array& anchor, const Array& slider_in_tcp, const CableShapeOptions& cable,
+                           double max_bend, double resolution, double time_limit, std::uint64_t seed) {
+    TimedBridgeRequest r;
+    r.arm = arm;
+    const int dof = scene.model().arm(arm).dof();
+    const double* a = jointVector(start, dof, "start");
+    const double* b = jointVector(goal, dof, "goal");
+    r.start.assign(a, a + dof);
+    r.goal.assign(b, b + dof);
+    const int total = scene.totalArmDof();
+    requireShape(others, {-1, total}, "others");
+    const py::ssize_t n = others.shape(0);
+    requireShape(tool_poses, {n, 4, 4}, "tool_poses");
+    for (py::ssize_t i = 0; i < n; ++i) {
+      r.others.emplace_back(others.data() + i * total, others.data() + (i + 1) * total);
+      r.tool_poses.push_back(rigidFromRowMajor(tool_poses.data() + 16 * i, "tool_poses[" + std::to_string(i) + "]"));
+    }
+    r.tail = Eigen::Vector3d(jointVector(tail, 3, "tail"));
+    r.tail_normal = Eigen::Vector3d(jointVector(tail_normal, 3, "tail_normal"));
+    r.anchor = Eigen::Vector3d(jointVector(anchor, 3, "anchor"));
+    r.slider_in_tcp = poseArg(slider_in_tcp, "slider_in_tcp");
+    r.cable = cable;
+    r.max_bend = max_bend;
+    r.resolution = resolution;
+    r.time_limit = time_limit;
+    r.seed = seed;
+    TimedBridgeResult result;
+    {
+      py::gil_scoped_release release;
+      result = planTimedBridge(scene, r);
+    }
+    const py::ssize_t m = static_cast<py::ssize_t>(result.q.size());
+    Array q({m, py::ssize_t(dof)});
+    py::array_t<int> index({m});
+    for (py::ssize_t k = 0; k < m; ++k) {
+      index.mutable_data()[k] = result.index[k];
+      for (int j = 0; j < dof; ++j) q.mutable_data()[k * dof + j] = result.q[k][j];
+    }
+    py::dict out;
+    out["success"] = result.success;
+    out["reason"] = result.reason;
+    out["index"] = index;
+    out["q"] = q;
+    out["validity_checks"] = result.validity_checks;
+    out["nodes"] = result.nodes;
+    return out;
+  }, py::arg("scene"), py::arg("arm"), py::arg("start"), py::arg("goal"), py::arg("others"), py::arg("tool_poses"),
+     py::arg("tail"), py::arg("tail_normal"), py::arg("anchor"), py::arg("slider_in_tcp"), py::arg("cable"),
+     py::arg("max_bend"), py::arg("resolution"), py::arg("time_limit"), py::arg("seed"));
+
+  // --- Cable shape ---
+  py::class_<CableShapeOptions>(m, "CableShapeOptions")
+      .def(py::init([](bool fixed_end, bool catenary, double length, double floor_z, int slack_points) {
+             if (slack_points < 2) throw py::value_error("slack_points: at least 2, got " + std::to_string(slack_points));
+             if (!(length > 0.0) || !std::isfinite(length)) throw py::value_error("length: must be positive and finite");
+             return CableShapeOptions{fixed_end, catenary, length, floor_z, slack_points};
+           }), py::arg("fixed_end") = false, py::arg("catenary") = true, py::arg("length") = 1.5,
+           py::arg("floor_z") = -1e9, py::arg("slack_points") = 12)
+      .def_readonly("fixed_end", &CableShapeOptions::fixed_end)
+      .def_readonly("catenary", &CableShapeOptions::catenary)
+      .def_readonly("length", &CableShapeOptions::length)
+      .def_readonly("floor_z", &CableShapeOptions::floor_z)
+      .def_readonly("slack_points", &CableShapeOptions::slack_points);
+  m.def("catenary", [](const Array& from, const Array& to, double length, int points, double floor_z) {
+    const std::vector<Eigen::Vector3d> curve = catenary(Eigen::Vector3d(jointVector(from, 3, "from")),
+                                                        Eigen::Vector3d(jointVector(to, 3, "to")), length, points,
+                                                        floor_z);
+    Array out({py::ssize_t(curve.size()), py::ssize_t(3)});
+    for (size_t k = 0; k < curve.size(); ++k) {
+      for (int j = 0; j < 3; ++j) out.mutable_data()[3 * k + j] = curve[k][j];
+    }
+    return out;
+  }, py::arg("start"), py::arg("end"), py::arg("length"), py::arg("points"), py::arg("floor_z") = -1e9);
+  m.def("cables_through_slider", [](const Array& tails, const Array& sliders, const Array& anchor,
+                                    const CableShapeOptions& options) {
+    requireShape(tails, {-1, 3}, "tails");
+    const py::ssize_t n = tails.shape(0);
+    requireShape(sliders, {n, 3}, "sliders");
+    const Eigen::Vector3d f(jointVector(anchor, 3, "anchor"));
+    const py::ssize_t points = cablePointCount(options);
+    Array out({n, points, py::ssize_t(3)});
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const auto cable = cableThroughSlider(Eigen::Vector3d(tails.data() + 3 * i), Eigen::Vector3d(sliders.data() + 3 * i),
+                                            f, options);
+      for (py::ssize_t k = 0; k < points; ++k) {
+        for (int j = 0; j < 3; ++j) out.mutable_data()[(i * points + k) * 3 + j] = cable[k][j];
+      }
+    }
+    return out;
+  }, py::arg("tails"), py::arg("sliders"), py::arg("anchor"), py::arg("options"));
 }

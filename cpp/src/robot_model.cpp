@@ -371,6 +371,15 @@ std::vector<std::string> RobotModel::armNames() const {
   return names;
 }
 
+int RobotModel::armOffset(const std::string& arm) const {
+  int offset = 0;
+  for (const ArmChain& a : arms_) {
+    if (a.name() == arm) return offset;
+    offset += a.dof();
+  }
+  throw std::invalid_argument("unknown arm '" + arm + "'");
+}
+
 void RobotModel::refreshArmBases() {
   if (arms_.empty()) return;
   std::vector<Eigen::Isometry3d> poses;

@@ -8,12 +8,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _core
 from .grasps import GraspSet, grasp_database
 from .robot import Robot
-from .scene import Scene
+from .scene import TABLE_TOP, Scene
 from .tool import RigidObject, Tool, load_object, load_tool
 
 TOOL_OBJECT = "tool"
+SLACK_POINTS = 12      # points of the modelled slack cable S -> F (fixed end)
+FLOOR_MARGIN = 0.001   # m between a cable lying on the table and the table top
 
 
 @dataclass
@@ -27,6 +30,23 @@ class WorkCell:
     cable_mode: str
     cable_radius: float
     cable_length: float
+    slack_model: str = "catenary"  # fixed end, S -> F: catenary | straight
+
+    @property
+    def cable_shape(self):
+        """The core's options for the cable through a held slider."""
+        return _core.CableShapeOptions(fixed_end=self.cable_mode == "fixed", catenary=self.slack_model == "catenary",
+                                       length=self.cable_length,
+                                       floor_z=TABLE_TOP + self.cable_radius + FLOOR_MARGIN,
+                                       slack_points=SLACK_POINTS)
+
+    def cables_through(self, tails: np.ndarray, sliders: np.ndarray) -> np.ndarray:
+        """(N, K, 3) cables T -> S -> anchor, the part beyond S as the mode
+        models it (straight to a balancer; a catenary, or straight, to a
+        fixed end)."""
+        return np.asarray(_core.cables_through_slider(np.asarray(tails, float).reshape(-1, 3),
+                                                      np.asarray(sliders, float).reshape(-1, 3), self.anchor,
+                                                      self.cable_shape))
 
     def tail_world(self, tool_pose: np.ndarray) -> np.ndarray:
         return tool_pose[:3, :3] @ self.tool.tail + tool_pose[:3, 3]
@@ -47,4 +67,4 @@ def build_cell(task, robot: Robot | None = None) -> WorkCell:
     scene.set_cable(radius=task.cable.radius)
     grasps = {arm: grasp_database(tool, robot, arm) for arm in robot.arms}
     return WorkCell(robot, scene, tool, slider, grasps, np.asarray(task.cable.anchor, float),
-                    task.cable.mode, task.cable.radius, task.cable.length)
+                    task.cable.mode, task.cable.radius, task.cable.length, task.cable.slack_model)

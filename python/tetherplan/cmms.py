@@ -84,7 +84,7 @@ def _states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None
     for q in path:
         qr, ql = by_arm(robot, arm, q, q_other)
         if slider is not None:
-            cable = np.array([cell.tail_world(tool_pose), slider, cell.anchor])
+            cable = cell.cables_through(cell.tail_world(tool_pose), slider)[0]
         else:
             cable = cell.straight_cable(tool_pose[None])[0]
         states.append(PlanState(np.array(qr), np.array(ql), tool_pose, holder, grasp_id, slider, cable, phase,
@@ -105,7 +105,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
     clearance = task.planner.get("slider_clearance", 0.05)
     with clock.stage("slider_grasp_ranking"):
         ranked = rank_slider_grasps(cell, held, grasp, slider_arm, alpha_s=alpha_s, threshold=threshold,
-                                    clearance=clearance)
+                                    clearance=clearance, relaxed=True)
     scene.move_object(SLIDER_OBJECT, rest)
     failures = []
     for kept, g in ranked[:SLIDER_GRASPS_TRIED]:
@@ -117,7 +117,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
             slider_in_tcp = np.linalg.inv(robot.fk(slider_arm, q_rest)) @ rest
             with clock.stage("cmms_candidates"):
                 candidates = slider_candidates(cell, held, grasp, slider_arm, slider_grasp=g, alpha_s=alpha_s,
-                                               threshold=threshold, clearance=clearance)
+                                               threshold=threshold, clearance=clearance, relaxed=True)
             scene.move_object(SLIDER_OBJECT, rest)
             clock.count("ik_calls", candidates.ik_calls)
             clock.count("collision_checks", candidates.collision_checks)
@@ -174,7 +174,7 @@ def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, 
         for q, pose in zip(rows, tool_poses):
             qr, ql = by_arm(robot, arm, q, q_rest)
             states.append(PlanState(np.array(qr), np.array(ql), pose, arm if holder else None, 0 if holder else None,
-                                    rest_s, np.array([cell.tail_world(pose), rest_s, cell.anchor]), seg.phase,
+                                    rest_s, cell.cables_through(cell.tail_world(pose), rest_s)[0], seg.phase,
                                     slider_pose=rest, slider_arm=slider_arm))
     # Both arms together through the goals.
     tool_poses = robot.fk_batch(arm, synced.q_right if arm == "right" else synced.q_left) @ grasp.tool_in_tcp

@@ -29,7 +29,14 @@ VERDICTS = {
     2: "the cable-holding arm or the slider collides",
     3: "a cable segment collides with the robot or the environment",
     4: "A_cc over the threshold",
+    5: "the cable is too short to pass through the slider to its fixed end",
 }
+# Relaxed placements (slider_placements): tilts of the cable away from υ,
+# and scales of alpha_s, tried when Eq. 5 itself cannot be held. A tilt
+# bends the cable at T by that angle, kept below the A_cc threshold.
+TILTS_DEG = (12.0, 24.0)
+AZIMUTHS = 6
+SCALES = (0.75, 1.3, 1.8)
 
 
 @dataclass
@@ -43,6 +50,8 @@ class SliderCandidateSet:
     acc: np.ndarray            # (N,) A_cc with the cable through S
     ik_calls: int
     collision_checks: int
+    placement: np.ndarray      # (N,) index into the placements tried (0 is Eq. 5), -1 when discarded
+    cables: np.ndarray         # (N, K, 3) the modelled cable T -> S -> anchor
 
     @property
     def kept(self) -> np.ndarray:
@@ -66,13 +75,36 @@ def turned_grasp(tcp_in_slider: np.ndarray, turns: int = TURNS) -> np.ndarray:
     return np.array(out)
 
 
+def slider_placements(tail_normal: np.ndarray, alpha_s: float, relaxed: bool = False,
+                      lifts=()) -> tuple[np.ndarray, np.ndarray]:
+    """(V, 3) T -> S offsets in the tool frame and (V,) world-z lifts: Eq. 5
+    (alpha_s υ) first; with `relaxed`, also alpha_s scaled and the cable
+    tilted away from υ (TILTS_DEG, AZIMUTHS directions); each `lift` raises
+    every one of those (to carry the cable over an obstacle)."""
+    v = np.asarray(tail_normal, float) / np.linalg.norm(tail_normal)
+    offsets = [alpha_s * v]
+    if relaxed:
+        offsets += [scale * alpha_s * v for scale in SCALES]
+        e1 = np.cross(v, [1.0, 0.0, 0.0] if abs(v[0]) < 0.9 else [0.0, 1.0, 0.0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(v, e1)
+        for tilt in np.radians(TILTS_DEG):
+            for az in 2 * np.pi * np.arange(AZIMUTHS) / AZIMUTHS:
+                side = np.cos(az) * e1 + np.sin(az) * e2
+                offsets.append(alpha_s * (np.cos(tilt) * v + np.sin(tilt) * side))
+    all_lifts = [0.0] + [float(h) for h in lifts]
+    placements = np.array([o for _ in all_lifts for o in offsets])
+    return placements, np.repeat(all_lifts, len(offsets))
+
+
 def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
                       slider_grasp: int = 0, alpha_s: float = 0.12, threshold: float = acc_metric.ACC_THRESHOLD,
-                      clearance: float = 0.05) -> SliderCandidateSet:
+                      clearance: float = 0.05, relaxed: bool = False, lifts=()) -> SliderCandidateSet:
     """Candidates for `states` (all held by `grasp`), the slider held by
     `slider_arm` with grasp `slider_grasp` of its database throughout (the
     hand does not regrasp; it may turn the slider about the cable), the
-    other arm following the states' own joints."""
+    other arm following the states' own joints. Only Eq. 5 unless `relaxed`
+    or `lifts` add placements (slider_placements) tried where it fails."""
     robot, scene = cell.robot, cell.scene
     if any(s.holding_arm != grasp.arm for s in states):
         raise ValueError("states: every state must hold the tool with the given grasp")
@@ -85,6 +117,9 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     touch = list(gripper.finger_links + gripper.body_links)
     if SLIDER_OBJECT not in scene.objects:
         scene.add_object(SLIDER_OBJECT, cell.slider.shapes, np.eye(4), offsets=cell.slider.offsets)
+    if not alpha_s > 0:
+        raise ValueError(f"alpha_s: expected a positive distance along the tail normal, got {alpha_s}")
+    placements, lift_z = slider_placements(cell.tool.tail_normal, alpha_s, relaxed, lifts)
     tool_poses = np.array([s.tool_pose for s in states])
     all_arms = np.array([np.concatenate([s.q_right, s.q_left]) for s in states])
     scene.attach(TOOL_OBJECT, grasp.arm, grasp.tool_in_tcp)
@@ -93,8 +128,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     try:
         out = _core.slider_candidates(
             scene._scene, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
-            cell.tool.tail_normal, cell.anchor, float(alpha_s), TABLE_TOP + float(clearance), tcp_in_slider,
-            slider_in_tcp, robot.home(slider_arm))
+            cell.tool.tail_normal, cell.anchor, placements, lift_z, TABLE_TOP + float(clearance), tcp_in_slider,
+            slider_in_tcp, robot.home(slider_arm), cell.cable_shape)
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.detach(SLIDER_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
@@ -109,7 +144,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     q = np.asarray(out["q"]).copy()
     q[verdict != 0] = np.nan
     return SliderCandidateSet(positions, np.asarray(out["slider_poses"]), grasp_index, tcp_in_slider, q,
-                              verdict, acc, int(out["ik_calls"]), int(out["collision_checks"]))
+                              verdict, acc, int(out["ik_calls"]), int(out["collision_checks"]),
+                              np.where(verdict == 0, np.asarray(out["placement"]), -1), np.asarray(out["cables"]))
 
 
 def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,

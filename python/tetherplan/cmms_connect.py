@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _core
 from . import acc as acc_metric
 from .cell import TOOL_OBJECT, WorkCell
 from .cmms_candidates import SLIDER_OBJECT, SliderCandidateSet
@@ -71,8 +72,7 @@ class _Connector:
         tool = self.tool_poses[source]
         tails = np.einsum("nij,j->ni", tool[:, :3, :3], self.cell.tool.tail) + tool[:, :3, 3]
         sliders = (robot.fk_batch(self.arm, q_left) @ self.slider_in_tcp)[:, :3, 3]
-        anchors = np.repeat(self.cell.anchor[None], len(source), axis=0)
-        return np.stack([tails, sliders, anchors], axis=1)
+        return self.cell.cables_through(tails, sliders)
 
     def valid(self, right, left, source):
         scene = self.cell.scene
@@ -80,43 +80,32 @@ class _Connector:
         self.clock.count("collision_checks", len(right))
         return ok, pairs
 
-    def bridge(self, q_from, q_to, rights, seed):
-        with self.clock.stage("rrt"):
-            path = self.cell.scene.plan_arm(self.arm, q_from, q_to, rights[0], seed=seed,
-                                            time_limit=self.task.planner["time_limit"],
-                                            resolution=self.resolution, other_path=rights)
-        self.clock.count("rrt_queries")
-        return path
 
-
-def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, gap_rights, seed):
-    """A gap the straight motion cannot cross. First a bridge planned
-    against every tool-arm state of the gap (valid whatever the timing);
-    if there is none, the tool arm waits at the gap's start while the
-    slider arm moves on its own, then goes through the gap with the slider
-    arm still. Either is laid onto the states and re-validated."""
-    held_start = c.q_right_all[max(prev_index, 0)]
-    tries = []
-    try:
-        path = c.bridge(prev_q, q_to, np.vstack([held_start[None], gap_rights]), seed)
-        tries.append(_lay(list(path), gap_rights, indices, c.resolution))
-    except PlanningError as exc:
-        reason = str(exc)
-    try:
-        path = c.bridge(prev_q, q_to, held_start[None], derive_seed(seed, 1))
-        waits = len(path) - 1
-        right = np.vstack([np.repeat(held_start[None], waits, axis=0), gap_rights])
-        left = np.vstack([path[1:], np.repeat(q_to[None], len(gap_rights), axis=0)])
-        source = np.concatenate([np.repeat(max(prev_index, 0), waits), indices])
-        tries.append((right, left, source))
-    except PlanningError as exc:
-        reason = str(exc)
-    for right, left, source in tries:
-        ok, pairs = c.valid(right, left, source)
-        if ok.all():
-            return right, left, source
-        reason = f"{pairs[int(np.argmax(~ok))]}"
-    raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {reason}")
+def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend):
+    """A gap the straight motion cannot cross: a timed bridge (core
+    timed_bridge) from the last kept state to the next, planned against the
+    tool arm's states one by one, the tool arm waiting where the slider arm
+    needs more steps; laid onto the states and re-validated."""
+    cell = c.cell
+    start = max(prev_index, 0)
+    gap = np.concatenate([[start], indices])
+    others = np.hstack([c.q_right_all[gap], np.zeros((len(gap), cell.robot.dof(c.arm)))]) if c.arm == "left" else \
+        np.hstack([np.zeros((len(gap), cell.robot.dof(c.arm))), c.q_right_all[gap]])
+    with c.clock.stage("rrt"):
+        out = _core.timed_bridge(cell.scene._scene, c.arm, prev_q, q_to, others, c.tool_poses[gap], cell.tool.tail,
+                                 cell.tool.tail_normal, cell.anchor, c.slider_in_tcp, cell.cable_shape,
+                                 float(max_bend), c.resolution, float(c.task.planner["time_limit"]), int(seed))
+    c.clock.count("rrt_queries")
+    c.clock.count("collision_checks", int(out["validity_checks"]))
+    if not out["success"]:
+        raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {out['reason']}")
+    source = gap[np.asarray(out["index"])]
+    right, left = c.q_right_all[source], np.asarray(out["q"])
+    ok, pairs = c.valid(right, left, source)
+    if not ok.all():
+        raise PlanningError(f"the timed bridge over states {indices[0]}-{indices[-1]} fails re-validation: "
+                            f"{pairs[int(np.argmax(~ok))]}")
+    return right, left, source
 
 
 def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candidates: SliderCandidateSet,
@@ -148,8 +137,8 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
             right, left, source = _lay([prev_q, q_to], gap_rights, indices, c.resolution)
             ok, _ = c.valid(right, left, source)
             if not ok.all():
-                right, left, source = _bridge_gap(c, prev_index, prev_q, q_to, indices, gap_rights,
-                                                  derive_seed(seed, n_gap))
+                right, left, source = _bridge_gap(c, prev_index, prev_q, q_to, indices, derive_seed(seed, n_gap),
+                                                  threshold)
             rights.append(right)
             lefts.append(left)
             sources.append(source)

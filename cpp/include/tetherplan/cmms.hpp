@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "tetherplan/cable_shape.hpp"
 #include "tetherplan/collision.hpp"
 #include "tetherplan/ik_solver.hpp"
 
@@ -18,7 +19,18 @@ enum class CandidateVerdict : int {
   Kept = 0,
   NoIk = 1,            // no grasp variant has an IK solution within the limits
   ArmCollision = 2,    // every reachable grasp collides (arm, slider, tool, environment)
-  CableCollision = 3,  // the arm fits but a cable segment T-S-B hits something
+  CableCollision = 3,  // the arm fits but a cable segment T-S-anchor hits something
+  CableTooShort = 5,   // fixed end: T -> S -> F is longer than the cable (4 is A_cc, judged by the caller)
+};
+
+// Where the slider may go at a state, relative to the tool: T + R_t in_tool,
+// raised by `lift` (world z) and then to z_min. Eq. 5 itself is
+// in_tool = alpha_s υ, lift 0; other placements tilt the cable away from υ,
+// shorten or lengthen the straight stretch, or carry the cable higher over
+// an obstacle.
+struct SliderPlacement {
+  Eigen::Vector3d in_tool = Eigen::Vector3d(-0.12, 0, 0);
+  double lift = 0.0;
 };
 
 struct SliderCandidateRequest {
@@ -33,19 +45,29 @@ struct SliderCandidateRequest {
   Eigen::Vector3d tail = Eigen::Vector3d(-0.11, 0, 0);
   Eigen::Vector3d tail_normal = Eigen::Vector3d(-1, 0, 0);
   Eigen::Vector3d anchor = Eigen::Vector3d(0.45, 0, 1.80);
-  double alpha_s = 0.12;
+  // Tried in order at every state, except that the placement the previous
+  // state used is tried right after the first (the motion stays smooth).
+  std::vector<SliderPlacement> placements;
   double z_min = 0.947;
+  CableShapeOptions cable;
   std::vector<Eigen::Isometry3d> tcp_in_slider;  // the allowed grasp variants
   std::vector<double> seed;                      // slider arm configuration before the path
   IkOptions ik;
+  // Attempts for the placements after the first: they are near the first
+  // and seeded from the neighbour's solution, so random restarts seldom
+  // find what the seeded descent missed, and they cost most where nothing
+  // can be held.
+  int relaxed_ik_attempts = 2;
 };
 
 struct SliderCandidates {
-  std::vector<Eigen::Vector3d> positions;       // p_i of Eq. 5 (with the lift h_i)
+  std::vector<Eigen::Vector3d> positions;       // S at each state: the placement used (the first when discarded)
   std::vector<Eigen::Isometry3d> slider_poses;  // slider frame, its z axis along S -> anchor
   std::vector<int> grasp;                       // chosen grasp, -1 when discarded
   std::vector<std::vector<double>> q;           // slider arm solution (empty when discarded)
-  std::vector<CandidateVerdict> verdict;
+  std::vector<int> placement;                   // index into placements, -1 when discarded
+  std::vector<std::vector<Eigen::Vector3d>> cables;  // T -> S -> anchor through positions[i]
+  std::vector<CandidateVerdict> verdict;        // kept, or how far the first placement got
   long ik_calls = 0;
   long collision_checks = 0;
 };
@@ -54,8 +76,11 @@ struct SliderCandidates {
 // to z_min when it would be lower.
 Eigen::Vector3d sliderPosition(const Eigen::Isometry3d& tool_pose, const Eigen::Vector3d& tail,
                                const Eigen::Vector3d& tail_normal, double alpha_s, double z_min);
+Eigen::Vector3d sliderPosition(const Eigen::Isometry3d& tool_pose, const Eigen::Vector3d& tail,
+                               const SliderPlacement& placement, double z_min);
 
-// Candidates for a whole path. `tcp_in_slider` lists the variants the hand
+// Candidates for a whole path. At each state the placements are tried in
+// turn until one is kept. `tcp_in_slider` lists the variants the hand
 // may use at any state — one slider grasp with the slider turned about the
 // cable, since the hand does not regrasp. They are tried nearest-first to
 // the previous kept solution (the seed for the first state), so that the

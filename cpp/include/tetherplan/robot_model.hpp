@@ -81,6 +81,8 @@ class RobotModel {
   ArmChain& mutableArm(const std::string& arm);  // to shrink planning limits
   bool hasArm(const std::string& arm) const { return arm_index_.count(arm) > 0; }
   std::vector<std::string> armNames() const;
+  // Where an arm's joints start in an all-arms vector (arms in armNames() order).
+  int armOffset(const std::string& arm) const;
 
   // World pose (root-link frame) of every link for a full configuration
   // vector (size = movableJointNames().size()), in linkNames() order.

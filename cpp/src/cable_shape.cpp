@@ -1,0 +1,79 @@
+#include "tetherplan/cable_shape.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace tetherplan {
+
+namespace {
+
+// x > 0 with sinh(x) / x = ratio (ratio > 1). sinh(x)/x grows monotonically
+// from 1, so bracket and bisect: robust for ratios near 1 (almost taut) and
+// large ones (very slack) alike.
+double solveSinhRatio(double ratio) {
+  double lo = 0.0, hi = 1.0;
+  while (std::sinh(hi) / hi < ratio) hi *= 2.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-14 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (std::sinh(mid) / mid < ratio) lo = mid; else hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> catenary(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double length,
+                                      int points, double floor_z) {
+  if (points < 2) throw std::invalid_argument("catenary: at least 2 points, got " + std::to_string(points));
+  if (!std::isfinite(length)) throw std::invalid_argument("catenary: length is not finite");
+  std::vector<Eigen::Vector3d> out(points);
+  const Eigen::Vector3d chord = to - from;
+  const Eigen::Vector2d horizontal(chord.x(), chord.y());
+  const double span = horizontal.norm();
+  const double rise = chord.z();
+  const double slack_span = std::sqrt(std::max(length * length - rise * rise, 0.0));
+  // Taut, or nearly vertical (no horizontal span to hang over): straight.
+  const bool straight = length <= chord.norm() + 1e-9 || span < 1e-6;
+  double a = 0.0, vertex = 0.0, offset = 0.0;
+  if (!straight) {
+    const double x = solveSinhRatio(slack_span / span);
+    a = span / (2.0 * x);
+    // Horizontal position of the lowest point from `from`, and the height
+    // offset that puts the curve through `from`.
+    vertex = 0.5 * span - a * std::atanh(rise / length);
+    offset = from.z() - a * std::cosh(-vertex / a);
+  }
+  for (int k = 0; k < points; ++k) {
+    const double t = static_cast<double>(k) / (points - 1);
+    Eigen::Vector3d p = from + t * chord;
+    if (!straight) p.z() = a * std::cosh((t * span - vertex) / a) + offset;
+    if (k == 0) p = from;
+    else if (k == points - 1) p = to;
+    else p.z() = std::max(p.z(), floor_z);  // lying on the table where it touches
+    out[k] = p;
+  }
+  return out;
+}
+
+int cablePointCount(const CableShapeOptions& options) {
+  return options.fixed_end ? 2 + options.slack_points - 1 : 3;
+}
+
+std::vector<Eigen::Vector3d> cableThroughSlider(const Eigen::Vector3d& tail, const Eigen::Vector3d& slider,
+                                                const Eigen::Vector3d& anchor, const CableShapeOptions& options) {
+  if (!options.fixed_end) return {tail, slider, anchor};
+  std::vector<Eigen::Vector3d> out{tail};
+  const double remaining = options.length - (slider - tail).norm();
+  std::vector<Eigen::Vector3d> slack;
+  if (options.catenary) {
+    slack = catenary(slider, anchor, remaining, options.slack_points, options.floor_z);
+  } else {
+    slack = catenary(slider, anchor, 0.0, options.slack_points, options.floor_z);  // taut: the straight line
+  }
+  out.insert(out.end(), slack.begin(), slack.end());
+  return out;
+}
+
+}  // namespace tetherplan

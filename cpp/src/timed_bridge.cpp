@@ -1,0 +1,197 @@
+#include "tetherplan/timed_bridge.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "tetherplan/rng.hpp"
+
+namespace tetherplan {
+
+namespace {
+
+struct Node {
+  Eigen::VectorXd q;
+  int index;
+  int parent;
+};
+
+class Bridge {
+ public:
+  Bridge(CollisionScene& scene, const TimedBridgeRequest& r)
+      : scene_(scene), r_(r), arm_(scene.model().arm(r.arm)), dof_(arm_.dof()),
+        offset_(scene.model().armOffset(r.arm)), last_(static_cast<int>(r.others.size()) - 1) {}
+
+  int last() const { return last_; }
+  int dof() const { return dof_; }
+  long checks() const { return checks_; }
+
+  // The moving arm at q while the other arm is at gap state `index`.
+  bool valid(const Eigen::VectorXd& q, int index) {
+    if (!arm_.withinLimits(q.data())) return false;
+    const Eigen::Isometry3d& tool = r_.tool_poses[index];
+    const Eigen::Vector3d tail = tool * r_.tail;
+    const Eigen::Vector3d slider = (arm_.fk(q.data()) * r_.slider_in_tcp).translation();
+    const Eigen::Vector3d out = (slider - tail).normalized();
+    const Eigen::Vector3d normal = (tool.linear() * r_.tail_normal).normalized();
+    if (std::acos(std::clamp(out.dot(normal), -1.0, 1.0)) > r_.max_bend) return false;
+    if (r_.cable.fixed_end && (slider - tail).norm() + (r_.anchor - slider).norm() > r_.cable.length) return false;
+    const std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail, slider, r_.anchor, r_.cable);
+    flat_.clear();
+    for (const Eigen::Vector3d& p : cable) flat_.insert(flat_.end(), {p.x(), p.y(), p.z()});
+    all_ = r_.others[index];
+    std::copy(q.data(), q.data() + dof_, all_.begin() + offset_);
+    ++checks_;
+    return scene_.isValid(all_.data(), CablePolyline{flat_.data(), static_cast<int>(cable.size())});
+  }
+
+  // Steps from (a, i) that reach (b, j), j >= i: the arm moves evenly, the
+  // other arm advances one state per step until j, then waits.
+  int stepsTo(const Eigen::VectorXd& a, int i, const Eigen::VectorXd& b, int j) const {
+    const double joint = (b - a).cwiseAbs().maxCoeff() / r_.resolution;
+    return std::max(static_cast<int>(std::ceil(joint - 1e-9)), j - i);
+  }
+
+  // The straight timed motion from (a, i) to (b, j), end included; empty
+  // when a state on it is invalid.
+  std::vector<Node> straight(const Eigen::VectorXd& a, int i, const Eigen::VectorXd& b, int j) {
+    const int steps = stepsTo(a, i, b, j);
+    std::vector<Node> out;
+    for (int k = 1; k <= steps; ++k) {
+      Node n{a + (b - a) * (static_cast<double>(k) / steps), std::min(j, i + k), -1};
+      if (!valid(n.q, n.index)) return {};
+      out.push_back(std::move(n));
+    }
+    return out;
+  }
+
+ private:
+  CollisionScene& scene_;
+  const TimedBridgeRequest& r_;
+  const ArmChain& arm_;
+  const int dof_, offset_, last_;
+  long checks_ = 0;
+  std::vector<double> flat_, all_;
+};
+
+// Shortcuts: replace the stretch between two random states of the path by
+// the straight timed motion when that is valid and no longer.
+void shortcut(Bridge& bridge, std::vector<Node>& path, int rounds, Rng& rng) {
+  for (int round = 0; round < rounds && path.size() > 2; ++round) {
+    const int a = static_cast<int>(rng.uniform() * (path.size() - 1));
+    const int b = static_cast<int>(rng.uniform() * (path.size() - 1));
+    const int i = std::min(a, b), j = std::max(a, b);
+    if (j - i < 2) continue;
+    const int steps = bridge.stepsTo(path[i].q, path[i].index, path[j].q, path[j].index);
+    if (steps >= j - i) continue;
+    std::vector<Node> direct = bridge.straight(path[i].q, path[i].index, path[j].q, path[j].index);
+    if (direct.empty()) continue;
+    path.erase(path.begin() + i + 1, path.begin() + j + 1);
+    path.insert(path.begin() + i + 1, direct.begin(), direct.end());
+  }
+}
+
+}  // namespace
+
+TimedBridgeResult planTimedBridge(CollisionScene& scene, const TimedBridgeRequest& r) {
+  const auto started = std::chrono::steady_clock::now();
+  TimedBridgeResult result;
+  if (r.others.size() < 2) throw std::invalid_argument("others: a gap needs at least its start and end states");
+  if (r.tool_poses.size() != r.others.size()) throw std::invalid_argument("tool_poses: one per gap state");
+  if (!(r.resolution > 0.0)) throw std::invalid_argument("resolution must be positive");
+  Bridge bridge(scene, r);
+  const int dof = bridge.dof();
+  if (static_cast<int>(r.start.size()) != dof || static_cast<int>(r.goal.size()) != dof) {
+    throw std::invalid_argument("start/goal: expected " + std::to_string(dof) + " joints");
+  }
+  for (const auto& all : r.others) {
+    if (static_cast<int>(all.size()) != scene.totalArmDof()) throw std::invalid_argument("others: wrong size");
+  }
+  const Eigen::VectorXd start = Eigen::Map<const Eigen::VectorXd>(r.start.data(), dof);
+  const Eigen::VectorXd goal = Eigen::Map<const Eigen::VectorXd>(r.goal.data(), dof);
+  const int last = bridge.last();
+  if (!bridge.valid(start, 0)) {
+    result.reason = "the start is invalid at the gap's first state";
+    return result;
+  }
+  if (!bridge.valid(goal, last)) {
+    result.reason = "the goal is invalid at the gap's last state";
+    return result;
+  }
+  const ArmChain& arm = scene.model().arm(r.arm);
+  Rng rng(r.seed);
+  std::vector<Node> tree{{start, 0, -1}};
+  int best_to_goal = std::numeric_limits<int>::max();
+  std::vector<Node> found;
+  int found_from = -1;
+  const double seconds = r.time_limit;
+  for (int iteration = 0; static_cast<int>(tree.size()) < r.max_nodes; ++iteration) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > seconds) break;
+    // Sample a (joints, state) target; now and then the goal itself.
+    Eigen::VectorXd target(dof);
+    int target_index = last;
+    if (rng.uniform() < 0.1) {
+      target = goal;
+    } else {
+      for (int j = 0; j < dof; ++j) target[j] = rng.uniform(arm.lower()[j], arm.upper()[j]);
+      target_index = static_cast<int>(rng.uniform() * (last + 1));
+    }
+    int nearest = -1, nearest_steps = std::numeric_limits<int>::max();
+    for (int n = 0; n < static_cast<int>(tree.size()); ++n) {
+      if (tree[n].index > target_index) continue;
+      const int steps = bridge.stepsTo(tree[n].q, tree[n].index, target, target_index);
+      if (steps < nearest_steps) nearest = n, nearest_steps = steps;
+    }
+    if (nearest < 0) continue;
+    // Extend a few steps towards the target, the other arm moving on.
+    constexpr int kExtendSteps = 8;
+    const int steps = std::min(nearest_steps, kExtendSteps);
+    if (steps == 0) continue;
+    Node from = tree[nearest];
+    const Eigen::VectorXd end = from.q + (target - from.q) * (static_cast<double>(steps) / nearest_steps);
+    int parent = nearest;
+    for (int k = 1; k <= steps; ++k) {
+      Node n{from.q + (end - from.q) * (static_cast<double>(k) / steps), std::min(target_index, from.index + k),
+             parent};
+      if (!bridge.valid(n.q, n.index)) break;
+      tree.push_back(std::move(n));
+      parent = static_cast<int>(tree.size()) - 1;
+    }
+    if (parent == nearest) continue;
+    // Try the straight timed motion from the new node to the goal when it
+    // is the nearest yet, or every so often.
+    const Node& tip = tree[parent];
+    const int to_goal = bridge.stepsTo(tip.q, tip.index, goal, last);
+    if (to_goal < best_to_goal || iteration % 16 == 0) {
+      best_to_goal = std::min(best_to_goal, to_goal);
+      found = bridge.straight(tip.q, tip.index, goal, last);
+      if (!found.empty()) {
+        found_from = parent;
+        break;
+      }
+    }
+  }
+  result.nodes = static_cast<int>(tree.size());
+  if (found_from < 0) {
+    result.validity_checks = bridge.checks();
+    result.reason = "no timed bridge within " + std::to_string(tree.size()) + " nodes / " +
+                    std::to_string(r.time_limit) + " s";
+    return result;
+  }
+  std::vector<Node> path;
+  for (int n = found_from; n >= 0; n = tree[n].parent) path.push_back(tree[n]);
+  std::reverse(path.begin(), path.end());
+  path.insert(path.end(), found.begin(), found.end());
+  shortcut(bridge, path, r.shortcut_rounds, rng);
+  for (size_t k = 1; k < path.size(); ++k) {
+    result.index.push_back(path[k].index);
+    result.q.emplace_back(path[k].q.data(), path[k].q.data() + dof);
+  }
+  result.success = true;
+  result.validity_checks = bridge.checks();
+  return result;
+}
+
+}  // namespace tetherplan
