@@ -141,11 +141,59 @@ def test_cmms_plan_holds_the_cable_behind_the_tool(tmp_path):
     assert any("slider collides with table" in p for p in check_result(bad).problems)
 
 
-def test_cmms_fixed_end_mode_is_not_built_yet(tmp_path):
-    text = SMALL.replace("seed: 3", "seed: 3\ncable: {mode: fixed}")
+FIXED_END = SMALL.replace("seed: 3", """seed: 3
+cable: {mode: fixed, length: 1.0, anchor: [0.30, 0.40, 0.907]}""")
+BOX = [0.32, 0.12, 0.927]
+BOX_SIZE = [0.08, 0.08, 0.06]
+
+
+def _box_distance(polyline):
+    """Distance from a densely sampled polyline to the box (point-box
+    distances, computed here independently of the planner's FCL scene)."""
+    points = np.vstack([a + (b - a) * t for a, b in zip(polyline[:-1], polyline[1:]) for t in np.linspace(0, 1, 200)])
+    outside = np.maximum(np.abs(points - BOX) - np.asarray(BOX_SIZE) / 2, 0.0)
+    return float(np.linalg.norm(outside, axis=1).min())
+
+
+def _touches_box(polyline, radius=0.004):
+    return _box_distance(polyline) < radius - 1e-4
+
+
+def test_cmms_fixed_end_carries_the_cable_clear_of_a_box(tmp_path):
+    from tetherplan.cell import build_cell
+    from tetherplan.task import load_task
+
+    text = FIXED_END + f"obstacles:\n  - {{name: box, type: box, center: {BOX}, size: {BOX_SIZE}}}\n"
+    path = task_file(tmp_path, text)
+    # Without the slider the whole slack cable hangs from T to F: at both
+    # goals that catenary lies across the box.
+    task = load_task(path)
+    cell = build_cell(task)
+    for _, pose in task.goals:
+        assert _touches_box(cell.hanging_cable(task.tail_point(pose), task.cable.length))
+    result = plan_task(path, "omms+cmms")
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    report = check_result(result)
+    assert report.ok, report.problems[:5]
+    held = [st for st in result["states"] if st["slider_arm"] is not None]
+    assert held and all(len(st["cable"]) == 13 for st in held)  # T, S, 11 more points of the catenary to F
+    for st in result["states"]:
+        assert not any("box" in pair for pair in st["cable_contacts"] + st["collisions"])
+        if st["slider_arm"] is not None:
+            assert not _touches_box(np.asarray(st["cable"]))
+            assert np.allclose(st["cable"][-1], [0.30, 0.40, 0.907])
+    assert s["max_acc_deg_before_release"] <= 30.0
+    again = plan_task(path, "omms+cmms")
+    assert json.dumps(without_timing(result)) == json.dumps(without_timing(again))
+
+
+def test_cmms_fixed_end_inside_an_obstacle_is_a_reported_failure(tmp_path):
+    text = FIXED_END + "obstacles:\n  - {name: cover, type: box, center: [0.30, 0.40, 0.95], size: [0.12, 0.12, 0.1]}\n"
     result = plan_task(task_file(tmp_path, text), "omms+cmms")
     assert not result["summary"]["success"]
-    assert "balancer-less" in result["summary"]["failure_reason"]
+    assert "already touches cover" in result["summary"]["failure_reason"]
+    assert check_result(result).ok
 
 
 def test_handover_back_and_forth(tmp_path):

@@ -40,6 +40,12 @@ class WorkCell:
                                        floor_z=TABLE_TOP + self.cable_radius + FLOOR_MARGIN,
                                        slack_points=SLACK_POINTS)
 
+    def hanging_cable(self, start: np.ndarray, length: float) -> np.ndarray:
+        """(SLACK_POINTS, 3) a cable of `length` hanging from `start` to the
+        fixed end, lying on the table where it touches (SPEC §6.4)."""
+        return np.asarray(_core.catenary(np.asarray(start, float), self.anchor, float(length), SLACK_POINTS,
+                                         TABLE_TOP + self.cable_radius + FLOOR_MARGIN))
+
     def cables_through(self, tails: np.ndarray, sliders: np.ndarray) -> np.ndarray:
         """(N, K, 3) cables T -> S -> anchor, the part beyond S as the mode
         models it (straight to a balancer; a catenary, or straight, to a

@@ -12,6 +12,11 @@ import numpy as np
 from .acc_reference import reference_acc
 from .urdf_fk import UrdfReference
 
+# The work cell's table (SPEC §1), restated here so that the check does not
+# take it from the planner's scene.
+TABLE = {"name": "table", "type": "box", "center": [0.49, 0.0, 0.882], "size": [0.60, 0.90, 0.03]}
+TABLE_TOP = TABLE["center"][2] + TABLE["size"][2] / 2
+
 POSE_TOLERANCE = 1e-6
 ACC_TOLERANCE = 1e-6
 PENETRATION_TOLERANCE = 1e-3   # PyBullet contacts deeper than this count
@@ -168,8 +173,16 @@ def check_tool_and_cable(result, report):
         t_world = pose[:3, :3] @ tail + pose[:3, 3]
         if np.linalg.norm(cable[0] - t_world) > POSE_TOLERANCE:
             report.add(f"state {i}: the cable does not start at the tail point T")
-        if result["cable"]["mode"] == "balancer" and np.linalg.norm(cable[-1] - anchor) > POSE_TOLERANCE:
-            report.add(f"state {i}: the cable does not end at the balancer {anchor.tolist()}")
+        if np.linalg.norm(cable[-1] - anchor) > POSE_TOLERANCE:
+            report.add(f"state {i}: the cable does not end at its anchor {anchor.tolist()}")
+        if result["cable"]["mode"] == "fixed" and s["slider"] is not None:
+            # A fixed-end cable cannot be longer than it is, nor sink into the table.
+            length = float(np.linalg.norm(np.diff(cable, axis=0), axis=1).sum())
+            if length > result["cable"]["length"] + 1e-6:
+                report.add(f"state {i}: the modelled cable is {length:.3f} m, longer than the cable "
+                           f"({result['cable']['length']} m)")
+            if cable[:, 2].min() < TABLE_TOP - 1e-9:
+                report.add(f"state {i}: the modelled cable goes below the table top")
         if s["slider"] is not None and not np.any(np.linalg.norm(cable - np.asarray(s["slider"]), axis=1) < POSE_TOLERANCE):
             report.add(f"state {i}: the cable does not pass through the slider")
 
@@ -211,7 +224,7 @@ def _bullet_world(result):
         names[j] = info[12].decode()
     bodies = {robot: "robot"}
     task = result["task"]
-    obstacles = [{"name": "table", "type": "box", "center": [0.49, 0.0, 0.882], "size": [0.60, 0.90, 0.03]}]
+    obstacles = [TABLE]
     obstacles += list(task.get("obstacles", []))
     for o in obstacles:
         kind = o.get("type", "box")

@@ -1,4 +1,4 @@
-"""The paper's planner "omms+cmms" (O+C, SPEC §6, balancer mode): the
+"""The paper's planner "omms+cmms" (O+C, SPEC §6): the
 tool-holding arm follows an OMMS while the other arm holds the cable slider
 so that the cable leaves the tail straight behind the tool.
 
@@ -9,7 +9,13 @@ together through the goals, the slider placed by the CMMS stages
 the end (it clamps the cable there) and goes home. If the CMMS fails for an
 OMMS, alpha_s is reduced by 20% and tried once more, then the next common
 grasp of the tool is tried, a bounded number of times, and every failure is
-reported."""
+reported.
+
+With a fixed cable end (balancer-less, SPEC §6.4) the cable beyond the
+slider is modelled as a catenary of the remaining length (or straight, the
+paper's model) and checked against obstacles like the rest; the slider may
+be raised to carry it over them, and once released it stays where it was
+held (nothing pulls the cable straight)."""
 
 from __future__ import annotations
 
@@ -29,6 +35,7 @@ from .sequence import by_arm, other_arm, segments_to_states, tool_held
 
 MAX_OMMS_TRIES = 4       # common tool grasps tried
 SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
+FIXED_END_LIFTS = (0.05, 0.10, 0.20)  # m, slider raises tried with a fixed cable end
 CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps tried first
 
 
@@ -42,8 +49,9 @@ def slider_on_cable(cell: WorkCell, tool_pose: np.ndarray, length: float) -> np.
 
 
 def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
-    """The slider where it rests on the hanging cable, slider_rest above T."""
-    return slider_on_cable(cell, task.initial_tool_pose, task.slider_rest)
+    """The slider where it rests on the cable, slider_rest from T, its hole
+    along the cable there."""
+    return frame_along(task.slider_rest_position(), task.slider_rest_direction())
 
 
 def _slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
@@ -85,6 +93,10 @@ def _states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None
         qr, ql = by_arm(robot, arm, q, q_other)
         if slider is not None:
             cable = cell.cables_through(cell.tail_world(tool_pose), slider)[0]
+        elif cell.cable_mode == "fixed" and slider_pose is not None:
+            # Nothing pulls a fixed-end cable straight: it runs through the
+            # resting slider, then hangs to F.
+            cable = cell.cables_through(cell.tail_world(tool_pose), slider_pose[:3, 3])[0]
         else:
             cable = cell.straight_cable(tool_pose[None])[0]
         states.append(PlanState(np.array(qr), np.array(ql), tool_pose, holder, grasp_id, slider, cable, phase,
@@ -103,9 +115,12 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
     database = grasp_database(cell.slider, robot, slider_arm)
     threshold = np.radians(task.planner["threshold_deg"])
     clearance = task.planner.get("slider_clearance", 0.05)
+    # A fixed end's slack cable may lie across an obstacle: raising the
+    # slider shortens the slack and carries the cable over it.
+    lifts = FIXED_END_LIFTS if cell.cable_mode == "fixed" else ()
     with clock.stage("slider_grasp_ranking"):
         ranked = rank_slider_grasps(cell, held, grasp, slider_arm, alpha_s=alpha_s, threshold=threshold,
-                                    clearance=clearance, relaxed=True)
+                                    clearance=clearance, relaxed=True, lifts=lifts)
     scene.move_object(SLIDER_OBJECT, rest)
     failures = []
     for kept, g in ranked[:SLIDER_GRASPS_TRIED]:
@@ -117,7 +132,8 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
             slider_in_tcp = np.linalg.inv(robot.fk(slider_arm, q_rest)) @ rest
             with clock.stage("cmms_candidates"):
                 candidates = slider_candidates(cell, held, grasp, slider_arm, slider_grasp=g, alpha_s=alpha_s,
-                                               threshold=threshold, clearance=clearance, relaxed=True)
+                                               threshold=threshold, clearance=clearance, relaxed=True,
+                                               lifts=lifts)
             scene.move_object(SLIDER_OBJECT, rest)
             clock.count("ik_calls", candidates.ik_calls)
             clock.count("collision_checks", candidates.collision_checks)
@@ -203,6 +219,12 @@ def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, 
         scene.move_object(SLIDER_OBJECT, rest)
     states += _states_for_arm_path(cell, slider_arm, back[1:], q_tool, final_pose, "release",
                                    slider=held_pose[:3, 3], slider_pose=held_pose, holder=arm, grasp_id=0)
+    if cell.cable_mode == "fixed":
+        # Nothing pulls the cable straight: the clamped slider stays where
+        # the hand left it, the cable modelled through it to F.
+        states += _states_for_arm_path(cell, slider_arm, home[1:], q_tool, final_pose, "release",
+                                       slider=held_pose[:3, 3], slider_pose=held_pose, holder=arm, grasp_id=0)
+        return states
     # The cable straightens in steps small enough for A_cc to follow (5
     # degrees of cable direction at T at most).
     tail = cell.tail_world(final_pose)
@@ -222,20 +244,38 @@ def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, 
 def released_slider_pose(cell: WorkCell, tool_pose: np.ndarray, held_pose: np.ndarray) -> np.ndarray:
     """Where the released slider ends up: it clamps the cable, and the
     balancer pulls the cable straight, so the slider sits on T -> anchor at
-    the cable length it clamped from T, its hole along the cable."""
+    the cable length it clamped from T, its hole along the cable. With a
+    fixed end nothing pulls it: it stays where it was held."""
+    if cell.cable_mode == "fixed":
+        return held_pose
     return slider_on_cable(cell, tool_pose, np.linalg.norm(held_pose[:3, 3] - cell.tail_world(tool_pose)))
+
+
+def _rest_cable_blocked(cell: WorkCell, task) -> list[str]:
+    """Obstacles (and the table) the modelled cable touches at the start,
+    through the resting slider, both arms at home."""
+    robot, scene = cell.robot, cell.scene
+    cable = cell.cables_through(cell.tail_world(task.initial_tool_pose), task.slider_rest_position())[0]
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT, TOOL_OBJECT])
+    try:
+        pairs = scene.collisions(robot.home("right"), robot.home("left"), cable)
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+    links = set(robot.link_names)
+    return sorted({name for pair in pairs if "cable" in pair for name in pair if name != "cable" and name not in links})
 
 
 def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     clock = clock or StageClock()
-    if cell.cable_mode != "balancer":
-        return Plan("omms+cmms", False, "the balancer-less (fixed end) mode of the CMMS is not built yet",
-                    [], [], clock.seconds, clock.counts)
     robot, scene = cell.robot, cell.scene
     arm = task.planner.get("holding_arm", "right")
     slider_arm = other_arm(robot, arm)
     if SLIDER_OBJECT not in scene.objects:
         scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
+    blocked = _rest_cable_blocked(cell, task)
+    if blocked:
+        return Plan("omms+cmms", False, f"the cable through the resting slider already touches {', '.join(blocked)} "
+                    "at the start; no slider motion can start from there", [], [], clock.seconds, clock.counts)
     poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
     try:
         candidates = common_grasps(cell, arm, poses, clock)

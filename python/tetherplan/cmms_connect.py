@@ -98,7 +98,12 @@ def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend
     c.clock.count("rrt_queries")
     c.clock.count("collision_checks", int(out["validity_checks"]))
     if not out["success"]:
-        raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {out['reason']}")
+        reason = out["reason"]
+        if reason.startswith("the start is invalid") or reason.startswith("the goal is invalid"):
+            at, q = (start, prev_q) if reason.startswith("the start") else (indices[-1], q_to)
+            _, pairs = c.valid(c.q_right_all[[at]], q[None], np.array([at]))
+            reason += f" ({', '.join('-'.join(p) for p in pairs[0]) or 'the cable bends more than the threshold at T'})"
+        raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {reason}")
     source = gap[np.asarray(out["index"])]
     right, left = c.q_right_all[source], np.asarray(out["q"])
     ok, pairs = c.valid(right, left, source)

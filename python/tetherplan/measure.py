@@ -74,7 +74,10 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
     for (grasp_id, both, slider_arm, free_slider, _), idx in groups.items():
         allowed = []
         if free_slider is not None:
+            # Resting or clamped, the slider sits on the cable: the cable
+            # through its hole is no contact.
             scene.move_object(SLIDER_OBJECT, states[idx[0]].slider_pose)
+            scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
         if slider_arm is not None:
             g = robot.gripper(slider_arm)
             touch = list(g.finger_links + g.body_links)
@@ -103,8 +106,8 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
             scene.disallow_collision(TOOL_OBJECT, link)
         if grasp_id is not None:
             scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+        scene.set_cable(radius=cell.cable_radius)
         if slider_arm is not None:
-            scene.set_cable(radius=cell.cable_radius)
             scene.detach(SLIDER_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
         if slider_arm is not None or free_slider is not None:
             # The slider's own pose is the next group's business; park it

@@ -202,11 +202,19 @@ class Task:
         tool_pose = np.asarray(tool_pose, float)
         return tool_pose[:3, :3] @ self.tool_tail + tool_pose[:3, 3]
 
+    def slider_rest_direction(self) -> np.ndarray:
+        """Unit direction from the initial T to the resting slider: along the
+        taut cable T -> B with a balancer; with a fixed end the cable's first
+        stretch leaves the tail along υ (it then hangs to F)."""
+        if self.cable.mode == "fixed":
+            d = self.initial_tool_pose[:3, :3] @ self.tool_tail_normal
+        else:
+            d = self.cable.anchor - self.tail_point(self.initial_tool_pose)
+        return d / np.linalg.norm(d)
+
     def slider_rest_position(self) -> np.ndarray:
-        """Centre of the resting slider: slider_rest from the initial T along T -> anchor."""
-        t = self.tail_point(self.initial_tool_pose)
-        d = self.cable.anchor - t
-        return t + self.slider_rest * d / np.linalg.norm(d)
+        """Centre of the resting slider: slider_rest from the initial T (slider_rest_direction)."""
+        return self.tail_point(self.initial_tool_pose) + self.slider_rest * self.slider_rest_direction()
 
     def load_robot(self):
         from .robot import Robot
