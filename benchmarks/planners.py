@@ -1,6 +1,8 @@
-"""Planning time per stage and A_cc for the OMMS ("O") and handover ("H")
-planners on the paper's six benchmark tasks, beside the paper's Table I
-figures. Prints a table and writes JSON; numbers are reported, never
+"""Planning time per stage and A_cc for the O+C ("omms+cmms"), OMMS ("O")
+and handover ("H") planners on the paper's six benchmark tasks, beside the
+paper's Table I figures; for O+C also the CMMS stages (slider-grasp
+ranking, candidates, connect with its timed bridges) and the counts of IK
+calls, collision checks and RRT / bridge queries. Prints a table and writes JSON; numbers are reported, never
 asserted. Each result is also re-validated by the independent checker."""
 
 from __future__ import annotations
@@ -15,16 +17,19 @@ from tetherplan.planning import plan_task
 
 HERE = Path(__file__).resolve().parent
 PAPER_TABLE_I = {  # (max, mean) A_cc in degrees, SPEC §9
+    "omms+cmms": [(27.61, 6.06), (16.56, 2.89), (16.49, 2.20), (16.70, 2.31), (29.83, 6.02), (25.05, 4.48)],
     "omms": [(42.43, 16.88), (44.59, 17.88), (45.0, 22.16), (44.96, 24.38), (44.12, 23.64), (43.89, 27.25)],
     "handover": [(83.75, 27.14), (44.59, 14.21), (82.48, 19.95), (80.65, 23.55), (75.12, 26.95), (44.99, 18.74)],
 }
-STAGES = ("ik", "grasp_selection", "handover_search", "graph_search", "rrt", "acc")
+STAGES = ("ik", "grasp_selection", "handover_search", "graph_search", "slider_grasp_ranking", "cmms_candidates",
+          "cmms_connect", "rrt", "acc")
+COUNTS = ("ik_calls", "collision_checks", "rrt_queries")
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tasks", default=str(HERE / "paper" / "tasks"))
-    parser.add_argument("--planners", nargs="+", default=["omms", "handover"])
+    parser.add_argument("--planners", nargs="+", default=["omms+cmms", "omms", "handover"])
     parser.add_argument("--out", default="out/bench")
     args = parser.parse_args(argv)
     rows = []
@@ -43,13 +48,15 @@ def main(argv=None):
                              states=s["states"], seconds=seconds, stages=s["planning_time"], counts=s["counts"],
                              check_ok=None if report is None else report.ok))
     print(f"{'bench':<6}{'planner':<10}{'ok':<4}{'max A_cc':>9}{'mean':>7}{'paper max':>10}{'mean':>7}"
-          f"{'states':>8}{'total s':>9}" + "".join(f"{k[:10]:>11}" for k in STAGES) + f"{'check':>7}")
+          f"{'states':>8}{'total s':>9}" + "".join(f"{k[:10]:>11}" for k in STAGES)
+          + "".join(f"{k[:10]:>11}" for k in COUNTS) + f"{'check':>7}")
     for r in rows:
         fmt = lambda v, w, p=2: f"{v:>{w}.{p}f}" if v is not None else f"{'-':>{w}}"
         print(f"{r['bench']:<6}{r['planner']:<10}{('yes' if r['success'] else 'no'):<4}"
               f"{fmt(r['max_acc_deg'], 9)}{fmt(r['mean_acc_deg'], 7)}{fmt(r['paper_max_acc_deg'], 10)}"
               f"{fmt(r['paper_mean_acc_deg'], 7)}{r['states']:>8}{r['seconds']:>9.2f}"
               + "".join(fmt(r["stages"].get(k), 11, 3) for k in STAGES)
+              + "".join(f"{r['counts'].get(k, 0):>11}" for k in COUNTS)
               + f"{('ok' if r['check_ok'] else ('-' if r['check_ok'] is None else 'FAIL')):>7}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

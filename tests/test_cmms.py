@@ -174,3 +174,55 @@ def test_connect_fails_with_a_reason(planned):
     c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
     with pytest.raises(PlanningError, match=r"A_cc reaches 0.0 deg \(threshold -57\)"):
         _connect(planned, c, threshold=-1.0)
+
+
+def test_timed_bridge_states_are_timed_valid_and_reproducible(planned):
+    """Over the stretch of 40 states where the slider arm moves most: the
+    timed bridge ends at the goal at the last state, the tool arm advances
+    one state or waits per step, no joint steps more than the resolution,
+    every state is valid against the tool arm at that state (re-checked
+    here with the cable), the cable's bend at T stays under the bound, and
+    the same seed gives the same bridge; an occupied goal is refused."""
+    from tetherplan.cmms_connect import timed_bridge
+    from tetherplan.errors import PlanningError
+    from tetherplan.grasps import grasp_database
+
+    task, cell, plan, held, sg = planned
+    c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
+    first = int(np.argmax([np.abs(c.q[i] - c.q[i + 40]).max() for i in range(len(held) - 40)]))
+    last = first + 40
+    rights = np.array([s.q_right for s in held[first:last + 1]])
+    tools = np.array([s.tool_pose for s in held[first:last + 1]])
+    q_from, q_to = c.q[first], c.q[last]
+    slider_in_tcp = np.linalg.inv(grasp_database(cell.slider, cell.robot, "left").tcp_in_object[sg])
+    scene = cell.scene
+    gripper = cell.robot.gripper("left")
+    touch = list(gripper.finger_links + gripper.body_links)
+    scene.attach("tool", "right", plan.grasps[0].tool_in_tcp)
+    scene.attach("slider", "left", slider_in_tcp, touch)
+    scene.set_cable(ignore=["slider"] + touch)
+    try:
+        index, q, _ = timed_bridge(cell, "left", q_from, q_to, rights, tools, slider_in_tcp, np.radians(30),
+                                   0.02, 2.0, 7)
+        again = timed_bridge(cell, "left", q_from, q_to, rights, tools, slider_in_tcp, np.radians(30), 0.02, 2.0, 7)
+        np.testing.assert_array_equal(q, again[1])
+        assert index[-1] == 40 and np.allclose(q[-1], q_to)
+        assert set(np.diff(np.concatenate([[0], index]))) <= {0, 1}
+        assert np.abs(np.diff(np.vstack([q_from, q]), axis=0)).max() <= 0.02 + 1e-12
+        tails = np.einsum("nij,j->ni", tools[index, :3, :3], cell.tool.tail) + tools[index, :3, 3]
+        sliders = (cell.robot.fk_batch("left", q) @ slider_in_tcp)[:, :3, 3]
+        ok, pairs = scene.check_path(rights[index], q, cell.cables_through(tails, sliders))
+        assert ok.all(), [p for p in pairs if p][:3]
+        normals = np.einsum("nij,j->ni", tools[index, :3, :3], cell.tool.tail_normal)
+        out = (sliders - tails) / np.linalg.norm(sliders - tails, axis=1)[:, None]
+        assert np.degrees(np.arccos(np.clip((out * normals).sum(axis=1), -1, 1))).max() <= 30 + 1e-9
+        with pytest.raises(PlanningError, match="goal is invalid"):
+            scene.add_sphere("on_goal", (cell.robot.fk("left", q_to) @ slider_in_tcp)[:3, 3], 0.03)
+            timed_bridge(cell, "left", q_from, q_to, rights, tools, slider_in_tcp, np.radians(30), 0.02, 2.0, 7)
+    finally:
+        if "on_goal" in scene.objects:
+            scene.remove("on_goal")
+        scene.set_cable()
+        scene.detach("slider", cell.robot.home("right"), cell.robot.home("left"))
+        scene.detach("tool", cell.robot.home("right"), cell.robot.home("left"))
+        scene.move_object("tool", task.initial_tool_pose)

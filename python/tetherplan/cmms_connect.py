@@ -81,31 +81,51 @@ class _Connector:
         return ok, pairs
 
 
+def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.ndarray, tool_poses: np.ndarray,
+                 slider_in_tcp: np.ndarray, max_bend: float, resolution: float, time_limit: float, seed: int):
+    """The cable arm `arm` from q_from (at tool-arm state 0) to q_to (at the
+    last), planned against the tool arm's (G+1, dof) states one by one
+    (core timed_bridge). Returns (state index per planned state, (M, dof)
+    joints), start excluded, or raises PlanningError with the reason. The
+    scene must hold the tool and slider attached as the states hold them."""
+    robot = cell.robot
+    other = next(a for a in robot.arms if a != arm)
+    rows = np.zeros((len(tool_arm_states), sum(robot.dof(a) for a in robot.arms)))
+    at = {a: sum(robot.dof(b) for b in robot.arms[:robot.arms.index(a)]) for a in robot.arms}
+    rows[:, at[other]:at[other] + robot.dof(other)] = tool_arm_states
+    out = _core.timed_bridge(cell.scene._scene, arm, np.asarray(q_from, float), np.asarray(q_to, float), rows,
+                             np.asarray(tool_poses, float), cell.tool.tail, cell.tool.tail_normal, cell.anchor,
+                             np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend), float(resolution),
+                             float(time_limit), int(seed))
+    if not out["success"]:
+        raise PlanningError(out["reason"])
+    return np.asarray(out["index"]), np.asarray(out["q"]), int(out["validity_checks"])
+
+
 def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend):
-    """A gap the straight motion cannot cross: a timed bridge (core
-    timed_bridge) from the last kept state to the next, planned against the
-    tool arm's states one by one, the tool arm waiting where the slider arm
-    needs more steps; laid onto the states and re-validated."""
-    cell = c.cell
+    """A gap the straight motion cannot cross: a timed bridge from the last
+    kept state to the next, planned against the tool arm's states one by
+    one, the tool arm waiting where the slider arm needs more steps; laid
+    onto the states and re-validated."""
     start = max(prev_index, 0)
     gap = np.concatenate([[start], indices])
-    others = np.hstack([c.q_right_all[gap], np.zeros((len(gap), cell.robot.dof(c.arm)))]) if c.arm == "left" else \
-        np.hstack([np.zeros((len(gap), cell.robot.dof(c.arm))), c.q_right_all[gap]])
-    with c.clock.stage("rrt"):
-        out = _core.timed_bridge(cell.scene._scene, c.arm, prev_q, q_to, others, c.tool_poses[gap], cell.tool.tail,
-                                 cell.tool.tail_normal, cell.anchor, c.slider_in_tcp, cell.cable_shape,
-                                 float(max_bend), c.resolution, float(c.task.planner["time_limit"]), int(seed))
-    c.clock.count("rrt_queries")
-    c.clock.count("collision_checks", int(out["validity_checks"]))
-    if not out["success"]:
-        reason = out["reason"]
+    try:
+        with c.clock.stage("rrt"):
+            index, left, checks = timed_bridge(c.cell, c.arm, prev_q, q_to, c.q_right_all[gap], c.tool_poses[gap],
+                                               c.slider_in_tcp, max_bend, c.resolution,
+                                               c.task.planner["time_limit"], seed)
+        c.clock.count("collision_checks", checks)
+    except PlanningError as exc:
+        reason = str(exc)
         if reason.startswith("the start is invalid") or reason.startswith("the goal is invalid"):
             at, q = (start, prev_q) if reason.startswith("the start") else (indices[-1], q_to)
             _, pairs = c.valid(c.q_right_all[[at]], q[None], np.array([at]))
             reason += f" ({', '.join('-'.join(p) for p in pairs[0]) or 'the cable bends more than the threshold at T'})"
-        raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {reason}")
-    source = gap[np.asarray(out["index"])]
-    right, left = c.q_right_all[source], np.asarray(out["q"])
+        raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {reason}") from None
+    finally:
+        c.clock.count("rrt_queries")
+    source = gap[index]
+    right = c.q_right_all[source]
     ok, pairs = c.valid(right, left, source)
     if not ok.all():
         raise PlanningError(f"the timed bridge over states {indices[0]}-{indices[-1]} fails re-validation: "
