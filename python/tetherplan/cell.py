@@ -15,6 +15,10 @@ from .scene import TABLE_TOP, Scene
 from .tool import RigidObject, Tool, load_object, load_tool
 
 TOOL_OBJECT = "tool"
+TAIL_STUB_OBJECT = "tail_stub"
+TAIL_STUB_START = 0.03   # m from T: the stub starts where the cable checks do (the tail trim)
+TAIL_STUB_RADIUS = 0.03   # m, the slider and the fingers around it
+PARKED = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, -10.0], [0, 0, 0, 1.0]])  # far below the floor
 SLACK_POINTS = 12      # points of the modelled slack cable S -> F (fixed end)
 FLOOR_MARGIN = 0.001   # m between a cable lying on the table and the table top
 
@@ -31,6 +35,23 @@ class WorkCell:
     cable_radius: float
     cable_length: float
     slack_model: str = "catenary"  # fixed end, S -> F: catenary | straight
+    # While set, a capsule this long along υ behind the tail travels with the
+    # held tool (tool_held): the room the cable and the slider need there.
+    tail_stub: float | None = None
+
+    def tail_stub_in_tool(self) -> np.ndarray:
+        """Pose of the tail stub capsule (z along υ) in the tool frame."""
+        from .scene import frame_along
+
+        v = self.tool.tail_normal / np.linalg.norm(self.tool.tail_normal)
+        return frame_along(self.tool.tail + (TAIL_STUB_START + 0.5 * self.tail_stub) * v, v)
+
+    def ensure_tail_stub(self) -> None:
+        """The stub object, sized for `tail_stub`, parked out of the way."""
+        if TAIL_STUB_OBJECT in self.scene.objects:
+            self.scene.remove(TAIL_STUB_OBJECT)
+        shape = {"kind": "capsule", "dims": [TAIL_STUB_RADIUS, float(self.tail_stub), 0.0]}
+        self.scene.add_object(TAIL_STUB_OBJECT, [shape], PARKED)
 
     @property
     def cable_shape(self):

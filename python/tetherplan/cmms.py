@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .cell import TOOL_OBJECT, WorkCell
+from .cell import TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
 from .cmms_candidates import SLIDER_OBJECT, rank_slider_grasps, slider_candidates, turned_grasp
 from .cmms_connect import connect
 from .errors import PlanningError
@@ -104,11 +104,32 @@ def _states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None
     return states
 
 
+def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s, seed):
+    """The OMMS for tool grasp k, planned with a capsule alpha_s long along
+    υ behind the tail travelling with the tool (WorkCell.tail_stub): the
+    path then keeps room for the straight cable and the slider there, which
+    the CMMS needs (a tail swinging into the robot's own arm leaves the
+    slider nowhere to go). When that cannot be planned (a goal itself
+    leaves no such room), the plain OMMS."""
+    cell.tail_stub = alpha_s
+    cell.ensure_tail_stub()
+    # The slider resting on the cable there is the cable arm's to take.
+    cell.scene.allow_collision(TAIL_STUB_OBJECT, SLIDER_OBJECT)
+    try:
+        return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
+    except PlanningError:
+        clock.count("omms_without_tail_room")
+    finally:
+        cell.tail_stub = None
+    return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
+
+
 def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
     """One OMMS (tool grasp k) with the CMMS on top; PlanningError if not."""
     robot, scene = cell.robot, cell.scene
     rest = slider_rest_pose(cell, task)
-    segments = plan_sequence(cell, task, arm, clock, k, q_goals, derive_seed(seed, 0))
+    segments = _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s,
+                                                    derive_seed(seed, 0))
     omms_states, uses = segments_to_states(cell, segments, task.initial_tool_pose)
     held = [s for s in omms_states if s.grasp is not None]
     grasp = uses[0]

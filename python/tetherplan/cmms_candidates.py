@@ -34,8 +34,8 @@ VERDICTS = {
 # Relaxed placements (slider_placements): tilts of the cable away from υ,
 # and scales of alpha_s, tried when Eq. 5 itself cannot be held. A tilt
 # bends the cable at T by that angle, kept below the A_cc threshold.
-TILTS_DEG = (12.0, 24.0)
-AZIMUTHS = 6
+TILTS_DEG = (12.0, 20.0, 28.0)
+AZIMUTHS = 8
 SCALES = (0.75, 1.3, 1.8)
 
 

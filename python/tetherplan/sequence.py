@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cell import TOOL_OBJECT, WorkCell
+from .cell import PARKED, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
 from .measure import grasp_use
 from .plan_types import GraspUse, PlanState
 
@@ -50,6 +50,9 @@ def tool_held(cell: WorkCell, holder: Holder | None, both_hands: bool, free_pose
         scene.move_object(TOOL_OBJECT, free_pose)
     else:
         scene.attach(TOOL_OBJECT, holder.arm, cell.grasps[holder.arm].object_in_tcp[holder.grasp])
+        if cell.tail_stub:
+            scene.attach(TAIL_STUB_OBJECT, holder.arm,
+                         cell.grasps[holder.arm].object_in_tcp[holder.grasp] @ cell.tail_stub_in_tool())
         if both_hands:
             g = robot.gripper(other_arm(robot, holder.arm))
             allowed = list(g.finger_links + g.body_links)
@@ -62,6 +65,9 @@ def tool_held(cell: WorkCell, holder: Holder | None, both_hands: bool, free_pose
             scene.disallow_collision(TOOL_OBJECT, link)
         if holder is not None:
             scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+            if cell.tail_stub:
+                scene.detach(TAIL_STUB_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+                scene.move_object(TAIL_STUB_OBJECT, PARKED)
         scene.move_object(TOOL_OBJECT, free_pose)
 
 
