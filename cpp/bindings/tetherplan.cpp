@@ -577,8 +577,22 @@ PYBIND11_MODULE(_core, m) {
       })
       .def("plan_arm", [](CollisionScene& self, const std::string& arm, const Array& start,
                           const Array& goal, const Array& all_arms, const py::object& other_path,
-                          double resolution, double time_limit, uint64_t seed, int shortcut_rounds) {
+                          double resolution, double time_limit, uint64_t seed, int shortcut_rounds,
+                          const py::object& tool_cable) {
         PlanRequest request;
+        if (!tool_cable.is_none()) {
+          // (tail in TCP (3,), normal in TCP (3,), length, anchor (3,))
+          const py::tuple c = tool_cable.cast<py::tuple>();
+          if (c.size() != 4) throw py::value_error("tool_cable: expected (tail, normal, length, anchor)");
+          const Array tail = c[0].cast<Array>(), normal = c[1].cast<Array>(), anchor = c[3].cast<Array>();
+          request.cable_tail_in_tcp = Eigen::Vector3d(jointVector(tail, 3, "tool_cable tail"));
+          request.cable_normal_in_tcp = Eigen::Vector3d(jointVector(normal, 3, "tool_cable normal"));
+          request.cable_length = c[2].cast<double>();
+          request.cable_anchor = Eigen::Vector3d(jointVector(anchor, 3, "tool_cable anchor"));
+          if (!(request.cable_length > 0.0) || !std::isfinite(request.cable_length)) {
+            throw py::value_error("tool_cable: the length must be positive");
+          }
+        }
         request.arm = arm;
         const int dof = self.model().arm(arm).dof();
         const double* s = jointVector(start, dof, "q_start");
@@ -619,7 +633,8 @@ PYBIND11_MODULE(_core, m) {
         return out;
       }, py::arg("arm"), py::arg("q_start"), py::arg("q_goal"), py::arg("q_all"),
          py::arg("other_path") = py::none(), py::arg("resolution") = 0.02,
-         py::arg("time_limit") = 1.0, py::arg("seed") = 0, py::arg("shortcut_rounds") = 100);
+         py::arg("time_limit") = 1.0, py::arg("seed") = 0, py::arg("shortcut_rounds") = 100,
+         py::arg("tool_cable") = py::none());
 
   // --- angle accumulation ---
   {

@@ -1,5 +1,7 @@
 #include "tetherplan/motion.hpp"
 
+#include <array>
+
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -206,6 +208,18 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
     return result;
   };
   const CablePolyline no_cable;
+  const bool with_cable = request.cable_length > 0.0;
+  std::array<double, 9> cable_points{};
+  // The cable behind the held tool for arm joints q (with_cable only).
+  auto cable_for = [&](const double* q) {
+    if (!with_cable) return no_cable;
+    const Eigen::Isometry3d tcp = arm.fk(q);
+    const Eigen::Vector3d t = tcp * request.cable_tail_in_tcp;
+    const Eigen::Vector3d s = t + request.cable_length * (tcp.linear() * request.cable_normal_in_tcp).normalized();
+    const Eigen::Vector3d& b = request.cable_anchor;
+    cable_points = {t.x(), t.y(), t.z(), s.x(), s.y(), s.z(), b.x(), b.y(), b.z()};
+    return CablePolyline{cable_points.data(), 3};
+  };
   std::vector<Config> contexts = request.other_path.empty()
                                      ? std::vector<Config>{request.all_arms}
                                      : request.other_path;
@@ -214,7 +228,7 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
     for (const Config& context : contexts) {
       buffer = context;
       std::copy(q, q + dof, buffer.begin() + offset);
-      if (!scene.isValid(buffer.data(), no_cable)) return false;
+      if (!scene.isValid(buffer.data(), cable_for(q))) return false;
     }
     return true;
   };
@@ -222,7 +236,7 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
     for (const Config& context : contexts) {
       buffer = context;
       std::copy(q.begin(), q.end(), buffer.begin() + offset);
-      const auto pairs = scene.collisions(buffer.data(), no_cable);
+      const auto pairs = scene.collisions(buffer.data(), cable_for(q.data()));
       if (!pairs.empty()) return describePairs(pairs);
     }
     return std::string("unknown pair");

@@ -113,14 +113,17 @@ def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alp
     leaves no such room), the plain OMMS."""
     cell.tail_stub = alpha_s
     cell.ensure_tail_stub()
-    # The slider resting on the cable there is the cable arm's to take.
+    # The slider resting on the cable there is the cable arm's to take; the
+    # cable runs along the stub and through the slider.
     cell.scene.allow_collision(TAIL_STUB_OBJECT, SLIDER_OBJECT)
+    cell.scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT, TAIL_STUB_OBJECT])
     try:
         return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
     except PlanningError:
         clock.count("omms_without_tail_room")
     finally:
         cell.tail_stub = None
+        cell.scene.set_cable(radius=cell.cable_radius)
     return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
 
 

@@ -70,13 +70,13 @@ def common_grasps(cell: WorkCell, arm: str, poses: list[tuple[str, np.ndarray]],
     return [(k, qs) for _, k, qs in kept]
 
 
-def _plan(cell, arm, start, goal, q_other, seed, task, clock, stage=None):
+def _plan(cell, arm, start, goal, q_other, seed, task, clock, stage=None, tool_cable=None):
     """One arm motion; a failure names `stage` (e.g. "transfer to goal g2")."""
     clock.count("rrt_queries")  # failed queries count too
     try:
         with clock.stage("rrt"):
             path = cell.scene.plan_arm(arm, start, goal, q_other, seed=seed, time_limit=task.planner["time_limit"],
-                                       resolution=task.planner["resolution"])
+                                       resolution=task.planner["resolution"], tool_cable=tool_cable)
     except PlanningError as exc:
         if stage is None:
             raise
@@ -155,10 +155,16 @@ def plan_transfer(cell: WorkCell, task, holder: Holder, q_from, q_to, q_other, s
         waypoints += guide_configurations(cell, holder, q_from, q_to, clock)
     waypoints.append(np.asarray(q_to, float))
     pieces = []
+    tool_cable = None
+    if cell.tail_stub and cell.cable_mode == "balancer":
+        # The straight stretch behind the tail and on up to the balancer.
+        object_in_tcp = cell.grasps[holder.arm].object_in_tcp[holder.grasp]
+        tool_cable = (object_in_tcp[:3, :3] @ cell.tool.tail + object_in_tcp[:3, 3],
+                      object_in_tcp[:3, :3] @ cell.tool.tail_normal, cell.tail_stub, cell.anchor)
     with tool_held(cell, holder, False, task.initial_tool_pose):
         for n, (qa, qb) in enumerate(zip(waypoints[:-1], waypoints[1:])):
             part = _plan(cell, holder.arm, qa, qb, q_other, derive_seed(seed, n) if guided else seed, task, clock,
-                         stage=stage)
+                         stage=stage, tool_cable=tool_cable)
             pieces.append(part if not pieces else part[1:])
     return Segment("transfer", holder.arm, np.vstack(pieces), q_other, holder)
 

@@ -253,12 +253,16 @@ class Scene:
 
     # -- planning -------------------------------------------------------------
     def plan_arm(self, arm: str, q_start, q_goal, q_other, seed: int = 0, time_limit: float = 1.0,
-                 resolution: float = 0.02, other_path=None, shortcut_rounds: int = 100) -> np.ndarray:
+                 resolution: float = 0.02, other_path=None, shortcut_rounds: int = 100,
+                 tool_cable=None) -> np.ndarray:
         """A collision-free joint path of `arm` from q_start to q_goal with
         the other arm at q_other (or sweeping through the (M, dof) states of
         `other_path`, checked against each). RRT-Connect, shortcut, then
         discretised so that no joint moves more than `resolution` per state.
-        Same inputs and seed give the same path. Raises tp.PlanningError."""
+        Same inputs and seed give the same path. Raises tp.PlanningError.
+        `tool_cable` = (tail in the TCP frame, its normal there, length,
+        anchor): every state also checks the cable T -> T + length υ ->
+        anchor with the scene's cable options."""
         dof = self.robot.dof(arm)
         others = [a for a in self.robot.arms if a != arm]
         q_start = _vector(q_start, dof, "q_start")
@@ -274,7 +278,8 @@ class Scene:
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
         result = self._scene.plan_arm(arm, q_start, q_goal, q_all, path_all, _positive(resolution, "resolution"),
-                                      _positive(time_limit, "time_limit"), int(seed), int(shortcut_rounds))
+                                      _positive(time_limit, "time_limit"), int(seed), int(shortcut_rounds),
+                                      None if tool_cable is None else tuple(tool_cable))
         if not result["success"]:
             raise PlanningError(f"{arm} arm: {result['reason']}")
         return np.asarray(result["path"])

@@ -24,6 +24,14 @@ struct PlanRequest {
   // through meanwhile. A planned state must then be valid against every one
   // of them: conservative, so any timing of the two motions is safe.
   std::vector<std::vector<double>> other_path;
+  // Optional: with `cable_length` > 0 every state also checks the cable
+  // T -> T + cable_length υ -> cable_anchor, T and υ fixed in the planned
+  // arm's TCP frame (the held tool's tail and its normal): the straight
+  // stretch a slider would hold behind the tool, then up to a balancer.
+  double cable_length = 0.0;
+  Eigen::Vector3d cable_tail_in_tcp = Eigen::Vector3d::Zero();
+  Eigen::Vector3d cable_normal_in_tcp = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d cable_anchor = Eigen::Vector3d::Zero();
   double resolution = 0.02;  // max joint step (rad) between checked states
   double time_limit = 1.0;   // seconds for RRT-Connect
   std::uint64_t seed = 0;
