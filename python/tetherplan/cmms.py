@@ -172,7 +172,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
             finally:
                 scene.detach(SLIDER_OBJECT, *by_arm(robot, slider_arm, q_rest, robot.home(arm)))
                 scene.move_object(SLIDER_OBJECT, rest)
-            release = _release(cell, task, slider_arm, synced, slider_in_tcp, clock, derive_seed(seed, 40 + g))
+            release = _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock)
         except PlanningError as exc:
             failures.append(f"slider grasp {g}: {exc}")
             scene.move_object(SLIDER_OBJECT, rest)
@@ -182,18 +182,57 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
     raise PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the path")
 
 
-def _release(cell, task, slider_arm, synced, slider_in_tcp, clock, seed):
-    """Open and back off from the slider where the path ends, then home; the
-    slider stays clamped on the cable."""
-    robot = cell.robot
+def _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
+    """Open and back off from the slider where the path ends (then home);
+    the slider stays clamped on the cable. With a balancer the cable then
+    straightens and the slider slides with it: the hand backs off far
+    enough (1, 2 or 3 approach distances) to stay clear of it."""
+    robot, scene = cell.robot, cell.scene
     q_last = synced.q_left[-1] if slider_arm == "left" else synced.q_right[-1]
     q_tool = synced.q_right[-1] if slider_arm == "left" else synced.q_left[-1]
+    final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
+    held_pose = robot.fk(slider_arm, q_last) @ slider_in_tcp
+    sliding = _straightening(cell, final_pose, held_pose)
     distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
-    q_back = robot.ik(slider_arm, back_off(robot.fk(slider_arm, q_last), distance), seed=q_last)
-    clock.count("ik_calls")
-    if q_back is None:
-        raise PlanningError("no IK solution to back off from the slider at the end")
-    return q_last, q_back, q_tool
+    reason = "no IK solution to back off from the slider at the end"
+    scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
+    try:
+        for factor in (1, 2, 3):
+            q_back = robot.ik(slider_arm, back_off(robot.fk(slider_arm, q_last), factor * distance), seed=q_last)
+            clock.count("ik_calls")
+            if q_back is None:
+                continue
+            clear = True
+            for pose in sliding:
+                scene.move_object(SLIDER_OBJECT, pose)
+                clear = clear and scene.is_valid(*by_arm(robot, arm, q_tool, q_back))
+            clock.count("collision_checks", len(sliding))
+            if clear:
+                return q_last, q_back, q_tool
+            reason = "the slider sliding along the straightening cable hits the hand that released it"
+    finally:
+        scene.detach(TOOL_OBJECT, *by_arm(robot, arm, robot.home(arm), robot.home(slider_arm)))
+        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+    raise PlanningError(reason)
+
+
+def _straightening(cell, final_pose, held_pose) -> list[np.ndarray]:
+    """Slider poses after the release, in steps small enough for A_cc to
+    follow (5 degrees of cable direction at T at most): with a balancer the
+    cable straightens onto T -> B; with a fixed end nothing moves."""
+    released = released_slider_pose(cell, final_pose, held_pose)
+    if cell.cable_mode == "fixed":
+        return []
+    tail = cell.tail_world(final_pose)
+    held_s, free_s = held_pose[:3, 3], released[:3, 3]
+    a, b = held_s - tail, free_s - tail
+    turn = np.arccos(np.clip(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)), -1.0, 1.0))
+    poses = []
+    for t in np.linspace(0.0, 1.0, max(1, int(np.ceil(turn / np.radians(5.0)))) + 1)[1:]:
+        pose = released.copy()
+        pose[:3, 3] = (1 - t) * held_s + t * free_s
+        poses.append(pose)
+    return poses
 
 
 def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, pick, synced, slider_in_tcp,
@@ -249,15 +288,7 @@ def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, 
         states += _states_for_arm_path(cell, slider_arm, home[1:], q_tool, final_pose, "release",
                                        slider=held_pose[:3, 3], slider_pose=held_pose, holder=arm, grasp_id=0)
         return states
-    # The cable straightens in steps small enough for A_cc to follow (5
-    # degrees of cable direction at T at most).
-    tail = cell.tail_world(final_pose)
-    held_s, free_s = held_pose[:3, 3], released[:3, 3]
-    a, b = held_s - tail, free_s - tail
-    turn = np.arccos(np.clip(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)), -1.0, 1.0))
-    for t in np.linspace(0.0, 1.0, max(1, int(np.ceil(turn / np.radians(5.0)))) + 1)[1:]:
-        pose = released.copy()
-        pose[:3, 3] = (1 - t) * held_s + t * free_s
+    for pose in _straightening(cell, final_pose, held_pose):
         states += _states_for_arm_path(cell, slider_arm, [q_back], q_tool, final_pose, "release",
                                        slider=pose[:3, 3], slider_pose=pose, holder=arm, grasp_id=0)
     states += _states_for_arm_path(cell, slider_arm, home[1:], q_tool, final_pose, "release", slider_pose=released,
