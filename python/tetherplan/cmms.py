@@ -104,6 +104,35 @@ def _states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None
     return states
 
 
+def _cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> list[bool]:
+    """Per (grasp, goal joints) candidate: is the cable T -> T + alpha_s υ ->
+    anchor clear of the robot and the environment at every goal (the tool
+    in the hand, the other arm at home)?"""
+    robot, scene = cell.robot, cell.scene
+    v = cell.tool.tail_normal / np.linalg.norm(cell.tool.tail_normal)
+    home = robot.home(slider_arm)
+    out = []
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
+    try:
+        for k, q_goals in candidates:
+            object_in_tcp = cell.grasps[arm].object_in_tcp[k]
+            tools = robot.fk_batch(arm, q_goals[1:]) @ object_in_tcp
+            tails = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail) + tools[:, :3, 3]
+            stretch = tails + alpha_s * np.einsum("nij,j->ni", tools[:, :3, :3], v)
+            cables = np.stack([tails, stretch, np.repeat(cell.anchor[None], len(tails), axis=0)], axis=1)
+            scene.attach(TOOL_OBJECT, arm, object_in_tcp)
+            try:
+                rows = [by_arm(robot, arm, q, home) for q in q_goals[1:]]
+                ok, _ = scene.check_path(np.array([r[0] for r in rows]), np.array([r[1] for r in rows]), cables)
+            finally:
+                scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+            clock.count("collision_checks", len(rows))
+            out.append(bool(ok.all()))
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+    return out
+
+
 def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s, seed):
     """The OMMS for tool grasp k, planned with a capsule alpha_s long along
     υ behind the tail travelling with the tool (WorkCell.tail_stub): the
@@ -116,6 +145,7 @@ def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alp
     # The slider resting on the cable there is the cable arm's to take; the
     # cable runs along the stub and through the slider.
     cell.scene.allow_collision(TAIL_STUB_OBJECT, SLIDER_OBJECT)
+    cell.scene.allow_collision(TAIL_STUB_OBJECT, TOOL_OBJECT)
     cell.scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT, TAIL_STUB_OBJECT])
     try:
         return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
@@ -352,6 +382,13 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         return Plan("omms+cmms", False, f"all {len(candidates)} common tool grasps put the {arm} arm into the "
                     "slider resting on the cable above the tool", [], [], clock.seconds, clock.counts)
     candidates = clear
+    # Grasps whose goal configurations leave the cable room behind the tail
+    # (T -> T + alpha_s υ -> balancer clear of the robot) go first: the
+    # OMMS is planned with that room, which it cannot have at a goal
+    # without it.
+    if cell.cable_mode == "balancer":
+        room = _cable_room_at_goals(cell, arm, slider_arm, candidates, task.planner["alpha_s"], clock)
+        candidates = [c for c, ok in zip(candidates, room) if ok] + [c for c, ok in zip(candidates, room) if not ok]
     failures = []
     alpha = task.planner["alpha_s"]
     for attempt, (k, q_goals) in enumerate(candidates[:MAX_OMMS_TRIES]):
