@@ -152,6 +152,10 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
     scene.attach(TOOL_OBJECT, grasp.arm, grasp.tool_in_tcp)
     scene.attach(SLIDER_OBJECT, slider_arm, slider_in_tcp, touch)
     scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
+    # A bend at T up to the grasp angle beta adds nothing to A_cc (the
+    # cable does not reach the hand yet), so a bridge may bend the cable up
+    # to beta + threshold; A_cc over the whole sequence is checked below.
+    bridge_bend = min(grasp.beta, np.pi / 2) + threshold
     rights, lefts, sources = [], [], []
     try:
         prev_index, prev_q = -1, np.asarray(q_start, float)
@@ -163,7 +167,7 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
             ok, _ = c.valid(right, left, source)
             if not ok.all():
                 right, left, source = _bridge_gap(c, prev_index, prev_q, q_to, indices, derive_seed(seed, n_gap),
-                                                  threshold)
+                                                  bridge_bend)
             rights.append(right)
             lefts.append(left)
             sources.append(source)
