@@ -1,17 +1,21 @@
-"""The paper's six benchmark tasks plan with both baseline planners, and every
-result passes the independent checker."""
+"""The paper's six benchmark tasks plan with both baseline planners and with
+O+C, and every result passes the independent checker; O+C keeps A_cc within
+the threshold and, on average, at least halves O's maximum (the paper's
+claim)."""
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tetherplan.check import check_result
 from tetherplan.planning import plan_task
 
 TASKS = Path(__file__).resolve().parents[1] / "benchmarks" / "paper" / "tasks"
+MAX_ACC = {}  # (planner, bench) -> max A_cc in degrees, filled by the tests below
 
 
-@pytest.mark.parametrize("planner", ["omms", "handover"])
+@pytest.mark.parametrize("planner", ["omms", "handover", "omms+cmms"])
 @pytest.mark.parametrize("number", range(1, 7))
 def test_benchmark_plans_and_checks(number, planner):
     result = plan_task(TASKS / f"bench{number}.yaml", planner)
@@ -22,3 +26,18 @@ def test_benchmark_plans_and_checks(number, planner):
     assert report.checked["acc_states"] > 0
     goals = [s for s in result["task"]["goals"]]
     assert len(goals) == 3
+    MAX_ACC[planner, number] = summary["max_acc_deg"]
+    if planner == "omms+cmms":
+        assert summary["max_acc_deg_before_release"] <= 30.0
+        # While the slider is held the modelled cable touches nothing
+        # outside the ignore zones (the tool's tail, the fingers on the slider).
+        held = [s for s in result["states"] if s["slider_arm"] is not None]
+        assert held and not any(s["cable_contacts"] for s in held)
+
+
+def test_cmms_at_least_halves_omms_maximum_on_average():
+    pairs = [(MAX_ACC.get(("omms", n)), MAX_ACC.get(("omms+cmms", n))) for n in range(1, 7)]
+    if any(o is None or c is None for o, c in pairs):
+        pytest.skip("needs the O and O+C benchmark plans of this session (run the whole module)")
+    reductions = [1.0 - c / o if o > 0 else 0.0 for o, c in pairs]
+    assert np.mean(reductions) >= 0.5, reductions
