@@ -226,3 +226,16 @@ def test_timed_bridge_states_are_timed_valid_and_reproducible(planned):
         scene.detach("slider", cell.robot.home("right"), cell.robot.home("left"))
         scene.detach("tool", cell.robot.home("right"), cell.robot.home("left"))
         scene.move_object("tool", task.initial_tool_pose)
+
+
+def test_cable_too_short_for_the_fixed_end_is_discarded(planned):
+    import dataclasses
+
+    task, cell, plan, held, sg = planned
+    short = dataclasses.replace(cell, cable_mode="fixed", anchor=np.array([0.30, 0.40, 0.907]), cable_length=0.3)
+    c = slider_candidates(short, held[:5], plan.grasps[0], "left", slider_grasp=sg)
+    assert c.reasons() == {"the cable is too short to pass through the slider to its fixed end": 5}
+    roomy = dataclasses.replace(short, cable_length=1.0)
+    c = slider_candidates(roomy, held[:5], plan.grasps[0], "left", slider_grasp=sg)
+    assert not (c.verdict == 5).any() and c.cables.shape == (5, 13, 3)
+    np.testing.assert_allclose(c.cables[:, -1], np.repeat([[0.30, 0.40, 0.907]], 5, axis=0))

@@ -210,3 +210,41 @@ goals:
     assert result["summary"]["counts"]["handovers"] >= 1
     report = check_result(result)
     assert report.ok, report.problems[:5]
+
+
+def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monkeypatch):
+    """SPEC §6.3: a CMMS failure is retried once with alpha_s reduced by 20 %,
+    then with the next common tool grasp, a bounded number of times, and
+    every attempt is reported."""
+    import tetherplan.cmms as cmms
+    from tetherplan.errors import PlanningError
+
+    real = cmms._try_omms
+    calls = []
+
+    def failing(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
+        calls.append((k, round(alpha_s, 6)))
+        raise PlanningError("injected")
+
+    monkeypatch.setattr(cmms, "_try_omms", failing)
+    result = plan_task(task_file(tmp_path, SMALL), "omms+cmms")
+    assert not result["summary"]["success"]
+    assert [a for _, a in calls] == [0.12, 0.096] * cmms.MAX_OMMS_TRIES
+    assert len({k for k, _ in calls}) == cmms.MAX_OMMS_TRIES
+    reason = result["summary"]["failure_reason"]
+    assert "alpha_s 0.120: injected" in reason and "alpha_s 0.096: injected" in reason
+
+    calls.clear()
+
+    def first_alpha_fails(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
+        calls.append((k, round(alpha_s, 6)))
+        if alpha_s == task.planner["alpha_s"]:
+            raise PlanningError("injected")
+        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed)
+
+    monkeypatch.setattr(cmms, "_try_omms", first_alpha_fails)
+    result = plan_task(task_file(tmp_path, SMALL, "again.yaml"), "omms+cmms")
+    assert result["summary"]["success"], result["summary"]["failure_reason"]
+    assert [a for _, a in calls][:2] == [0.12, 0.096]
+    assert result["summary"]["counts"]["cmms_retries"] >= 1
+    assert check_result(result).ok

@@ -5,8 +5,9 @@ path (IK over the slider's orientations about the cable for one slider
 grasp, seeded from the neighbour's solution,
 left-arm and cable collisions); A_cc with the cable through the slider is
 then computed over the whole path in one more call, and states over the
-threshold are discarded too. The connection of kept states into a motion is
-the next stage and is not built here yet."""
+threshold are discarded too. Where Eq. 5 itself cannot be held, relaxed
+placements (slider_placements) are tried in the same call. The connection
+of kept states into a motion is cmms_connect.py."""
 
 from __future__ import annotations
 

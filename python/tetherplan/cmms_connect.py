@@ -3,11 +3,11 @@ path into one continuous motion of the cable-holding arm, synchronised with
 the tool-holding arm state by state.
 
 Between two kept states the slider arm moves straight in joint space when
-that is valid, or along an RRT-Connect bridge planned against the other
-arm's states over the gap. Either motion is laid onto the gap's states; when
-it needs more steps than the gap has, the tool arm waits (its state is
-repeated) so that no joint moves more than the resolution between two
-states. Every synchronised state is re-validated with the tool, the slider
+that is valid (laid onto the gap's states; when it needs more steps than
+the gap has, the tool arm waits, its state repeated, so that no joint moves
+more than the resolution between two states), or along a timed bridge (core
+timed_bridge) planned against the tool arm's states one by one, waits
+included. Every synchronised state is re-validated with the tool, the slider
 and the cable T -> S -> anchor, and A_cc over the whole sequence is checked
 against the threshold. Failures raise PlanningError naming the states."""
 
