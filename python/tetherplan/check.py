@@ -10,17 +10,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .acc_reference import reference_acc
+from .bullet_world import PARKED, TABLE_TOP, bullet_world, quat
 from .urdf_fk import UrdfReference
-
-# The work cell's table (SPEC §1), restated here so that the check does not
-# take it from the planner's scene.
-TABLE = {"name": "table", "type": "box", "center": [0.49, 0.0, 0.882], "size": [0.60, 0.90, 0.03]}
-TABLE_TOP = TABLE["center"][2] + TABLE["size"][2] / 2
 
 POSE_TOLERANCE = 1e-6
 ACC_TOLERANCE = 1e-6
 PENETRATION_TOLERANCE = 1e-3   # PyBullet contacts deeper than this count
-PARKED = [0.0, 0.0, -10.0]     # where the slider waits in PyBullet while a state has none
 
 
 @dataclass
@@ -187,99 +182,8 @@ def check_tool_and_cable(result, report):
             report.add(f"state {i}: the cable does not pass through the slider")
 
 
-def _import_pybullet():
-    """pybullet prints its build time when first imported; a checker's
-    output should be its findings only."""
-    import os
-    import sys
-
-    if "pybullet" in sys.modules:
-        return sys.modules["pybullet"]
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = {fd: os.dup(fd) for fd in (1, 2)}
-    try:
-        with open(os.devnull, "w") as devnull:
-            for fd in saved:
-                os.dup2(devnull.fileno(), fd)
-            import pybullet
-    finally:
-        for fd, copy in saved.items():
-            os.dup2(copy, fd)
-            os.close(copy)
-    return pybullet
-
-
-def _bullet_world(result):
-    p = _import_pybullet()
-
-    client = p.connect(p.DIRECT)
-    robot = p.loadURDF(result["robot"]["urdf_path"], useFixedBase=True,
-                       flags=p.URDF_USE_SELF_COLLISION | p.URDF_USE_IMPLICIT_CYLINDER, physicsClientId=client)
-    names = {-1: p.getBodyInfo(robot, physicsClientId=client)[0].decode()}
-    joints = {}
-    for j in range(p.getNumJoints(robot, physicsClientId=client)):
-        info = p.getJointInfo(robot, j, physicsClientId=client)
-        joints[info[1].decode()] = j
-        names[j] = info[12].decode()
-    bodies = {robot: "robot"}
-    task = result["task"]
-    obstacles = [TABLE]
-    obstacles += list(task.get("obstacles", []))
-    for o in obstacles:
-        kind = o.get("type", "box")
-        if kind == "box":
-            shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=np.asarray(o["size"]) / 2, physicsClientId=client)
-        elif kind == "cylinder":
-            shape = p.createCollisionShape(p.GEOM_CYLINDER, radius=o["radius"], height=o["length"],
-                                           physicsClientId=client)
-        else:
-            shape = p.createCollisionShape(p.GEOM_SPHERE, radius=o["radius"], physicsClientId=client)
-        body = p.createMultiBody(0, shape, basePosition=o["center"],
-                                 baseOrientation=p.getQuaternionFromEuler([0, 0, o.get("yaw", 0.0)]),
-                                 physicsClientId=client)
-        bodies[body] = o["name"]
-    tool = p.createMultiBody(0, _tool_shape(p, client, result["tool"]), physicsClientId=client)
-    bodies[tool] = "tool"
-    slider = None
-    if result.get("slider"):
-        slider = p.createMultiBody(0, _tool_shape(p, client, result["slider"]), basePosition=PARKED,
-                                   physicsClientId=client)
-        bodies[slider] = "slider"
-    return p, client, robot, tool, slider, joints, names, bodies
-
-
-def _tool_shape(p, client, tool):
-    """One PyBullet collision shape (an array for several primitives) of the
-    tool's shapes at their offsets in the tool frame."""
-    shapes = tool["shapes"]
-    offsets = [np.asarray(o) for o in tool["offsets"]]
-    if any(s["kind"] in ("mesh", "convex") for s in shapes):
-        if len(shapes) != 1:
-            raise ValueError("the checker handles a mesh tool of one mesh only")
-        s, o = shapes[0], offsets[0]
-        return p.createCollisionShape(p.GEOM_MESH, vertices=s["vertices"], indices=np.ravel(s["triangles"]).tolist(),
-                                      collisionFramePosition=o[:3, 3].tolist(),
-                                      collisionFrameOrientation=_quat(o[:3, :3]), physicsClientId=client)
-    types = {"box": p.GEOM_BOX, "cylinder": p.GEOM_CYLINDER, "sphere": p.GEOM_SPHERE}
-    return p.createCollisionShapeArray(
-        shapeTypes=[types[s["kind"]] for s in shapes],
-        radii=[s["dims"][0] for s in shapes],
-        halfExtents=[(np.asarray(s["dims"]) / 2).tolist() for s in shapes],
-        lengths=[s["dims"][1] for s in shapes],
-        collisionFramePositions=[o[:3, 3].tolist() for o in offsets],
-        collisionFrameOrientations=[_quat(o[:3, :3]) for o in offsets],
-        physicsClientId=client)
-
-
-def _quat(r):
-    from scipy.spatial.transform import Rotation
-
-    return Rotation.from_matrix(r).as_quat().tolist()
-
-
 def check_collisions(result, report):
-    p, client, robot, tool, slider, joints, names, bodies = _bullet_world(result)
+    p, client, robot, tool, slider, joints, names, bodies = bullet_world(result)
     allowed = {tuple(sorted(pair)) for pair in result["robot"]["allowed_collisions"]}
     touch = result["robot"]["touch_links"]
     base_values = result["robot"]["joint_values"]
@@ -295,12 +199,12 @@ def check_collisions(result, report):
             for name, value in values.items():
                 p.resetJointState(robot, joints[name], value, physicsClientId=client)
             pose = np.asarray(s["tool_pose"])
-            p.resetBasePositionAndOrientation(tool, pose[:3, 3].tolist(), _quat(pose[:3, :3]), physicsClientId=client)
+            p.resetBasePositionAndOrientation(tool, pose[:3, 3].tolist(), quat(pose[:3, :3]), physicsClientId=client)
             if slider is not None:
                 sp = s.get("slider_pose")
                 sp = np.asarray(sp) if sp is not None else None
                 p.resetBasePositionAndOrientation(slider, PARKED if sp is None else sp[:3, 3].tolist(),
-                                                  [0, 0, 0, 1] if sp is None else _quat(sp[:3, :3]),
+                                                  [0, 0, 0, 1] if sp is None else quat(sp[:3, :3]),
                                                   physicsClientId=client)
             # Closest points per body pair: PyBullet's contact pass skips
             # pairs of bodies that are both static, as the tool, the slider
