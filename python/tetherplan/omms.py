@@ -15,8 +15,6 @@ from .plan_types import Plan, StageClock
 from .rng_seeds import derive_seed
 from .sequence import Holder, Segment, by_arm, other_arm, segments_to_states, tool_held
 
-GUIDE_POSES = 8  # intermediate tool poses of a guided transfer
-
 PRE_GRASP_DISTANCE = 0.08   # approach along the gripper axis (SPEC §5), unless the task says
 MAX_GRASPS_TRIED = 5        # common grasps tried when a transfer cannot be planned
 SELECTION_IK_ATTEMPTS = 20  # restarts per grasp and pose while looking for common grasps
@@ -120,41 +118,10 @@ def plan_pick(cell: WorkCell, task, arm: str, grasp_index: int, q_grasp: np.ndar
             Segment("grasp", arm, np.vstack([q_grasp, q_grasp]), q_other, holder)]
 
 
-def guide_configurations(cell: WorkCell, holder: Holder, q_from, q_to, clock, count: int = GUIDE_POSES):
-    """Joints for `count` tool poses evenly between those at q_from and
-    q_to (positions on the straight line, orientations by slerp), each
-    solved from the previous: a transfer through them turns the tool the
-    short way in its own space rather than wherever the joint-space path
-    swings it. PlanningError when one has no IK solution."""
-    from scipy.spatial.transform import Rotation, Slerp
-
-    robot = cell.robot
-    tcp_in_tool = cell.grasps[holder.arm].tcp_in_object[holder.grasp]
-    tool_in_tcp = np.linalg.inv(tcp_in_tool)
-    a, b = robot.fk(holder.arm, q_from) @ tool_in_tcp, robot.fk(holder.arm, q_to) @ tool_in_tcp
-    slerp = Slerp([0.0, 1.0], Rotation.from_matrix([a[:3, :3], b[:3, :3]]))
-    out, q = [], np.asarray(q_from, float)
-    for t in np.linspace(0.0, 1.0, count + 2)[1:-1]:
-        pose = np.eye(4)
-        pose[:3, :3] = slerp([t]).as_matrix()[0]
-        pose[:3, 3] = (1 - t) * a[:3, 3] + t * b[:3, 3]
-        q = robot.ik(holder.arm, pose @ tcp_in_tool, seed=q)
-        clock.count("ik_calls")
-        if q is None:
-            raise PlanningError(f"no IK solution for the guided tool pose {t:.2f} of the way")
-        out.append(q)
-    return out
-
-
 def plan_transfer(cell: WorkCell, task, holder: Holder, q_from, q_to, q_other, seed, clock,
-                  stage: str = "transfer", guided: bool = False) -> Segment:
-    """The holding arm from q_from to q_to; `guided`: through the
-    guide_configurations, the tool turning the short way."""
-    waypoints = [np.asarray(q_from, float)]
-    if guided:
-        waypoints += guide_configurations(cell, holder, q_from, q_to, clock)
-    waypoints.append(np.asarray(q_to, float))
-    pieces = []
+                  stage: str = "transfer") -> Segment:
+    """The holding arm from q_from to q_to, with the tool in the hand (and,
+    when the cell has a tail stub, the cable behind the tool checked)."""
     tool_cable = None
     if cell.tail_stub and cell.cable_mode == "balancer":
         # The straight stretch behind the tail and on up to the balancer.
@@ -162,17 +129,13 @@ def plan_transfer(cell: WorkCell, task, holder: Holder, q_from, q_to, q_other, s
         tool_cable = (object_in_tcp[:3, :3] @ cell.tool.tail + object_in_tcp[:3, 3],
                       object_in_tcp[:3, :3] @ cell.tool.tail_normal, cell.tail_stub, cell.anchor)
     with tool_held(cell, holder, False, task.initial_tool_pose):
-        for n, (qa, qb) in enumerate(zip(waypoints[:-1], waypoints[1:])):
-            part = _plan(cell, holder.arm, qa, qb, q_other, derive_seed(seed, n) if guided else seed, task, clock,
-                         stage=stage, tool_cable=tool_cable)
-            pieces.append(part if not pieces else part[1:])
-    return Segment("transfer", holder.arm, np.vstack(pieces), q_other, holder)
+        path = _plan(cell, holder.arm, q_from, q_to, q_other, seed, task, clock, stage=stage, tool_cable=tool_cable)
+    return Segment("transfer", holder.arm, path, q_other, holder)
 
 
 def plan_sequence(cell: WorkCell, task, arm: str, clock: StageClock, grasp_index: int, q_goals: np.ndarray,
-                  seed: int, guided: bool = False) -> list[Segment]:
-    """Home -> pre-grasp -> grasp -> the goals, for one common grasp;
-    `guided` transfers (plan_transfer)."""
+                  seed: int) -> list[Segment]:
+    """Home -> pre-grasp -> grasp -> the goals, for one common grasp."""
     q_other = cell.robot.home(other_arm(cell.robot, arm))
     segments = plan_pick(cell, task, arm, grasp_index, q_goals[0], q_other, seed, clock)
     holder = Holder(arm, grasp_index)
@@ -180,7 +143,7 @@ def plan_sequence(cell: WorkCell, task, arm: str, clock: StageClock, grasp_index
         segments.append(plan_transfer(cell, task, holder, q_goals[i - 1], q_goals[i], q_other,
                                       derive_seed(seed, 1 + i), clock,
                                       stage=f"transfer to {'the first goal' if i == 1 else f'goal {i}'} "
-                                            f"({task.goals[i - 1][0]})", guided=guided))
+                                            f"({task.goals[i - 1][0]})"))
     return segments
 
 
