@@ -51,6 +51,13 @@ Eigen::Isometry3d rigidFromRowMajor(const double* m, const std::string& what) {
   return out;
 }
 
+// Points one after another as x, y, z (a (K, 3) block of an array).
+void writePoints(const std::vector<Eigen::Vector3d>& points, double* out) {
+  for (const Eigen::Vector3d& p : points) {
+    for (int j = 0; j < 3; ++j) *out++ = p[j];
+  }
+}
+
 void writeRowMajor(const Eigen::Isometry3d& pose, double* out) {
   Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> target(out);
   target = pose.matrix();
@@ -745,9 +752,7 @@ PYBIND11_MODULE(_core, m) {
     Array cables({n, points, py::ssize_t(3)});
     for (py::ssize_t i = 0; i < n; ++i) {
       placement.mutable_data()[i] = c.placement[i];
-      for (py::ssize_t k = 0; k < points; ++k) {
-        for (int j = 0; j < 3; ++j) cables.mutable_data()[(i * points + k) * 3 + j] = c.cables[i][k][j];
-      }
+      writePoints(c.cables[i], cables.mutable_data() + i * points * 3);
       for (int k = 0; k < 3; ++k) positions.mutable_data()[3 * i + k] = c.positions[i][k];
       writeRowMajor(c.slider_poses[i], poses.mutable_data() + 16 * i);
       grasp.mutable_data()[i] = c.grasp[i];
@@ -841,9 +846,7 @@ PYBIND11_MODULE(_core, m) {
                                                         Eigen::Vector3d(jointVector(to, 3, "to")), length, points,
                                                         floor_z);
     Array out({py::ssize_t(curve.size()), py::ssize_t(3)});
-    for (size_t k = 0; k < curve.size(); ++k) {
-      for (int j = 0; j < 3; ++j) out.mutable_data()[3 * k + j] = curve[k][j];
-    }
+    writePoints(curve, out.mutable_data());
     return out;
   }, py::arg("start"), py::arg("end"), py::arg("length"), py::arg("points"), py::arg("floor_z") = -1e9);
   m.def("cables_through_slider", [](const Array& tails, const Array& sliders, const Array& anchor,
@@ -855,11 +858,9 @@ PYBIND11_MODULE(_core, m) {
     const py::ssize_t points = cablePointCount(options);
     Array out({n, points, py::ssize_t(3)});
     for (py::ssize_t i = 0; i < n; ++i) {
-      const auto cable = cableThroughSlider(Eigen::Vector3d(tails.data() + 3 * i), Eigen::Vector3d(sliders.data() + 3 * i),
-                                            f, options);
-      for (py::ssize_t k = 0; k < points; ++k) {
-        for (int j = 0; j < 3; ++j) out.mutable_data()[(i * points + k) * 3 + j] = cable[k][j];
-      }
+      writePoints(cableThroughSlider(Eigen::Vector3d(tails.data() + 3 * i), Eigen::Vector3d(sliders.data() + 3 * i),
+                                     f, options),
+                  out.mutable_data() + i * points * 3);
     }
     return out;
   }, py::arg("tails"), py::arg("sliders"), py::arg("anchor"), py::arg("options"));

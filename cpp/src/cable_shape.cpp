@@ -57,6 +57,18 @@ std::vector<Eigen::Vector3d> catenary(const Eigen::Vector3d& from, const Eigen::
   return out;
 }
 
+bool cableReaches(const Eigen::Vector3d& tail, const Eigen::Vector3d& slider, const Eigen::Vector3d& anchor,
+                  const CableShapeOptions& options) {
+  return !options.fixed_end || (slider - tail).norm() + (anchor - slider).norm() <= options.length;
+}
+
+std::vector<double> flattenPoints(const std::vector<Eigen::Vector3d>& points) {
+  std::vector<double> flat;
+  flat.reserve(3 * points.size());
+  for (const Eigen::Vector3d& p : points) flat.insert(flat.end(), {p.x(), p.y(), p.z()});
+  return flat;
+}
+
 int cablePointCount(const CableShapeOptions& options) {
   return options.fixed_end ? 2 + options.slack_points - 1 : 3;
 }

@@ -57,8 +57,7 @@ PlacementTry tryPlacement(CollisionScene& scene, const ArmChain& arm, const Slid
   std::vector<size_t> order(grasps);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return distance[a] < distance[b]; });
-  std::vector<double> flat;
-  for (const Eigen::Vector3d& p : cable) flat.insert(flat.end(), {p.x(), p.y(), p.z()});
+  const std::vector<double> flat = flattenPoints(cable);
   PlacementTry best;
   for (size_t g : order) {
     if (!std::isfinite(distance[g])) break;
@@ -138,7 +137,7 @@ SliderCandidates sliderCandidates(CollisionScene& scene, const SliderCandidateRe
       const Eigen::Isometry3d slider = sliderPose(p, cable[2]);  // the hole along the cable leaving S
       CandidateVerdict verdict;
       PlacementTry t;
-      if (request.cable.fixed_end && (p - tail_world).norm() + (request.anchor - p).norm() > request.cable.length) {
+      if (!cableReaches(tail_world, p, request.anchor, request.cable)) {
         verdict = CandidateVerdict::CableTooShort;
       } else {
         t = tryPlacement(scene, arm, request, slider, cable, request.all_arms[i], offset, previous,

@@ -1,7 +1,6 @@
 #include "tetherplan/motion.hpp"
 
 #include <array>
-
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -192,11 +191,7 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
   if (!(request.resolution > 0.0) || !(request.time_limit > 0.0)) {
     throw std::invalid_argument("resolution and time_limit must be positive");
   }
-  int offset = 0;
-  for (const std::string& name : model.armNames()) {
-    if (name == request.arm) break;
-    offset += model.arm(name).dof();
-  }
+  const int offset = model.armOffset(request.arm);
 
   PlanResult result;
   const std::uint64_t checks_before = scene.checkCount();
@@ -225,18 +220,20 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
                                      : request.other_path;
   Config buffer;
   auto valid = [&](const double* q) {
+    const CablePolyline cable = cable_for(q);
     for (const Config& context : contexts) {
       buffer = context;
       std::copy(q, q + dof, buffer.begin() + offset);
-      if (!scene.isValid(buffer.data(), cable_for(q))) return false;
+      if (!scene.isValid(buffer.data(), cable)) return false;
     }
     return true;
   };
   auto explain = [&](const Config& q) {
+    const CablePolyline cable = cable_for(q.data());
     for (const Config& context : contexts) {
       buffer = context;
       std::copy(q.begin(), q.end(), buffer.begin() + offset);
-      const auto pairs = scene.collisions(buffer.data(), cable_for(q.data()));
+      const auto pairs = scene.collisions(buffer.data(), cable);
       if (!pairs.empty()) return describePairs(pairs);
     }
     return std::string("unknown pair");

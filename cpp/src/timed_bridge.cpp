@@ -37,14 +37,13 @@ class Bridge {
     const Eigen::Vector3d out = (slider - tail).normalized();
     const Eigen::Vector3d normal = (tool.linear() * r_.tail_normal).normalized();
     if (std::acos(std::clamp(out.dot(normal), -1.0, 1.0)) > r_.max_bend) return false;
-    if (r_.cable.fixed_end && (slider - tail).norm() + (r_.anchor - slider).norm() > r_.cable.length) return false;
+    if (!cableReaches(tail, slider, r_.anchor, r_.cable)) return false;
     const std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail, slider, r_.anchor, r_.cable);
-    flat_.clear();
-    for (const Eigen::Vector3d& p : cable) flat_.insert(flat_.end(), {p.x(), p.y(), p.z()});
+    const std::vector<double> flat = flattenPoints(cable);
     all_ = r_.others[index];
     std::copy(q.data(), q.data() + dof_, all_.begin() + offset_);
     ++checks_;
-    return scene_.isValid(all_.data(), CablePolyline{flat_.data(), static_cast<int>(cable.size())});
+    return scene_.isValid(all_.data(), CablePolyline{flat.data(), static_cast<int>(cable.size())});
   }
 
   // Steps from (a, i) that reach (b, j), j >= i: the arm moves evenly, the
@@ -73,7 +72,7 @@ class Bridge {
   const ArmChain& arm_;
   const int dof_, offset_, last_;
   long checks_ = 0;
-  std::vector<double> flat_, all_;
+  std::vector<double> all_;
 };
 
 // Shortcuts: replace the stretch between two random states of the path by

@@ -11,7 +11,7 @@ import numpy as np
 from . import _core
 from .grasps import GraspSet, grasp_database
 from .robot import Robot
-from .scene import TABLE_TOP, Scene
+from .scene import TABLE_TOP, Scene, frame_along
 from .tool import RigidObject, Tool, load_object, load_tool
 
 TOOL_OBJECT = "tool"
@@ -41,8 +41,6 @@ class WorkCell:
 
     def tail_stub_in_tool(self) -> np.ndarray:
         """Pose of the tail stub capsule (z along υ) in the tool frame."""
-        from .scene import frame_along
-
         v = self.tool.tail_normal / np.linalg.norm(self.tool.tail_normal)
         return frame_along(self.tool.tail + (TAIL_STUB_START + 0.5 * self.tail_stub) * v, v)
 

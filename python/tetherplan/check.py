@@ -170,7 +170,7 @@ def check_tool_and_cable(result, report):
             report.add(f"state {i}: the cable does not start at the tail point T")
         if np.linalg.norm(cable[-1] - anchor) > POSE_TOLERANCE:
             report.add(f"state {i}: the cable does not end at its anchor {anchor.tolist()}")
-        if result["cable"]["mode"] == "fixed" and s["slider"] is not None:
+        if result["cable"]["mode"] == "fixed" and len(cable) > 2:
             # A fixed-end cable cannot be longer than it is, nor sink into the table.
             length = float(np.linalg.norm(np.diff(cable, axis=0), axis=1).sum())
             if length > result["cable"]["length"] + 1e-6:
@@ -246,8 +246,7 @@ def check_acc(result, report):
         idx = [i for i in held if states[i]["grasp"] == g]
         grasp = result["grasps"][g]
         poses = np.array([states[i]["tool_pose"] for i in idx])
-        anchors = np.array([states[i]["slider"] if states[i]["slider"] is not None else states[i]["cable"][-1]
-                            for i in idx])
+        anchors = np.array([states[i]["cable"][1] for i in idx])  # the first point after T
         bending, phi, acc, acc_ee, acc_tool, sparse = reference_acc(
             poses, anchors, result["tool"]["tail"], result["tool"]["tail_normal"], grasp["u"], grasp["beta"])
         for k in sparse[:5]:

@@ -250,9 +250,9 @@ def _straightening(cell, final_pose, held_pose) -> list[np.ndarray]:
     """Slider poses after the release, in steps small enough for A_cc to
     follow (5 degrees of cable direction at T at most): with a balancer the
     cable straightens onto T -> B; with a fixed end nothing moves."""
-    released = released_slider_pose(cell, final_pose, held_pose)
     if cell.cable_mode == "fixed":
         return []
+    released = released_slider_pose(cell, final_pose, held_pose)
     tail = cell.tail_world(final_pose)
     held_s, free_s = held_pose[:3, 3], released[:3, 3]
     a, b = held_s - tail, free_s - tail
@@ -312,12 +312,6 @@ def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, 
         scene.move_object(SLIDER_OBJECT, rest)
     states += _states_for_arm_path(cell, slider_arm, back[1:], q_tool, final_pose, "release",
                                    slider=held_pose[:3, 3], slider_pose=held_pose, holder=arm, grasp_id=0)
-    if cell.cable_mode == "fixed":
-        # Nothing pulls the cable straight: the clamped slider stays where
-        # the hand left it, the cable modelled through it to F.
-        states += _states_for_arm_path(cell, slider_arm, home[1:], q_tool, final_pose, "release",
-                                       slider=held_pose[:3, 3], slider_pose=held_pose, holder=arm, grasp_id=0)
-        return states
     for pose in _straightening(cell, final_pose, held_pose):
         states += _states_for_arm_path(cell, slider_arm, [q_back], q_tool, final_pose, "release",
                                        slider=pose[:3, 3], slider_pose=pose, holder=arm, grasp_id=0)
@@ -343,7 +337,7 @@ def _rest_cable_blocked(cell: WorkCell, task) -> list[str]:
     cable = cell.cables_through(cell.tail_world(task.initial_tool_pose), task.slider_rest_position())[0]
     scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT, TOOL_OBJECT])
     try:
-        pairs = scene.collisions(robot.home("right"), robot.home("left"), cable)
+        pairs = scene.collisions(robot.home(robot.arms[0]), robot.home(robot.arms[1]), cable)
     finally:
         scene.set_cable(radius=cell.cable_radius)
     links = set(robot.link_names)

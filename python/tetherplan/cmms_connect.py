@@ -24,6 +24,7 @@ from .cmms_candidates import SLIDER_OBJECT, SliderCandidateSet
 from .errors import PlanningError
 from .plan_types import GraspUse, PlanState, StageClock
 from .rng_seeds import derive_seed
+from .sequence import by_arm
 
 
 @dataclass
@@ -89,10 +90,8 @@ def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.nda
     joints), start excluded, or raises PlanningError with the reason. The
     scene must hold the tool and slider attached as the states hold them."""
     robot = cell.robot
-    other = next(a for a in robot.arms if a != arm)
-    rows = np.zeros((len(tool_arm_states), sum(robot.dof(a) for a in robot.arms)))
-    at = {a: sum(robot.dof(b) for b in robot.arms[:robot.arms.index(a)]) for a in robot.arms}
-    rows[:, at[other]:at[other] + robot.dof(other)] = tool_arm_states
+    # Full all-arms rows; the core replaces the moving arm's entries.
+    rows = np.hstack(by_arm(robot, arm, np.zeros((len(tool_arm_states), robot.dof(arm))), tool_arm_states))
     out = _core.timed_bridge(cell.scene._scene, arm, np.asarray(q_from, float), np.asarray(q_to, float), rows,
                              np.asarray(tool_poses, float), cell.tool.tail, cell.tool.tail_normal, cell.anchor,
                              np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend), float(resolution),

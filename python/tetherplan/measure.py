@@ -51,7 +51,8 @@ def measure_acc(cell: WorkCell, states: list[PlanState], grasps: list[GraspUse],
             run = states[start:end]
             grasp = grasps[run[0].grasp]
             poses = np.array([s.tool_pose for s in run])
-            anchors = np.array([s.slider if s.slider is not None else s.cable[-1] for s in run])
+            # The cable's first point after T: the slider when it is on the cable, else the anchor.
+            anchors = np.array([s.cable[1] for s in run])
             r = acc_metric.angle_accumulation(poses, anchors, cell.tool.tail, cell.tool.tail_normal,
                                               grasp.u, grasp.beta)
             for s, b, phi, a, ee, tool in zip(run, r.bending, r.phi_unwrapped, r.acc, r.acc_ee, r.acc_tool):

@@ -33,4 +33,11 @@ std::vector<Eigen::Vector3d> cableThroughSlider(const Eigen::Vector3d& tail, con
 
 int cablePointCount(const CableShapeOptions& options);
 
+// False when a fixed-end cable is too short to run T -> S -> F at all.
+bool cableReaches(const Eigen::Vector3d& tail, const Eigen::Vector3d& slider, const Eigen::Vector3d& anchor,
+                  const CableShapeOptions& options);
+
+// x, y, z of every point in turn: the layout CablePolyline reads.
+std::vector<double> flattenPoints(const std::vector<Eigen::Vector3d>& points);
+
 }  // namespace tetherplan
