@@ -14,7 +14,7 @@ def test_a_pinned_chain_settles_into_the_catenary():
     client = p.connect(p.DIRECT)
     try:
         p.setGravity(0, 0, -9.81, physicsClientId=client)
-        p.setTimeStep(1 / 480, physicsClientId=client)
+        p.setTimeStep(1 / 240, physicsClientId=client)
         start, end, length = np.array([0.0, 0.0, 1.5]), np.array([0.6, 0.2, 1.3]), 0.9
         expected = np.asarray(_core.catenary(start, end, length, 201, -1e9))
         # Laid out as a V of the right length (not the answer): the vertex
@@ -29,13 +29,20 @@ def test_a_pinned_chain_settles_into_the_catenary():
         assert abs(np.linalg.norm(np.diff(cable.points(), axis=0), axis=1).sum() - length) < 1e-3
         cable.pin_start_to_world(start)
         cable.pin_end_to_world(end)
-        for _ in range(4 * 480):
+        assert len(cable.pieces) == 2  # 45 segments: a cable of more than one piece
+        for _ in range(4 * 240 - 24):
+            p.stepSimulation(physicsClientId=client)
+        before = cable.points()
+        for _ in range(24):
             p.stepSimulation(physicsClientId=client)
         points = cable.points()
         assert np.linalg.norm(points[0] - start) < 0.005 and np.linalg.norm(points[-1] - end) < 0.005
-        assert cable.max_speed() < 0.05  # at rest, nothing exploded
-        # Every simulated point lies near the planner's curve.
+        assert SimCable.speed(before, points, 0.1) < 0.02  # at rest, nothing exploded
+        # Every simulated point lies near the planner's curve (of a cable
+        # without bending stiffness; the joints' friction gives it some).
         gaps = [np.linalg.norm(expected - q, axis=1).min() for q in points]
-        assert max(gaps) < 0.02, max(gaps)  # measured 0.008 (the joints stretch ~1 %)
+        assert max(gaps) < 0.02, max(gaps)  # measured 0.010
+        segment_lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        assert abs(segment_lengths.sum() - length) < 0.005  # it does not stretch
     finally:
         p.disconnect(physicsClientId=client)

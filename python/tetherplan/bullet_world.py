@@ -36,15 +36,24 @@ def import_pybullet():
     return pybullet
 
 
-def bullet_world(result):
+OBSTACLE_COLOUR = [0.80, 0.45, 0.25, 1.0]
+TABLE_COLOUR = [0.75, 0.70, 0.60, 1.0]
+TOOL_COLOUR = [0.20, 0.45, 0.85, 1.0]
+SLIDER_COLOUR = [0.95, 0.75, 0.10, 1.0]
+
+
+def bullet_world(result, *, self_collision: bool = True, visuals: bool = False, movable=()):
     """A PyBullet DIRECT world of a result file: (pybullet, client, robot,
     tool, slider or None, joint index by name, link name by index, body
-    name by id). Everything static: callers place bodies per state."""
+    name by id). By default everything is static and shapes have no visual
+    (the checker places bodies per state); `movable` names the objects
+    ("tool", "slider") that get their masses (the simulation's clamped slider),
+    `visuals` colours every body for rendering."""
     p = import_pybullet()
 
     client = p.connect(p.DIRECT)
-    robot = p.loadURDF(result["robot"]["urdf_path"], useFixedBase=True,
-                       flags=p.URDF_USE_SELF_COLLISION | p.URDF_USE_IMPLICIT_CYLINDER, physicsClientId=client)
+    flags = p.URDF_USE_IMPLICIT_CYLINDER | (p.URDF_USE_SELF_COLLISION if self_collision else 0)
+    robot = p.loadURDF(result["robot"]["urdf_path"], useFixedBase=True, flags=flags, physicsClientId=client)
     names = {-1: p.getBodyInfo(robot, physicsClientId=client)[0].decode()}
     joints = {}
     for j in range(p.getNumJoints(robot, physicsClientId=client)):
@@ -58,46 +67,71 @@ def bullet_world(result):
     for o in obstacles:
         kind = o.get("type", "box")
         if kind == "box":
-            shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=np.asarray(o["size"]) / 2, physicsClientId=client)
+            geometry = {"shapeType": p.GEOM_BOX, "halfExtents": (np.asarray(o["size"]) / 2).tolist()}
         elif kind == "cylinder":
-            shape = p.createCollisionShape(p.GEOM_CYLINDER, radius=o["radius"], height=o["length"],
-                                           physicsClientId=client)
+            geometry = {"shapeType": p.GEOM_CYLINDER, "radius": o["radius"], "height": o["length"]}
         else:
-            shape = p.createCollisionShape(p.GEOM_SPHERE, radius=o["radius"], physicsClientId=client)
-        body = p.createMultiBody(0, shape, basePosition=o["center"],
+            geometry = {"shapeType": p.GEOM_SPHERE, "radius": o["radius"]}
+        shape = p.createCollisionShape(**geometry, physicsClientId=client)
+        look = -1
+        if visuals:
+            if "height" in geometry:      # visual cylinders take a length, collision ones a height
+                geometry["length"] = geometry.pop("height")
+            colour = TABLE_COLOUR if o is TABLE else OBSTACLE_COLOUR
+            look = p.createVisualShape(**geometry, rgbaColor=colour, physicsClientId=client)
+        body = p.createMultiBody(0, shape, look, basePosition=o["center"],
                                  baseOrientation=p.getQuaternionFromEuler([0, 0, o.get("yaw", 0.0)]),
                                  physicsClientId=client)
         bodies[body] = o["name"]
-    tool = p.createMultiBody(0, tool_shape(p, client, result["tool"]), physicsClientId=client)
+    tool = _object_body(p, client, result["tool"], "tool" in movable and DEFAULT_MASS["tool"], visuals and TOOL_COLOUR)
     bodies[tool] = "tool"
     slider = None
     if result.get("slider"):
-        slider = p.createMultiBody(0, tool_shape(p, client, result["slider"]), basePosition=PARKED,
-                                   physicsClientId=client)
+        slider = _object_body(p, client, result["slider"], "slider" in movable and DEFAULT_MASS["slider"],
+                              visuals and SLIDER_COLOUR, PARKED)
         bodies[slider] = "slider"
     return p, client, robot, tool, slider, joints, names, bodies
 
 
-def tool_shape(p, client, tool):
-    """One PyBullet collision shape (an array for several primitives) of the
-    tool's shapes at their offsets in the tool frame."""
+# Masses for result files that do not state them (written before they did).
+DEFAULT_MASS = {"tool": 0.5, "slider": 0.05}
+
+
+def _object_body(p, client, obj, default_mass, colour, position=(0.0, 0.0, 0.0)):
+    """A static body (default_mass falsy) or one of the object's mass."""
+    mass = float(obj.get("mass", default_mass)) if default_mass else 0.0
+    look = tool_shape(p, client, obj, visual=True) if colour else -1
+    body = p.createMultiBody(mass, tool_shape(p, client, obj), look, basePosition=list(position),
+                             physicsClientId=client)
+    if colour:
+        p.changeVisualShape(body, -1, rgbaColor=colour, physicsClientId=client)
+    return body
+
+
+def tool_shape(p, client, tool, visual: bool = False):
+    """One PyBullet collision (or visual) shape, an array for several
+    primitives, of the tool's shapes at their offsets in the tool frame."""
     shapes = tool["shapes"]
     offsets = [np.asarray(o) for o in tool["offsets"]]
     if any(s["kind"] in ("mesh", "convex") for s in shapes):
         if len(shapes) != 1:
             raise ValueError("the checker handles a mesh tool of one mesh only")
         s, o = shapes[0], offsets[0]
-        return p.createCollisionShape(p.GEOM_MESH, vertices=s["vertices"], indices=np.ravel(s["triangles"]).tolist(),
-                                      collisionFramePosition=o[:3, 3].tolist(),
-                                      collisionFrameOrientation=quat(o[:3, :3]), physicsClientId=client)
+        create = p.createVisualShape if visual else p.createCollisionShape
+        frame = "visualFrame" if visual else "collisionFrame"
+        return create(p.GEOM_MESH, vertices=s["vertices"], indices=np.ravel(s["triangles"]).tolist(),
+                      **{frame + "Position": o[:3, 3].tolist(), frame + "Orientation": quat(o[:3, :3])},
+                      physicsClientId=client)
     types = {"box": p.GEOM_BOX, "cylinder": p.GEOM_CYLINDER, "sphere": p.GEOM_SPHERE}
-    return p.createCollisionShapeArray(
+    create = p.createVisualShapeArray if visual else p.createCollisionShapeArray
+    frame = "visualFrame" if visual else "collisionFrame"
+    return create(
         shapeTypes=[types[s["kind"]] for s in shapes],
         radii=[s["dims"][0] for s in shapes],
         halfExtents=[(np.asarray(s["dims"]) / 2).tolist() for s in shapes],
         lengths=[s["dims"][1] for s in shapes],
-        collisionFramePositions=[o[:3, 3].tolist() for o in offsets],
-        collisionFrameOrientations=[quat(o[:3, :3]) for o in offsets],
+        **{frame + "Positions": [o[:3, 3].tolist() for o in offsets],
+           frame + "Orientations": [quat(o[:3, :3]) for o in offsets]},
         physicsClientId=client)
 
 
