@@ -17,7 +17,9 @@ import numpy as np
 
 from .cable import SimCable
 
-WIND_IN_SPEED = 0.5    # m/s: how fast the drum takes up slack
+WIND_IN_SPEED = 0.1    # m/s: how fast the drum takes up slack
+SLACK = 0.9            # a pull below this fraction of the tension is slack to take up
+REPIN = 1e-3           # m: the pin is made anew only when the cable has moved this far (keeps the solver warm)
 class Balancer:
     def __init__(self, cable: SimCable, anchor, tension: float, time_step: float, out: float,
                  inside_group: tuple[int, int] = (0, 0), outside_group: tuple[int, int] = (1, 0)):
@@ -79,10 +81,16 @@ class Balancer:
                                       physicsClientId=self.client)
 
     def after_step(self):
-        """Follow the cable where it slipped, and wind in a little."""
+        """Wind in while the cable is slack; follow it where it has slipped out."""
         self.pull = float(np.linalg.norm(self.p.getConstraintState(self.constraint, physicsClientId=self.client)[:3]))
+        nearest = self._nearest_point()
+        if self.pull < SLACK * self.tension:
+            out = min(nearest, self.out) - WIND_IN_SPEED * self.time_step
+        elif abs(nearest - self.out) >= REPIN:
+            out = nearest
+        else:
+            return
         total = self.starts[-1]
-        out = self._nearest_point() - WIND_IN_SPEED * self.time_step
         self.ran_out = out >= total - 2 * self.cable.half[-1]
         self.out = float(np.clip(out, 2 * self.cable.half[0], total))
         self._pin()

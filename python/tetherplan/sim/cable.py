@@ -56,7 +56,10 @@ def _frame(position, orientation, p) -> np.ndarray:
 
 class SimCable:
     def __init__(self, p, client: int, polyline, radius: float = 0.004, link_length: float = LINK_LENGTH,
-                 linear_density: float = LINEAR_DENSITY, colour=None):
+                 linear_density: float = LINEAR_DENSITY, colour=None, first_mass: float | None = None):
+        """`first_mass`: a heavier first segment (a strain relief where the
+        cable leaves the tool), which the solver needs to hold the cable's
+        pull at T against a tool hundreds of times heavier than a segment."""
         if radius <= 0 or link_length <= 2 * radius:
             raise ValueError(f"cable: link_length ({link_length}) must exceed the cable's diameter ({2 * radius})")
         self.p, self.client, self.radius, self.density = p, client, radius, linear_density
@@ -64,11 +67,14 @@ class SimCable:
         lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
         self.half = (lengths / 2).tolist()
         self.masses = (linear_density * lengths).tolist()
+        if first_mass is not None:
+            self.masses[0] = max(self.masses[0], float(first_mass))
         self.count = len(lengths)
         self.pieces, self.where, self.segment_by = [], [], {}
         for first in range(0, self.count, PIECE_SEGMENTS):
             last = min(first + PIECE_SEGMENTS, self.count)
-            body = self._piece(points[first:last + 1], lengths[first:last], radius, colour)
+            body = self._piece(points[first:last + 1], lengths[first:last], np.asarray(self.masses[first:last]),
+                               radius, colour)
             self.pieces.append(body)
             for k in range(first, last):
                 self.where.append((body, k - first - 1))
@@ -82,7 +88,7 @@ class SimCable:
                 p.changeConstraint(joint, maxForce=PIN_FORCE, physicsClientId=client)
                 p.setCollisionFilterPair(before[0], body, before[1], -1, 0, physicsClientId=client)
 
-    def _piece(self, points, lengths, radius, colour):
+    def _piece(self, points, lengths, mass, radius, colour):
         p, client = self.p, self.client
         rotations = [_frame_along(b - a) for a, b in zip(points[:-1], points[1:])]
         half = lengths / 2
@@ -103,7 +109,6 @@ class SimCable:
         base_collision, base_visual = shape(0, 0.0)
         links = [shape(k, half[k]) for k in range(1, count)]
         n = count - 1
-        mass = self.density * lengths
         body = p.createMultiBody(
             float(mass[0]), base_collision, base_visual, basePosition=((points[0] + points[1]) / 2).tolist(),
             baseOrientation=quat(rotations[0]),

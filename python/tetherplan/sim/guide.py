@@ -1,10 +1,11 @@
-"""A hole the simulated cable slides through: the slider's bore, or the
-balancer's outlet at B. Modelled as a short tube of frictionless rods around
-the hole's axis, a body of its own that the cable touches and nothing else:
-the cable slides along it and turns in it freely, and contacts, unlike
-PyBullet's prismatic constraint between multibodies (whose sideways drift
-is never corrected: 25 mm after 2 s of a 5 cm/s motion in our trials),
-hold it in the hole."""
+"""The slider's bore in the simulation: an eyelet, a closed ring of
+frictionless rods around the hole's axis, a body of its own that the cable
+touches and nothing else. The cable slides through it and turns in it
+freely, and contacts, unlike PyBullet's prismatic constraint between
+multibodies (whose sideways drift is never corrected: 25 mm after 2 s of a
+5 cm/s motion in our trials), hold it in the hole. A ring, not a tube the
+bore's length: a cable bent at the slider wedged its straight segments in a
+tube and could no longer slide."""
 
 from __future__ import annotations
 
@@ -12,31 +13,40 @@ import numpy as np
 
 from ..bullet_world import quat
 
-RODS = 8
-ROD_RADIUS = 0.003
-CLEARANCE = 0.0005     # m between the cable and the rods
+SIDES = 8
+ROD_RADIUS = 0.004
+RING_MASS = 0.05       # kg, the slider's
+CLEARANCE = 0.011      # m between the cable and the ring (inner diameter 30 mm)
 
 
 class Guide:
-    def __init__(self, p, client: int, pose: np.ndarray, length: float, cable_radius: float):
-        """A tube of `length` along the z axis of `pose` (4x4, world)."""
-        self.p, self.client, self.length = p, client, float(length)
-        ring = cable_radius + CLEARANCE + ROD_RADIUS
-        angles = 2 * np.pi * np.arange(RODS) / RODS
+    def __init__(self, p, client: int, pose: np.ndarray, cable_radius: float):
+        """A ring about the z axis of `pose` (4x4, world)."""
+        self.p, self.client = p, client
+        apothem = cable_radius + CLEARANCE + ROD_RADIUS
+        side = 2 * apothem * np.tan(np.pi / SIDES)
+        angles = 2 * np.pi * np.arange(SIDES) / SIDES
+        # Each side a capsule along the tangent: rotate its z axis onto it.
+        orientations = [quat(_side_frame(a)) for a in angles]
         shape = p.createCollisionShapeArray(
-            shapeTypes=[p.GEOM_CAPSULE] * RODS, radii=[ROD_RADIUS] * RODS,
-            lengths=[max(self.length - 2 * ROD_RADIUS, 1e-4)] * RODS,
-            collisionFramePositions=[[ring * np.cos(a), ring * np.sin(a), 0.0] for a in angles],
-            collisionFrameOrientations=[[0, 0, 0, 1]] * RODS, physicsClientId=client)
-        self.body = p.createMultiBody(0, shape, physicsClientId=client)
+            shapeTypes=[p.GEOM_CAPSULE] * SIDES, radii=[ROD_RADIUS] * SIDES, lengths=[side] * SIDES,
+            collisionFramePositions=[[apothem * np.cos(a), apothem * np.sin(a), 0.0] for a in angles],
+            collisionFrameOrientations=orientations, physicsClientId=client)
+        self.body = p.createMultiBody(RING_MASS, shape, physicsClientId=client)
         p.changeDynamics(self.body, -1, lateralFriction=0.0, rollingFriction=0.0, spinningFriction=0.0,
                          physicsClientId=client)
-        self.place(pose)
+        self.driver = Driver(p, client, self.body, pose)
+        self.pose = np.asarray(pose, float)
 
     def place(self, pose: np.ndarray) -> None:
+        """Moved there over the coming step (with the velocity that takes)."""
         self.pose = np.asarray(pose, float)
-        self.p.resetBasePositionAndOrientation(self.body, self.pose[:3, 3].tolist(), quat(self.pose[:3, :3]),
-                                               physicsClientId=self.client)
+        self.driver.drive(self.pose)
+
+    def jump(self, pose: np.ndarray) -> None:
+        """Put there at once (in or out of use)."""
+        self.pose = np.asarray(pose, float)
+        self.driver.jump(self.pose)
 
     @property
     def centre(self) -> np.ndarray:
@@ -46,4 +56,40 @@ class Guide:
         """Out of the way (a guide not in use)."""
         frame = np.eye(4)
         frame[:3, 3] = where
-        self.place(frame)
+        self.jump(frame)
+
+
+def _side_frame(angle: float) -> np.ndarray:
+    tangent = np.array([-np.sin(angle), np.cos(angle), 0.0])
+    radial = np.array([np.cos(angle), np.sin(angle), 0.0])
+    return np.column_stack([radial, np.cross(tangent, radial), tangent])
+
+
+DRIVE_FORCE = 2000.0   # N: enough to carry a tool against the cable
+
+
+class Driver:
+    """Moves a body with a mass along given poses, by a fixed constraint to
+    the world whose target is updated every step: the solver gives it the
+    velocity of the motion (a body teleported by resetting its pose has
+    none, and its contacts and pins then fought the cable in our trials)."""
+
+    def __init__(self, p, client, body, pose):
+        self.p, self.client, self.body = p, client, body
+        pose = np.asarray(pose, float)
+        p.resetBasePositionAndOrientation(body, pose[:3, 3].tolist(), quat(pose[:3, :3]), physicsClientId=client)
+        self.constraint = p.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
+                                             pose[:3, 3].tolist(), childFrameOrientation=quat(pose[:3, :3]),
+                                             physicsClientId=client)
+        self.drive(pose)
+
+    def drive(self, pose) -> None:
+        self.p.changeConstraint(self.constraint, jointChildPivot=pose[:3, 3].tolist(),
+                                jointChildFrameOrientation=quat(pose[:3, :3]), maxForce=DRIVE_FORCE,
+                                physicsClientId=self.client)
+
+    def jump(self, pose) -> None:
+        self.p.resetBasePositionAndOrientation(self.body, pose[:3, 3].tolist(), quat(pose[:3, :3]),
+                                               physicsClientId=self.client)
+        self.p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+        self.drive(pose)

@@ -23,7 +23,7 @@ import numpy as np
 from ..bullet_world import PARKED, bullet_world, quat
 from .cable import PIECE_SEGMENTS, SimCable
 from .balancer import Balancer
-from .guide import Guide
+from .guide import Driver, Guide
 from .measure import bending, deviation, length, point_to_polyline
 
 # Collision groups: the cable touches robot, tool and obstacles; nothing
@@ -32,7 +32,8 @@ from .measure import bending, deviation, length, point_to_polyline
 CABLE, ROBOT, TOOL, OBSTACLE, SLIDER, GUIDE = 1, 2, 4, 8, 16, 32
 MASKS = {CABLE: ROBOT | TOOL | OBSTACLE | GUIDE, ROBOT: CABLE, TOOL: CABLE, OBSTACLE: CABLE | SLIDER,
          SLIDER: OBSTACLE, GUIDE: CABLE}
-BORE_LENGTH = 0.04         # m, the slider's bore
+BORE_ESCAPE = 0.03         # m: a cable this far from the bore's centre has left it
+STRAIN_RELIEF_MASS = 0.03  # kg, the cable's first segment at T (the tool weighs 0.6 kg, a segment 2 g)
 BALANCER_RESERVE = 0.15    # m of cable simulated in the balancer beyond the plan's longest reach
 
 CABLE_COLOUR = (0.1, 0.1, 0.1, 1.0)
@@ -96,7 +97,7 @@ class Replay:
         self.settings.validate()
         if not result["summary"]["success"] or not result["states"]:
             raise ValueError("the result is a planning failure: there is nothing to replay")
-        world = bullet_world(result, self_collision=False, visuals=visuals, movable=("slider",))
+        world = bullet_world(result, self_collision=False, visuals=visuals, movable=("tool", "slider"))
         (self.p, self.client, self.robot, self.tool, self.slider, self.joints, self.names,
          self.bodies) = world
         p, c = self.p, self.client
@@ -113,8 +114,7 @@ class Replay:
         self.base_values = np.array(list(result["robot"]["joint_values"].values()), float)
         self._set_groups()
         self._set_robot(0)
-        pose = np.asarray(result["states"][0]["tool_pose"], float)
-        p.resetBasePositionAndOrientation(self.tool, pose[:3, 3].tolist(), quat(pose[:3, :3]), physicsClientId=c)
+        self.tool_driver = Driver(p, c, self.tool, np.asarray(result["states"][0]["tool_pose"], float))
         self.holding, self.tool_in_hand = None, None
         self._build_cable(visuals)
         self.slider_arm, self.slider_hold, self.slider_in_hand = None, None, None
@@ -201,7 +201,8 @@ class Replay:
         self.simulated_length = simulated
         self.link_length = max(self.settings.link_length, simulated / PIECE_SEGMENTS * (1 + 1e-9))
         self.cable = SimCable(p, c, layout, radius=float(self.result["cable"]["radius"]),
-                              link_length=self.link_length, colour=CABLE_COLOUR if visuals else None)
+                              link_length=self.link_length, colour=CABLE_COLOUR if visuals else None,
+                              first_mass=STRAIN_RELIEF_MASS)
         self.cable.set_collision_group(CABLE, MASKS[CABLE])
         self.cable_bodies = set(self.cable.pieces)
         self.cable.ignore_contacts_with(self.tool, [k for k, half in enumerate(self.cable.half)
@@ -219,8 +220,8 @@ class Replay:
         if self.bore is not None:
             self.bore.park(PARKED)
 
-    def _guide(self, pose, radius, length=None):
-        guide = Guide(self.p, self.client, pose, length or BORE_LENGTH, radius)
+    def _guide(self, pose, radius):
+        guide = Guide(self.p, self.client, pose, radius)
         self.p.setCollisionFilterGroupMask(guide.body, -1, GUIDE, MASKS[GUIDE], physicsClientId=self.client)
         return guide
 
@@ -276,7 +277,7 @@ class Replay:
             self._remove(self.slider_hold)
             self.slider_hold = None
             self.slider_in_hand = np.linalg.inv(self._tcp_frame(arm)) @ _pose(self.p, self.client, self.slider)
-            self.bore.place(_pose(self.p, self.client, self.slider))
+            self.bore.jump(_pose(self.p, self.client, self.slider))
             self.slider_arm = arm
             self._hand_touches_cable(arm, False)
 
@@ -292,8 +293,7 @@ class Replay:
         """Held objects go where the simulated hands have taken them."""
         p, c = self.p, self.client
         if self.holding is not None:
-            pose = self._tcp_frame(self.holding) @ self.tool_in_hand
-            p.resetBasePositionAndOrientation(self.tool, pose[:3, 3].tolist(), quat(pose[:3, :3]), physicsClientId=c)
+            self.tool_driver.drive(self._tcp_frame(self.holding) @ self.tool_in_hand)
         if self.slider_arm is not None:
             before = _pose(p, c, self.slider)[:3, 3]
             pose = self._tcp_frame(self.slider_arm) @ self.slider_in_hand
@@ -405,7 +405,7 @@ class Replay:
                            f"targets (bound {self.settings.max_tracking_error})")
         if self.outlet is not None and self.outlet.ran_out:
             raise SimFault(f"state {i}: the balancer has paid out all of the {self.result['cable']['length']} m cable")
-        if row.get("bore_gap_m", 0.0) > BORE_LENGTH:
+        if row.get("bore_gap_m", 0.0) > BORE_ESCAPE:
             raise SimFault(f"state {i}: the cable has left the slider's bore ({row['bore_gap_m']:.3f} m away)")
 
     # -- the whole replay ---------------------------------------------------
