@@ -42,16 +42,18 @@ TOOL_COLOUR = [0.20, 0.45, 0.85, 1.0]
 SLIDER_COLOUR = [0.95, 0.75, 0.10, 1.0]
 
 
-def bullet_world(result, *, self_collision: bool = True, visuals: bool = False, movable=()):
+def bullet_world(result, *, self_collision: bool = True, visuals: bool = False, movable=(), gui: bool = False):
     """A PyBullet DIRECT world of a result file: (pybullet, client, robot,
     tool, slider or None, joint index by name, link name by index, body
     name by id). By default everything is static and shapes have no visual
     (the checker places bodies per state); `movable` names the objects
     ("tool", "slider") that get their masses (the simulation's clamped slider),
-    `visuals` colours every body for rendering."""
+    `visuals` colours every body for rendering, `gui` opens PyBullet's window."""
     p = import_pybullet()
 
-    client = p.connect(p.DIRECT)
+    client = p.connect(p.GUI if gui else p.DIRECT)
+    if client < 0:
+        raise RuntimeError("PyBullet could not open its GUI window (no display?); run without --gui")
     flags = p.URDF_USE_IMPLICIT_CYLINDER | (p.URDF_USE_SELF_COLLISION if self_collision else 0)
     robot = p.loadURDF(result["robot"]["urdf_path"], useFixedBase=True, flags=flags, physicsClientId=client)
     names = {-1: p.getBodyInfo(robot, physicsClientId=client)[0].decode()}

@@ -1,9 +1,9 @@
 """The simulated cable: a chain of short capsule segments joined by
 spherical joints, laid out along a starting polyline. An articulated chain
 cannot stretch (separate bodies joined by point-to-point constraints drift
-apart under a balancer's pull: 40 mm gaps at 10 N in our trials). PyBullet
-passes at most 128 joint velocities per body, so a long cable is a few such
-chains ("pieces") joined end to end by point-to-point constraints. Its ends
+apart under a balancer's pull: 40 mm gaps at 10 N in our trials), but a
+long one is unstable, so the cable is a few short chains ("pieces") joined
+end to end by point-to-point constraints. Its ends
 can be pinned to a body point (T on the tool) or to a point in the world (a
 fixed end). Segments are numbered from T across the pieces."""
 
@@ -25,7 +25,10 @@ JOINT_FRICTION = 1e-3     # N m
 # a 1/240 s step; a floor on it changes the cable's resting shape not at all.
 INERTIA_FLOOR = 1e-6      # kg m^2
 PIN_FORCE = 500.0         # N, the constraints holding the cable's ends and joining its pieces
-PIECE_SEGMENTS = 40       # 39 spherical joints, 117 velocities: within PyBullet's 128
+# A long articulated chain pinned at both ends blew up in PyBullet in our
+# trials (20 segments and more, depending on the shape); ten held in every
+# case, and PyBullet passes at most 128 joint velocities per body anyway.
+PIECE_SEGMENTS = 10
 
 
 def _resample(polyline: np.ndarray, link_length: float) -> np.ndarray:
@@ -116,7 +119,7 @@ class SimCable:
             linkVisualShapeIndices=[v for _, v in links],
             # A joint sits at the end of the previous segment: from the
             # base's centre for the first, from the previous start after.
-            linkPositions=[[0, 0, float(half[0])]] + [[0, 0, float(lengths[k])] for k in range(1, n)],
+            linkPositions=([[0, 0, float(half[0])]] + [[0, 0, float(lengths[k])] for k in range(1, n)])[:n],
             linkOrientations=[quat(rotations[k].T @ rotations[k + 1]) for k in range(n)],
             linkInertialFramePositions=[[0, 0, float(half[k])] for k in range(1, count)],
             linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,

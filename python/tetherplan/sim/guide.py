@@ -13,8 +13,8 @@ import numpy as np
 
 from ..bullet_world import quat
 
-SIDES = 8
-ROD_RADIUS = 0.004
+SIDES = 12
+ROD_RADIUS = 0.008       # m: a rounded lip; thin rods let a cable bent 100 degrees at the slider pop through
 RING_MASS = 0.05       # kg, the slider's
 CLEARANCE = 0.011      # m between the cable and the ring (inner diameter 30 mm)
 

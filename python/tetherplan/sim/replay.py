@@ -3,11 +3,11 @@
 The arms follow the synchronised states under joint position control, one
 state every `state_duration` seconds, targets interpolated linearly in
 between. A held tool or slider moves rigidly with the simulated gripper:
-placed at every step where the grasp, taken when the hand closed, puts it
-(a rigid constraint between a 0.6 kg tool and 1.6 g cable segments left
-PyBullet's iterative solver far from converged: the pin at T drifted by a
-centimetre). A tool no hand holds stays where it was put; a slider no hand
-holds is clamped to the cable (a body with its mass, fixed to a segment). The cable (cable.py) starts at T on the tool; with a balancer it runs
+driven at every step to where the grasp, taken when the hand closed, puts
+it (a rigid constraint to the hand left PyBullet's iterative solver, with a
+0.6 kg tool on one side and 2 g cable segments on the other, far from
+converged). A tool no hand holds stays where it was put; a slider no hand
+holds is clamped to the cable, a weight on the segment where it sits. The cable (cable.py) starts at T on the tool; with a balancer it runs
 out through an outlet at B, beyond which a constant force (the balancer's
 tension) pulls it in, so it pays out and retracts as T moves; without one
 its end is fixed at F. While a hand holds the slider the cable slides
@@ -20,8 +20,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..bullet_world import PARKED, bullet_world, quat
-from .cable import PIECE_SEGMENTS, SimCable
+from ..bullet_world import DEFAULT_MASS, PARKED, bullet_world, quat
+from .cable import SimCable
 from .balancer import Balancer
 from .guide import Driver, Guide
 from .measure import bending, deviation, length, point_to_polyline
@@ -30,14 +30,13 @@ from .measure import bending, deviation, length, point_to_polyline
 # else collides (the checker has already judged the rigid bodies), so the
 # arms follow their targets undisturbed.
 CABLE, ROBOT, TOOL, OBSTACLE, SLIDER, GUIDE = 1, 2, 4, 8, 16, 32
-MASKS = {CABLE: ROBOT | TOOL | OBSTACLE | GUIDE, ROBOT: CABLE, TOOL: CABLE, OBSTACLE: CABLE | SLIDER,
-         SLIDER: OBSTACLE, GUIDE: CABLE}
+MASKS = {CABLE: ROBOT | TOOL | OBSTACLE | GUIDE, ROBOT: CABLE, TOOL: CABLE, OBSTACLE: CABLE, SLIDER: 0,
+         GUIDE: CABLE}
 BORE_ESCAPE = 0.03         # m: a cable this far from the bore's centre has left it
 STRAIN_RELIEF_MASS = 0.03  # kg, the cable's first segment at T (the tool weighs 0.6 kg, a segment 2 g)
 BALANCER_RESERVE = 0.15    # m of cable simulated in the balancer beyond the plan's longest reach
 
 CABLE_COLOUR = (0.1, 0.1, 0.1, 1.0)
-HOLD_FORCE = 200.0         # N: the clamp of the slider on the cable
 JOINT_FORCE = 500.0        # N m: position control of every robot joint
 POSITION_GAIN = 0.3
 TOUCH_DISTANCE = 1e-3      # m: a contact point this close counts as touching
@@ -54,7 +53,7 @@ class SimSettings:
     tension: float = 10.0           # N, the balancer's constant pull
     link_length: float = 0.02       # m
     bending_probe: float = 0.05     # m along the cable from T to measure its direction
-    max_link_speed: float = 3.0     # m/s: beyond this the simulation has become unstable
+    max_link_speed: float = 5.0     # m/s: beyond this the simulation has become unstable (a falling cable reaches 3)
     max_tracking_error: float = 0.05  # rad between an arm's target and its simulated joints
 
     def validate(self):
@@ -92,12 +91,12 @@ def _jump_fault(result, i):
 
 
 class Replay:
-    def __init__(self, result: dict, settings: SimSettings | None = None, visuals: bool = False):
+    def __init__(self, result: dict, settings: SimSettings | None = None, visuals: bool = False, gui: bool = False):
         self.result, self.settings = result, settings or SimSettings()
         self.settings.validate()
         if not result["summary"]["success"] or not result["states"]:
             raise ValueError("the result is a planning failure: there is nothing to replay")
-        world = bullet_world(result, self_collision=False, visuals=visuals, movable=("tool", "slider"))
+        world = bullet_world(result, self_collision=False, visuals=visuals or gui, movable=("tool",), gui=gui)
         (self.p, self.client, self.robot, self.tool, self.slider, self.joints, self.names,
          self.bodies) = world
         p, c = self.p, self.client
@@ -117,9 +116,10 @@ class Replay:
         self.tool_driver = Driver(p, c, self.tool, np.asarray(result["states"][0]["tool_pose"], float))
         self.holding, self.tool_in_hand = None, None
         self._build_cable(visuals)
-        self.slider_arm, self.slider_hold, self.slider_in_hand = None, None, None
+        self.slider_arm, self.clamp, self.slider_in_hand = None, None, None
+        self.slider_mass = float(result["slider"].get("mass", DEFAULT_MASS["slider"])) if result.get("slider") else 0.0
         if self.uses_slider:
-            self._clamp_slider()
+            self._rest_slider()
         self.sim_time = 0.0
 
     # -- set-up ----------------------------------------------------------
@@ -153,28 +153,6 @@ class Replay:
         for j, value in zip(self.driven, self._targets(i)):
             self.p.resetJointState(self.robot, j, value, physicsClientId=self.client)
 
-    def _fix_to(self, parent, parent_link, child):
-        """A fixed constraint keeping `child` where it is now relative to the parent (no snap)."""
-        p, c = self.p, self.client
-        frame = self._com_frame(parent, parent_link)
-        relative = np.linalg.inv(frame) @ _pose(p, c, child)
-        hold = p.createConstraint(parent, parent_link, child, -1, p.JOINT_FIXED, [0, 0, 0],
-                                  relative[:3, 3].tolist(), [0, 0, 0],
-                                  parentFrameOrientation=quat(relative[:3, :3]), physicsClientId=c)
-        p.changeConstraint(hold, maxForce=HOLD_FORCE, physicsClientId=c)
-        return hold
-
-    def _com_frame(self, body, link):
-        """The frame constraints are expressed in: a link's centre of mass."""
-        p, c = self.p, self.client
-        if link == -1:
-            return _pose(p, c, body)
-        state = p.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=c)
-        frame = np.eye(4)
-        frame[:3, :3] = np.asarray(p.getMatrixFromQuaternion(state[1])).reshape(3, 3)
-        frame[:3, 3] = state[0]
-        return frame
-
     @property
     def uses_slider(self):
         return self.slider is not None and any(s.get("slider_arm") for s in self.result["states"])
@@ -188,9 +166,7 @@ class Replay:
             if reach > total:
                 raise SimFault(f"the plan needs {reach:.3f} m of cable out of the balancer, more than the "
                                f"cable's {total} m")
-            # Only the reserve the plan can use is simulated (PyBullet's
-            # 128-velocity limit makes a longer chain two bodies, and their
-            # joint inside the housing broke loose in our trials).
+            # Only the reserve the plan can use is simulated.
             simulated = min(total, reach + BALANCER_RESERVE)
             stored = simulated - length(planned)
             # Beyond the outlet the balancer's cable runs straight up into it.
@@ -199,7 +175,7 @@ class Replay:
             simulated = length(planned)
             layout = planned
         self.simulated_length = simulated
-        self.link_length = max(self.settings.link_length, simulated / PIECE_SEGMENTS * (1 + 1e-9))
+        self.link_length = self.settings.link_length
         self.cable = SimCable(p, c, layout, radius=float(self.result["cable"]["radius"]),
                               link_length=self.link_length, colour=CABLE_COLOUR if visuals else None,
                               first_mass=STRAIN_RELIEF_MASS)
@@ -217,8 +193,6 @@ class Replay:
             self.cable.pin_end_to_world(self.anchor)
         self.bore = self._guide(np.eye(4), radius) if self.uses_slider else None
         self.guides = {self.bore.body} if self.bore is not None else set()
-        if self.bore is not None:
-            self.bore.park(PARKED)
 
     def _guide(self, pose, radius):
         guide = Guide(self.p, self.client, pose, radius)
@@ -231,21 +205,24 @@ class Replay:
                 return np.asarray(s["slider_pose"], float)
         raise ValueError("the result holds the slider but never gives its pose")
 
+    def _rest_slider(self):
+        """Until a hand first takes it, the slider waits in its holder where
+        the plan first has it, the cable threaded through it."""
+        pose = self._first_slider_pose()
+        self.p.resetBasePositionAndOrientation(self.slider, pose[:3, 3].tolist(), quat(pose[:3, :3]),
+                                               physicsClientId=self.client)
+        self.bore.jump(pose)
+
     def _clamp_slider(self):
-        """The slider fixed on the cable where it is (at the start: where the plan first has it)."""
+        """A slider let go is clamped on the cable where it is: a weight on
+        the segment there, the body carried along with it. (A clamped body
+        with its own inertia made the light cable oscillate until it blew
+        up.)"""
         p, c = self.p, self.client
-        if self.slider_hold is None:        # the start
-            pose = self._first_slider_pose()
-            p.resetBasePositionAndOrientation(self.slider, pose[:3, 3].tolist(), quat(pose[:3, :3]),
-                                              physicsClientId=c)
-        body, link = self.cable.body_link(self.cable.segment_at(_pose(p, c, self.slider)[:3, 3]))
-        self.slider_hold = self._fix_to(body, link, self.slider)
+        k = self.cable.segment_at(_pose(p, c, self.slider)[:3, 3])
+        self.clamp = (k, np.linalg.inv(self.cable.segment_frame(k)) @ _pose(p, c, self.slider))
 
     # -- holding and letting go ------------------------------------------
-    def _remove(self, constraint):
-        if constraint is not None:
-            self.p.removeConstraint(constraint, physicsClientId=self.client)
-
     def _hand_touches_cable(self, arm, touches: bool):
         """The hand holding the slider guides the cable through it: the
         cable may rub on its fingers without a contact to report."""
@@ -274,8 +251,7 @@ class Replay:
             self.holding = arm
         arm = s.get("slider_arm") if self.uses_slider else None
         if arm and arm != self.slider_arm:
-            self._remove(self.slider_hold)
-            self.slider_hold = None
+            self.clamp = None
             self.slider_in_hand = np.linalg.inv(self._tcp_frame(arm)) @ _pose(self.p, self.client, self.slider)
             self.bore.jump(_pose(self.p, self.client, self.slider))
             self.slider_arm = arm
@@ -295,13 +271,19 @@ class Replay:
         if self.holding is not None:
             self.tool_driver.drive(self._tcp_frame(self.holding) @ self.tool_in_hand)
         if self.slider_arm is not None:
-            before = _pose(p, c, self.slider)[:3, 3]
             pose = self._tcp_frame(self.slider_arm) @ self.slider_in_hand
             p.resetBasePositionAndOrientation(self.slider, pose[:3, 3].tolist(), quat(pose[:3, :3]),
                                               physicsClientId=c)
-            p.resetBaseVelocity(self.slider, ((pose[:3, 3] - before) / self.settings.time_step).tolist(),
-                                [0.0, 0.0, 0.0], physicsClientId=c)
             self.bore.place(pose)
+        elif self.clamp is not None:
+            k, offset = self.clamp
+            frame = self.cable.segment_frame(k)
+            pose = frame @ offset
+            p.resetBasePositionAndOrientation(self.slider, pose[:3, 3].tolist(), quat(pose[:3, :3]),
+                                              physicsClientId=c)
+            body, link = self.cable.body_link(k)
+            p.applyExternalForce(body, link, [0.0, 0.0, -9.81 * self.slider_mass], frame[:3, 3].tolist(),
+                                 p.WORLD_FRAME, physicsClientId=c)
 
     # -- stepping ----------------------------------------------------------
     def _step(self, targets, velocities, contacts):
@@ -383,7 +365,8 @@ class Replay:
             "deviation_m": deviation(active, planned),
             "tail_gap_m": float(np.linalg.norm(active[0] - tail)),
             "cable_out_m": length(active),
-            "slider": "held" if self.slider_arm else ("clamped" if self.uses_slider else None),
+            "slider": ("held" if self.slider_arm else "clamped" if self.clamp is not None else
+                       "resting" if self.uses_slider else None),
             "max_link_speed": self._speed(active),
             "tracking_error_rad": self.joint_error(i),
         }
@@ -391,9 +374,20 @@ class Replay:
             row["balancer_pull_n"] = self.outlet.pull
         else:
             row["touches_table"] = bool(on_table)
-        if self.slider_arm is not None:
+        if self.slider_arm is not None or (self.uses_slider and self.clamp is None):
             row["bore_gap_m"] = float(point_to_polyline(self.bore.centre[None], active)[0])
+            row["bore_angle"] = self._bore_angle(active)
         return {k: (round(v, 9) if isinstance(v, float) else v) for k, v in row.items()}
+
+    def _bore_angle(self, active) -> float:
+        """Angle between the slider's bore and the simulated cable passing
+        through it (the cable's direction at its point nearest the bore)."""
+        mid = (active[:-1] + active[1:]) / 2
+        k = int(np.argmin(np.linalg.norm(mid - self.bore.centre, axis=1)))
+        direction = active[k + 1] - active[k]
+        axis = self.bore.pose[:3, 2]
+        cosine = abs(direction @ axis) / max(np.linalg.norm(direction), 1e-12)
+        return float(np.arccos(np.clip(cosine, 0.0, 1.0)))
 
     def check(self, row):
         i = row["index"]
@@ -455,6 +449,8 @@ class Replay:
             "max_planned_bending": max((r["planned_bending"] for r in rows), default=None),
             "max_tail_gap_m": max((r["tail_gap_m"] for r in rows), default=None),
             "max_bore_gap_m": max((r["bore_gap_m"] for r in held), default=None),
+            "max_bore_angle": max((r["bore_angle"] for r in held), default=None),
+            "max_deviation_while_held_m": max((r["deviation_m"] for r in held), default=None),
             "max_link_speed": max((r["max_link_speed"] for r in rows), default=None),
             "max_tracking_error_rad": max((r["tracking_error_rad"] for r in rows), default=None),
         }
@@ -483,20 +479,24 @@ REPORT_FORMAT = "tetherplan.sim/1"
 TIMING_KEYS = ("timing",)
 
 
-def simulate(result: dict, settings: SimSettings | None = None, progress=None, on_state=None,
-             visuals: bool = False, replay_hook=None) -> dict:
-    """Replay a result and return its report. A result that cannot be set
-    up (a cable too short for its balancer) is a report with a fault."""
+def simulate(result: dict, settings: SimSettings | None = None, *, progress=None, record=None, gui: bool = False,
+             replay_hook=None) -> dict:
+    """Replay a result and return its report. `record(replay)` is called
+    before the motion and returns a callback `on_state(i)` (e.g. rendering
+    frames). A result that cannot be set up (a cable too short for its
+    balancer) is a report with a fault."""
+    settings = settings or SimSettings()
     try:
-        replay = Replay(result, settings, visuals=visuals)
+        replay = Replay(result, settings, visuals=record is not None, gui=gui)
     except SimFault as exc:
         return {"format": REPORT_FORMAT, "planner": result.get("planner"), "cable_mode": result["cable"]["mode"],
-                "settings": asdict(settings or SimSettings()), "ok": False, "fault": str(exc),
+                "settings": asdict(settings), "ok": False, "fault": str(exc),
                 "max_deviation_m": None, "max_deviation_state": None, "totals": {"states_simulated": 0},
                 "states": [], "timing": {}}
     try:
         if replay_hook is not None:
             replay_hook(replay)
+        on_state = record(replay) if record is not None else None
         return replay.run(progress=progress, on_state=on_state)
     finally:
         replay.close()
