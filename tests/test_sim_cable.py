@@ -29,7 +29,7 @@ def test_a_pinned_chain_settles_into_the_catenary():
         assert abs(np.linalg.norm(np.diff(cable.points(), axis=0), axis=1).sum() - length) < 1e-3
         cable.pin_start_to_world(start)
         cable.pin_end_to_world(end)
-        assert len(cable.pieces) == 2  # 45 segments: a cable of more than one piece
+        assert len(cable.pieces) > 1  # 45 segments: a cable of several pieces
         for _ in range(4 * 240 - 24):
             p.stepSimulation(physicsClientId=client)
         before = cable.points()

@@ -42,19 +42,19 @@ POSITION_GAIN = 0.3
 TOUCH_DISTANCE = 1e-3      # m: a contact point this close counts as touching
 EXEMPT_AT_TAIL = 0.04      # m of cable from T that may touch the tool it leaves
 JUMP_FACTOR = 1.5          # a joint step this many resolutions long is a fault, not a motion
-SOLVER_ITERATIONS = 50     # PyBullet's default
 
 
 @dataclass
 class SimSettings:
     state_duration: float = 0.05    # s per state: 0.02 rad steps at 0.4 rad/s
-    time_step: float = 1.0 / 240.0  # s, PyBullet's default
+    time_step: float = 1.0 / 480.0  # s: at 1/240 a cable bent 130 degrees at the slider blew up
     settle: float = 1.0             # s at the first state before the motion starts
     tension: float = 10.0           # N, the balancer's constant pull
     link_length: float = 0.02       # m
     bending_probe: float = 0.05     # m along the cable from T to measure its direction
     max_link_speed: float = 5.0     # m/s: beyond this the simulation has become unstable (a falling cable reaches 3)
     max_tracking_error: float = 0.05  # rad between an arm's target and its simulated joints
+    solver_iterations: int = 50     # PyBullet's default
 
     def validate(self):
         for key, value in asdict(self).items():
@@ -102,7 +102,7 @@ class Replay:
         p, c = self.p, self.client
         p.setGravity(0, 0, -9.81, physicsClientId=c)
         p.setTimeStep(self.settings.time_step, physicsClientId=c)
-        p.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS, physicsClientId=c)
+        p.setPhysicsEngineParameter(numSolverIterations=int(self.settings.solver_iterations), physicsClientId=c)
         self.balancer = result["cable"]["mode"] == "balancer"
         self.anchor = np.asarray(result["cable"]["anchor"], float)
         self.tail = np.asarray(result["tool"]["tail"], float)
