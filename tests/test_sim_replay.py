@@ -119,3 +119,19 @@ def test_report_written_by_the_api(small_plan, tmp_path):
     cut["states"] = cut["states"][:30]
     report = simulate_result(cut, report=tmp_path / "r.json")
     assert json.loads((tmp_path / "r.json").read_text())["totals"] == report["totals"]
+
+
+@pytest.mark.xfail(strict=True, reason="fixed-end replays do not run yet: the plan's resting slider stands on the "
+                                       "tail with the cable folded back over it, and the simulated cable leaves "
+                                       "the slider's ring while settling (docs/simulation.md)")
+def test_fixed_end_replay_says_whether_the_cable_touched_the_box(tmp_path):
+    from test_planners import BOX, BOX_SIZE, FIXED_END
+
+    task = tmp_path / "box.yaml"
+    task.write_text(FIXED_END + f"obstacles:\n  - {{name: box, type: box, center: {BOX}, size: {BOX_SIZE}}}\n")
+    result = plan_task(task, "omms+cmms", quiet=True)
+    assert result["summary"]["success"], result["summary"]["failure_reason"]
+    report = simulate(result)
+    assert report["ok"], report["fault"]
+    assert report["cable_mode"] == "fixed" and "states_touching_table" in report["totals"]
+    assert "box" not in report["totals"]["contacts"]

@@ -7,11 +7,12 @@ driven at every step to where the grasp, taken when the hand closed, puts
 it (a rigid constraint to the hand left PyBullet's iterative solver, with a
 0.6 kg tool on one side and 2 g cable segments on the other, far from
 converged). A tool no hand holds stays where it was put; a slider no hand
-holds is clamped to the cable, a weight on the segment where it sits. The cable (cable.py) starts at T on the tool; with a balancer it runs
-out through an outlet at B, beyond which a constant force (the balancer's
-tension) pulls it in, so it pays out and retracts as T moves; without one
-its end is fixed at F. While a hand holds the slider the cable slides
-through its bore (guide.py)."""
+holds is clamped to the cable, a weight on the segment where it sits
+(before a hand first takes it, it waits threaded in its holder). The cable
+(cable.py) starts at T on the tool; with a balancer (balancer.py) it is
+held at B by a pin capped at the balancer's tension, so it pays out and
+winds in as T moves; without one its end is fixed at F. The cable slides
+through the slider's bore (guide.py)."""
 
 from __future__ import annotations
 
@@ -26,8 +27,8 @@ from .balancer import Balancer
 from .guide import Driver, Guide
 from .measure import bending, deviation, length, point_to_polyline
 
-# Collision groups: the cable touches robot, tool and obstacles; nothing
-# else collides (the checker has already judged the rigid bodies), so the
+# Collision groups: the cable touches robot, tool, obstacles and the bore's
+# ring; nothing else collides (the checker has already judged the rigid bodies), so the
 # arms follow their targets undisturbed.
 CABLE, ROBOT, TOOL, OBSTACLE, SLIDER, GUIDE = 1, 2, 4, 8, 16, 32
 MASKS = {CABLE: ROBOT | TOOL | OBSTACLE | GUIDE, ROBOT: CABLE, TOOL: CABLE, OBSTACLE: CABLE, SLIDER: 0,
