@@ -77,9 +77,10 @@ def _sim(args) -> int:
     print(f"{args.result}: simulated {t['states_simulated']} of {t['states']} states "
           f"({t['simulated_seconds']:.1f} s simulated, {report['timing'].get('realtime_factor')} x real time)")
     if report["max_deviation_m"] is not None:
+        held = t["max_deviation_while_held_m"]
         print(f"  largest deviation from the planned cable: {report['max_deviation_m']:.3f} m "
               f"(state {report['max_deviation_state']}); while the slider is held: "
-              f"{t['max_deviation_while_held_m'] if t['max_deviation_while_held_m'] is not None else '-'}")
+              f"{'-' if held is None else f'{held:.3f} m'}")
     contacts = ", ".join(f"{name} ({n} states)" for name, n in t["contacts"].items()) or "none"
     print(f"  cable contacts: {contacts}")
     for key, path in (("report", args.report), ("GIF", args.gif), ("MP4", args.mp4)):

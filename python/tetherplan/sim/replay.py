@@ -21,7 +21,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..bullet_world import DEFAULT_MASS, PARKED, bullet_world, quat
+from .. import _core
+from ..bullet_world import DEFAULT_MASS, PARKED, TABLE_TOP, bullet_world, quat
 from .cable import SimCable
 from .balancer import Balancer
 from .guide import Driver, Guide
@@ -35,6 +36,7 @@ MASKS = {CABLE: ROBOT | TOOL | OBSTACLE | GUIDE, ROBOT: CABLE, TOOL: CABLE, OBST
          GUIDE: CABLE}
 BORE_ESCAPE = 0.03         # m: a cable this far from the bore's centre has left it
 STRAIN_RELIEF_MASS = 0.03  # kg, the cable's first segment at T (the tool weighs 0.6 kg, a segment 2 g)
+BORE_EXIT = 0.03           # m the starting cable runs on past the resting slider before it turns
 BALANCER_RESERVE = 0.15    # m of cable simulated in the balancer beyond the plan's longest reach
 
 CABLE_COLOUR = (0.1, 0.1, 0.1, 1.0)
@@ -71,6 +73,12 @@ def _pose(p, client, body) -> np.ndarray:
     frame[:3, :3] = np.asarray(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
     frame[:3, 3] = pos
     return frame
+
+
+def _perpendicular(axis) -> np.ndarray:
+    helper = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
+    v = np.cross(axis, helper)
+    return v / np.linalg.norm(v)
 
 
 class SimFault(Exception):
@@ -160,7 +168,7 @@ class Replay:
 
     def _build_cable(self, visuals):
         p, c = self.p, self.client
-        planned = np.asarray(self.result["states"][0]["cable"], float)
+        planned = self._starting_cable()
         total = float(self.result["cable"]["length"])
         if self.balancer:
             reach = max(length(s["cable"]) for s in self.result["states"])
@@ -194,6 +202,36 @@ class Replay:
             self.cable.pin_end_to_world(self.anchor)
         self.bore = self._guide(np.eye(4), radius) if self.uses_slider else None
         self.guides = {self.bore.body} if self.bore is not None else set()
+
+    def _starting_cable(self) -> np.ndarray:
+        """The cable laid out at the start: with a balancer, the plan's first
+        polyline. With a fixed end, the whole cable: from T (and through the
+        resting slider, out of its bore along its axis and over its lip, as
+        a real cable leaves it, not folded at its centre where it slipped
+        out of the ring; the part falling back must not pass the ring too)
+        hanging to F with the length left, a catenary lying on the table
+        where it would sink (the planner's model; a plan without the slider
+        records the fixed-end cable as the straight T -> F)."""
+        planned = np.asarray(self.result["states"][0]["cable"], float)
+        if self.balancer:
+            return planned
+        head = planned[:1]
+        if self.uses_slider and len(planned) >= 3:
+            pose = self._first_slider_pose()
+            if np.linalg.norm(planned[1] - pose[:3, 3]) < 1e-6:
+                axis = pose[:3, 2] * np.sign(pose[:3, 2] @ (planned[1] - planned[0]) or 1.0)
+                side = planned[2] - planned[1]
+                side -= (side @ axis) * axis
+                side = side / np.linalg.norm(side) if np.linalg.norm(side) > 1e-9 else _perpendicular(axis)
+                exit_point = planned[1] + BORE_EXIT * axis
+                head = np.vstack([planned[:2], exit_point, exit_point + 2 * BORE_EXIT * side])
+        rest = float(self.result["cable"]["length"]) - length(head)
+        if rest <= np.linalg.norm(self.anchor - head[-1]) + 1e-6:
+            raise SimFault(f"state 0: the cable ({self.result['cable']['length']} m) does not reach its fixed end "
+                           f"{self.anchor.tolist()} through the resting slider")
+        floor = TABLE_TOP + float(self.result["cable"]["radius"]) + 1e-3
+        slack = np.asarray(_core.catenary(head[-1], self.anchor, rest, 40, floor), float)
+        return np.vstack([head, slack[1:]])
 
     def _guide(self, pose, radius):
         guide = Guide(self.p, self.client, pose, radius)
