@@ -376,6 +376,24 @@ PYBIND11_MODULE(_core, m) {
         const double* qp = jointVector(q, arm.dof(), "q");
         return penalized ? arm.penalizedManipulability(qp) : arm.manipulability(qp);
       }, py::arg("arm"), py::arg("q"), py::arg("penalized") = false)
+      .def("manipulability_batch", [](const RobotModel& self, const std::string& arm_name, const Array& qs,
+                                      bool penalized) {
+        const ArmChain& arm = self.arm(arm_name);
+        const int dof = arm.dof();
+        requireShape(qs, {-1, dof}, "qs");
+        const py::ssize_t n = qs.shape(0);
+        for (py::ssize_t i = 0; i < n * dof; ++i)
+          if (!std::isfinite(qs.data()[i])) throw std::invalid_argument("qs: NaN or inf in row " + std::to_string(i / dof));
+        Array out({n});
+        const double* q = qs.data();
+        double* m = out.mutable_data();
+        {
+          py::gil_scoped_release release;
+          for (py::ssize_t i = 0; i < n; ++i)
+            m[i] = penalized ? arm.penalizedManipulability(q + i * dof) : arm.manipulability(q + i * dof);
+        }
+        return out;
+      }, py::arg("arm"), py::arg("qs"), py::arg("penalized") = false)
       .def("link_poses", [](const RobotModel& self, const Array& q_full) {
         const int n = static_cast<int>(self.movableJointNames().size());
         const double* qp = jointVector(q_full, n, "q_full");

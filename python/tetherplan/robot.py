@@ -240,6 +240,11 @@ class Robot:
         q = check.joint_vector(q, self.dof(arm), "q")
         return float(self._model.manipulability(arm, q, bool(penalized)))
 
+    def manipulability_batch(self, arm: str, qs, penalized: bool = False) -> np.ndarray:
+        """(N,) manipulability of (N, dof) configurations in one core call."""
+        qs = check.joint_matrix(qs, self.dof(arm), "qs")
+        return np.asarray(self._model.manipulability_batch(arm, qs, bool(penalized)))
+
     def full_configuration(self, q_by_arm: dict[str, np.ndarray] | None = None,
                            joint_values: dict[str, float] | None = None) -> np.ndarray:
         """The vector of every movable URDF joint: fixed joints at their
