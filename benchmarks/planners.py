@@ -13,14 +13,9 @@ import time
 from pathlib import Path
 
 from tetherplan.check import check_result
+from tetherplan.paper import PAPER_TABLE_I, TASKS
 from tetherplan.planning import plan_task
 
-HERE = Path(__file__).resolve().parent
-PAPER_TABLE_I = {  # (max, mean) A_cc in degrees, SPEC §9
-    "omms+cmms": [(27.61, 6.06), (16.56, 2.89), (16.49, 2.20), (16.70, 2.31), (29.83, 6.02), (25.05, 4.48)],
-    "omms": [(42.43, 16.88), (44.59, 17.88), (45.0, 22.16), (44.96, 24.38), (44.12, 23.64), (43.89, 27.25)],
-    "handover": [(83.75, 27.14), (44.59, 14.21), (82.48, 19.95), (80.65, 23.55), (75.12, 26.95), (44.99, 18.74)],
-}
 STAGES = ("ik", "grasp_selection", "handover_search", "graph_search", "slider_grasp_ranking", "cmms_candidates",
           "cmms_connect", "rrt", "acc")
 COUNTS = ("ik_calls", "collision_checks", "rrt_queries")
@@ -28,7 +23,7 @@ COUNTS = ("ik_calls", "collision_checks", "rrt_queries")
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tasks", default=str(HERE / "paper" / "tasks"))
+    parser.add_argument("--tasks", default=str(TASKS))
     parser.add_argument("--planners", nargs="+", default=["omms+cmms", "omms", "handover"])
     parser.add_argument("--out", default="out/bench")
     args = parser.parse_args(argv)

@@ -3,7 +3,6 @@ O+C, and every result passes the independent checker; O+C keeps A_cc within
 the threshold and, on average, at least halves O's maximum (the paper's
 claim)."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,7 +10,7 @@ import pytest
 from tetherplan.check import check_result
 from tetherplan.planning import plan_task
 
-TASKS = Path(__file__).resolve().parents[1] / "benchmarks" / "paper" / "tasks"
+from tetherplan.paper import TASKS
 MAX_ACC = {}  # (planner, bench) -> max A_cc in degrees, filled by the tests below
 
 

@@ -6,7 +6,6 @@ import json
 import numpy as np
 import pytest
 
-import tetherplan as tp
 from tetherplan.cli import main
 from tetherplan.urdf_fk import UrdfReference
 from tetherplan.workspace import HAND_ORIENTATIONS, IK_ATTEMPTS, Box, reachability, sphere_radius

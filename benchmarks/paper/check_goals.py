@@ -3,7 +3,7 @@
 
 The OMMS needs ONE grasp of the tool that works at the start pose and at
 every goal of a task (with a balancer the tool cannot be put down to
-regrasp). For each task in benchmarks/paper/tasks this script computes, per
+regrasp). For each task in python/tetherplan/paper/tasks this script computes, per
 pose, which grasps of the right arm's grasp database are feasible:
 
 - IK: the TCP target ``tool_pose @ tcp_in_object[k]`` has a solution within
@@ -39,9 +39,9 @@ import numpy as np
 
 import tetherplan as tp
 from tetherplan.grasps import grasp_database
+from tetherplan.paper import GOALS, TASKS
 from tetherplan.task import load_goal_catalogue, load_task
 
-HERE = Path(__file__).resolve().parent
 MIN_SEPARATION = 0.08
 
 
@@ -160,8 +160,8 @@ def tip_direction(pose) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--tasks", type=Path, default=HERE / "tasks", help="folder of task YAML files")
-    ap.add_argument("--goals", type=Path, default=HERE / "goals.yaml", help="the goal catalogue")
+    ap.add_argument("--tasks", type=Path, default=TASKS, help="folder of task YAML files")
+    ap.add_argument("--goals", type=Path, default=GOALS, help="the goal catalogue")
     ap.add_argument("--min-common", type=int, default=5, help="fewest common grasps a task may have")
     ap.add_argument("--json", type=Path, help="also write the counts to this JSON file")
     args = ap.parse_args(argv)

@@ -113,6 +113,20 @@ def _workspace(args) -> int:
     return 0
 
 
+def _bench(args) -> int:
+    from tqdm import tqdm
+
+    from .paper.reproduce import PLANNERS, QUICK_BENCHMARKS, reproduce
+
+    count = (len(QUICK_BENCHMARKS) if args.quick else 6) * len(PLANNERS)
+    with tqdm(total=count, desc="bench paper", unit=" plan", disable=args.quiet or None, leave=False) as bar:
+        summary = reproduce(args.out, quick=args.quick, progress=bar.update)
+    out = Path(args.out)
+    print((out / "table1.md").read_text(), end="")
+    print(f"-> {out / 'table1.json'}, {out / 'table1.md'}, {out / 'fig8.png'} (Table II: not built yet)")
+    return 0 if all(r["check_ok"] is not False for r in summary["rows"]) else 1
+
+
 def _grasps(args) -> int:
     from .grasps import grasp_database
     from .robot import Robot
@@ -194,6 +208,16 @@ def build_parser() -> argparse.ArgumentParser:
     workspace.add_argument("--quick", action="store_true", help="a 0.1 m grid (a quick look, and the tests)")
     workspace.add_argument("--quiet", action="store_true", help="no progress display")
     workspace.set_defaults(run=_workspace)
+
+    bench = commands.add_parser("bench", help="reproduce the paper's experiments",
+                                description="`bench paper`: Table I (six benchmarks x O+C, O, H; max and mean A_cc "
+                                            "beside the paper's, reductions) and Fig. 8 into a folder. Table II is "
+                                            "not built yet.")
+    bench.add_argument("suite", choices=["paper"])
+    bench.add_argument("--out", default="out/paper", help="output folder (default: out/paper)")
+    bench.add_argument("--quick", action="store_true", help="benchmark 4 only (for the tests)")
+    bench.add_argument("--quiet", action="store_true", help="no progress display")
+    bench.set_defaults(run=_bench)
 
     grasps = commands.add_parser("grasps", help="build (or read from the cache) a grasp database",
                                  description="Report the count and spread of an object's grasps.")
