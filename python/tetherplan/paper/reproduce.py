@@ -72,8 +72,9 @@ def table1_markdown(rows, reduction) -> str:
     lines.append("")
     for key, value in reduction.items():
         ours = "-" if value["ours_mean"] is None else f"{100 * value['ours_mean']:.0f} %"
-        lines.append(f"Reduction of the maximum A_cc, O+C {key.replace('_', ' ')}: ours {ours} on average, "
-                     f"the paper {100 * value['paper_mean']:.0f} %.")
+        lines.append(f"Reduction of the maximum A_cc, O+C {key.replace('_', ' ')}: ours {ours} on average "
+                     f"(over the {len(value['ours_per_bench'])} benchmarks where both planned and the other's "
+                     f"maximum is above 0), the paper {100 * value['paper_mean']:.0f} %.")
     return "\n".join(lines) + "\n"
 
 
