@@ -10,11 +10,11 @@ import pytest
 import yaml
 
 import tetherplan as tp
+import tetherplan.paper
 from tetherplan.task import (BALANCER_ANCHOR, FIXED_ANCHOR, PLANNER_DEFAULTS, REST_HEIGHT, load_goal_catalogue,
                              load_task, task_from_dict)
 
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "benchmarks" / "paper"
+PAPER = Path(tetherplan.paper.__file__).resolve().parent
 TABLE_I = {"bench1": [1, 6, 3], "bench2": [2, 1, 3], "bench3": [3, 4, 5], "bench4": [4, 1, 5],
            "bench5": [7, 6, 2], "bench6": [5, 4, 1]}
 
