@@ -73,7 +73,7 @@ class SimCable:
         if first_mass is not None:
             self.masses[0] = max(self.masses[0], float(first_mass))
         self.count = len(lengths)
-        self.pieces, self.where, self.segment_by = [], [], {}
+        self.pieces, self.where = [], []
         for first in range(0, self.count, PIECE_SEGMENTS):
             last = min(first + PIECE_SEGMENTS, self.count)
             body = self._piece(points[first:last + 1], lengths[first:last], np.asarray(self.masses[first:last]),
@@ -81,7 +81,6 @@ class SimCable:
             self.pieces.append(body)
             for k in range(first, last):
                 self.where.append((body, k - first - 1))
-                self.segment_by[(body, k - first - 1)] = k
             if first > 0:
                 # The previous piece's end held to this piece's start.
                 before = self.where[first - 1]
