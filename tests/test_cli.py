@@ -5,14 +5,17 @@ import sys
 from tetherplan.cli import main
 
 
-def test_demo_writes_showcase(tmp_path, capsys):
-    assert main(["demo", "--out", str(tmp_path)]) == 0
-    report = json.loads((tmp_path / "kinematics_showcase.json").read_text())
-    assert set(report["arms"]) == {"right", "left"}
-    for data in report["arms"].values():
-        assert 0 < data["solved"] <= data["targets"]
-        assert sum(r["targets"] for r in data["by_orientation"]) == data["targets"]
-    assert "poses solved" in capsys.readouterr().out
+def test_demo_plans_checks_plots_and_animates(tmp_path, capsys):
+    assert main(["demo", "--quick", "--out", str(tmp_path)]) == 0
+    for planner in ("omms+cmms", "omms", "handover"):
+        result = json.loads((tmp_path / f"bench4-{planner}.json").read_text())
+        assert result["summary"]["success"]
+    assert (tmp_path / "bench4-acc.png").read_bytes()[:4] == b"\x89PNG"
+    assert (tmp_path / "bench4-omms+cmms.gif").read_bytes()[:3] == b"GIF"
+    report = json.loads((tmp_path / "bench4-omms+cmms-sim.json").read_text())
+    assert report["ok"] and report["totals"]["states_simulated"] == 150
+    out = capsys.readouterr().out
+    assert "max A_cc" in out and out.count(" ok ") == 3 and "results in" in out
 
 
 def test_demo_unknown_robot_is_a_clean_error(tmp_path, capsys):

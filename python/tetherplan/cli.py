@@ -12,12 +12,9 @@ PLANNERS = ("omms", "handover", "omms+cmms")
 
 
 def _demo(args) -> int:
-    from .robot import Robot
-    from .showcase import run_showcase
+    from .demo import run_demo
 
-    robot = Robot.load(args.robot)
-    run_showcase(robot, Path(args.out))
-    print(f"results in {Path(args.out).resolve()}")
+    run_demo(Path(args.out), robot=args.robot, quick=args.quick)
     return 0
 
 
@@ -154,12 +151,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = commands.add_parser(
         "demo", help="the main job on built-in defaults",
-        description="Run the built-in demonstration on the default robot and write its "
-                    "outputs to a folder. For now: IK for a set of tool-handling poses with "
-                    "both arms, a summary table and a JSON record.")
-    demo.add_argument("--robot", default="nextage",
-                      help="built-in robot name or robot description YAML (default: nextage)")
+        description="Plan the paper's benchmark 1 with O+C, O and H, check each result, print a short table "
+                    "and write the results, an A_cc plot and a GIF of the O+C plan replayed with a simulated "
+                    "cable to a folder.")
+    demo.add_argument("--robot", default="nextage", help="robot (the paper's benchmarks are NEXTAGE's)")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
+    demo.add_argument("--quick", action="store_true", help="benchmark 4 and a short replay (for the tests)")
     demo.set_defaults(run=_demo)
 
     plan = commands.add_parser("plan", help="plan a task file and write a result file",
