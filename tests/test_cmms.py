@@ -2,6 +2,8 @@
 triggered on purpose, and the connect stage (synchronisation, bridging,
 failures)."""
 
+import contextlib
+
 import numpy as np
 import pytest
 
@@ -117,6 +119,25 @@ def _connect(planned, candidates, **kw):
                    StageClock(), **kw), slider_in_tcp
 
 
+@contextlib.contextmanager
+def _held_in_scene(cell, task, plan, slider_in_tcp):
+    """The scene with the tool in the right hand, the slider in the left and
+    the cable on, as the synchronised states hold them; restored after."""
+    scene = cell.scene
+    gripper = cell.robot.gripper("left")
+    touch = list(gripper.finger_links + gripper.body_links)
+    scene.attach("tool", "right", plan.grasps[0].tool_in_tcp)
+    scene.attach("slider", "left", slider_in_tcp, touch)
+    scene.set_cable(ignore=["slider"] + touch)
+    try:
+        yield scene
+    finally:
+        scene.set_cable()
+        scene.detach("slider", cell.robot.home("right"), cell.robot.home("left"))
+        scene.detach("tool", cell.robot.home("right"), cell.robot.home("left"))
+        scene.move_object("tool", task.initial_tool_pose)
+
+
 def _assert_synchronised_and_valid(planned, path, slider_in_tcp):
     task, cell, plan, held, sg = planned
     assert path.q_right.shape == path.q_left.shape and len(path.source) == len(path.q_left)
@@ -126,19 +147,8 @@ def _assert_synchronised_and_valid(planned, path, slider_in_tcp):
     for q in (path.q_right, path.q_left):
         assert np.abs(np.diff(q, axis=0)).max() <= task.planner["resolution"] + 1e-12
     # Independent re-check of every synchronised state with tool, slider and cable.
-    scene = cell.scene
-    gripper = cell.robot.gripper("left")
-    touch = list(gripper.finger_links + gripper.body_links)
-    scene.attach("tool", "right", plan.grasps[0].tool_in_tcp)
-    scene.attach("slider", "left", slider_in_tcp, touch)
-    scene.set_cable(ignore=["slider"] + touch)
-    try:
+    with _held_in_scene(cell, task, plan, slider_in_tcp) as scene:
         ok, pairs = scene.check_path(path.q_right, path.q_left, path.cables)
-    finally:
-        scene.set_cable()
-        scene.detach("slider", cell.robot.home("right"), cell.robot.home("left"))
-        scene.detach("tool", cell.robot.home("right"), cell.robot.home("left"))
-        scene.move_object("tool", task.initial_tool_pose)
     assert ok.all(), [p for p in pairs if p][:3]
     assert path.acc.max() <= np.radians(30)
 
@@ -195,13 +205,7 @@ def test_timed_bridge_states_are_timed_valid_and_reproducible(planned):
     tools = np.array([s.tool_pose for s in held[first:last + 1]])
     q_from, q_to = c.q[first], c.q[last]
     slider_in_tcp = np.linalg.inv(grasp_database(cell.slider, cell.robot, "left").tcp_in_object[sg])
-    scene = cell.scene
-    gripper = cell.robot.gripper("left")
-    touch = list(gripper.finger_links + gripper.body_links)
-    scene.attach("tool", "right", plan.grasps[0].tool_in_tcp)
-    scene.attach("slider", "left", slider_in_tcp, touch)
-    scene.set_cable(ignore=["slider"] + touch)
-    try:
+    with _held_in_scene(cell, task, plan, slider_in_tcp) as scene:
         index, q, _ = timed_bridge(cell, "left", q_from, q_to, rights, tools, slider_in_tcp, np.radians(30),
                                    0.02, 2.0, 7)
         again = timed_bridge(cell, "left", q_from, q_to, rights, tools, slider_in_tcp, np.radians(30), 0.02, 2.0, 7)
@@ -216,16 +220,13 @@ def test_timed_bridge_states_are_timed_valid_and_reproducible(planned):
         normals = np.einsum("nij,j->ni", tools[index, :3, :3], cell.tool.tail_normal)
         out = (sliders - tails) / np.linalg.norm(sliders - tails, axis=1)[:, None]
         assert np.degrees(np.arccos(np.clip((out * normals).sum(axis=1), -1, 1))).max() <= 30 + 1e-9
-        with pytest.raises(PlanningError, match="goal is invalid"):
-            scene.add_sphere("on_goal", (cell.robot.fk("left", q_to) @ slider_in_tcp)[:3, 3], 0.03)
-            timed_bridge(cell, "left", q_from, q_to, rights, tools, slider_in_tcp, np.radians(30), 0.02, 2.0, 7)
-    finally:
-        if "on_goal" in scene.objects:
-            scene.remove("on_goal")
-        scene.set_cable()
-        scene.detach("slider", cell.robot.home("right"), cell.robot.home("left"))
-        scene.detach("tool", cell.robot.home("right"), cell.robot.home("left"))
-        scene.move_object("tool", task.initial_tool_pose)
+        try:
+            with pytest.raises(PlanningError, match="goal is invalid"):
+                scene.add_sphere("on_goal", (cell.robot.fk("left", q_to) @ slider_in_tcp)[:3, 3], 0.03)
+                timed_bridge(cell, "left", q_from, q_to, rights, tools, slider_in_tcp, np.radians(30), 0.02, 2.0, 7)
+        finally:
+            if "on_goal" in scene.objects:
+                scene.remove("on_goal")
 
 
 def test_cable_too_short_for_the_fixed_end_is_discarded(planned):

@@ -5,6 +5,7 @@ animation of the O+C plan replayed with a simulated cable, in one folder."""
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 from .errors import TaskError
@@ -33,13 +34,14 @@ def run_demo(out, robot: str = "nextage", quick: bool = False, say=print) -> Pat
     say(f"planning the paper's benchmark {bench} with {', '.join(LABELS[p] for p in PLANNERS)} ...")
     results, curves, lines = {}, {}, []
     for planner in PLANNERS:
+        started = time.perf_counter()
         result = plan_task(task_path(bench), planner, quiet=True)
+        seconds = time.perf_counter() - started
         path = write_result(result, out / f"bench{bench}-{planner}.json")
         s = result["summary"]
         check = check_result(result)
         results[planner] = result
         curves[(bench, planner)] = np.degrees([st["acc"] for st in result["states"]])
-        seconds = sum(s["planning_time"].values())
         if s["success"]:
             lines.append(f"{LABELS[planner]:<5}{'yes':<9}{s['max_acc_deg']:>10.2f}{s['mean_acc_deg']:>10.2f}"
                          f"{seconds:>10.1f}  {'ok' if check.ok else 'FAIL'}  {path.name}")

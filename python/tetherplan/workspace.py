@@ -30,6 +30,7 @@ REFERENCE = (0.40, 0.0, 1.45)          # the paper's reference point near the ba
 M_FRACTION, G_FRACTION = 0.8, 0.5
 MAX_RADIUS = 0.30                      # m, the largest sphere examined
 IK_ATTEMPTS = 20                       # restarts per target (unreachable cells cost this many)
+POINT_CHUNK = 64                       # points per IK batch of the slider grasps
 GRASP_SAMPLE = 64                      # slider grasps tried per point: evenly spread over the database
 
 
@@ -99,9 +100,9 @@ def column_ranking(both: np.ndarray, xs, ys):
 
 
 def slider_manipulability(robot: Robot, points: np.ndarray, grasps_tcp_in_slider: np.ndarray, arm: str = "left",
-                          progress=None, threads: int = 2, chunk: int = 64):
+                          progress=None, threads: int = 2, chunk: int | None = None):
     """(M, G) per point: the slider upright at each point, every grasp tried."""
-    n, k = len(points), len(grasps_tcp_in_slider)
+    n, k, chunk = len(points), len(grasps_tcp_in_slider), chunk or POINT_CHUNK
     slider = _poses(points, np.eye(3))
     chunks = [range(a, min(a + chunk, n)) for a in range(0, n, chunk)]
 
@@ -152,10 +153,7 @@ def analyse(robot: Robot, box: Box | None = None, progress=None) -> dict:
     ranking = column_ranking(both, xs, ys)
     database = grasp_database(load_object("slider"), robot, "left").tcp_in_object
     grasps = database[np.unique(np.linspace(0, len(database) - 1, min(GRASP_SAMPLE, len(database))).astype(int))]
-    # The sphere's grid: the reference point and every grid point within MAX_RADIUS of it.
-    offsets = np.arange(-MAX_RADIUS, MAX_RADIUS + 1e-9, box.step)
-    cube = np.stack(np.meshgrid(offsets, offsets, offsets, indexing="ij"), axis=-1).reshape(-1, 3)
-    cube = cube[np.linalg.norm(cube, axis=1) <= MAX_RADIUS + 1e-9] + np.asarray(REFERENCE)
+    cube = _sphere_grid(box)
     M, G = slider_manipulability(robot, cube, grasps, progress=progress)
     at_reference = int(np.argmin(np.linalg.norm(cube - np.asarray(REFERENCE), axis=1)))
     M_p, G_p = float(M[at_reference]), int(G[at_reference])
@@ -187,11 +185,18 @@ def analyse(robot: Robot, box: Box | None = None, progress=None) -> dict:
     }
 
 
+def _sphere_grid(box: Box) -> np.ndarray:
+    """The reference point and every grid point within MAX_RADIUS of it."""
+    offsets = np.arange(-MAX_RADIUS, MAX_RADIUS + 1e-9, box.step)
+    cube = np.stack(np.meshgrid(offsets, offsets, offsets, indexing="ij"), axis=-1).reshape(-1, 3)
+    return cube[np.linalg.norm(cube, axis=1) <= MAX_RADIUS + 1e-9] + np.asarray(REFERENCE)
+
+
 def jobs(robot: Robot, box: Box) -> int:
-    """Progress units of `analyse`: IK batches."""
+    """Progress units of `analyse`: its IK batches."""
     xs, ys, _ = box.axes()
-    cube = len(np.arange(-MAX_RADIUS, MAX_RADIUS + 1e-9, box.step)) ** 3 * 0.53   # sphere / cube
-    return len(robot.arms) * len(HAND_ORIENTATIONS) + int(np.ceil(cube / 64)) + int(np.ceil(len(xs) * len(ys) / 64))
+    chunks = lambda n: int(np.ceil(n / POINT_CHUNK))
+    return len(robot.arms) * len(HAND_ORIENTATIONS) + chunks(len(_sphere_grid(box))) + chunks(len(xs) * len(ys))
 
 
 def write_outputs(analysis: dict, out) -> Path:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..bullet_world import quat
+from ..scene import frame_along
 
 LINK_LENGTH = 0.02        # m, target length of one segment
 LINEAR_DENSITY = 0.08     # kg/m: a light power cable
@@ -40,14 +41,6 @@ def _resample(polyline: np.ndarray, link_length: float) -> np.ndarray:
     count = max(1, int(np.ceil(s[-1] / link_length - 1e-9)))
     t = np.linspace(0.0, s[-1], count + 1)
     return np.array([np.interp(t, s, polyline[:, k]) for k in range(3)]).T
-
-
-def _frame_along(direction: np.ndarray) -> np.ndarray:
-    z = direction / np.linalg.norm(direction)
-    helper = np.array([1.0, 0, 0]) if abs(z[0]) < 0.9 else np.array([0, 1.0, 0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
 
 
 def _frame(position, orientation, p) -> np.ndarray:
@@ -92,7 +85,7 @@ class SimCable:
 
     def _piece(self, points, lengths, mass, radius, colour):
         p, client = self.p, self.client
-        rotations = [_frame_along(b - a) for a, b in zip(points[:-1], points[1:])]
+        rotations = [frame_along(a, b - a)[:3, :3] for a, b in zip(points[:-1], points[1:])]
         half = lengths / 2
 
         def shape(k, centre_offset):

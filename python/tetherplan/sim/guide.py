@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..bullet_world import quat
+from .driver import Driver
 
 SIDES = 12
 ROD_RADIUS = 0.008       # m: a rounded lip; thin rods let a cable bent 100 degrees at the slider pop through
@@ -63,33 +64,3 @@ def _side_frame(angle: float) -> np.ndarray:
     tangent = np.array([-np.sin(angle), np.cos(angle), 0.0])
     radial = np.array([np.cos(angle), np.sin(angle), 0.0])
     return np.column_stack([radial, np.cross(tangent, radial), tangent])
-
-
-DRIVE_FORCE = 2000.0   # N: enough to carry a tool against the cable
-
-
-class Driver:
-    """Moves a body with a mass along given poses, by a fixed constraint to
-    the world whose target is updated every step: the solver gives it the
-    velocity of the motion (a body teleported by resetting its pose has
-    none, and its contacts and pins then fought the cable in our trials)."""
-
-    def __init__(self, p, client, body, pose):
-        self.p, self.client, self.body = p, client, body
-        pose = np.asarray(pose, float)
-        p.resetBasePositionAndOrientation(body, pose[:3, 3].tolist(), quat(pose[:3, :3]), physicsClientId=client)
-        self.constraint = p.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
-                                             pose[:3, 3].tolist(), childFrameOrientation=quat(pose[:3, :3]),
-                                             physicsClientId=client)
-        self.drive(pose)
-
-    def drive(self, pose) -> None:
-        self.p.changeConstraint(self.constraint, jointChildPivot=pose[:3, 3].tolist(),
-                                jointChildFrameOrientation=quat(pose[:3, :3]), maxForce=DRIVE_FORCE,
-                                physicsClientId=self.client)
-
-    def jump(self, pose) -> None:
-        self.p.resetBasePositionAndOrientation(self.body, pose[:3, 3].tolist(), quat(pose[:3, :3]),
-                                               physicsClientId=self.client)
-        self.p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
-        self.drive(pose)

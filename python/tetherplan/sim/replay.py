@@ -25,7 +25,9 @@ from .. import _core
 from ..bullet_world import DEFAULT_MASS, PARKED, TABLE_TOP, bullet_world, quat
 from .cable import SimCable
 from .balancer import Balancer
-from .guide import Driver, Guide
+from ..scene import frame_along
+from .driver import Driver
+from .guide import Guide
 from .measure import bending, deviation, length, point_to_polyline
 
 # Collision groups: the cable touches robot, tool, obstacles and the bore's
@@ -75,12 +77,6 @@ def _pose(p, client, body) -> np.ndarray:
     return frame
 
 
-def _perpendicular(axis) -> np.ndarray:
-    helper = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
-    v = np.cross(axis, helper)
-    return v / np.linalg.norm(v)
-
-
 class SimFault(Exception):
     """Something that stops the replay: the result cannot be simulated
     further, or the simulation no longer represents it."""
@@ -116,10 +112,11 @@ class Replay:
         self.anchor = np.asarray(result["cable"]["anchor"], float)
         self.tail = np.asarray(result["tool"]["tail"], float)
         self.tail_normal = np.asarray(result["tool"]["tail_normal"], float)
-        self.arm_joints = {arm: [self.joints[n] for n in names] for arm, names in result["robot"]["joint_names"].items()}
         self.tcp = {arm: self._link_index(name) for arm, name in result["robot"]["tcp_links"].items()}
         self.driven = [self.joints[n] for n in result["robot"]["joint_values"]]
-        self.base_values = np.array(list(result["robot"]["joint_values"].values()), float)
+        self.plan_targets = self._plan_targets()
+        self.uses_slider = self.slider is not None and any(s.get("slider_arm") for s in result["states"])
+        self._last_points = None
         self._set_groups()
         self._set_robot(0)
         self.tool_driver = Driver(p, c, self.tool, np.asarray(result["states"][0]["tool_pose"], float))
@@ -147,24 +144,25 @@ class Replay:
             if group is not None:
                 p.setCollisionFilterGroupMask(body, -1, group, MASKS[group], physicsClientId=c)
 
+    def _plan_targets(self) -> np.ndarray:
+        """(states, driven joints): every driven joint's value in every state
+        (the arms' from the states, the others at their fixed values)."""
+        robot = self.result["robot"]
+        column = {name: k for k, name in enumerate(robot["joint_values"])}
+        targets = np.tile(np.array(list(robot["joint_values"].values()), float), (len(self.result["states"]), 1))
+        for arm, names in robot["joint_names"].items():
+            targets[:, [column[n] for n in names]] = [s[f"q_{arm}"] for s in self.result["states"]]
+        return targets
+
     def _targets(self, i, fraction=1.0):
         """Joint targets for every driven joint, `fraction` of the way from state i-1 to i."""
-        states = self.result["states"]
-        values = dict(zip(self.result["robot"]["joint_values"], self.base_values))
-        for arm, names in self.result["robot"]["joint_names"].items():
-            q = np.asarray(states[i][f"q_{arm}"], float)
-            if i > 0 and fraction < 1.0:
-                q = (1 - fraction) * np.asarray(states[i - 1][f"q_{arm}"], float) + fraction * q
-            values.update(zip(names, q))
-        return [values[n] for n in self.result["robot"]["joint_values"]]
+        if i == 0 or fraction >= 1.0:
+            return self.plan_targets[i].tolist()
+        return ((1 - fraction) * self.plan_targets[i - 1] + fraction * self.plan_targets[i]).tolist()
 
     def _set_robot(self, i):
         for j, value in zip(self.driven, self._targets(i)):
             self.p.resetJointState(self.robot, j, value, physicsClientId=self.client)
-
-    @property
-    def uses_slider(self):
-        return self.slider is not None and any(s.get("slider_arm") for s in self.result["states"])
 
     def _build_cable(self, visuals):
         p, c = self.p, self.client
@@ -222,7 +220,7 @@ class Replay:
                 axis = pose[:3, 2] * np.sign(pose[:3, 2] @ (planned[1] - planned[0]) or 1.0)
                 side = planned[2] - planned[1]
                 side -= (side @ axis) * axis
-                side = side / np.linalg.norm(side) if np.linalg.norm(side) > 1e-9 else _perpendicular(axis)
+                side = side / np.linalg.norm(side) if np.linalg.norm(side) > 1e-9 else frame_along(np.zeros(3), axis)[:3, 0]
                 exit_point = planned[1] + BORE_EXIT * axis
                 head = np.vstack([planned[:2], exit_point, exit_point + 2 * BORE_EXIT * side])
         rest = float(self.result["cable"]["length"]) - length(head)
@@ -347,15 +345,7 @@ class Replay:
 
     def _move(self, i, contacts):
         steps = max(1, int(round(self.settings.state_duration / self.settings.time_step)))
-        states = self.result["states"]
-        velocity = {}
-        for arm in ("right", "left"):
-            key = f"q_{arm}"
-            velocity[arm] = (np.asarray(states[i][key]) - np.asarray(states[i - 1][key])) / self.settings.state_duration
-        speeds = dict(zip(self.result["robot"]["joint_values"], np.zeros(len(self.driven))))
-        for arm, names in self.result["robot"]["joint_names"].items():
-            speeds.update(zip(names, velocity[arm]))
-        velocities = [speeds[n] for n in self.result["robot"]["joint_values"]]
+        velocities = ((self.plan_targets[i] - self.plan_targets[i - 1]) / self.settings.state_duration).tolist()
         for k in range(1, steps + 1):
             self._step(self._targets(i, k / steps), velocities, contacts)
 
@@ -379,7 +369,7 @@ class Replay:
         """The fastest point of the cable out of the balancer over the last
         state (m/s); what is inside it floats, and does not count."""
         now = active[:-1] if self.outlet is not None else active
-        before = getattr(self, "_last_points", now)
+        before = now if self._last_points is None else self._last_points
         self._last_points = now
         common = min(len(before), len(now))
         return SimCable.speed(before[:common], now[:common], self.settings.state_duration)
