@@ -142,17 +142,24 @@ def sphere_radius(points, M, G, reference, M_p, G_p, step) -> float:
     return radius
 
 
-def analyse(robot: Robot, box: Box | None = None, progress=None) -> dict:
+def slider_grasp_sample(robot: Robot, arm: str = "left", count: int = GRASP_SAMPLE):
+    """(count, 4, 4) TCP-in-slider grasps spread evenly over the arm's slider
+    grasp database, and the database's size."""
     from .grasps import grasp_database
     from .tool import load_object
 
+    database = grasp_database(load_object("slider"), robot, arm).tcp_in_object
+    picked = np.unique(np.linspace(0, len(database) - 1, min(count, len(database))).astype(int))
+    return database[picked], int(len(database))
+
+
+def analyse(robot: Robot, box: Box | None = None, progress=None) -> dict:
     box = box or Box()
     xs, ys, zs = box.axes()
     reach = reachability(robot, box, progress)
     both = reach["right"] & reach["left"] if {"right", "left"} <= set(reach) else next(iter(reach.values()))
     ranking = column_ranking(both, xs, ys)
-    database = grasp_database(load_object("slider"), robot, "left").tcp_in_object
-    grasps = database[np.unique(np.linspace(0, len(database) - 1, min(GRASP_SAMPLE, len(database))).astype(int))]
+    grasps, database_size = slider_grasp_sample(robot)
     cube = _sphere_grid(box)
     M, G = slider_manipulability(robot, cube, grasps, progress=progress)
     at_reference = int(np.argmin(np.linalg.norm(cube - np.asarray(REFERENCE), axis=1)))
@@ -175,7 +182,7 @@ def analyse(robot: Robot, box: Box | None = None, progress=None) -> dict:
         "columns": [list(r) for r in ranking],
         "reference": list(REFERENCE),
         "slider_grasps": int(len(grasps)),
-        "slider_grasp_database": int(len(database)),
+        "slider_grasp_database": database_size,
         "M_p": M_p,
         "G_p": G_p,
         "sphere_radius": sphere_radius(cube, M, G, REFERENCE, M_p, G_p, box.step),
