@@ -1,14 +1,17 @@
-"""`tetherplan bench paper --quick`: Table I's files and their schema, the
-reductions computed from the rows, Fig. 8 written; the tasks ship with the
-package."""
+"""`tetherplan bench paper --quick`: Table I's and Table II's files and
+their schema, the reductions and the trial verdicts computed from the rows,
+Fig. 8 written; the boxes of Table II seeded and well placed; the tasks ship
+with the package."""
 
 import json
 
+import numpy as np
 import pytest
 
 from tetherplan.cli import main
-from tetherplan.paper import PAPER_TABLE_I, TASKS
+from tetherplan.paper import PAPER_TABLE_I, TASKS, table2
 from tetherplan.paper.reproduce import reductions
+from tetherplan.task import load_task
 
 
 @pytest.fixture(autouse=True)
@@ -21,7 +24,7 @@ def test_the_six_tasks_ship_with_the_package():
 
 
 def test_quick_table1_and_fig8(tmp_path, capsys):
-    assert main(["bench", "paper", "--quick", "--out", str(tmp_path), "--quiet"]) == 0
+    assert main(["bench", "paper", "--quick", "--tables", "1", "--out", str(tmp_path), "--quiet"]) == 0
     data = json.loads((tmp_path / "table1.json").read_text())
     rows = data["rows"]
     assert {(r["bench"], r["planner"]) for r in rows} == {(4, "omms+cmms"), (4, "omms"), (4, "handover")}
@@ -43,3 +46,52 @@ def test_reductions_by_hand():
     assert r["vs_O"]["ours_mean"] == pytest.approx(0.75)
     assert r["vs_H"]["ours_mean"] is None
     assert r["vs_O"]["paper_mean"] == pytest.approx(1 - 27.61 / 42.43)
+
+
+def test_quick_table2(tmp_path, capsys):
+    """One trial: both planners plan it, both results pass the checker, both
+    are replayed, and the counts in table2.json follow from the rows."""
+    assert main(["bench", "paper", "--quick", "--tables", "2", "--out", str(tmp_path), "--quiet"]) == 0
+    data = json.loads((tmp_path / "table2.json").read_text())
+    assert data["format"] == "tetherplan.table2/1" and data["quick"] and data["seed"] == table2.SEED
+    assert data["paper"] == table2.PAPER_TABLE_II
+    rows = data["trials"]
+    assert [(r["trial"], r["planner"]) for r in rows] == [(1, "omms"), (1, "omms+cmms")]
+    for r in rows:
+        assert r["planned"] and r["check_ok"], r["failure_reason"]
+        assert r["sim_states"] <= r["states"] and r["sim_states_touching_box"] >= 0
+        result = json.loads((tmp_path / "table2" / f"trial01-{r['planner']}.json").read_text())
+        assert len(result["states"]) == r["states"]
+        assert r["model_states_touching_box"] == table2.model_touches(result, r["box"])
+    for planner in ("omms", "omms+cmms"):
+        entry = data[planner]
+        verdict = table2.judge(next(r for r in rows if r["planner"] == planner))
+        assert entry["success"] == verdict["success"] and entry["collisions"] == verdict["collision"]
+        assert entry["model_collisions"] == verdict["model_collision"]
+    assert data["omms+cmms"]["mean_acc_deg"] == pytest.approx(rows[1]["mean_acc_deg"])
+    task = load_task(tmp_path / "table2" / "trial01.yaml")
+    assert task.cable.mode == "fixed" and [o["name"] for o in task.obstacles] == ["box"]
+    table = (tmp_path / "table2.md").read_text()
+    assert "| O+C |" in table and "7 / 3" in table
+
+
+def test_table2_boxes_are_seeded_on_the_table_and_clear_at_rest():
+    boxes = table2.sample_boxes(4)
+    assert boxes == table2.sample_boxes(4)
+    assert boxes != table2.sample_boxes(4, seed=table2.SEED + 1)
+    cable, tool, _, _ = table2._start_geometry()
+    for b in boxes:
+        assert table2.on_table(b)
+        assert b["center"][2] - b["size"][2] / 2 == pytest.approx(0.897, abs=1e-4)
+        assert table2.box_distance(cable, b).min() > table2.START_CLEARANCE
+
+
+def test_box_distance_and_on_table_by_hand():
+    box = {"center": [0.5, 0.0, 1.0], "size": [0.2, 0.1, 0.1], "yaw": np.pi / 2}
+    # Turned a quarter turn, the box is 0.1 deep in x and 0.2 wide in y.
+    points = [[0.5, 0.0, 1.0], [0.5, 0.15, 1.0], [0.6, 0.0, 1.0], [0.5, 0.1, 1.1]]
+    np.testing.assert_allclose(table2.box_distance(points, box), [0.0, 0.05, 0.05, 0.05], atol=1e-12)
+    assert table2.on_table({"center": [0.5, 0.0, 0.95], "size": [0.1, 0.1, 0.1], "yaw": 0.0})
+    # 0.05 from the table's far edge (x = 0.79): square it fits, turned 45 degrees its corner is over.
+    assert table2.on_table({"center": [0.74, 0.0, 0.95], "size": [0.1, 0.1, 0.1], "yaw": 0.0})
+    assert not table2.on_table({"center": [0.74, 0.0, 0.95], "size": [0.1, 0.1, 0.1], "yaw": np.pi / 4})

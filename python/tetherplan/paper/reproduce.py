@@ -1,8 +1,8 @@
 """`tetherplan bench paper`: the paper's Table I (the six benchmarks with
 O+C, O and H, max and mean A_cc, beside the paper's figures, with the
-reductions) and Fig. 8 (A_cc against the state index), from one command.
-Every plan is seeded (the task's seed), so a rerun gives the same numbers
-apart from the planning times. Table II is not built yet."""
+reductions) and Fig. 8 (A_cc against the state index), from one command
+(Table II is table2.py). Every plan is seeded (the task's seed), so a rerun
+gives the same numbers apart from the planning times."""
 
 from __future__ import annotations
 
