@@ -240,3 +240,35 @@ def test_cable_too_short_for_the_fixed_end_is_discarded(planned):
     c = slider_candidates(roomy, held[:5], plan.grasps[0], "left", slider_grasp=sg)
     assert not (c.verdict == 5).any() and c.cables.shape == (5, 13, 3)
     np.testing.assert_allclose(c.cables[:, -1], np.repeat([[0.30, 0.40, 0.907]], 5, axis=0))
+
+
+def test_connect_refuses_a_straight_slider_motion_the_fixed_cable_cannot_follow(planned):
+    """Between two kept placements the slider arm may move straight; with a
+    fixed end every state of that motion must leave cable enough for
+    T -> S -> F, else the laid motion is refused (and a timed bridge, which
+    checks this in the core, is tried instead)."""
+    import dataclasses
+
+    from tetherplan.cmms_connect import _Connector
+    from tetherplan.grasps import grasp_database
+    from tetherplan.plan_types import StageClock
+
+    task, cell, plan, held, sg = planned
+    c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
+    slider_in_tcp = np.linalg.inv(grasp_database(cell.slider, cell.robot, "left").tcp_in_object[sg])
+    kept = np.flatnonzero(c.kept)[:10]
+    right = np.array([held[i].q_right for i in kept])
+    anchor = np.array([0.30, 0.40, 0.907])
+    tails = np.einsum("nij,j->ni", np.array([held[i].tool_pose for i in kept])[:, :3, :3], cell.tool.tail) + \
+        np.array([held[i].tool_pose for i in kept])[:, :3, 3]
+    sliders = (cell.robot.fk_batch("left", c.q[kept]) @ slider_in_tcp)[:, :3, 3]
+    needed = np.linalg.norm(sliders - tails, axis=1) + np.linalg.norm(anchor - sliders, axis=1)
+    # A cable long enough for the first five states and too short for the others.
+    length = float(np.sort(needed)[4]) + 1e-9
+    fixed = dataclasses.replace(cell, cable_mode="fixed", anchor=anchor, cable_length=length)
+    connector = _Connector(fixed, held, plan.grasps[0], "left", slider_in_tcp, task, StageClock())
+    with _held_in_scene(fixed, task, plan, slider_in_tcp):
+        ok, pairs = connector.valid(right, c.q[kept], kept)
+    too_short = np.array([("cable", "too short to reach the fixed end") in p for p in pairs])
+    np.testing.assert_array_equal(too_short, needed > length)
+    assert too_short.sum() == 5 and not np.asarray(ok)[too_short].any()
