@@ -142,7 +142,7 @@ def test_cmms_plan_holds_the_cable_behind_the_tool(tmp_path):
 
 
 FIXED_END = SMALL.replace("seed: 3", """seed: 3
-cable: {mode: fixed, length: 1.0, anchor: [0.30, 0.40, 0.907]}""")
+cable: {mode: fixed, length: 0.95, anchor: [0.30, 0.40, 0.907]}""")
 BOX = [0.32, 0.12, 0.927]
 BOX_SIZE = [0.08, 0.08, 0.06]
 

@@ -122,7 +122,7 @@ def test_report_written_by_the_api(small_plan, tmp_path):
 
 
 def test_fixed_end_replay_says_whether_the_cable_touched_the_box(tmp_path):
-    """The balancer-less case: the whole 1 m cable is laid out (not the
+    """The balancer-less case: the whole cable is laid out (not the
     plan's shorter modelled polyline), lies on the table, and every contact
     with the box is in the report."""
     from test_planners import BOX, BOX_SIZE, FIXED_END
@@ -142,5 +142,5 @@ def test_fixed_end_replay_says_whether_the_cable_touched_the_box(tmp_path):
     assert report["totals"]["contacts"].get("box", 0) == touched
     assert max(r["tail_gap_m"] for r in rows) < 0.005
     assert max(r["max_link_speed"] for r in rows) < 3.0   # no faster than a falling cable
-    # The simulated cable is the task's 1 m (its joints do not stretch).
-    assert abs(max(r["cable_out_m"] for r in rows) - 1.0) < 0.02
+    # The simulated cable is the task's whole length (its joints do not stretch).
+    assert abs(max(r["cable_out_m"] for r in rows) - result["cable"]["length"]) < 0.02

@@ -22,6 +22,64 @@ double solveSinhRatio(double ratio) {
   return 0.5 * (lo + hi);
 }
 
+// A cable hanging from height h above the floor that touches down with no
+// slope and lies on: the catenary with its vertex at the touch-down point,
+// parameter a, has hanging length s = sqrt(h^2 + 2 a h) over the horizontal
+// x = a asinh(s / a). Its excess s - x over the horizontal falls from h
+// (a -> 0: straight down) to 0 (a -> inf: flat), so bisect (in log a) for
+// the excess the cable's length leaves. Returns a.
+double solveTouchdown(double h, double excess) {
+  const auto gap = [h](double a) {
+    const double s = std::sqrt(h * h + 2.0 * a * h);
+    return s - a * std::asinh(s / a);
+  };
+  double lo = 1e-9 * h, hi = h;
+  while (gap(hi) > excess) hi *= 2.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-13 * hi; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    if (gap(mid) > excess) lo = mid; else hi = mid;
+  }
+  return std::sqrt(lo * hi);
+}
+
+// The cable of `length` from `from` (above the floor) to `to` (on it) that
+// would sag below the floor: hanging from `from` to where it touches down,
+// then lying straight to `to`, so that it keeps its length. Cable beyond
+// what hangs straight down and lies straight to `to` (excess above the
+// height) has no shape we can know; it is drawn straight down, then along
+// the floor, and that extra is left out.
+std::vector<Eigen::Vector3d> touchingDown(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double length,
+                                          int points, double floor_z, double span) {
+  const double h = from.z() - floor_z;
+  // The end may sit up to the margin above the floor: the last stretch
+  // rises to it, which takes at most that much more cable.
+  const double excess = length - span - std::max(to.z() - floor_z, 0.0);
+  double a = 0.0, x = 0.0;
+  const bool hangs = excess < h;
+  if (hangs) {
+    a = solveTouchdown(h, excess);
+    x = std::min(a * std::asinh(std::sqrt(h * h + 2.0 * a * h) / a), span);
+  }
+  std::vector<Eigen::Vector3d> out(points);
+  const Eigen::Vector3d chord = to - from;
+  for (int k = 0; k < points; ++k) {
+    const double t = static_cast<double>(k) / (points - 1);
+    const double u = t * span;   // horizontal distance from `from`
+    Eigen::Vector3d p = from + t * chord;
+    if (k == 0) {
+      p = from;
+    } else if (k == points - 1) {
+      p = to;
+    } else if (hangs && u < x) {
+      p.z() = floor_z + a * (std::cosh((x - u) / a) - 1.0);
+    } else {
+      p.z() = floor_z;   // lying; the last point rises to `to`, at most the margin above the floor
+    }
+    out[k] = p;
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> catenary(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double length,
@@ -44,6 +102,10 @@ std::vector<Eigen::Vector3d> catenary(const Eigen::Vector3d& from, const Eigen::
     // offset that puts the curve through `from`.
     vertex = 0.5 * span - a * std::atanh(rise / length);
     offset = from.z() - a * std::cosh(-vertex / a);
+    // Sagging below the floor between the ends: it lies there instead, its
+    // length kept (clipping the curve at the floor would lose cable).
+    if (vertex > 0.0 && vertex < span && a + offset < floor_z && from.z() > floor_z && to.z() <= floor_z + 0.02)
+      return touchingDown(from, to, length, points, floor_z, span);
   }
   for (int k = 0; k < points; ++k) {
     const double t = static_cast<double>(k) / (points - 1);

@@ -56,6 +56,36 @@ TEST(CableShape, TautCableIsStraightAndTheFloorHoldsItUp) {
   EXPECT_GT(on_floor, 3);
 }
 
+TEST(CableShape, ASlackCableTouchesDownAndLiesOnKeepingItsLength) {
+  // From 0.5 above the floor to a point on it 1.0 away, 1.3 of cable: it
+  // hangs to the floor and lies on to the end. Independently of the code's
+  // bisection: the hanging part is a catenary with its vertex on the floor,
+  // s - x = 0.3 and a (cosh(x / a) - 1) = 0.5, solved here by Newton's
+  // method on a; the touch-down is x from the start.
+  const double h = 0.5, excess = 0.3;
+  double a = 0.3;
+  for (int i = 0; i < 100; ++i) {
+    const auto g = [h](double b) { const double s = std::sqrt(h * h + 2 * b * h); return s - b * std::asinh(s / b); };
+    const double d = 1e-7 * a;
+    a -= (g(a) - excess) / ((g(a + d) - g(a - d)) / (2 * d));
+  }
+  const double x = a * std::acosh(1.0 + h / a);
+  const Eigen::Vector3d from(0, 0, 1.4), to(1.0, 0, 0.9);
+  const auto curve = catenary(from, to, 1.3, 2001, 0.9);
+  EXPECT_EQ((curve.front() - from).norm(), 0.0);
+  EXPECT_EQ((curve.back() - to).norm(), 0.0);
+  EXPECT_NEAR(polylineLength(curve), 1.3, 1e-4);
+  for (const auto& p : curve) {
+    EXPECT_GE(p.z(), 0.9 - 1e-12);
+    const double expected = p.x() < x ? 0.9 + a * (std::cosh((x - p.x()) / a) - 1.0) : 0.9;
+    EXPECT_NEAR(p.z(), expected, 1e-6) << "at x = " << p.x();
+  }
+  // Clipped at the floor instead, the curve would have lost cable: the old
+  // free catenary between the ends dips below the floor.
+  EXPECT_GT(x, 0.1);
+  EXPECT_LT(x, 1.0);
+}
+
 TEST(CableShape, ThroughSliderBalancerAndFixedEnd) {
   const Eigen::Vector3d tail(0.45, 0, 1.3), slider(0.45, 0, 1.42), anchor(0.19, -0.45, 0.907);
   CableShapeOptions balancer;
