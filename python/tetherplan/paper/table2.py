@@ -31,9 +31,21 @@ from . import GOALS
 SEED = 7                       # the box positions
 TRIALS = 10
 QUICK_TRIALS = 1
-# 1.0 m: 0.1 m of slack beyond the resting slider's straight line to F (the
-# default 1.5 m would hang from the slider straight down past the tool).
-CABLE_LENGTH = 1.0
+# F: the table's far right corner. From the near corners (the default F)
+# the cable to the resting slider crosses the arm on that side.
+FIXED_END = [0.79, -0.45, 0.907]
+# 1.1 m: about 0.1 m more than the resting slider's straight line to F
+# needs, the least the simulated cable laid out of the slider's bore and
+# over its lip reaches F with (the default 1.5 m would hang from the slider
+# straight down past the tool).
+CABLE_LENGTH = 1.1
+# The planner models the cable beyond the held slider as the straight line
+# to F, as the paper did for this experiment: with the length kept, the
+# catenary of the slack hangs steeply from the resting slider past the
+# right hand and O+C refuses most starts; the straight line is what the
+# paper's planner avoided obstacles with, and the replay judges the real
+# cable either way.
+SLACK_MODEL = "straight"
 GOAL_NUMBERS = (1, 3)          # tip down and low, then tip left: the slack cable sweeps the table
 BOX_SIDE = (0.06, 0.12)        # m, each horizontal side
 BOX_HEIGHT = (0.05, 0.10)      # m
@@ -53,11 +65,12 @@ def catalogue_goals(numbers=GOAL_NUMBERS) -> list[dict]:
 
 
 def task_text(index: int, box: dict | None) -> str:
-    """A trial's task file: balancer-less with the defaults (F at the
-    table's corner, 1.5 m of cable), the two goals inline, the box."""
+    """A trial's task file: balancer-less (F, the cable's length and
+    model above), the two goals inline, the box."""
     body = {"format": "tetherplan.task/1", "name": f"table2-trial{index:02d}",
             "description": "Table II trial: balancer-less, a box at a seeded random place",
-            "cable": {"mode": "fixed", "length": CABLE_LENGTH}, "goals": catalogue_goals(), "seed": index}
+            "cable": {"mode": "fixed", "anchor": FIXED_END, "length": CABLE_LENGTH, "slack_model": SLACK_MODEL},
+            "goals": catalogue_goals(), "seed": index}
     if box is not None:
         body["obstacles"] = [{"name": "box", "type": "box", "center": box["center"], "size": box["size"],
                               "yaw": box["yaw"]}]
