@@ -34,7 +34,7 @@ double solveTouchdown(double h, double excess) {
     return s - a * std::asinh(s / a);
   };
   double lo = 1e-9 * h, hi = h;
-  while (gap(hi) > excess) hi *= 2.0;
+  for (int i = 0; i < 200 && gap(hi) > excess; ++i) hi *= 2.0;
   for (int i = 0; i < 200 && hi - lo > 1e-13 * hi; ++i) {
     const double mid = std::sqrt(lo * hi);
     if (gap(mid) > excess) lo = mid; else hi = mid;
@@ -55,7 +55,8 @@ std::vector<Eigen::Vector3d> touchingDown(const Eigen::Vector3d& from, const Eig
   // rises to it, which takes at most that much more cable.
   const double excess = length - span - std::max(to.z() - floor_z, 0.0);
   double a = 0.0, x = 0.0;
-  const bool hangs = excess < h;
+  // With no excess it lies flat all the way (only when `from` is barely off the floor).
+  const bool hangs = excess > 1e-12 && excess < h;
   if (hangs) {
     a = solveTouchdown(h, excess);
     x = std::min(a * std::asinh(std::sqrt(h * h + 2.0 * a * h) / a), span);

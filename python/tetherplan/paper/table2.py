@@ -1,9 +1,9 @@
 """The paper's Table II: the balancer-less cable kept off a box. The cable's
-far end is fixed at the table's corner F; the tool starts standing at its
+far end is fixed at a corner F of the table; the tool starts standing at its
 rest pose and visits two goals; a box stands at a seeded random place on
 the table. O and O+C plan each trial; each plan is judged twice, by the
 planner's own cable model (the polylines in the result: straight T -> F
-for O, T -> S -> catenary for O+C) and by the PyBullet replay with the
+for O, T -> S -> F straight for O+C) and by the PyBullet replay with the
 simulated cable (did any cable segment touch the box?). The paper judged
 O's cable by execution only, since no straight line models a slack cable.
 
