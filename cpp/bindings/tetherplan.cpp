@@ -882,4 +882,17 @@ PYBIND11_MODULE(_core, m) {
     }
     return out;
   }, py::arg("tails"), py::arg("sliders"), py::arg("anchor"), py::arg("options"));
+  m.def("cables_reach", [](const Array& tails, const Array& sliders, const Array& anchor,
+                           const CableShapeOptions& options) {
+    requireShape(tails, {-1, 3}, "tails");
+    const py::ssize_t n = tails.shape(0);
+    requireShape(sliders, {n, 3}, "sliders");
+    const Eigen::Vector3d f(jointVector(anchor, 3, "anchor"));
+    py::array_t<bool> out(n);
+    for (py::ssize_t i = 0; i < n; ++i)
+      out.mutable_data()[i] = cableReaches(Eigen::Vector3d(tails.data() + 3 * i),
+                                           Eigen::Vector3d(sliders.data() + 3 * i), f, options);
+    return out;
+  }, py::arg("tails"), py::arg("sliders"), py::arg("anchor"), py::arg("options"),
+     "Per state, whether the cable runs T -> S -> anchor at all (always with a balancer).");
 }

@@ -9,6 +9,10 @@ namespace tetherplan {
 
 namespace {
 
+// A far end this close above the floor is on it (F on the table top, a few
+// millimetres above the cable's floor height): the cable may lie up to it.
+constexpr double kOnTheFloor = 0.02;
+
 // x > 0 with sinh(x) / x = ratio (ratio > 1). sinh(x)/x grows monotonically
 // from 1, so bracket and bisect: robust for ratios near 1 (almost taut) and
 // large ones (very slack) alike.
@@ -105,7 +109,7 @@ std::vector<Eigen::Vector3d> catenary(const Eigen::Vector3d& from, const Eigen::
     offset = from.z() - a * std::cosh(-vertex / a);
     // Sagging below the floor between the ends: it lies there instead, its
     // length kept (clipping the curve at the floor would lose cable).
-    if (vertex > 0.0 && vertex < span && a + offset < floor_z && from.z() > floor_z && to.z() <= floor_z + 0.02)
+    if (vertex > 0.0 && vertex < span && a + offset < floor_z && from.z() > floor_z && to.z() <= floor_z + kOnTheFloor)
       return touchingDown(from, to, length, points, floor_z, span);
   }
   for (int k = 0; k < points; ++k) {

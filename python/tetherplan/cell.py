@@ -73,6 +73,13 @@ class WorkCell:
                                                       np.asarray(sliders, float).reshape(-1, 3), self.anchor,
                                                       self.cable_shape))
 
+    def cables_reach(self, tails: np.ndarray, sliders: np.ndarray) -> np.ndarray:
+        """(N,) whether the cable is long enough for T -> S -> anchor (always
+        with a balancer), the rule the candidates and timed bridges apply."""
+        return np.asarray(_core.cables_reach(np.asarray(tails, float).reshape(-1, 3),
+                                             np.asarray(sliders, float).reshape(-1, 3), self.anchor,
+                                             self.cable_shape))
+
     def tail_world(self, tool_pose: np.ndarray) -> np.ndarray:
         return tool_pose[:3, :3] @ self.tool.tail + tool_pose[:3, 3]
 

@@ -80,17 +80,13 @@ class _Connector:
         cables = self.cables(source, left)
         ok, pairs = scene.check_path(right, left, cables)
         self.clock.count("collision_checks", len(right))
-        if self.cell.cable_mode == "fixed":
-            # A slider moved away from T takes cable from beyond it: past the
-            # cable's length the modelled shape would be longer than the cable
-            # (the candidates and the timed bridges refuse this in the core).
-            needed = (np.linalg.norm(cables[:, 1] - cables[:, 0], axis=1)
-                      + np.linalg.norm(self.cell.anchor - cables[:, 1], axis=1))
-            short = needed > self.cell.cable_length
-            if short.any():
-                ok = np.asarray(ok) & ~short
-                pairs = [list(p) + ([("cable", "too short to reach the fixed end")] if s else [])
-                         for p, s in zip(pairs, short)]
+        # A slider moved away from T takes cable from beyond it: past the
+        # cable's length the modelled shape would be longer than the cable.
+        short = ~self.cell.cables_reach(cables[:, 0], cables[:, 1])
+        if short.any():
+            ok = np.asarray(ok) & ~short
+            pairs = [list(p) + ([("cable", "too short to reach the fixed end")] if s else [])
+                     for p, s in zip(pairs, short)]
         return ok, pairs
 
 

@@ -154,7 +154,7 @@ def sample_boxes(count: int, seed: int = SEED) -> list[dict]:
     return boxes
 
 
-def run_trial(index: int, box: dict, folder: Path, simulate_plans: bool = True) -> list[dict]:
+def run_trial(index: int, box: dict, folder: Path) -> list[dict]:
     """Plan the trial with O and O+C, check, judge by the model and replay."""
     from ..check import check_result
     from ..planning import plan_task
@@ -176,12 +176,10 @@ def run_trial(index: int, box: dict, folder: Path, simulate_plans: bool = True) 
             write_result(result, folder / f"trial{index:02d}-{planner}.json")
             row["check_ok"] = check_result(result).ok
             row["model_states_touching_box"] = model_touches(result, box)
-            if simulate_plans:
-                report = simulate(result)
-                box_states = report["totals"]["contacts"].get("box", 0)
-                row.update({"sim_ok": report["ok"], "sim_fault": report["fault"],
-                            "sim_states": report["totals"]["states_simulated"], "states": len(result["states"]),
-                            "sim_states_touching_box": box_states})
+            report = simulate(result)
+            row.update({"sim_ok": report["ok"], "sim_fault": report["fault"],
+                        "sim_states": report["totals"]["states_simulated"], "states": len(result["states"]),
+                        "sim_states_touching_box": report["totals"]["contacts"].get("box", 0)})
         rows.append(row)
     return rows
 
