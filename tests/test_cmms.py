@@ -51,11 +51,28 @@ def test_candidates_follow_eq5_and_are_kept(planned):
     # One grasp throughout: every variant is that grasp turned about the hole axis.
     np.testing.assert_allclose(c.tcp_in_slider[:, 2, 3], c.tcp_in_slider[0, 2, 3], atol=1e-12)
     assert c.acc.max() <= np.radians(30)
-    # Grasps are tried nearest-first, so the arm mostly moves a little from
-    # state to state; where it has to change grasp it jumps, and bridging
-    # such jumps is the connect stage's work.
+    # The variants are chosen for the shortest motion, so the arm mostly
+    # moves a little from state to state.
     steps = np.abs(np.diff(c.q, axis=0)).max(axis=1)
     assert np.median(steps) < 0.05
+
+
+def test_variants_chosen_make_the_motion_no_longer_than_any_one_variant(planned):
+    """Each variant is followed on its own; the one-variant runs (the slider
+    held in one turn throughout) are candidate motions too, so the chosen
+    motion is never longer than the shortest of them that keeps every state."""
+    task, cell, plan, held, sg = planned
+    seed = cell.robot.home("left")
+
+    def travel(c):
+        return np.abs(np.diff(np.vstack([seed, c.q]), axis=0)).max(axis=1).sum()
+
+    chosen = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
+    singles = [slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg, turns=[k])
+               for k in range(0, 16, 4)]
+    complete = [travel(c) for c in singles if c.kept.all()]
+    assert complete, "no single turn keeps every state of the small task"
+    assert travel(chosen) <= min(complete) + 1e-9
 
 
 def test_out_of_reach_is_discarded_for_no_ik(planned):

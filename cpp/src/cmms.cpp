@@ -29,55 +29,130 @@ Eigen::Isometry3d sliderPose(const Eigen::Vector3d& p, const Eigen::Vector3d& to
   return pose;
 }
 
-struct PlacementTry {
-  CandidateVerdict verdict = CandidateVerdict::NoIk;
-  int grasp = -1;
+// One state of one track: what the slider held in one variant can do there.
+struct TrackState {
+  CandidateVerdict verdict = CandidateVerdict::NoIk;  // kept, or how far the first placement got
+  int placement = -1;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Vector3d> cable;
   Eigen::VectorXd q;
 };
 
-// One placement at one state: every grasp variant solved from the previous
-// solution, tried nearest first; the first collision-free one (arm, then
-// cable) wins.
-PlacementTry tryPlacement(CollisionScene& scene, const ArmChain& arm, const SliderCandidateRequest& request,
-                          const Eigen::Isometry3d& slider, const std::vector<Eigen::Vector3d>& cable,
-                          std::vector<double> all, int offset, const std::vector<double>& previous,
-                          uint64_t stream, const IkOptions& ik, SliderCandidates& out) {
-  const int dof = arm.dof();
-  const size_t grasps = request.tcp_in_slider.size();
-  std::vector<double> distance(grasps, INFINITY);
-  std::vector<Eigen::VectorXd> solutions(grasps);
-  for (size_t g = 0; g < grasps; ++g) {
-    const IkResult r = solveIk(arm, slider * request.tcp_in_slider[g], previous.data(), Rng::derive(stream, g), ik);
-    ++out.ik_calls;
-    if (r.success) {
-      solutions[g] = r.q;
-      distance[g] = (r.q - Eigen::Map<const Eigen::VectorXd>(previous.data(), dof)).norm();
-    }
-  }
-  std::vector<size_t> order(grasps);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return distance[a] < distance[b]; });
+// One placement at one state for one variant: IK from the track's previous
+// solution, then the arm and the cable checked.
+CandidateVerdict tryPlacement(CollisionScene& scene, const ArmChain& arm, const Eigen::Isometry3d& tcp_goal,
+                              const std::vector<Eigen::Vector3d>& cable, std::vector<double> all, int offset,
+                              const std::vector<double>& previous, uint64_t stream, const IkOptions& ik,
+                              SliderCandidates& out, Eigen::VectorXd& q) {
+  const IkResult r = solveIk(arm, tcp_goal, previous.data(), stream, ik);
+  ++out.ik_calls;
+  if (!r.success) return CandidateVerdict::NoIk;
+  std::copy(r.q.data(), r.q.data() + arm.dof(), all.begin() + offset);
+  ++out.collision_checks;
+  if (!scene.isValid(all.data(), CablePolyline{})) return CandidateVerdict::ArmCollision;
   const std::vector<double> flat = flattenPoints(cable);
-  PlacementTry best;
-  for (size_t g : order) {
-    if (!std::isfinite(distance[g])) break;
-    std::copy(solutions[g].data(), solutions[g].data() + dof, all.begin() + offset);
-    ++out.collision_checks;
-    if (!scene.isValid(all.data(), CablePolyline{})) {
-      if (best.verdict == CandidateVerdict::NoIk) best.verdict = CandidateVerdict::ArmCollision;
-      continue;
-    }
-    ++out.collision_checks;
-    if (!scene.isValid(all.data(), CablePolyline{flat.data(), static_cast<int>(cable.size())})) {
-      best.verdict = CandidateVerdict::CableCollision;
-      continue;
-    }
-    best.verdict = CandidateVerdict::Kept;
-    best.grasp = static_cast<int>(g);
-    best.q = solutions[g];
-    break;
+  ++out.collision_checks;
+  if (!scene.isValid(all.data(), CablePolyline{flat.data(), static_cast<int>(cable.size())})) {
+    return CandidateVerdict::CableCollision;
   }
-  return best;
+  q = r.q;
+  return CandidateVerdict::Kept;
+}
+
+// The slider held in variant g along the whole path: at every state the
+// placements in turn (the previous state's right after Eq. 5) until one is
+// kept, IK seeded from the track's last kept solution, so that a track
+// stays on one branch of the arm's solutions as long as it can. The IK's
+// random restarts do not depend on g: a variant's track is the same
+// whichever other variants are followed beside it.
+std::vector<TrackState> followTrack(CollisionScene& scene, const ArmChain& arm, const SliderCandidateRequest& request,
+                                    size_t g, int offset, SliderCandidates& out) {
+  const size_t n = request.tool_poses.size();
+  const int placements = static_cast<int>(request.placements.size());
+  IkOptions relaxed_ik = request.ik;
+  relaxed_ik.max_attempts = std::min(request.ik.max_attempts, request.relaxed_ik_attempts);
+  std::vector<TrackState> track(n);
+  std::vector<double> previous = request.seed;
+  int previous_placement = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d tail_world = request.tool_poses[i] * request.tail;
+    std::vector<int> order{0};
+    if (previous_placement != 0) order.push_back(previous_placement);
+    for (int k = 1; k < placements; ++k) {
+      if (k != previous_placement) order.push_back(k);
+    }
+    for (size_t attempt = 0; attempt < order.size(); ++attempt) {
+      const int k = order[attempt];
+      const Eigen::Vector3d p = sliderPosition(request.tool_poses[i], request.tail, request.placements[k],
+                                               request.z_min);
+      std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail_world, p, request.anchor, request.cable);
+      const Eigen::Isometry3d slider = sliderPose(p, cable[2]);  // the hole along the cable leaving S
+      Eigen::VectorXd q;
+      const CandidateVerdict verdict =
+          !cableReaches(tail_world, p, request.anchor, request.cable)
+              ? CandidateVerdict::CableTooShort
+              : tryPlacement(scene, arm, slider * request.tcp_in_slider[g], cable, request.all_arms[i], offset,
+                             previous, Rng::derive(i, static_cast<uint64_t>(k)),
+                             k == 0 ? request.ik : relaxed_ik, out, q);
+      if (attempt == 0 || verdict == CandidateVerdict::Kept) {
+        track[i] = TrackState{verdict, -1, p, slider, std::move(cable), {}};
+      }
+      if (verdict != CandidateVerdict::Kept) continue;
+      track[i].placement = k;
+      track[i].q = q;
+      previous.assign(q.data(), q.data() + q.size());
+      previous_placement = k;
+      break;
+    }
+  }
+  return track;
+}
+
+// Per state, the variant whose solutions make the arm's motion shortest
+// over the whole path (the sum of the largest joint step between kept
+// states, from the seed): a greedy nearest choice flips the wrist where
+// its branch runs out, and the arm then swings round while the tool
+// waits. States no variant keeps are skipped (the connection bridges them).
+std::vector<int> shortestVariants(const std::vector<std::vector<TrackState>>& tracks,
+                                  const std::vector<double>& seed) {
+  const size_t variants = tracks.size(), n = tracks.front().size();
+  const Eigen::Map<const Eigen::VectorXd> start(seed.data(), static_cast<Eigen::Index>(seed.size()));
+  std::vector<int> choice(n, -1);
+  std::vector<double> cost(variants, INFINITY);
+  std::vector<std::vector<int>> back(n);
+  std::vector<int> before(n, -1);
+  int last = -1;
+  for (size_t i = 0; i < n; ++i) {
+    bool any = false;
+    for (size_t g = 0; g < variants; ++g) any = any || tracks[g][i].verdict == CandidateVerdict::Kept;
+    if (!any) continue;
+    std::vector<double> next(variants, INFINITY);
+    back[i].assign(variants, -1);
+    for (size_t g = 0; g < variants; ++g) {
+      if (tracks[g][i].verdict != CandidateVerdict::Kept) continue;
+      const Eigen::VectorXd& q = tracks[g][i].q;
+      if (last < 0) {
+        next[g] = (q - start).cwiseAbs().maxCoeff();
+        continue;
+      }
+      for (size_t h = 0; h < variants; ++h) {
+        if (!std::isfinite(cost[h])) continue;
+        const double c = cost[h] + (q - tracks[h][last].q).cwiseAbs().maxCoeff();
+        if (c < next[g]) next[g] = c, back[i][g] = static_cast<int>(h);
+      }
+    }
+    before[i] = last;
+    cost = std::move(next);
+    last = static_cast<int>(i);
+  }
+  if (last < 0) return choice;
+  int g = static_cast<int>(std::min_element(cost.begin(), cost.end()) - cost.begin());
+  for (int i = last; i >= 0; i = before[i]) {
+    choice[i] = g;
+    g = back[i][g];
+  }
+  return choice;
 }
 
 }  // namespace
@@ -105,59 +180,43 @@ SliderCandidates sliderCandidates(CollisionScene& scene, const SliderCandidateRe
     }
   }
 
-  SliderCandidates out;
-  out.positions.resize(n);
-  out.slider_poses.resize(n);
-  out.grasp.assign(n, -1);
-  out.placement.assign(n, -1);
-  out.cables.resize(n);
-  out.q.assign(n, {});
-  out.verdict.assign(n, CandidateVerdict::NoIk);
-  scene.attachObject(request.slider_object, request.slider_arm, request.slider_in_tcp, request.touch_links);
-  std::vector<double> previous = request.seed;
-  int previous_placement = 0;
-  IkOptions relaxed_ik = request.ik;
-  relaxed_ik.max_attempts = std::min(request.ik.max_attempts, request.relaxed_ik_attempts);
-  const int placements = static_cast<int>(request.placements.size());
   for (size_t i = 0; i < n; ++i) {
     if (request.all_arms[i].size() != static_cast<size_t>(scene.totalArmDof())) {
       throw std::invalid_argument("all_arms[" + std::to_string(i) + "]: wrong size");
     }
-    const Eigen::Vector3d tail_world = request.tool_poses[i] * request.tail;
-    std::vector<int> order{0};
-    if (previous_placement != 0) order.push_back(previous_placement);
-    for (int k = 1; k < placements; ++k) {
-      if (k != previous_placement) order.push_back(k);
+  }
+  SliderCandidates out;
+  scene.attachObject(request.slider_object, request.slider_arm, request.slider_in_tcp, request.touch_links);
+  std::vector<std::vector<TrackState>> tracks;
+  for (size_t g = 0; g < request.tcp_in_slider.size(); ++g) {
+    tracks.push_back(followTrack(scene, arm, request, g, offset, out));
+  }
+  const std::vector<int> choice = shortestVariants(tracks, request.seed);
+  out.positions.resize(n);
+  out.slider_poses.resize(n);
+  out.grasp = choice;
+  out.placement.assign(n, -1);
+  out.cables.resize(n);
+  out.q.assign(n, {});
+  out.verdict.assign(n, CandidateVerdict::NoIk);
+  for (size_t i = 0; i < n; ++i) {
+    if (choice[i] >= 0) {
+      const TrackState& t = tracks[choice[i]][i];
+      out.positions[i] = t.position;
+      out.slider_poses[i] = t.pose;
+      out.cables[i] = t.cable;
+      out.verdict[i] = t.verdict;
+      out.placement[i] = t.placement;
+      out.q[i].assign(t.q.data(), t.q.data() + t.q.size());
+      continue;
     }
-    for (size_t attempt = 0; attempt < order.size(); ++attempt) {
-      const int k = order[attempt];
-      const Eigen::Vector3d p = sliderPosition(request.tool_poses[i], request.tail, request.placements[k],
-                                               request.z_min);
-      std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail_world, p, request.anchor, request.cable);
-      const Eigen::Isometry3d slider = sliderPose(p, cable[2]);  // the hole along the cable leaving S
-      CandidateVerdict verdict;
-      PlacementTry t;
-      if (!cableReaches(tail_world, p, request.anchor, request.cable)) {
-        verdict = CandidateVerdict::CableTooShort;
-      } else {
-        t = tryPlacement(scene, arm, request, slider, cable, request.all_arms[i], offset, previous,
-                         Rng::derive(i, static_cast<uint64_t>(k)), k == 0 ? request.ik : relaxed_ik, out);
-        verdict = t.verdict;
-      }
-      if (attempt == 0 || verdict == CandidateVerdict::Kept) {
-        out.positions[i] = p;
-        out.slider_poses[i] = slider;
-        out.cables[i] = std::move(cable);
-        out.verdict[i] = verdict;
-      }
-      if (verdict != CandidateVerdict::Kept) continue;
-      out.grasp[i] = t.grasp;
-      out.placement[i] = k;
-      out.q[i].assign(t.q.data(), t.q.data() + dof);
-      previous = out.q[i];
-      previous_placement = k;
-      break;
-    }
+    // Discarded: Eq. 5's position, and how far any variant got there.
+    const TrackState& first = tracks.front()[i];
+    out.positions[i] = first.position;
+    out.slider_poses[i] = first.pose;
+    out.cables[i] = first.cable;
+    // (the verdicts are ordered by progress; too short is the same for all)
+    for (const auto& track : tracks) out.verdict[i] = std::max(out.verdict[i], track[i].verdict);
   }
   return out;
 }

@@ -2,8 +2,9 @@
 tool-holding path, the slider position of the paper's Eq. 5 and whether the
 cable-holding arm can hold the slider there. One core call does the whole
 path (IK over the slider's orientations about the cable for one slider
-grasp, seeded from the neighbour's solution,
-left-arm and cable collisions); A_cc with the cable through the slider is
+grasp, each orientation followed along the path from its own previous
+solution, then per state the orientation that makes the arm's whole motion
+shortest; left-arm and cable collisions); A_cc with the cable through the slider is
 then computed over the whole path in one more call, and states over the
 threshold are discarded too. Where Eq. 5 itself cannot be held, relaxed
 placements (slider_placements) are tried in the same call. The connection
@@ -45,7 +46,7 @@ class SliderCandidateSet:
     positions: np.ndarray      # (N, 3) slider centres S
     slider_poses: np.ndarray   # (N, 4, 4), z along the cable towards the anchor, before `turn`
     grasp: np.ndarray          # (N,) index into `tcp_in_slider` (the turn used), -1 when discarded
-    tcp_in_slider: np.ndarray  # (TURNS, 4, 4) the one slider grasp, the slider turned about the cable
+    tcp_in_slider: np.ndarray  # (turns, 4, 4) the one slider grasp, the slider turned about the cable
     q: np.ndarray              # (N, dof) the cable arm's solution, NaN rows when discarded
     verdict: np.ndarray        # (N,) keys of VERDICTS
     acc: np.ndarray            # (N,) A_cc with the cable through S
@@ -100,12 +101,16 @@ def slider_placements(tail_normal: np.ndarray, alpha_s: float, relaxed: bool = F
 
 def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
                       slider_grasp: int = 0, alpha_s: float = 0.12, threshold: float = acc_metric.ACC_THRESHOLD,
-                      clearance: float = 0.05, relaxed: bool = False, lifts=()) -> SliderCandidateSet:
+                      clearance: float = 0.05, relaxed: bool = False, lifts=(),
+                      seed: np.ndarray | None = None, turns=None) -> SliderCandidateSet:
     """Candidates for `states` (all held by `grasp`), the slider held by
     `slider_arm` with grasp `slider_grasp` of its database throughout (the
     hand does not regrasp; it may turn the slider about the cable), the
     other arm following the states' own joints. Only Eq. 5 unless `relaxed`
-    or `lifts` add placements (slider_placements) tried where it fails."""
+    or `lifts` add placements (slider_placements) tried where it fails.
+    `seed`: the cable arm's joints before the path (home by default), where
+    its motion starts. `turns`: which of the TURNS orientations about the
+    cable the hand may use (all by default)."""
     robot, scene = cell.robot, cell.scene
     if any(s.holding_arm != grasp.arm for s in states):
         raise ValueError("states: every state must hold the tool with the given grasp")
@@ -113,6 +118,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     if not 0 <= slider_grasp < len(database):
         raise ValueError(f"slider_grasp: expected an index below {len(database)}, got {slider_grasp}")
     tcp_in_slider = turned_grasp(database.tcp_in_object[slider_grasp])
+    if turns is not None:
+        tcp_in_slider = tcp_in_slider[np.asarray(turns, int)]
     slider_in_tcp = np.linalg.inv(database.tcp_in_object[slider_grasp])
     gripper = robot.gripper(slider_arm)
     touch = list(gripper.finger_links + gripper.body_links)
@@ -130,7 +137,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
         out = _core.slider_candidates(
             scene._scene, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
             cell.tool.tail_normal, cell.anchor, placements, lift_z, TABLE_TOP + float(clearance), tcp_in_slider,
-            slider_in_tcp, robot.home(slider_arm), cell.cable_shape)
+            slider_in_tcp, robot.home(slider_arm) if seed is None else np.asarray(seed, float), cell.cable_shape)
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.detach(SLIDER_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))

@@ -63,11 +63,11 @@ struct SliderCandidateRequest {
 struct SliderCandidates {
   std::vector<Eigen::Vector3d> positions;       // S at each state: the placement used (the first when discarded)
   std::vector<Eigen::Isometry3d> slider_poses;  // slider frame, its z axis along S -> anchor
-  std::vector<int> grasp;                       // chosen grasp, -1 when discarded
+  std::vector<int> grasp;                       // chosen variant, -1 when discarded
   std::vector<std::vector<double>> q;           // slider arm solution (empty when discarded)
   std::vector<int> placement;                   // index into placements, -1 when discarded
   std::vector<std::vector<Eigen::Vector3d>> cables;  // T -> S -> anchor through positions[i]
-  std::vector<CandidateVerdict> verdict;        // kept, or how far the first placement got
+  std::vector<CandidateVerdict> verdict;        // kept, or how far the first placement got in any variant
   long ik_calls = 0;
   long collision_checks = 0;
 };
@@ -79,14 +79,16 @@ Eigen::Vector3d sliderPosition(const Eigen::Isometry3d& tool_pose, const Eigen::
 Eigen::Vector3d sliderPosition(const Eigen::Isometry3d& tool_pose, const Eigen::Vector3d& tail,
                                const SliderPlacement& placement, double z_min);
 
-// Candidates for a whole path. At each state the placements are tried in
-// turn until one is kept. `tcp_in_slider` lists the variants the hand
-// may use at any state — one slider grasp with the slider turned about the
-// cable, since the hand does not regrasp. They are tried nearest-first to
-// the previous kept solution (the seed for the first state), so that the
-// arm's motion stays continuous; the first whose IK solution is
-// collision-free, also with the cable T -> S -> anchor, wins. The scene's
-// cable options (radius, ignored names) are the caller's.
+// Candidates for a whole path. `tcp_in_slider` lists the variants the hand
+// may use at any state: one slider grasp with the slider turned about the
+// cable, since the hand does not regrasp. Each variant is followed along
+// the path on its own (at every state the placements in turn until one is
+// kept, IK seeded from that variant's previous solution, the first state's
+// from `seed`); then each state takes the variant that makes the arm's
+// whole motion shortest (the sum of its largest joint steps between kept
+// states), so that the arm does not flip between branches of its
+// solutions. The scene's cable options (radius, ignored names) are the
+// caller's.
 SliderCandidates sliderCandidates(CollisionScene& scene, const SliderCandidateRequest& request);
 
 }  // namespace tetherplan
