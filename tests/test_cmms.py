@@ -188,6 +188,16 @@ def test_connect_bridges_a_gap_of_discarded_states(planned):
     path, slider_in_tcp = _connect(planned, c)
     _assert_synchronised_and_valid(planned, path, slider_in_tcp)
     assert set(range(gap.start, gap.stop)) <= set(path.source.tolist())
+    # The bridge keeps the cable within BRIDGE_BEND of the tail normal at T
+    # (the grasp's beta would allow more), as the kept placements do.
+    from tetherplan.cmms_connect import BRIDGE_BEND
+
+    tools = np.array([held[k].tool_pose for k in path.source])
+    normals = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail_normal / np.linalg.norm(cell.tool.tail_normal))
+    out = path.cables[:, 1] - path.cables[:, 0]
+    bend = np.arccos(np.clip(np.einsum("ni,ni->n", normals, out) / np.linalg.norm(out, axis=1), -1.0, 1.0))
+    assert plan.grasps[0].beta + np.radians(30) > BRIDGE_BEND
+    assert bend.max() <= BRIDGE_BEND + 1e-9, np.degrees(bend.max())
 
 
 def test_connect_fails_with_a_reason(planned):

@@ -7,7 +7,8 @@ that is valid (laid onto the gap's states; when it needs more steps than
 the gap has, the tool arm waits, its state repeated, so that no joint moves
 more than the resolution between two states), or along a timed bridge (core
 timed_bridge) planned against the tool arm's states one by one, waits
-included. Every synchronised state is re-validated with the tool, the slider
+included, the cable's bend at T bounded by BRIDGE_BEND where that can be
+planned. Every synchronised state is re-validated with the tool, the slider
 and the cable T -> S -> anchor, and A_cc over the whole sequence is checked
 against the threshold. Failures raise PlanningError naming the states."""
 
@@ -25,6 +26,8 @@ from .errors import PlanningError
 from .plan_types import GraspUse, PlanState, StageClock
 from .rng_seeds import derive_seed
 from .sequence import by_arm
+
+BRIDGE_BEND = np.radians(35.0)  # rad at T that a timed bridge keeps to when it can
 
 
 @dataclass
@@ -162,7 +165,11 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
     # A bend at T up to the grasp angle beta adds nothing to A_cc (the
     # cable does not reach the hand yet), so a bridge may bend the cable up
     # to beta + threshold; A_cc over the whole sequence is checked below.
-    bridge_bend = min(grasp.beta, np.pi / 2) + threshold
+    # A cable bent that far at T is no longer "straight behind the tool"
+    # (the simulated cable bows away from the plan's segments), so each
+    # bridge is first tried within BRIDGE_BEND.
+    bends = sorted({min(BRIDGE_BEND, min(grasp.beta, np.pi / 2) + threshold),
+                    min(grasp.beta, np.pi / 2) + threshold})
     rights, lefts, sources = [], [], []
     try:
         prev_index, prev_q = -1, np.asarray(q_start, float)
@@ -172,9 +179,14 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
             q_to = candidates.q[index]
             right, left, source = _lay([prev_q, q_to], gap_rights, indices, c.resolution)
             ok, _ = c.valid(right, left, source)
-            if not ok.all():
-                right, left, source = _bridge_gap(c, prev_index, prev_q, q_to, indices, derive_seed(seed, n_gap),
-                                                  bridge_bend)
+            for k, bend in enumerate(bends if not ok.all() else []):
+                try:
+                    right, left, source = _bridge_gap(c, prev_index, prev_q, q_to, indices,
+                                                      derive_seed(seed, n_gap), bend)
+                    break
+                except PlanningError:
+                    if k == len(bends) - 1:
+                        raise
             rights.append(right)
             lefts.append(left)
             sources.append(source)
