@@ -188,16 +188,43 @@ def test_connect_bridges_a_gap_of_discarded_states(planned):
     path, slider_in_tcp = _connect(planned, c)
     _assert_synchronised_and_valid(planned, path, slider_in_tcp)
     assert set(range(gap.start, gap.stop)) <= set(path.source.tolist())
-    # The bridge keeps the cable within BRIDGE_BEND of the tail normal at T
-    # (the grasp's beta would allow more), as the kept placements do.
-    from tetherplan.cmms_connect import BRIDGE_BEND
 
-    tools = np.array([held[k].tool_pose for k in path.source])
-    normals = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail_normal / np.linalg.norm(cell.tool.tail_normal))
-    out = path.cables[:, 1] - path.cables[:, 0]
-    bend = np.arccos(np.clip(np.einsum("ni,ni->n", normals, out) / np.linalg.norm(out, axis=1), -1.0, 1.0))
-    assert plan.grasps[0].beta + np.radians(30) > BRIDGE_BEND
-    assert bend.max() <= BRIDGE_BEND + 1e-9, np.degrees(bend.max())
+
+def test_connect_bridges_within_the_tight_bend_first_then_the_grasp_bound(planned, monkeypatch):
+    """A gap's timed bridge is asked first to keep the cable within
+    BRIDGE_BEND at T, and only when that cannot be planned within the
+    grasp's beta + threshold (the core holds each bound: see the timed
+    bridge test)."""
+    import tetherplan.cmms_connect as cc
+    from tetherplan.errors import PlanningError
+
+    task, cell, plan, held, sg = planned
+    asked, real, real_valid = [], cc.timed_bridge, cc._Connector.valid
+
+    def spy(*args, refuse_tight=False):
+        asked.append(args[7])
+        if refuse_tight and args[7] == cc.BRIDGE_BEND:
+            raise PlanningError("refused for the test")
+        return real(*args)
+
+    loosest = min(plan.grasps[0].beta, np.pi / 2) + np.radians(30)
+    assert loosest > cc.BRIDGE_BEND
+    for refuse_tight, expected in ((False, [cc.BRIDGE_BEND]), (True, [cc.BRIDGE_BEND, loosest])):
+        c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
+        gap = slice(len(held) // 3, len(held) // 3 + 25)
+        c.verdict[gap] = 3
+        c.q[gap] = np.nan
+        asked.clear()
+        monkeypatch.setattr(cc, "timed_bridge", lambda *a, r=refuse_tight: spy(*a, refuse_tight=r))
+        # The straight motion over the gap is refused, so that it is bridged.
+        def valid(self, right, left, source, start=gap.start):
+            ok, pairs = real_valid(self, right, left, source)
+            return (ok & False, pairs) if start in source and not asked else (ok, pairs)
+
+        monkeypatch.setattr(cc._Connector, "valid", valid)
+        path, slider_in_tcp = _connect(planned, c)
+        _assert_synchronised_and_valid(planned, path, slider_in_tcp)
+        np.testing.assert_allclose(asked, expected)
 
 
 def test_connect_fails_with_a_reason(planned):

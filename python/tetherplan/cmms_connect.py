@@ -168,8 +168,8 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
     # A cable bent that far at T is no longer "straight behind the tool"
     # (the simulated cable bows away from the plan's segments), so each
     # bridge is first tried within BRIDGE_BEND.
-    bends = sorted({min(BRIDGE_BEND, min(grasp.beta, np.pi / 2) + threshold),
-                    min(grasp.beta, np.pi / 2) + threshold})
+    loosest = min(grasp.beta, np.pi / 2) + threshold
+    bends = sorted({min(BRIDGE_BEND, loosest), loosest})
     rights, lefts, sources = [], [], []
     try:
         prev_index, prev_q = -1, np.asarray(q_start, float)
