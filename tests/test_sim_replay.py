@@ -47,6 +47,8 @@ def test_the_cable_stays_at_t_and_in_the_bore_and_the_simulation_is_stable(small
     assert max(r["bore_gap_m"] for r in held) < CLEARANCE + ROD_RADIUS
     # Stable: no link anywhere near the speed of an exploding chain (the arms move at 0.4 rad/s).
     assert max(r["max_link_speed"] for r in rows) < 1.0
+    # The balancer holds the cable at B: its pin is never dragged off it.
+    assert report["totals"]["max_outlet_gap_m"] < 0.02
     # The simulated cable follows the plan's straight segments while the slider holds it.
     assert report["totals"]["max_deviation_while_held_m"] < 0.03
     # Every row has the report's per-state fields, finite.

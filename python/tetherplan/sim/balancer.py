@@ -49,7 +49,13 @@ class Balancer:
         self.constraint = self.p.createConstraint(body, link, -1, -1, self.p.JOINT_POINT2POINT, [0, 0, 0],
                                                   [0.0, 0.0, along], self.anchor.tolist(), physicsClientId=self.client)
         self.p.changeConstraint(self.constraint, maxForce=self.tension, physicsClientId=self.client)
-        self.segment = k
+        self.segment, self.along = k, along
+
+    def gap(self) -> float:
+        """How far the cable's point held at the outlet is from B (m): a
+        pin that cannot hold the cable there shows here."""
+        frame = self.cable.segment_frame(self.segment)
+        return float(np.linalg.norm(frame[:3, 3] + self.along * frame[:3, 2] - self.anchor))
 
     def _nearest_point(self) -> float:
         """Where along the cable (m from T) its point nearest to B is, searched about the pinned segment."""
@@ -89,12 +95,14 @@ class Balancer:
         elif abs(nearest - self.out) >= REPIN:
             out = nearest
         else:
+            self.cable.straighten_after(self.segment)
             return
         total = self.starts[-1]
         self.ran_out = out >= total - 2 * self.cable.half[-1]
         self.out = float(np.clip(out, 2 * self.cable.half[0], total))
         self._pin()
         self._sort_segments()
+        self.cable.straighten_after(self.segment)
 
     def active(self, points: np.ndarray) -> np.ndarray:
         """The cable out of the balancer: from T to B."""

@@ -67,6 +67,9 @@ class SimCable:
             self.masses[0] = max(self.masses[0], float(first_mass))
         self.count = len(lengths)
         self.pieces, self.where = [], []
+        # Per piece, each joint's rest turn (the layout's bend there): the
+        # joint position that undoes it lays the two segments straight.
+        self.straight = {}
         for first in range(0, self.count, PIECE_SEGMENTS):
             last = min(first + PIECE_SEGMENTS, self.count)
             body = self._piece(points[first:last + 1], lengths[first:last], np.asarray(self.masses[first:last]),
@@ -123,11 +126,40 @@ class SimCable:
                                                 targetPositions=[[0, 0, 0, 1]] * n, positionGains=[0.0] * n,
                                                 velocityGains=[1.0] * n, forces=[[JOINT_FRICTION] * 3] * n,
                                                 physicsClientId=client)
+        self.straight[body] = [list(quat(rotations[k + 1].T @ rotations[k])) for k in range(n)]
         for link in range(-1, n):
             inertia = np.maximum(p.getDynamicsInfo(body, link, physicsClientId=client)[2], INERTIA_FLOOR)
             p.changeDynamics(body, link, localInertiaDiagonal=inertia.tolist(), lateralFriction=0.5,
                              physicsClientId=client)
         return body
+
+    def straighten_after(self, segment: int) -> None:
+        """Every segment after `segment` laid straight on along its axis, at
+        rest relative to it (what a balancer holds inside, drawn taut into
+        the drum, not a tangle that would come out whole when paid out)."""
+        p, c = self.p, self.client
+        body, link = self.where[segment]
+        frame = self.segment_frame(segment)
+        axis, orientation = frame[:3, 2], quat(frame[:3, :3])
+        start = frame[:3, 3] - self.half[segment] * axis
+        first = segment - segment % PIECE_SEGMENTS
+        joints = list(range(segment - first, len(self.straight[body])))
+        if joints:
+            p.resetJointStatesMultiDof(body, joints, targetValues=[self.straight[body][j] for j in joints],
+                                       targetVelocities=[[0.0, 0.0, 0.0]] * len(joints), physicsClientId=c)
+        velocity = p.getLinkState(body, link, computeLinkVelocity=1, physicsClientId=c)[6] if link >= 0 else \
+            p.getBaseVelocity(body, physicsClientId=c)[0]
+        run = sum(2 * h for h in self.half[segment:first + PIECE_SEGMENTS])
+        for k0 in range(first + PIECE_SEGMENTS, self.count, PIECE_SEGMENTS):
+            piece = self.pieces[k0 // PIECE_SEGMENTS]
+            centre = start + (run + self.half[k0]) * axis
+            p.resetBasePositionAndOrientation(piece, centre.tolist(), orientation, physicsClientId=c)
+            p.resetBaseVelocity(piece, list(velocity), [0.0, 0.0, 0.0], physicsClientId=c)
+            turns = self.straight[piece]
+            if turns:
+                p.resetJointStatesMultiDof(piece, list(range(len(turns))), targetValues=turns,
+                                           targetVelocities=[[0.0, 0.0, 0.0]] * len(turns), physicsClientId=c)
+            run += sum(2 * h for h in self.half[k0:k0 + PIECE_SEGMENTS])
 
     def body_link(self, segment: int) -> tuple[int, int]:
         """(PyBullet body, link index) of a segment; link -1 is a piece's base."""

@@ -401,6 +401,7 @@ class Replay:
         }
         if self.balancer:
             row["balancer_pull_n"] = self.outlet.pull
+            row["outlet_gap_m"] = self.outlet.gap()
         else:
             row["touches_table"] = bool(on_table)
         if self.slider_arm is not None or (self.uses_slider and self.clamp is None):
@@ -483,7 +484,9 @@ class Replay:
             "max_link_speed": max((r["max_link_speed"] for r in rows), default=None),
             "max_tracking_error_rad": max((r["tracking_error_rad"] for r in rows), default=None),
         }
-        if not self.balancer:
+        if self.balancer:
+            totals["max_outlet_gap_m"] = max((r["outlet_gap_m"] for r in rows), default=None)
+        else:
             totals["states_touching_table"] = sum(1 for r in rows if r["touches_table"])
         return {
             "format": REPORT_FORMAT,
