@@ -326,3 +326,22 @@ def test_connect_refuses_a_straight_slider_motion_the_fixed_cable_cannot_follow(
     too_short = np.array([("cable", "too short to reach the fixed end") in p for p in pairs])
     np.testing.assert_array_equal(too_short, needed > length)
     assert too_short.sum() == 5 and not np.asarray(ok)[too_short].any()
+
+
+def test_retreats_slide_the_open_jaws_off_without_pushing_a_finger_in():
+    from tetherplan.cmms import RETREAT_ANGLES, _retreat
+    from tetherplan.omms import back_off
+
+    rng = np.random.default_rng(3)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    tcp = np.eye(4)
+    tcp[:3, :3] = q * np.sign(np.linalg.det(q))
+    tcp[:3, 3] = [0.4, 0.1, 1.1]
+    np.testing.assert_allclose(_retreat(tcp, 0.08, RETREAT_ANGLES[0]), back_off(tcp, 0.08))  # the approach's line first
+    for angle in RETREAT_ANGLES:
+        moved = _retreat(tcp, 0.08, angle)
+        step = moved[:3, 3] - tcp[:3, 3]
+        assert np.linalg.norm(step) == pytest.approx(0.08)
+        assert abs(step @ tcp[:3, 1]) < 1e-12   # never along the jaw axis
+        assert step @ tcp[:3, 2] < 1e-12        # never further into the grasp
+        np.testing.assert_allclose(moved[:3, :3], tcp[:3, :3])

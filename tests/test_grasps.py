@@ -66,6 +66,19 @@ def test_slider_grasps_fit_the_stroke(nextage, tmp_path, monkeypatch):
     grasps = grasp_database(load_object("slider"), nextage, "left", GraspParameters(samples=200, approach_angles=8))
     assert len(grasps) > 20
     assert grasps.widths.max() + 2 * 0.004 <= nextage.gripper("left").stroke
+    # The jaws close across the bore, on the 0.04 side faces, never on the
+    # 0.05-apart faces the cable runs out of.
+    jaw_axes = grasps.tcp_in_object[:, :3, 1]
+    assert np.abs(jaw_axes[:, 2]).max() < 0.2
+    np.testing.assert_allclose(grasps.widths, 0.04, atol=1.5e-3)
+
+
+def test_an_object_without_a_bore_is_grasped_on_every_face_pair(nextage, tmp_path, monkeypatch):
+    monkeypatch.setenv("TETHERPLAN_CACHE", str(tmp_path))
+    solid = load_object("slider")
+    solid.bore_axis = None
+    grasps = grasp_database(solid, nextage, "left", GraspParameters(samples=200, approach_angles=8))
+    assert np.abs(grasps.tcp_in_object[:, 2, 1]).max() > 0.9  # some jaws close along z
 
 
 def test_tool_from_mesh(tmp_path, nextage, monkeypatch):

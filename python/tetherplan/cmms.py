@@ -19,6 +19,8 @@ held (nothing pulls the cable straight)."""
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from .cell import TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
@@ -36,6 +38,10 @@ from .sequence import by_arm, other_arm, segments_to_states, tool_held
 MAX_OMMS_TRIES = 4       # common tool grasps tried
 SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
 FIXED_END_LIFTS = (0.05, 0.10, 0.20)  # m, slider raises tried with a fixed cable end
+# Ways off the released slider, from the approach's own line (tried first)
+# to sliding the open jaws along the bore: the slider slides and turns onto
+# the straightening cable, and the hand must be out of its way.
+RETREAT_ANGLES = tuple(np.radians([0.0, 45.0, -45.0, 90.0, -90.0]))
 CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps tried first
 
 
@@ -226,9 +232,10 @@ def _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
     distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
     reason = "no IK solution to back off from the slider at the end"
     scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
+    held_tcp = robot.fk(slider_arm, q_last)
     try:
-        for factor in (1, 2, 3):
-            q_back = robot.ik(slider_arm, back_off(robot.fk(slider_arm, q_last), factor * distance), seed=q_last)
+        for sideways, factor in itertools.product(RETREAT_ANGLES, (1, 2, 3)):
+            q_back = robot.ik(slider_arm, _retreat(held_tcp, factor * distance, sideways), seed=q_last)
             clock.count("ik_calls")
             if q_back is None:
                 continue
@@ -244,6 +251,16 @@ def _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
         scene.detach(TOOL_OBJECT, *by_arm(robot, arm, robot.home(arm), robot.home(slider_arm)))
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
     raise PlanningError(reason)
+
+
+def _retreat(tcp, distance, sideways):
+    """The TCP moved `distance` away from a grasp: back along its approach
+    (TCP -z), turned by `sideways` towards TCP +x. Open jaws slide off the
+    object along any direction in that plane; TCP y would push a finger
+    into it."""
+    step = np.eye(4)
+    step[:3, 3] = distance * np.array([np.sin(sideways), 0.0, -np.cos(sideways)])
+    return tcp @ step
 
 
 def _straightening(cell, final_pose, held_pose) -> list[np.ndarray]:

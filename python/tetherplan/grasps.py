@@ -120,9 +120,15 @@ def _antipodal_pairs(mesh, params: GraspParameters, stroke: float):
     return (p[ok] + q[ok]) / 2, d[ok], width[ok]
 
 
+BORE_JAW_ANGLE = np.radians(45.0)   # jaws closing nearer a bore's axis than this would cover its ends
+
+
 def generate_grasps(obj: RigidObject, robot: Robot, arm: str, params: GraspParameters = GraspParameters()) -> GraspSet:
     g = robot.gripper(arm)
     centers, jaw_axes, widths = _antipodal_pairs(obj.mesh(), params, g.stroke)
+    if obj.bore_axis is not None and len(jaw_axes):
+        across = np.abs(jaw_axes @ obj.bore_axis) < np.cos(BORE_JAW_ANGLE)
+        centers, jaw_axes, widths = centers[across], jaw_axes[across], widths[across]
     frames, frame_widths = [], []
     angles = 2 * np.pi * np.arange(params.approach_angles) / params.approach_angles
     for c, y0, w in zip(centers, jaw_axes, widths):

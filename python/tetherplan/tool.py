@@ -35,6 +35,10 @@ class RigidObject:
     offsets: list[np.ndarray]       # 4x4 pose of each shape in the object frame
     mass: float
     source: str
+    # A hole through the object (the slider's, along which the cable runs),
+    # in the object frame: jaws closing along it would press on the faces
+    # it opens on and pinch what runs through.
+    bore_axis: np.ndarray | None = None
     _mesh: object = field(default=None, repr=False)
 
     def mesh(self):
@@ -69,6 +73,8 @@ class RigidObject:
                 if key in shape:
                     h.update(np.ascontiguousarray(shape[key], dtype=float).tobytes())
             h.update(np.ascontiguousarray(offset, dtype=float).tobytes())
+        if self.bore_axis is not None:
+            h.update(b"bore" + np.ascontiguousarray(self.bore_axis, dtype=float).tobytes())
         return h.hexdigest()[:16]
 
 
@@ -169,8 +175,14 @@ def load_object(name_or_path="slider") -> RigidObject:
     path = _resolve(name_or_path)
     doc = _read(path)
     shapes, offsets = _parse_shapes(path, doc)
+    bore = None
+    if "bore_axis" in doc:
+        bore = _numbers(path, doc["bore_axis"], "bore_axis", 3)
+        if np.linalg.norm(bore) < 1e-9:
+            _fail(path, "bore_axis", "must not be zero")
+        bore = bore / np.linalg.norm(bore)
     return RigidObject(str(doc.get("name", path.stem)), shapes, offsets,
-                       _positive(path, doc.get("mass", 0.1), "mass"), str(path))
+                       _positive(path, doc.get("mass", 0.1), "mass"), str(path), bore_axis=bore)
 
 
 def load_tool(name_or_path="screwdriver") -> Tool:

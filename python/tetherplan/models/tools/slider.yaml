@@ -4,3 +4,5 @@ name: slider
 mass: 0.05
 shapes:
   - {kind: box, size: [0.04, 0.04, 0.05], center: [0.0, 0.0, 0.0]}
+# The hole's axis: grasps close the jaws across it, on the side faces.
+bore_axis: [0.0, 0.0, 1.0]
