@@ -17,7 +17,10 @@ import numpy as np
 
 from .cable import SimCable
 
-WIND_IN_SPEED = 0.1    # m/s: how fast the drum takes up slack
+# m/s: how fast the drum takes up slack. A spring drum takes it up as fast
+# as it is given; the model needs a bound, one above what plans ask (up to
+# 0.3 m/s over the six paper benchmarks: at 0.1 m/s their cable went slack).
+WIND_IN_SPEED = 0.5
 SLACK = 0.9            # a pull below this fraction of the tension is slack to take up
 REPIN = 1e-3           # m: the pin is made anew only when the cable has moved this far (keeps the solver warm)
 class Balancer:
