@@ -63,3 +63,34 @@ def test_straightening_lays_the_cable_after_a_segment_on_its_line():
         assert np.allclose(lengths, np.linalg.norm(np.diff(before, axis=0), axis=1))
     finally:
         p.disconnect(physicsClientId=client)
+
+
+def test_a_diagonal_cable_paying_out_is_pulled_with_the_tension():
+    """PyBullet caps a constraint's force per world axis: a pin capped at
+    the tension pulls a cable along (1, 1, 1) with up to sqrt(3) times it."""
+    p = import_pybullet()
+    client = p.connect(p.DIRECT)
+    try:
+        p.setGravity(0, 0, -9.81, physicsClientId=client)
+        p.setTimeStep(TIME_STEP, physicsClientId=client)
+        anchor = np.array([0.0, 0.0, 1.4])
+        down = -np.ones(3) / np.sqrt(3)
+        start = anchor + 0.4 * down
+        cable = SimCable(p, client, np.vstack([start, anchor, anchor - 0.3 * down]))
+        pin = cable.pin_start_to_world(start)
+        balancer = Balancer(cable, anchor, TENSION, TIME_STEP, out=0.4)
+        pulls = []
+        steps = int(1.0 / TIME_STEP)
+        for k in range(1, steps + 1):
+            tail = start + 0.15 * k / steps * down  # paid out at 0.15 m/s
+            p.changeConstraint(pin, jointChildPivot=tail.tolist(), maxForce=500.0, physicsClientId=client)
+            balancer.before_step()
+            p.stepSimulation(physicsClientId=client)
+            balancer.after_step()
+            if k > steps // 4:
+                pulls.append(balancer.pull)
+        # Measured 10.1 N median; capped per axis at the tension it was 17.0 N.
+        assert abs(np.median(pulls) - TENSION) < 0.15 * TENSION, np.median(pulls)
+        assert balancer.gap() < 0.02
+    finally:
+        p.disconnect(physicsClientId=client)

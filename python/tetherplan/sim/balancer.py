@@ -2,11 +2,14 @@
 out or draws it in so that the pull on it is its constant tension.
 
 The cable is pinned at B by a point-to-point constraint whose force is
-capped at the tension: pulled harder, the cable slips out through the pin;
+capped at the tension (along the cable): pulled harder, the cable slips out through the pin;
 after every step the pin is made anew at the cable's point now nearest to
 B, moved a little towards T (the drum winding in), which the capped pin then
 draws up with at most the tension. The cable beyond the pin is inside the
-balancer: weightless, touching nothing. (A chain pulled up through a guide
+balancer: weightless, touching nothing, and laid straight on from the pin
+after every step, so that the point nearest B is further along it when
+the cable is pulled (stored cable left to float, folded back at B, held
+the pin where it was while the cable was dragged 0.35 m from B). (A chain pulled up through a guide
 by a force at its far end, the direct model, whipped about until the
 simulation blew up; a pin moved at a rate proportional to the pull was
 unstable against a taut cable.)"""
@@ -51,8 +54,18 @@ class Balancer:
         body, link = self.cable.body_link(k)
         self.constraint = self.p.createConstraint(body, link, -1, -1, self.p.JOINT_POINT2POINT, [0, 0, 0],
                                                   [0.0, 0.0, along], self.anchor.tolist(), physicsClientId=self.client)
-        self.p.changeConstraint(self.constraint, maxForce=self.tension, physicsClientId=self.client)
         self.segment, self.along = k, along
+        self._cap()
+
+    def _cap(self):
+        """PyBullet caps a constraint's force on each world axis, not in
+        magnitude: capped at the tension, a diagonal cable was pulled with up
+        to 1.7 times it (15.7 N on benchmark 1). Capped at the tension's
+        largest component along the cable at the pin, the pull is the
+        tension (9.9 N median, 10.6 N at most there)."""
+        axis = self.cable.segment_frame(self.segment)[:3, 2]
+        self.p.changeConstraint(self.constraint, maxForce=self.tension * float(np.abs(axis).max()),
+                                physicsClientId=self.client)
 
     def gap(self) -> float:
         """How far the cable's point held at the outlet is from B (m): a
@@ -90,21 +103,23 @@ class Balancer:
                                       physicsClientId=self.client)
 
     def after_step(self):
-        """Wind in while the cable is slack; follow it where it has slipped out."""
+        """Wind in while the cable is slack; follow it where it has slipped
+        out; the stored cable laid straight on from the pin again."""
         self.pull = float(np.linalg.norm(self.p.getConstraintState(self.constraint, physicsClientId=self.client)[:3]))
         nearest = self._nearest_point()
+        out = None
         if self.pull < SLACK * self.tension:
             out = min(nearest, self.out) - WIND_IN_SPEED * self.time_step
         elif abs(nearest - self.out) >= REPIN:
             out = nearest
+        if out is not None:
+            total = self.starts[-1]
+            self.ran_out = out >= total - 2 * self.cable.half[-1]
+            self.out = float(np.clip(out, 2 * self.cable.half[0], total))
+            self._pin()
+            self._sort_segments()
         else:
-            self.cable.straighten_after(self.segment)
-            return
-        total = self.starts[-1]
-        self.ran_out = out >= total - 2 * self.cable.half[-1]
-        self.out = float(np.clip(out, 2 * self.cable.half[0], total))
-        self._pin()
-        self._sort_segments()
+            self._cap()
         self.cable.straighten_after(self.segment)
 
     def active(self, points: np.ndarray) -> np.ndarray:
