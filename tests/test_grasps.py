@@ -104,3 +104,17 @@ def test_tool_file_errors(tmp_path):
         load_tool(bad)
     with pytest.raises(tp.TaskError, match=r"unknown tool or object 'hammer'"):
         load_tool("hammer")
+
+
+def test_a_bore_off_the_objects_z_axis_is_refused_by_name(tmp_path):
+    from tetherplan.task import TaskError
+
+    body = "name: ring\nshapes:\n  - {kind: box, size: [0.04, 0.04, 0.05], center: [0, 0, 0]}\n"
+    path = tmp_path / "ring.yaml"
+    path.write_text(body + "bore_axis: [1, 0, 0]\n")
+    with pytest.raises(TaskError, match=r"ring.yaml: bore_axis: expected the object's z axis"):
+        load_object(str(path))
+    path.write_text(body + "bore_axis: null\n")
+    assert load_object(str(path)).bore_axis is None
+    path.write_text(body + "bore_axis: [0, 0, -2]\n")
+    np.testing.assert_allclose(load_object(str(path)).bore_axis, [0, 0, -1])

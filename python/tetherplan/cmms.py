@@ -39,8 +39,9 @@ MAX_OMMS_TRIES = 4       # common tool grasps tried
 SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
 FIXED_END_LIFTS = (0.05, 0.10, 0.20)  # m, slider raises tried with a fixed cable end
 # Ways off the released slider, from the approach's own line (tried first)
-# to sliding the open jaws along the bore: the slider slides and turns onto
-# the straightening cable, and the hand must be out of its way.
+# to sliding the open jaws off sideways, in their own plane (TCP x): the
+# slider slides and turns onto the straightening cable, and the hand must be
+# out of its way.
 RETREAT_ANGLES = tuple(np.radians([0.0, 45.0, -45.0, 90.0, -90.0]))
 CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps tried first
 
@@ -222,7 +223,9 @@ def _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
     """Open and back off from the slider where the path ends (then home);
     the slider stays clamped on the cable. With a balancer the cable then
     straightens and the slider slides with it: the hand backs off far
-    enough (1, 2 or 3 approach distances) to stay clear of it."""
+    enough (1, 2 or 3 approach distances) to stay clear of it, along its
+    approach or, where that line meets the sliding slider, turned 45 or 90
+    degrees sideways (RETREAT_ANGLES)."""
     robot, scene = cell.robot, cell.scene
     q_last = synced.q_left[-1] if slider_arm == "left" else synced.q_right[-1]
     q_tool = synced.q_right[-1] if slider_arm == "left" else synced.q_left[-1]

@@ -186,7 +186,8 @@ def grasp_database(obj: RigidObject, robot: Robot, arm: str, params: GraspParame
     """The object's grasps for `arm`'s gripper, from the disk cache when the
     object geometry, the gripper and the parameters are unchanged."""
     key = hashlib.sha256(
-        f"v{GENERATOR_VERSION}|{obj.geometry_key()}|{_gripper_key(robot, arm)}|{params}".encode()).hexdigest()[:20]
+        f"v{GENERATOR_VERSION}|{obj.geometry_key()}|{_gripper_key(robot, arm)}|{params}|{BORE_JAW_ANGLE}"
+        .encode()).hexdigest()[:20]
     path = _cache_dir() / f"{obj.name}-{key}.npz"
     if use_cache and path.is_file():
         data = np.load(path)

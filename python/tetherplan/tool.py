@@ -65,7 +65,8 @@ class RigidObject:
         return self._mesh
 
     def geometry_key(self) -> str:
-        """A hash of the collision geometry, for caches."""
+        """A hash of the collision geometry (and the bore the grasps keep
+        off), for caches."""
         h = hashlib.sha256()
         for shape, offset in zip(self.shapes, self.offsets):
             h.update(shape["kind"].encode())
@@ -176,11 +177,13 @@ def load_object(name_or_path="slider") -> RigidObject:
     doc = _read(path)
     shapes, offsets = _parse_shapes(path, doc)
     bore = None
-    if "bore_axis" in doc:
+    if doc.get("bore_axis") is not None:
         bore = _numbers(path, doc["bore_axis"], "bore_axis", 3)
-        if np.linalg.norm(bore) < 1e-9:
-            _fail(path, "bore_axis", "must not be zero")
-        bore = bore / np.linalg.norm(bore)
+        norm = np.linalg.norm(bore)
+        # The planner and the simulation thread the cable along the slider's z.
+        if norm == 0 or abs(abs(bore[2]) / norm - 1.0) > 1e-9:
+            _fail(path, "bore_axis", f"expected the object's z axis ([0, 0, 1]), got {bore.tolist()}")
+        bore = bore / norm
     return RigidObject(str(doc.get("name", path.stem)), shapes, offsets,
                        _positive(path, doc.get("mass", 0.1), "mass"), str(path), bore_axis=bore)
 

@@ -62,7 +62,8 @@ class Balancer:
         magnitude: capped at the tension, a diagonal cable was pulled with up
         to 1.7 times it (15.7 N on benchmark 1). Capped at the tension's
         largest component along the cable at the pin, the pull is the
-        tension (9.9 N median, 10.6 N at most there)."""
+        tension (9.9 N median, 10.6 N at most there); sideways to a diagonal
+        cable the pin holds with less, which a taut cable does not ask."""
         axis = self.cable.segment_frame(self.segment)[:3, 2]
         self.p.changeConstraint(self.constraint, maxForce=self.tension * float(np.abs(axis).max()),
                                 physicsClientId=self.client)

@@ -134,9 +134,11 @@ class SimCable:
         return body
 
     def straighten_after(self, segment: int) -> None:
-        """Every segment after `segment` laid straight on along its axis, at
-        rest relative to it (what a balancer holds inside, drawn taut into
-        the drum, not a tangle that would come out whole when paid out)."""
+        """Every segment after `segment` laid straight on along its axis
+        (what a balancer holds inside, drawn taut into the drum, not a
+        tangle that would come out whole when paid out): the rest of its
+        piece at rest relative to it, later pieces given its linear velocity
+        only (laid anew every step, they carry no motion of their own)."""
         p, c = self.p, self.client
         body, link = self.where[segment]
         frame = self.segment_frame(segment)
