@@ -226,7 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("suite", choices=["paper"])
     bench.add_argument("--out", default="out/paper", help="output folder (default: out/paper)")
     bench.add_argument("--tables", type=int, nargs="+", choices=[1, 2], default=[1, 2],
-                       help="which tables (default: 1 2; Table I about 5 minutes, Table II about 25)")
+                       help="which tables (default: 1 2; Table I about 3 minutes, Table II about 35)")
     bench.add_argument("--quick", action="store_true", help="Table I on benchmark 4, Table II one trial (for the tests)")
     bench.add_argument("--quiet", action="store_true", help="no progress display")
     bench.set_defaults(run=_bench)
