@@ -166,8 +166,8 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
     # cable does not reach the hand yet), so a bridge may bend the cable up
     # to beta + threshold; A_cc over the whole sequence is checked below.
     # A cable bent that far at T is no longer "straight behind the tool"
-    # (the simulated cable bows away from the plan's segments), so each
-    # bridge is first tried within BRIDGE_BEND.
+    # (benchmark 1's bridges bent it 92 degrees while the tool waited), so
+    # each bridge is first tried within BRIDGE_BEND.
     loosest = min(grasp.beta, np.pi / 2) + threshold
     bends = sorted({min(BRIDGE_BEND, loosest), loosest})
     rights, lefts, sources = [], [], []
