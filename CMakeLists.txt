@@ -17,17 +17,18 @@ find_package(urdfdom REQUIRED)
 find_package(fcl REQUIRED)
 find_package(ompl REQUIRED)
 
+# One folder per layer; a folder includes only the folders listed before it.
 add_library(tetherplan_core STATIC
-  cpp/src/robot_model.cpp
-  cpp/src/kinematics.cpp
-  cpp/src/ik_solver.cpp
-  cpp/src/rng.cpp
-  cpp/src/collision.cpp
-  cpp/src/motion.cpp
-  cpp/src/cmms.cpp
-  cpp/src/cable.cpp
-  cpp/src/cable_shape.cpp
-  cpp/src/timed_bridge.cpp
+  cpp/src/util/rng.cpp
+  cpp/src/model/robot_model.cpp
+  cpp/src/model/kinematics.cpp
+  cpp/src/model/ik_solver.cpp
+  cpp/src/collision/scene.cpp
+  cpp/src/cable/angle_accumulation.cpp
+  cpp/src/cable/cable_shape.cpp
+  cpp/src/cable/cmms_candidates.cpp
+  cpp/src/planning/plan_arm.cpp
+  cpp/src/planning/timed_bridge.cpp
 )
 target_include_directories(tetherplan_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include
@@ -50,13 +51,13 @@ if(TETHERPLAN_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_executable(tetherplan_tests
-    cpp/tests/test_robot_model.cpp
-    cpp/tests/test_ik.cpp
-    cpp/tests/test_collision.cpp
-    cpp/tests/test_motion.cpp
-    cpp/tests/test_cmms.cpp
-    cpp/tests/test_cable.cpp
-    cpp/tests/test_cable_shape.cpp)
+    cpp/tests/model/test_robot_model.cpp
+    cpp/tests/model/test_ik.cpp
+    cpp/tests/collision/test_scene.cpp
+    cpp/tests/planning/test_plan_arm.cpp
+    cpp/tests/cable/test_angle_accumulation.cpp
+    cpp/tests/cable/test_cable_shape.cpp
+    cpp/tests/cable/test_cmms_candidates.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)
   target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests)
   target_compile_definitions(tetherplan_tests PRIVATE

@@ -11,15 +11,15 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "tetherplan/cable.hpp"
-#include "tetherplan/cable_shape.hpp"
-#include "tetherplan/cmms.hpp"
-#include "tetherplan/collision.hpp"
-#include "tetherplan/ik_solver.hpp"
-#include "tetherplan/motion.hpp"
-#include "tetherplan/rng.hpp"
-#include "tetherplan/timed_bridge.hpp"
-#include "tetherplan/robot_model.hpp"
+#include "tetherplan/cable/angle_accumulation.hpp"
+#include "tetherplan/cable/cable_shape.hpp"
+#include "tetherplan/cable/cmms_candidates.hpp"
+#include "tetherplan/collision/scene.hpp"
+#include "tetherplan/model/ik_solver.hpp"
+#include "tetherplan/planning/plan_arm.hpp"
+#include "tetherplan/util/rng.hpp"
+#include "tetherplan/planning/timed_bridge.hpp"
+#include "tetherplan/model/robot_model.hpp"
 
 namespace py = pybind11;
 using namespace tetherplan;

@@ -5,8 +5,8 @@
 #include <set>
 #include <string>
 
-#include "tetherplan/collision.hpp"
-#include "tetherplan/robot_model.hpp"
+#include "tetherplan/collision/scene.hpp"
+#include "tetherplan/model/robot_model.hpp"
 
 namespace tetherplan::testing {
 

@@ -1,4 +1,4 @@
-#include "tetherplan/robot_model.hpp"
+#include "tetherplan/model/robot_model.hpp"
 
 #include <cmath>
 #include <fstream>

@@ -1,4 +1,4 @@
-#include "tetherplan/cable_shape.hpp"
+#include "tetherplan/cable/cable_shape.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -14,8 +14,8 @@
 
 #include <Eigen/Geometry>
 
-#include "tetherplan/cable_shape.hpp"
-#include "tetherplan/collision.hpp"
+#include "tetherplan/cable/cable_shape.hpp"
+#include "tetherplan/collision/scene.hpp"
 
 namespace tetherplan {
 

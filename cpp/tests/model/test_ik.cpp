@@ -1,9 +1,9 @@
 // IK round trips: targets from FK of random in-limit configurations.
 #include <gtest/gtest.h>
 
-#include "tetherplan/ik_solver.hpp"
-#include "tetherplan/rng.hpp"
-#include "tetherplan/robot_model.hpp"
+#include "tetherplan/model/ik_solver.hpp"
+#include "tetherplan/util/rng.hpp"
+#include "tetherplan/model/robot_model.hpp"
 
 using namespace tetherplan;
 

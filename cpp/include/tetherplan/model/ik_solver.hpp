@@ -6,7 +6,7 @@
 
 #include <Eigen/Geometry>
 
-#include "tetherplan/kinematics.hpp"
+#include "tetherplan/model/kinematics.hpp"
 
 namespace tetherplan {
 

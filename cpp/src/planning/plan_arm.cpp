@@ -1,4 +1,4 @@
-#include "tetherplan/motion.hpp"
+#include "tetherplan/planning/plan_arm.hpp"
 
 #include <array>
 #include <chrono>
@@ -18,7 +18,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 
-#include "tetherplan/rng.hpp"
+#include "tetherplan/util/rng.hpp"
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;

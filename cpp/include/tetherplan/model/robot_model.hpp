@@ -10,7 +10,7 @@
 #include <Eigen/Geometry>
 #include <kdl/tree.hpp>
 
-#include "tetherplan/kinematics.hpp"
+#include "tetherplan/model/kinematics.hpp"
 
 namespace tetherplan {
 

@@ -9,9 +9,9 @@
 
 #include <Eigen/Geometry>
 
-#include "tetherplan/cable_shape.hpp"
-#include "tetherplan/collision.hpp"
-#include "tetherplan/ik_solver.hpp"
+#include "tetherplan/cable/cable_shape.hpp"
+#include "tetherplan/collision/scene.hpp"
+#include "tetherplan/model/ik_solver.hpp"
 
 namespace tetherplan {
 

@@ -1,4 +1,4 @@
-#include "tetherplan/ik_solver.hpp"
+#include "tetherplan/model/ik_solver.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <kdl/chainiksolverpos_nr_jl.hpp>
 #include <kdl/chainiksolvervel_pinv.hpp>
 
-#include "tetherplan/rng.hpp"
+#include "tetherplan/util/rng.hpp"
 
 namespace tetherplan {
 namespace {

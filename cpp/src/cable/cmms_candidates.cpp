@@ -1,10 +1,10 @@
-#include "tetherplan/cmms.hpp"
+#include "tetherplan/cable/cmms_candidates.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "tetherplan/rng.hpp"
+#include "tetherplan/util/rng.hpp"
 
 namespace tetherplan {
 

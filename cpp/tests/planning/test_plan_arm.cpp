@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "scene_fixture.hpp"
-#include "tetherplan/motion.hpp"
+#include "tetherplan/planning/plan_arm.hpp"
 
 using namespace tetherplan;
 using namespace tetherplan::testing;

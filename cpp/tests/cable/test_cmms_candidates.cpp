@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "tetherplan/cmms.hpp"
+#include "tetherplan/cable/cmms_candidates.hpp"
 
 using namespace tetherplan;
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "scene_fixture.hpp"
-#include "tetherplan/rng.hpp"
+#include "tetherplan/util/rng.hpp"
 
 using namespace tetherplan;
 using namespace tetherplan::testing;

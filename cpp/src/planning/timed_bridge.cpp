@@ -1,4 +1,4 @@
-#include "tetherplan/timed_bridge.hpp"
+#include "tetherplan/planning/timed_bridge.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "tetherplan/rng.hpp"
+#include "tetherplan/util/rng.hpp"
 
 namespace tetherplan {
 

@@ -6,7 +6,7 @@
 
 #include <Eigen/Geometry>
 
-#include "tetherplan/cable.hpp"
+#include "tetherplan/cable/angle_accumulation.hpp"
 
 using namespace tetherplan;
 

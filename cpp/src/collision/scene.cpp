@@ -1,4 +1,4 @@
-#include "tetherplan/collision.hpp"
+#include "tetherplan/collision/scene.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "tetherplan/cable_shape.hpp"
+#include "tetherplan/cable/cable_shape.hpp"
 
 using namespace tetherplan;
 

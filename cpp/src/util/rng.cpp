@@ -1,4 +1,4 @@
-#include "tetherplan/rng.hpp"
+#include "tetherplan/util/rng.hpp"
 
 namespace tetherplan {
 namespace {

@@ -5,8 +5,8 @@
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/treefksolverpos_recursive.hpp>
 
-#include "tetherplan/rng.hpp"
-#include "tetherplan/robot_model.hpp"
+#include "tetherplan/util/rng.hpp"
+#include "tetherplan/model/robot_model.hpp"
 
 using namespace tetherplan;
 

@@ -17,7 +17,7 @@
 
 #include <Eigen/Geometry>
 
-#include "tetherplan/robot_model.hpp"
+#include "tetherplan/model/robot_model.hpp"
 
 namespace fcl {
 template <typename S>

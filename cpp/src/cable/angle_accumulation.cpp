@@ -1,4 +1,4 @@
-#include "tetherplan/cable.hpp"
+#include "tetherplan/cable/angle_accumulation.hpp"
 
 #include <algorithm>
 #include <cmath>

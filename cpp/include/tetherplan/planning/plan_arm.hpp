@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "tetherplan/collision.hpp"
-#include "tetherplan/kinematics.hpp"
+#include "tetherplan/collision/scene.hpp"
+#include "tetherplan/model/kinematics.hpp"
 
 namespace tetherplan {
 

@@ -1,4 +1,4 @@
-#include "tetherplan/kinematics.hpp"
+#include "tetherplan/model/kinematics.hpp"
 
 #include <cmath>
 #include <stdexcept>
