@@ -20,9 +20,12 @@ find_package(ompl REQUIRED)
 # One folder per layer; a folder includes only the folders listed before it.
 add_library(tetherplan_core STATIC
   cpp/src/util/rng.cpp
+  cpp/src/util/checks.cpp
   cpp/src/model/robot_model.cpp
   cpp/src/model/kinematics.cpp
   cpp/src/model/ik_solver.cpp
+  cpp/src/collision/narrow_phase.cpp
+  cpp/src/collision/shape.cpp
   cpp/src/collision/scene.cpp
   cpp/src/cable/angle_accumulation.cpp
   cpp/src/cable/cable_shape.cpp
@@ -57,7 +60,8 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/planning/test_plan_arm.cpp
     cpp/tests/cable/test_angle_accumulation.cpp
     cpp/tests/cable/test_cable_shape.cpp
-    cpp/tests/cable/test_cmms_candidates.cpp)
+    cpp/tests/cable/test_cmms_candidates.cpp
+    cpp/tests/util/test_checks.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)
   target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests)
   target_compile_definitions(tetherplan_tests PRIVATE

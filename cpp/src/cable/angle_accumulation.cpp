@@ -8,6 +8,8 @@
 
 #include <Eigen/Geometry>
 
+#include "tetherplan/util/checks.hpp"
+
 namespace tetherplan {
 
 namespace {
@@ -18,7 +20,6 @@ constexpr double kHalfPi = 0.5 * kPi;
 // Consecutive cable directions this far apart (45°) are too sparse to say how
 // the cable moved between them: the interval is bisected.
 constexpr double kSparseStep = 0.25 * kPi;
-constexpr double kRigidTolerance = 1e-6;  // the same bound the Python checks use
 constexpr double kPerpendicularTolerance = 1e-6;
 // Below this distance the anchor sits on the tail and the cable has no direction.
 constexpr double kMinCableLength = 1e-9;
@@ -67,23 +68,20 @@ Frame checkedFrame(const TailGeometry& g) {
 }
 
 void readPose(const double* m, std::size_t i, Eigen::Matrix3d& r, Eigen::Vector3d& t) {
-  for (int k = 0; k < 16; ++k) {
-    if (!std::isfinite(m[k])) {
+  switch (rigidProblem(m)) {
+    case RigidProblem::NotFinite:
       throw std::invalid_argument(indexed("tool_poses", i) + ": not a rigid transform: contains NaN or inf");
-    }
-  }
-  if (std::abs(m[12]) > 1e-9 || std::abs(m[13]) > 1e-9 || std::abs(m[14]) > 1e-9 ||
-      std::abs(m[15] - 1.0) > 1e-9) {
-    throw std::invalid_argument(indexed("tool_poses", i) +
-                                ": not a rigid transform: bottom row must be [0, 0, 0, 1]");
+    case RigidProblem::BottomRow:
+      throw std::invalid_argument(indexed("tool_poses", i) +
+                                  ": not a rigid transform: bottom row must be [0, 0, 0, 1]");
+    case RigidProblem::NotRotation:
+      throw std::invalid_argument(indexed("tool_poses", i) +
+                                  ": not a rigid transform: rotation part is not orthonormal with determinant +1");
+    case RigidProblem::None:
+      break;
   }
   r << m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10];
   t << m[3], m[7], m[11];
-  const double orth = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (!(orth <= kRigidTolerance) || r.determinant() < 0.0) {
-    throw std::invalid_argument(indexed("tool_poses", i) +
-                                ": not a rigid transform: rotation part is not orthonormal with determinant +1");
-  }
 }
 
 // b, φ and the unit direction of the cable from the tail (tool pose r, t) to

@@ -4,15 +4,11 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <fcl/geometry/bvh/BVH_model.h>
-#include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
-#include <fcl/geometry/shape/convex.h>
-#include <fcl/geometry/shape/cylinder.h>
-#include <fcl/geometry/shape/sphere.h>
-#include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/collision.h>
-#include <fcl/narrowphase/distance.h>
+
+#include "narrow_phase.hpp"
+#include "tetherplan/util/checks.hpp"
 
 namespace tetherplan {
 
@@ -36,206 +32,11 @@ struct CollisionScene::Body {
 
 namespace {
 
-void requirePositive(double v, const std::string& what) {
-  if (!(v > 0.0) || !std::isfinite(v)) {
-    throw std::invalid_argument(what + " must be a positive finite number, got " + std::to_string(v));
-  }
-}
-
 NamePair ordered(const std::string& a, const std::string& b) {
   return a < b ? NamePair(a, b) : NamePair(b, a);
 }
 
-std::shared_ptr<Geometry> makeGeometry(const Shape& shape, Eigen::Vector3d& center, double& radius) {
-  center.setZero();
-  const Eigen::Vector3d& d = shape.dims;
-  switch (shape.kind) {
-    case Shape::Kind::Box:
-      requirePositive(d.minCoeff(), "box size");
-      radius = 0.5 * d.norm();
-      return std::make_shared<fcl::Boxd>(d.x(), d.y(), d.z());
-    case Shape::Kind::Cylinder:
-      requirePositive(d.x(), "cylinder radius");
-      requirePositive(d.y(), "cylinder length");
-      radius = std::hypot(d.x(), 0.5 * d.y());
-      return std::make_shared<fcl::Cylinderd>(d.x(), d.y());
-    case Shape::Kind::Sphere:
-      requirePositive(d.x(), "sphere radius");
-      radius = d.x();
-      return std::make_shared<fcl::Sphered>(d.x());
-    case Shape::Kind::Capsule:
-      requirePositive(d.x(), "capsule radius");
-      if (!(d.y() >= 0.0)) throw std::invalid_argument("capsule length must be >= 0");
-      radius = d.x() + 0.5 * d.y();
-      return std::make_shared<fcl::Capsuled>(d.x(), d.y());
-    case Shape::Kind::Mesh:
-    case Shape::Kind::Convex: {
-      if (shape.vertices.empty() || shape.triangles.empty()) {
-        throw std::invalid_argument("mesh needs vertices and triangles");
-      }
-      const int nv = static_cast<int>(shape.vertices.size());
-      Eigen::Vector3d lo = shape.vertices[0], hi = shape.vertices[0];
-      for (const Eigen::Vector3d& v : shape.vertices) {
-        if (!v.allFinite()) throw std::invalid_argument("mesh vertex is not finite");
-        lo = lo.cwiseMin(v);
-        hi = hi.cwiseMax(v);
-      }
-      std::vector<fcl::Triangle> triangles;
-      triangles.reserve(shape.triangles.size());
-      for (const Eigen::Vector3i& t : shape.triangles) {
-        if (t.minCoeff() < 0 || t.maxCoeff() >= nv) {
-          throw std::invalid_argument("mesh triangle index out of range");
-        }
-        triangles.emplace_back(t[0], t[1], t[2]);
-      }
-      center = 0.5 * (lo + hi);
-      radius = 0.0;
-      for (const Eigen::Vector3d& v : shape.vertices) radius = std::max(radius, (v - center).norm());
-      if (shape.kind == Shape::Kind::Convex) {
-        auto vertices = std::make_shared<std::vector<Eigen::Vector3d>>(shape.vertices);
-        auto faces = std::make_shared<std::vector<int>>();
-        for (const Eigen::Vector3i& t : shape.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
-        auto convex = std::make_shared<fcl::Convexd>(vertices, static_cast<int>(shape.triangles.size()), faces);
-        convex->computeLocalAABB();
-        return convex;
-      }
-      auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-      model->beginModel();
-      model->addSubModel(shape.vertices, triangles);
-      model->endModel();
-      model->computeLocalAABB();
-      return model;
-    }
-  }
-  throw std::invalid_argument("unknown shape kind");
-}
-
-// Narrow phase of one pair: collision first (exact boolean), then the
-// distance only when apart.
-DistanceAnswer pairDistance(const Geometry* ga, const Eigen::Isometry3d& ta, const Geometry* gb,
-                            const Eigen::Isometry3d& tb) {
-  DistanceAnswer out;
-  fcl::CollisionRequestd crequest;
-  fcl::CollisionResultd cresult;
-  fcl::collide(ga, ta, gb, tb, crequest, cresult);
-  if (cresult.isCollision()) {
-    out.in_collision = true;
-    out.distance = 0.0;
-    return out;
-  }
-  // A tight GJK tolerance: FCL's default (1e-6 relative) left capsule-box
-  // distances up to 8e-5 m off the closed form; 1e-8 brings them under 1e-6.
-  fcl::DistanceRequestd request(true, false, 0.0, 0.0, 1e-8, fcl::GST_LIBCCD);
-  fcl::DistanceResultd result;
-  fcl::distance(ga, ta, gb, tb, request, result);
-  out.distance = std::max(result.min_distance, 0.0);
-  out.point_a = result.nearest_points[0];
-  out.point_b = result.nearest_points[1];
-  return out;
-}
-
 }  // namespace
-
-Eigen::Isometry3d segmentPose(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  const Eigen::Vector3d dir = b - a;
-  if (dir.norm() > 1e-12) {
-    pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir).toRotationMatrix();
-  }
-  pose.translation() = 0.5 * (a + b);
-  return pose;
-}
-
-DistanceAnswer shapeDistance(const Shape& a, const Eigen::Isometry3d& pose_a, const Shape& b,
-                             const Eigen::Isometry3d& pose_b) {
-  Eigen::Vector3d ca, cb;
-  double ra, rb;
-  const auto ga = makeGeometry(a, ca, ra);
-  const auto gb = makeGeometry(b, cb, rb);
-  return pairDistance(ga.get(), pose_a, gb.get(), pose_b);
-}
-
-std::vector<bool> groupsCollide(const std::vector<Shape>& shapes_a,
-                                const std::vector<Eigen::Isometry3d>& offsets_a,
-                                const std::vector<Shape>& shapes_b,
-                                const std::vector<Eigen::Isometry3d>& offsets_b,
-                                const std::vector<Eigen::Isometry3d>& poses) {
-  struct Part {
-    std::shared_ptr<Geometry> geometry;
-    Eigen::Vector3d center;
-    double radius;
-    Eigen::Isometry3d offset;
-  };
-  auto build = [](const std::vector<Shape>& shapes, const std::vector<Eigen::Isometry3d>& offsets) {
-    std::vector<Part> parts;
-    for (size_t i = 0; i < shapes.size(); ++i) {
-      Part p;
-      p.geometry = makeGeometry(shapes[i], p.center, p.radius);
-      p.offset = offsets[i];
-      parts.push_back(p);
-    }
-    return parts;
-  };
-  const std::vector<Part> a = build(shapes_a, offsets_a), b = build(shapes_b, offsets_b);
-  std::vector<bool> out(poses.size(), false);
-  fcl::CollisionRequestd request;
-  for (size_t k = 0; k < poses.size(); ++k) {
-    for (const Part& pa : a) {
-      const Eigen::Isometry3d wa = poses[k] * pa.offset;
-      for (const Part& pb : b) {
-        const Eigen::Isometry3d wb = pb.offset;
-        const double reach = pa.radius + pb.radius;
-        if ((wa * pa.center - wb * pb.center).squaredNorm() > reach * reach) continue;
-        fcl::CollisionResultd result;
-        fcl::collide(pa.geometry.get(), wa, pb.geometry.get(), wb, request, result);
-        if (result.isCollision()) {
-          out[k] = true;
-          break;
-        }
-      }
-      if (out[k]) break;
-    }
-  }
-  return out;
-}
-
-Shape Shape::box(const Eigen::Vector3d& size) {
-  Shape s;
-  s.kind = Kind::Box;
-  s.dims = size;
-  return s;
-}
-Shape Shape::cylinder(double radius, double length) {
-  Shape s;
-  s.kind = Kind::Cylinder;
-  s.dims << radius, length, 0.0;
-  return s;
-}
-Shape Shape::sphere(double radius) {
-  Shape s;
-  s.kind = Kind::Sphere;
-  s.dims << radius, 0.0, 0.0;
-  return s;
-}
-Shape Shape::capsule(double radius, double length) {
-  Shape s;
-  s.kind = Kind::Capsule;
-  s.dims << radius, length, 0.0;
-  return s;
-}
-Shape Shape::convex(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> triangles) {
-  Shape s = mesh(std::move(vertices), std::move(triangles));
-  s.kind = Kind::Convex;
-  return s;
-}
-
-Shape Shape::mesh(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> triangles) {
-  Shape s;
-  s.kind = Kind::Mesh;
-  s.vertices = std::move(vertices);
-  s.triangles = std::move(triangles);
-  return s;
-}
 
 CollisionScene::CollisionScene(const RobotModel& model) : model_(model) {
   arm_names_ = model_.armNames();

@@ -18,6 +18,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 
+#include "tetherplan/util/checks.hpp"
 #include "tetherplan/util/rng.hpp"
 
 namespace ob = ompl::base;
@@ -159,16 +160,6 @@ std::vector<Config> discretize(const std::vector<Config>& waypoints, int dof, do
   return out;
 }
 
-void checkFinite(const Config& q, size_t size, const std::string& what) {
-  if (q.size() != size) {
-    throw std::invalid_argument(what + " needs " + std::to_string(size) + " values, got " +
-                                std::to_string(q.size()));
-  }
-  for (double v : q) {
-    if (!std::isfinite(v)) throw std::invalid_argument(what + " contains NaN or inf");
-  }
-}
-
 }  // namespace
 
 int stepsBetween(const double* a, const double* b, int dof, double resolution) {
@@ -182,11 +173,11 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
   const RobotModel& model = scene.model();
   const ArmChain& arm = model.arm(request.arm);
   const int dof = arm.dof();
-  checkFinite(request.start, dof, "start");
-  checkFinite(request.goal, dof, "goal");
-  checkFinite(request.all_arms, scene.totalArmDof(), "configuration of the other arms");
+  requireFiniteVector(request.start, dof, "start");
+  requireFiniteVector(request.goal, dof, "goal");
+  requireFiniteVector(request.all_arms, scene.totalArmDof(), "configuration of the other arms");
   for (size_t k = 0; k < request.other_path.size(); ++k) {
-    checkFinite(request.other_path[k], scene.totalArmDof(), "other_path[" + std::to_string(k) + "]");
+    requireFiniteVector(request.other_path[k], scene.totalArmDof(), "other_path[" + std::to_string(k) + "]");
   }
   if (!(request.resolution > 0.0) || !(request.time_limit > 0.0)) {
     throw std::invalid_argument("resolution and time_limit must be positive");
