@@ -21,6 +21,7 @@ find_package(ompl REQUIRED)
 add_library(tetherplan_core STATIC
   cpp/src/util/rng.cpp
   cpp/src/util/checks.cpp
+  cpp/src/util/status.cpp
   cpp/src/model/robot_model.cpp
   cpp/src/model/kinematics.cpp
   cpp/src/model/ik_solver.cpp
@@ -61,7 +62,8 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/cable/test_angle_accumulation.cpp
     cpp/tests/cable/test_cable_shape.cpp
     cpp/tests/cable/test_cmms_candidates.cpp
-    cpp/tests/util/test_checks.cpp)
+    cpp/tests/util/test_checks.cpp
+    cpp/tests/util/test_status.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)
   target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests)
   target_compile_definitions(tetherplan_tests PRIVATE

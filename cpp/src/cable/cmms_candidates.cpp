@@ -49,11 +49,11 @@ CandidateVerdict tryPlacement(CollisionScene& scene, const ArmChain& arm, const 
   if (!r.success) return CandidateVerdict::NoIk;
   std::copy(r.q.data(), r.q.data() + arm.dof(), all.begin() + offset);
   ++out.collision_checks;
-  if (!scene.isValid(all.data(), CablePolyline{})) return CandidateVerdict::ArmCollision;
+  if (!scene.isValid(all.data(), CablePolyline{})) return CandidateVerdict::ArmCollides;
   const std::vector<double> flat = flattenPoints(cable);
   ++out.collision_checks;
   if (!scene.isValid(all.data(), CablePolyline{flat.data(), static_cast<int>(cable.size())})) {
-    return CandidateVerdict::CableCollision;
+    return CandidateVerdict::CableCollides;
   }
   q = r.q;
   return CandidateVerdict::Kept;

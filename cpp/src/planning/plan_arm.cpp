@@ -186,8 +186,9 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
 
   PlanResult result;
   const std::uint64_t checks_before = scene.checkCount();
-  auto finish = [&](bool success, const std::string& reason) {
-    result.success = success;
+  auto finish = [&](PlanStatus status, const std::string& reason) {
+    result.status = status;
+    result.success = status == PlanStatus::Ok;
     result.reason = reason;
     result.validity_checks = scene.checkCount() - checks_before;
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -230,10 +231,18 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
     return std::string("unknown pair");
   };
 
-  for (const auto& [q, what] : {std::make_pair(&request.start, "start"), std::make_pair(&request.goal, "goal")}) {
-    const std::string limits = describeLimits(arm, *q, what);
-    if (!limits.empty()) return finish(false, limits);
-    if (!valid(q->data())) return finish(false, std::string(what) + " is in collision: " + explain(*q));
+  struct End {
+    const Config* q;
+    const char* what;
+    PlanStatus out_of_limits, in_collision;
+  };
+  for (const End& end : {End{&request.start, "start", PlanStatus::StartOutOfLimits, PlanStatus::StartInCollision},
+                         End{&request.goal, "goal", PlanStatus::GoalOutOfLimits, PlanStatus::GoalInCollision}}) {
+    const std::string limits = describeLimits(arm, *end.q, end.what);
+    if (!limits.empty()) return finish(end.out_of_limits, limits);
+    if (!valid(end.q->data())) {
+      return finish(end.in_collision, std::string(end.what) + " is in collision: " + explain(*end.q));
+    }
   }
 
   auto space = std::make_shared<ob::RealVectorStateSpace>(dof);
@@ -275,7 +284,7 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
     if (status != ob::PlannerStatus::EXACT_SOLUTION) {
       std::ostringstream why;
       why << "no path found within the time limit of " << request.time_limit << " s (RRT-Connect)";
-      return finish(false, why.str());
+      return finish(PlanStatus::NoPath, why.str());
     }
     auto* path = problem->getSolutionPath()->as<og::PathGeometric>();
     for (const ob::State* s : path->getStates()) waypoints.emplace_back(values(s), values(s) + dof);
@@ -284,7 +293,7 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
   }
   result.waypoints = static_cast<int>(waypoints.size());
   result.path = discretize(waypoints, dof, request.resolution);
-  return finish(true, "");
+  return finish(PlanStatus::Ok, "");
 }
 
 }  // namespace tetherplan

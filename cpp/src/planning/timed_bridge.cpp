@@ -112,10 +112,12 @@ TimedBridgeResult planTimedBridge(CollisionScene& scene, const TimedBridgeReques
   const Eigen::VectorXd goal = Eigen::Map<const Eigen::VectorXd>(r.goal.data(), dof);
   const int last = bridge.last();
   if (!bridge.valid(start, 0)) {
+    result.status = PlanStatus::InvalidStart;
     result.reason = "the start is invalid at the gap's first state";
     return result;
   }
   if (!bridge.valid(goal, last)) {
+    result.status = PlanStatus::InvalidGoal;
     result.reason = "the goal is invalid at the gap's last state";
     return result;
   }
@@ -175,6 +177,7 @@ TimedBridgeResult planTimedBridge(CollisionScene& scene, const TimedBridgeReques
   result.nodes = static_cast<int>(tree.size());
   if (found_from < 0) {
     result.validity_checks = bridge.checks();
+    result.status = PlanStatus::NoPath;
     result.reason = "no timed bridge within " + std::to_string(tree.size()) + " nodes / " +
                     std::to_string(r.time_limit) + " s";
     return result;
@@ -189,6 +192,7 @@ TimedBridgeResult planTimedBridge(CollisionScene& scene, const TimedBridgeReques
     result.q.emplace_back(path[k].q.data(), path[k].q.data() + dof);
   }
   result.success = true;
+  result.status = PlanStatus::Ok;
   result.validity_checks = bridge.checks();
   return result;
 }

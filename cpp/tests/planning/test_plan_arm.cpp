@@ -41,6 +41,7 @@ TEST(Motion, PlansAValidDiscretisedPathAroundAWall) {
   const PlanRequest request = aroundAWall();
   const PlanResult result = planArm(scene, request);
   ASSERT_TRUE(result.success) << result.reason;
+  EXPECT_EQ(result.status, PlanStatus::Ok);
   EXPECT_FALSE(result.direct);
   ASSERT_GE(result.path.size(), 2u);
   EXPECT_EQ(result.path.front(), request.start);
@@ -80,10 +81,18 @@ TEST(Motion, FailuresSayWhy) {
   request.goal[2] = 0.5;  // JOINT2 only bends one way
   PlanResult r = planArm(scene, request);
   EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.status, PlanStatus::GoalOutOfLimits);
   EXPECT_NE(r.reason.find("goal is outside the planning limits: joint RARM_JOINT2"), std::string::npos) << r.reason;
+  request = aroundAWall();
+  for (int j = 0; j < 6; ++j) request.start[j] = 0.5 * (request.start[j] + request.goal[j]);  // in the wall
+  r = planArm(scene, request);
+  EXPECT_EQ(r.status, PlanStatus::StartInCollision);
+  EXPECT_NE(r.reason.find("start is in collision: "), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("wall"), std::string::npos) << r.reason;
   request = aroundAWall();
   request.time_limit = 1e-9;
   r = planArm(scene, request);
   EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.status, PlanStatus::NoPath);
   EXPECT_NE(r.reason.find("no path found within the time limit"), std::string::npos) << r.reason;
 }

@@ -12,16 +12,9 @@
 #include "tetherplan/cable/cable_shape.hpp"
 #include "tetherplan/collision/scene.hpp"
 #include "tetherplan/model/ik_solver.hpp"
+#include "tetherplan/util/status.hpp"
 
 namespace tetherplan {
-
-enum class CandidateVerdict : int {
-  Kept = 0,
-  NoIk = 1,            // no grasp variant has an IK solution within the limits
-  ArmCollision = 2,    // every reachable grasp collides (arm, slider, tool, environment)
-  CableCollision = 3,  // the arm fits but a cable segment T-S-anchor hits something
-  CableTooShort = 5,   // fixed end: T -> S -> F is longer than the cable (4 is A_cc, judged by the caller)
-};
 
 // Where the slider may go at a state, relative to the tool: T + R_t in_tool,
 // raised by `lift` (world z) and then to z_min. Eq. 5 itself is

@@ -10,6 +10,7 @@
 
 #include "tetherplan/collision/scene.hpp"
 #include "tetherplan/model/kinematics.hpp"
+#include "tetherplan/util/status.hpp"
 
 namespace tetherplan {
 
@@ -39,7 +40,8 @@ struct PlanRequest {
 };
 
 struct PlanResult {
-  bool success = false;
+  bool success = false;                 // status == PlanStatus::Ok
+  PlanStatus status = PlanStatus::NoPath;
   std::string reason;                   // why not, for a person to act on
   std::vector<std::vector<double>> path;  // discretised, start and goal included
   int waypoints = 0;                    // before discretisation, after shortcutting

@@ -16,6 +16,7 @@
 
 #include "tetherplan/cable/cable_shape.hpp"
 #include "tetherplan/collision/scene.hpp"
+#include "tetherplan/util/status.hpp"
 
 namespace tetherplan {
 
@@ -40,7 +41,8 @@ struct TimedBridgeRequest {
 };
 
 struct TimedBridgeResult {
-  bool success = false;
+  bool success = false;  // status == PlanStatus::Ok
+  PlanStatus status = PlanStatus::NoPath;
   std::string reason;
   // States after the start up to (G, goal): the other arm's state index
   // (non-decreasing, steps of 0 = wait or 1) and the moving arm's joints.
