@@ -46,7 +46,14 @@ target_compile_options(tetherplan_core PRIVATE -Wall -Wextra)
 if(TETHERPLAN_BUILD_PYTHON)
   find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
   find_package(pybind11 CONFIG REQUIRED)
-  pybind11_add_module(_core cpp/bindings/tetherplan.cpp)
+  pybind11_add_module(_core
+    cpp/bindings/module.cpp
+    cpp/bindings/convert.cpp
+    cpp/bindings/bind_util.cpp
+    cpp/bindings/bind_model.cpp
+    cpp/bindings/bind_collision.cpp
+    cpp/bindings/bind_cable.cpp
+    cpp/bindings/bind_planning.cpp)
   target_link_libraries(_core PRIVATE tetherplan_core)
   install(TARGETS _core DESTINATION tetherplan)
 endif()

@@ -241,7 +241,7 @@ Eigen::Vector3d sideAxis(const Eigen::Vector3d& hand_point, const Eigen::Vector3
   if (!(offset >= min_offset)) {
     char buffer[160];
     std::snprintf(buffer, sizeof buffer, "%.3g m off it, less than min_offset %.3g m", offset, min_offset);
-    throw std::invalid_argument(std::string("hand_point: lies on the tail axis (the line through tail "
+    throw TailAxisError(std::string("hand_point: lies on the tail axis (the line through tail "
                                             "along tail_normal; ") + buffer +
                                 "), so the hand is on no side of it and the side axis u is undefined");
   }

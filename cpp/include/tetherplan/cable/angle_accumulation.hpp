@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <stdexcept>
 #include <vector>
 
 #include <Eigen/Core>
@@ -59,9 +60,16 @@ AccSummary angleAccumulation(const double* tool_poses, const double* anchors, st
 AccResult angleAccumulation(const double* tool_poses, const double* anchors, std::size_t n,
                             const TailGeometry& geometry, const AccOptions& options = {});
 
+// Thrown by sideAxis when the hand point gives no side (a ValueError
+// subclass in Python, so that a caller can offer another point by type).
+class TailAxisError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 // u from a point of the hand expressed in Σt (the TCP origin for SPEC §4):
 // its offset from T with the υ component removed, normalised. Throws when the
-// point is within min_offset of the tail axis, where it gives no side (or
+// point is within min_offset of the tail axis (TailAxisError), where it gives no side (or
 // only one picked by numerical noise).
 Eigen::Vector3d sideAxis(const Eigen::Vector3d& hand_point, const Eigen::Vector3d& tail,
                          const Eigen::Vector3d& tail_normal, double min_offset = 1e-9);

@@ -1,0 +1,246 @@
+// cable/: the angle accumulation A_cc, the modelled cable's shape and the
+// CMMS slider candidates.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "tetherplan/cable/angle_accumulation.hpp"
+#include "tetherplan/cable/cable_shape.hpp"
+#include "tetherplan/cable/cmms_candidates.hpp"
+
+namespace tetherplan::bindings {
+
+namespace {
+
+// angle_accumulation: SPEC §4's terms per state, and how hard they were to resolve.
+struct AngleAccumulation {
+  Array bending, phi, phi_unwrapped, acc, acc_ee, acc_tool;  // (N,) each
+  int subdivisions = 0;       // intervals that needed bisection
+  int midpoints = 0;          // interpolated states evaluated
+  IntArray unresolved_steps;  // i of every interval i-1 -> i left ambiguous
+};
+
+// slider_candidates: per state of the path, the slider candidate kept (or why not).
+struct SliderCandidateArrays {
+  Array positions;     // (N, 3) S: the placement used (the first when discarded)
+  Array slider_poses;  // (N, 4, 4)
+  IntArray grasp;      // (N,) variant, -1 when discarded
+  Array q;             // (N, dof), NaN rows when discarded
+  IntArray verdict;    // (N,) int(Verdict.x)
+  IntArray placement;  // (N,) index into the placements, -1 when discarded
+  Array cables;        // (N, K, 3) T -> S -> anchor
+  long ik_calls = 0;
+  long collision_checks = 0;
+};
+
+AngleAccumulation angleAccumulationArg(const Array& tool_poses, const Array& anchors, const Array& tail,
+                                       const Array& tail_normal, const Array& side_axis, double beta,
+                                       int max_depth) {
+  // NaN, rigidity and range checks live in the core, which names the argument too.
+  requireShape(tool_poses, {-1, 4, 4}, "tool_poses");
+  const py::ssize_t n = tool_poses.shape(0);
+  requireShape(anchors, {n, 3}, "anchors");
+  TailGeometry geometry;
+  geometry.tail = shape3(tail, "tail");
+  geometry.tail_normal = shape3(tail_normal, "tail_normal");
+  geometry.side_axis = shape3(side_axis, "side_axis");
+  geometry.beta = beta;
+  AccOptions options;
+  options.max_depth = max_depth;
+  AngleAccumulation r{Array(n), Array(n), Array(n), Array(n), Array(n), Array(n), 0, 0, IntArray()};
+  const AccOutputs out{r.bending.mutable_data(), r.phi.mutable_data(), r.phi_unwrapped.mutable_data(),
+                       r.acc.mutable_data(), r.acc_ee.mutable_data(), r.acc_tool.mutable_data()};
+  AccSummary summary;
+  {
+    py::gil_scoped_release release;
+    summary = angleAccumulation(tool_poses.data(), anchors.data(), static_cast<std::size_t>(n), geometry, out,
+                                options);
+  }
+  r.subdivisions = summary.subdivided_intervals;
+  r.midpoints = summary.midpoints;
+  r.unresolved_steps = intArray(summary.unresolved);
+  return r;
+}
+
+SliderCandidateRequest candidateRequest(CollisionScene& scene, const std::string& slider_arm,
+                                        const std::string& slider_object, const std::vector<std::string>& touch_links,
+                                        const Array& tool_poses, const Array& all_arms, const Array& tail,
+                                        const Array& tail_normal, const Array& anchor, const Array& placements,
+                                        const Array& lifts, const Array& tcp_in_slider, const Array& slider_in_tcp,
+                                        const Array& seed) {
+  SliderCandidateRequest request;
+  request.slider_in_tcp = poseArg(slider_in_tcp, "slider_in_tcp");
+  request.slider_arm = slider_arm;
+  request.slider_object = slider_object;
+  request.touch_links = touch_links;
+  request.tool_poses = poseStack(tool_poses, "tool_poses");
+  const py::ssize_t n = static_cast<py::ssize_t>(request.tool_poses.size());
+  const int total = scene.totalArmDof();
+  requireShape(all_arms, {n, total}, "all_arms");
+  for (py::ssize_t i = 0; i < n; ++i) request.all_arms.emplace_back(all_arms.data() + i * total, all_arms.data() + (i + 1) * total);
+  request.tail = vec3(tail, "tail");
+  request.tail_normal = vec3(tail_normal, "tail_normal");
+  request.anchor = vec3(anchor, "anchor");
+  request.tcp_in_slider = poseStack(tcp_in_slider, "tcp_in_slider");
+  request.seed = jointCopy(seed, scene.model().arm(slider_arm).dof(), "seed");
+  requireShape(placements, {-1, 3}, "placements");
+  requireShape(lifts, {placements.shape(0)}, "lifts");
+  for (py::ssize_t k = 0; k < placements.shape(0); ++k) {
+    request.placements.push_back({Eigen::Vector3d(placements.data() + 3 * k), lifts.data()[k]});
+  }
+  return request;
+}
+
+SliderCandidateArrays candidateArrays(const SliderCandidates& c, int dof, const CableShapeOptions& cable) {
+  const py::ssize_t n = static_cast<py::ssize_t>(c.positions.size());
+  const py::ssize_t points = cablePointCount(cable);
+  SliderCandidateArrays out{pointsArray(c.positions), poseStackArray(c.slider_poses), intArray(c.grasp),
+                            rowsArray(c.q, dof), IntArray(n), intArray(c.placement),
+                            Array({n, points, py::ssize_t(3)}), c.ik_calls, c.collision_checks};
+  for (py::ssize_t i = 0; i < n; ++i) {
+    out.verdict.mutable_data()[i] = static_cast<int>(c.verdict[i]);
+    writePoints(c.cables[i], out.cables.mutable_data() + i * points * 3);
+  }
+  return out;
+}
+
+SliderCandidateArrays sliderCandidatesArg(CollisionScene& scene, const std::string& slider_arm,
+                                          const std::string& slider_object,
+                                          const std::vector<std::string>& touch_links, const Array& tool_poses,
+                                          const Array& all_arms, const Array& tail, const Array& tail_normal,
+                                          const Array& anchor, const Array& placements, const Array& lifts,
+                                          double z_min, const Array& tcp_in_slider, const Array& slider_in_tcp,
+                                          const Array& seed, const CableShapeOptions& cable, int max_attempts) {
+  SliderCandidateRequest request =
+      candidateRequest(scene, slider_arm, slider_object, touch_links, tool_poses, all_arms, tail, tail_normal,
+                       anchor, placements, lifts, tcp_in_slider, slider_in_tcp, seed);
+  request.z_min = z_min;
+  request.cable = cable;
+  request.ik.max_attempts = max_attempts;
+  SliderCandidates c;
+  {
+    py::gil_scoped_release release;
+    c = sliderCandidates(scene, request);
+  }
+  return candidateArrays(c, scene.model().arm(slider_arm).dof(), cable);
+}
+
+// (N, 3) tails and sliders, one anchor: f(tail_i, slider_i, anchor) per row.
+template <typename PerRow>
+void perRow(const Array& tails, const Array& sliders, const Array& anchor, PerRow per_row) {
+  requireShape(tails, {-1, 3}, "tails");
+  const py::ssize_t n = tails.shape(0);
+  requireShape(sliders, {n, 3}, "sliders");
+  const Eigen::Vector3d f = vec3(anchor, "anchor");
+  for (py::ssize_t i = 0; i < n; ++i) {
+    per_row(i, Eigen::Vector3d(tails.data() + 3 * i), Eigen::Vector3d(sliders.data() + 3 * i), f);
+  }
+}
+
+void bindResults(py::module_& m) {
+  py::class_<AngleAccumulation>(m, "AngleAccumulation", "A_cc of SPEC 4 over a state sequence.")
+      .def_readonly("bending", &AngleAccumulation::bending)
+      .def_readonly("phi", &AngleAccumulation::phi)
+      .def_readonly("phi_unwrapped", &AngleAccumulation::phi_unwrapped)
+      .def_readonly("acc", &AngleAccumulation::acc)
+      .def_readonly("acc_ee", &AngleAccumulation::acc_ee)
+      .def_readonly("acc_tool", &AngleAccumulation::acc_tool)
+      .def_readonly("subdivisions", &AngleAccumulation::subdivisions)
+      .def_readonly("midpoints", &AngleAccumulation::midpoints)
+      .def_readonly("unresolved_steps", &AngleAccumulation::unresolved_steps)
+      .def("__repr__", [](const AngleAccumulation& a) {
+        return Repr("AngleAccumulation").integer("states", a.acc.size()).integer("subdivisions", a.subdivisions)
+            .integer("midpoints", a.midpoints).integer("unresolved", a.unresolved_steps.size()).str();
+      });
+  py::class_<SliderCandidateArrays>(m, "SliderCandidates", "CMMS slider candidates along a path, one row a state.")
+      .def_readonly("positions", &SliderCandidateArrays::positions)
+      .def_readonly("slider_poses", &SliderCandidateArrays::slider_poses)
+      .def_readonly("grasp", &SliderCandidateArrays::grasp)
+      .def_readonly("q", &SliderCandidateArrays::q)
+      .def_readonly("verdict", &SliderCandidateArrays::verdict, "int(Verdict.x) per state")
+      .def_readonly("placement", &SliderCandidateArrays::placement)
+      .def_readonly("cables", &SliderCandidateArrays::cables)
+      .def_readonly("ik_calls", &SliderCandidateArrays::ik_calls)
+      .def_readonly("collision_checks", &SliderCandidateArrays::collision_checks)
+      .def("__repr__", [](const SliderCandidateArrays& c) {
+        long kept = 0;
+        for (py::ssize_t i = 0; i < c.verdict.size(); ++i) kept += c.verdict.data()[i] == 0;
+        return Repr("SliderCandidates").integer("states", c.verdict.size()).integer("kept", kept)
+            .integer("ik_calls", c.ik_calls).integer("collision_checks", c.collision_checks).str();
+      });
+  py::class_<CableShapeOptions>(m, "CableShapeOptions")
+      .def(py::init([](bool fixed_end, bool catenary, double length, double floor_z, int slack_points) {
+             if (slack_points < 2) throw py::value_error("slack_points: at least 2, got " + std::to_string(slack_points));
+             if (!(length > 0.0) || !std::isfinite(length)) throw py::value_error("length: must be positive and finite");
+             return CableShapeOptions{fixed_end, catenary, length, floor_z, slack_points};
+           }), py::arg("fixed_end") = false, py::arg("catenary") = true, py::arg("length") = 1.5,
+           py::arg("floor_z") = -1e9, py::arg("slack_points") = 12)
+      .def_readonly("fixed_end", &CableShapeOptions::fixed_end)
+      .def_readonly("catenary", &CableShapeOptions::catenary)
+      .def_readonly("length", &CableShapeOptions::length)
+      .def_readonly("floor_z", &CableShapeOptions::floor_z)
+      .def_readonly("slack_points", &CableShapeOptions::slack_points)
+      .def("__repr__", [](const CableShapeOptions& o) {
+        return Repr("CableShapeOptions").flag("fixed_end", o.fixed_end).flag("catenary", o.catenary)
+            .number("length", o.length).number("floor_z", o.floor_z).integer("slack_points", o.slack_points).str();
+      });
+}
+
+void bindAcc(py::module_& m) {
+  m.def("angle_accumulation", &angleAccumulationArg, py::arg("tool_poses"), py::arg("anchors"), py::arg("tail"),
+        py::arg("tail_normal"), py::arg("side_axis"), py::arg("beta"), py::arg("max_depth") = 12,
+        "A_cc of SPEC 4 over a state sequence: (N,4,4) tool poses, (N,3) anchors.");
+  m.def("side_axis", [](const Array& hand_point, const Array& tail, const Array& tail_normal, double min_offset) {
+    return sideAxis(shape3(hand_point, "hand_point"), shape3(tail, "tail"), shape3(tail_normal, "tail_normal"),
+                    min_offset);
+  }, py::arg("hand_point"), py::arg("tail"), py::arg("tail_normal"), py::arg("min_offset") = 1e-9);
+  m.def("grasp_angle", [](const Array& points, const Array& tail, const Array& tail_normal) {
+    requireShape(points, {-1, 3}, "points");
+    return graspAngle(points.data(), static_cast<std::size_t>(points.shape(0)), shape3(tail, "tail"),
+                      shape3(tail_normal, "tail_normal"));
+  }, py::arg("points"), py::arg("tail"), py::arg("tail_normal"));
+  m.attr("MIN_GRASP_ANGLE") = kMinGraspAngle;
+}
+
+void bindCableShape(py::module_& m) {
+  m.def("catenary", [](const Array& from, const Array& to, double length, int points, double floor_z) {
+    return pointsArray(catenary(vec3(from, "from"), vec3(to, "to"), length, points, floor_z));
+  }, py::arg("start"), py::arg("end"), py::arg("length"), py::arg("points"), py::arg("floor_z") = -1e9);
+  m.def("cables_through_slider", [](const Array& tails, const Array& sliders, const Array& anchor,
+                                    const CableShapeOptions& options) {
+    const py::ssize_t points = cablePointCount(options);
+    Array out({tails.ndim() == 2 ? tails.shape(0) : py::ssize_t(0), points, py::ssize_t(3)});
+    perRow(tails, sliders, anchor, [&](py::ssize_t i, const Eigen::Vector3d& t, const Eigen::Vector3d& s,
+                                       const Eigen::Vector3d& f) {
+      writePoints(cableThroughSlider(t, s, f, options), out.mutable_data() + i * points * 3);
+    });
+    return out;
+  }, py::arg("tails"), py::arg("sliders"), py::arg("anchor"), py::arg("options"));
+  m.def("cables_reach", [](const Array& tails, const Array& sliders, const Array& anchor,
+                           const CableShapeOptions& options) {
+    BoolArray out(tails.ndim() == 2 ? tails.shape(0) : py::ssize_t(0));
+    perRow(tails, sliders, anchor, [&](py::ssize_t i, const Eigen::Vector3d& t, const Eigen::Vector3d& s,
+                                       const Eigen::Vector3d& f) { out.mutable_data()[i] = cableReaches(t, s, f, options); });
+    return out;
+  }, py::arg("tails"), py::arg("sliders"), py::arg("anchor"), py::arg("options"),
+     "Per state, whether the cable runs T -> S -> anchor at all (always with a balancer).");
+}
+
+}  // namespace
+
+void bindCable(py::module_& m) {
+  py::register_exception<TailAxisError>(m, "TailAxisError", PyExc_ValueError);
+  bindResults(m);
+  bindAcc(m);
+  bindCableShape(m);
+  m.def("slider_candidates", &sliderCandidatesArg, py::arg("scene"), py::arg("slider_arm"), py::arg("slider_object"),
+        py::arg("touch_links"), py::arg("tool_poses"), py::arg("all_arms"), py::arg("tail"), py::arg("tail_normal"),
+        py::arg("anchor"), py::arg("placements"), py::arg("lifts"), py::arg("z_min"), py::arg("tcp_in_slider"),
+        py::arg("slider_in_tcp"), py::arg("seed"), py::arg("cable"), py::arg("max_attempts") = 20);
+}
+
+}  // namespace tetherplan::bindings
