@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 import tetherplan as tp
-from tetherplan.baselines import ik_batch_timed
+from tetherplan.analysis.baselines import ik_batch_timed
 
 POSITION_TOLERANCE = 1e-5
 ROTATION_TOLERANCE = 1e-4

@@ -12,9 +12,9 @@ import json
 import time
 from pathlib import Path
 
-from tetherplan.check import check_result
+from tetherplan.verify.check import check_result
 from tetherplan.paper import PAPER_TABLE_I, TASKS
-from tetherplan.planning import plan_task
+from tetherplan.planners.registry import plan_task
 
 STAGES = ("ik", "grasp_selection", "handover_search", "graph_search", "slider_grasp_ranking", "cmms_candidates",
           "cmms_connect", "rrt", "acc")

@@ -17,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from tetherplan.planning import plan_task
+from tetherplan.planners.registry import plan_task
 from tetherplan.sim import simulate, simulate_result
 from tetherplan.sim.replay import Replay
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import tetherplan as tp
-from tetherplan.workspace import slider_grasp_sample, slider_manipulability
+from tetherplan.analysis.workspace import slider_grasp_sample, slider_manipulability
 
 TAIL_BELOW_B = 0.50     # the tool's tail hangs this far below the balancer (rest height 1.30 under 1.80)
 SLIDER_ABOVE_T = 0.15   # the resting slider, above the tail

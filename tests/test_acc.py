@@ -6,11 +6,10 @@ import math
 
 import numpy as np
 
-from tetherplan.acc_reference import reference_acc
+from tetherplan.verify.acc_reference import reference_acc
 import pytest
 
-from tetherplan.acc import (ACC_THRESHOLD, DEFAULT_TAIL, DEFAULT_TAIL_NORMAL, MIN_GRASP_ANGLE, AccResult,
-                            angle_accumulation, grasp_angle, grasp_angle_of_points, gripper_points, side_axis)
+from tetherplan.cable.acc import ACC_THRESHOLD, DEFAULT_TAIL, DEFAULT_TAIL_NORMAL, MIN_GRASP_ANGLE, AccResult, angle_accumulation, grasp_angle, grasp_angle_of_points, gripper_points, side_axis
 
 TAIL = np.array(DEFAULT_TAIL)
 NORMAL = np.array(DEFAULT_TAIL_NORMAL)

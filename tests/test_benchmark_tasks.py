@@ -7,8 +7,8 @@ claim)."""
 import numpy as np
 import pytest
 
-from tetherplan.check import check_result
-from tetherplan.planning import plan_task
+from tetherplan.verify.check import check_result
+from tetherplan.planners.registry import plan_task
 
 from tetherplan.paper import TASKS
 MAX_ACC = {}  # (planner, bench) -> max A_cc in degrees, filled by the tests below

@@ -2,7 +2,7 @@ import json
 import subprocess
 import sys
 
-from tetherplan.cli import main
+from tetherplan.cli.main import main
 
 
 def test_demo_plans_checks_plots_and_animates(tmp_path, capsys):

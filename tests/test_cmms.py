@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 import tetherplan as tp
-from tetherplan.cell import build_cell
-from tetherplan.cmms_candidates import rank_slider_grasps, slider_candidates
-from tetherplan.omms import plan_omms
-from tetherplan.plan_types import GraspUse
+from tetherplan.planners.cell import build_cell
+from tetherplan.planners.cmms.candidates import rank_slider_grasps, slider_candidates
+from tetherplan.planners.omms import plan_omms
+from tetherplan.planners.types import GraspUse
 
 from conftest import SMALL_TASK
 
@@ -126,9 +126,9 @@ def test_bending_over_the_threshold_is_discarded(planned):
 # -- connect (SPEC §6.3) ------------------------------------------------------
 
 def _connect(planned, candidates, **kw):
-    from tetherplan.cmms_connect import connect
-    from tetherplan.grasps import grasp_database
-    from tetherplan.plan_types import StageClock
+    from tetherplan.planners.cmms.connect import connect
+    from tetherplan.grasps.database import grasp_database
+    from tetherplan.planners.types import StageClock
 
     task, cell, plan, held, sg = planned
     slider_in_tcp = np.linalg.inv(grasp_database(cell.slider, cell.robot, "left").tcp_in_object[sg])
@@ -195,7 +195,7 @@ def test_connect_bridges_within_the_tight_bend_first_then_the_grasp_bound(planne
     BRIDGE_BEND at T, and only when that cannot be planned within the
     grasp's beta + threshold (the core holds each bound: see the timed
     bridge test)."""
-    import tetherplan.cmms_connect as cc
+    import tetherplan.planners.cmms.connect as cc
     from tetherplan.errors import PlanningError
 
     task, cell, plan, held, sg = planned
@@ -247,9 +247,9 @@ def test_timed_bridge_states_are_timed_valid_and_reproducible(planned):
     every state is valid against the tool arm at that state (re-checked
     here with the cable), the cable's bend at T stays under the bound, and
     the same seed gives the same bridge; an occupied goal is refused."""
-    from tetherplan.cmms_connect import timed_bridge
+    from tetherplan.planners.cmms.connect import timed_bridge
     from tetherplan.errors import PlanningError
-    from tetherplan.grasps import grasp_database
+    from tetherplan.grasps.database import grasp_database
 
     task, cell, plan, held, sg = planned
     c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
@@ -303,9 +303,9 @@ def test_connect_refuses_a_straight_slider_motion_the_fixed_cable_cannot_follow(
     checks this in the core, is tried instead)."""
     import dataclasses
 
-    from tetherplan.cmms_connect import _Connector
-    from tetherplan.grasps import grasp_database
-    from tetherplan.plan_types import StageClock
+    from tetherplan.planners.cmms.connect import _Connector
+    from tetherplan.grasps.database import grasp_database
+    from tetherplan.planners.types import StageClock
 
     task, cell, plan, held, sg = planned
     c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
@@ -329,8 +329,8 @@ def test_connect_refuses_a_straight_slider_motion_the_fixed_cable_cannot_follow(
 
 
 def test_retreats_slide_the_open_jaws_off_without_pushing_a_finger_in():
-    from tetherplan.cmms import RETREAT_ANGLES, _retreat
-    from tetherplan.omms import back_off
+    from tetherplan.planners.cmms.planner import RETREAT_ANGLES, _retreat
+    from tetherplan.planners.omms import back_off
 
     rng = np.random.default_rng(3)
     q, _ = np.linalg.qr(rng.normal(size=(3, 3)))

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from tetherplan.scene import segment_pose, shape_distance
+from tetherplan.geometry.transforms import segment_pose
+from tetherplan.world.scene import shape_distance
 
 
 def segment_segment_distance(p1, q1, p2, q2):

@@ -12,8 +12,8 @@ import pytest
 
 import tetherplan as tp
 from conftest import random_configurations
-from tetherplan import robot_builders
-from tetherplan.urdf_fk import UrdfReference
+from tetherplan.model import builders as robot_builders
+from tetherplan.verify.urdf_fk import UrdfReference
 
 pybullet = pytest.importorskip("pybullet")
 pytest.importorskip("pybullet_data")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from conftest import random_configurations
-from tetherplan.urdf_fk import UrdfReference
+from tetherplan.verify.urdf_fk import UrdfReference
 
 pybullet = pytest.importorskip("pybullet")
 

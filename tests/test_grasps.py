@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 import tetherplan as tp
-from tetherplan.grasps import GraspParameters, grasp_database, gripper_geometry
-from tetherplan.scene import shape_distance
-from tetherplan.tool import load_object, load_tool, tool_from_mesh
+from tetherplan.grasps.database import GraspParameters, grasp_database, gripper_geometry
+from tetherplan.world.scene import shape_distance
+from tetherplan.world.objects import load_object, load_tool, tool_from_mesh
 
 
 @pytest.fixture(scope="module")
@@ -107,7 +107,7 @@ def test_tool_file_errors(tmp_path):
 
 
 def test_a_bore_off_the_objects_z_axis_is_refused_by_name(tmp_path):
-    from tetherplan.task import TaskError
+    from tetherplan.io.task import TaskError
 
     body = "name: ring\nshapes:\n  - {kind: box, size: [0.04, 0.04, 0.05], center: [0, 0, 0]}\n"
     path = tmp_path / "ring.yaml"

@@ -8,10 +8,10 @@ import json
 import numpy as np
 import pytest
 
-from tetherplan.cli import main
+from tetherplan.cli.main import main
 from tetherplan.paper import PAPER_TABLE_I, TASKS, table2
 from tetherplan.paper.reproduce import reductions
-from tetherplan.task import load_task
+from tetherplan.io.task import load_task
 
 
 @pytest.fixture(autouse=True)

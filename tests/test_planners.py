@@ -6,10 +6,10 @@ import json
 import numpy as np
 import pytest
 
-from tetherplan.check import check_result
-from tetherplan.cli import main
-from tetherplan.planning import plan_task
-from tetherplan.result import read_result, without_timing
+from tetherplan.verify.check import check_result
+from tetherplan.cli.main import main
+from tetherplan.planners.registry import plan_task
+from tetherplan.io.result import read_result, without_timing
 
 from conftest import DOWN, SMALL_TASK
 
@@ -160,8 +160,8 @@ def _touches_box(polyline, radius=0.004):
 
 
 def test_cmms_fixed_end_carries_the_cable_clear_of_a_box(tmp_path):
-    from tetherplan.cell import build_cell
-    from tetherplan.task import load_task
+    from tetherplan.planners.cell import build_cell
+    from tetherplan.io.task import load_task
 
     text = FIXED_END + f"obstacles:\n  - {{name: box, type: box, center: {BOX}, size: {BOX_SIZE}}}\n"
     path = task_file(tmp_path, text)
@@ -216,7 +216,7 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     """SPEC §6.3: a CMMS failure is retried once with alpha_s reduced by 20 %,
     then with the next common tool grasp, a bounded number of times, and
     every attempt is reported."""
-    import tetherplan.cmms as cmms
+    import tetherplan.planners.cmms.planner as cmms
     from tetherplan.errors import PlanningError
 
     real = cmms._try_omms

@@ -240,7 +240,7 @@ def test_zero_joint_axis_names_the_file(description_copy, nextage):
 
 
 def test_demo_output_path_is_a_file(tmp_path, capsys):
-    from tetherplan.cli import main
+    from tetherplan.cli.main import main
 
     blocker = tmp_path / "taken"
     blocker.write_text("")

@@ -4,7 +4,7 @@ at B, whatever shape the stored cable had inside it."""
 
 import numpy as np
 
-from tetherplan.bullet_world import import_pybullet
+from tetherplan.verify.bullet_world import import_pybullet
 from tetherplan.sim.balancer import Balancer
 from tetherplan.sim.cable import SimCable
 

@@ -4,7 +4,7 @@ computed independently of PyBullet), stays attached, and comes to rest."""
 
 import numpy as np
 
-from tetherplan.bullet_world import import_pybullet
+from tetherplan.verify.bullet_world import import_pybullet
 from tetherplan import _core
 from tetherplan.sim.cable import SimCable
 

@@ -8,9 +8,9 @@ import json
 import numpy as np
 import pytest
 
-from tetherplan.cli import main
-from tetherplan.planning import plan_task
-from tetherplan.result import write_result
+from tetherplan.cli.main import main
+from tetherplan.planners.registry import plan_task
+from tetherplan.io.result import write_result
 from tetherplan.sim import SimSettings, simulate, simulate_result, without_timing
 from tetherplan.sim.guide import CLEARANCE, ROD_RADIUS
 

@@ -11,8 +11,7 @@ import yaml
 
 import tetherplan as tp
 import tetherplan.paper
-from tetherplan.task import (BALANCER_ANCHOR, FIXED_ANCHOR, PLANNER_DEFAULTS, REST_HEIGHT, load_goal_catalogue,
-                             load_task, task_from_dict)
+from tetherplan.io.task import BALANCER_ANCHOR, FIXED_ANCHOR, PLANNER_DEFAULTS, REST_HEIGHT, load_goal_catalogue, load_task, task_from_dict
 
 PAPER = Path(tetherplan.paper.__file__).resolve().parent
 TABLE_I = {"bench1": [1, 6, 3], "bench2": [2, 1, 3], "bench3": [3, 4, 5], "bench4": [4, 1, 5],
@@ -247,6 +246,6 @@ def error_of_missing(tmp_path):
 def test_schema_is_valid_json_schema():
     import jsonschema
 
-    from tetherplan.task import schema
+    from tetherplan.io.task import schema
 
     jsonschema.Draft202012Validator.check_schema(schema())

@@ -6,9 +6,9 @@ import json
 import numpy as np
 import pytest
 
-from tetherplan.cli import main
-from tetherplan.urdf_fk import UrdfReference
-from tetherplan.workspace import HAND_ORIENTATIONS, IK_ATTEMPTS, Box, reachability, sphere_radius
+from tetherplan.cli.main import main
+from tetherplan.verify.urdf_fk import UrdfReference
+from tetherplan.analysis.workspace import HAND_ORIENTATIONS, IK_ATTEMPTS, Box, reachability, sphere_radius
 
 
 @pytest.fixture(autouse=True)

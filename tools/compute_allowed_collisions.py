@@ -8,7 +8,8 @@ import argparse
 from pathlib import Path
 
 import tetherplan as tp
-from tetherplan.allowed_collisions import ALLOWED_BLOCK_MARKER, format_block, sample_allowed_pairs
+from tetherplan.model.allowed_collisions import ALLOWED_BLOCK_MARKER, format_block
+from tetherplan.world.allowed_sampling import sample_allowed_pairs
 
 
 def main():

@@ -38,9 +38,9 @@ from pathlib import Path
 import numpy as np
 
 import tetherplan as tp
-from tetherplan.grasps import grasp_database
+from tetherplan.grasps.database import grasp_database
 from tetherplan.paper import GOALS, TASKS
-from tetherplan.task import load_goal_catalogue, load_task
+from tetherplan.io.task import load_goal_catalogue, load_task
 
 MIN_SEPARATION = 0.08
 

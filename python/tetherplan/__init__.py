@@ -1,12 +1,12 @@
 """tetherplan: dual-arm manipulation planning for tethered tools."""
 
-from .check import check_result
 from .errors import PlanningError, TaskError
-from .planning import plan_task
-from .result import read_result, write_result
-from .robot import Robot
-from .scene import Scene
-from .task import Task, load_task
+from .io.result import read_result, write_result
+from .io.task import Task, load_task
+from .model.robot import Robot
+from .planners.registry import plan_task
+from .verify.check import check_result
+from .world.scene import Scene
 
 __all__ = ["Robot", "Scene", "Task", "load_task", "plan_task", "check_result", "read_result", "write_result",
            "TaskError", "PlanningError"]

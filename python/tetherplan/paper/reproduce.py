@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..planners.registry import plan_task
+from ..verify.check import check_result
 from . import PAPER_TABLE_I, task_path
 
 PLANNERS = ("omms+cmms", "omms", "handover")
@@ -21,9 +23,6 @@ QUICK_BENCHMARKS = (4,)
 
 def table1(benchmarks=range(1, 7), progress=None) -> tuple[list[dict], dict]:
     """Rows (bench, planner, max/mean A_cc, success, planning time, check) and the A_cc curves."""
-    from ..check import check_result
-    from ..planning import plan_task
-
     rows, curves = [], {}
     for number in benchmarks:
         for planner in PLANNERS:

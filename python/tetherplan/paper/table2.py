@@ -25,7 +25,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..scene import TABLE_TOP, TABLE_X, TABLE_Y
+from ..io.result import write_result
+from ..io.task import load_task
+from ..planners.cell import build_cell
+from ..planners.registry import plan_task
+from ..sim import simulate
+from ..verify.check import check_result
+from ..world.scene import TABLE_TOP, TABLE_X, TABLE_Y
 from . import GOALS
 
 SEED = 7                       # the box positions
@@ -102,9 +108,6 @@ def model_touches(result: dict, box: dict) -> int:
 def _start_geometry():
     """Points of the cable at rest (O's hanging from T, O+C's through the
     resting slider) and of the tool axis at its start and at the goals."""
-    from ..cell import build_cell
-    from ..task import load_task
-
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "base.yaml"
         path.write_text(task_text(0, None))
@@ -156,11 +159,6 @@ def sample_boxes(count: int, seed: int = SEED) -> list[dict]:
 
 def run_trial(index: int, box: dict, folder: Path) -> list[dict]:
     """Plan the trial with O and O+C, check, judge by the model and replay."""
-    from ..check import check_result
-    from ..planning import plan_task
-    from ..result import write_result
-    from ..sim import simulate
-
     task = folder / f"trial{index:02d}.yaml"
     task.write_text(task_text(index, box))
     rows = []

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bullet_world import quat
-from ..scene import frame_along
+from ..geometry.transforms import frame_along
+from ..verify.bullet_world import quat
 
 LINK_LENGTH = 0.02        # m, target length of one segment
 LINEAR_DENSITY = 0.08     # kg/m: a light power cable

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bullet_world import quat
+from ..verify.bullet_world import quat
 
 DRIVE_FORCE = 2000.0   # N: enough to carry a tool against the cable
 

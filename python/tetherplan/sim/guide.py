@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bullet_world import quat
+from ..verify.bullet_world import quat
 from .driver import Driver
 
 SIDES = 12

@@ -22,10 +22,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .. import _core
-from ..bullet_world import DEFAULT_MASS, PARKED, TABLE_TOP, bullet_world, quat
-from .cable import SimCable
+from ..geometry.transforms import frame_along
+from ..verify.bullet_world import DEFAULT_MASS, PARKED, TABLE_TOP, bullet_world, quat
 from .balancer import Balancer
-from ..scene import frame_along
+from .cable import SimCable
 from .driver import Driver
 from .guide import Guide
 from .measure import bending, deviation, length, point_to_polyline

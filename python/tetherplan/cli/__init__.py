@@ -1,0 +1,1 @@
+"""The `tetherplan` command, one module per sub-command."""

@@ -1,0 +1,2 @@
+"""Geometry shared by every layer: rigid transforms and frames, meshes,
+argument checks."""

@@ -1,0 +1,2 @@
+"""Files: task files (`tetherplan.task/1`, schema and semantic checks) and
+result files (`tetherplan.result/1`)."""

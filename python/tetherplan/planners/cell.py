@@ -1,0 +1,104 @@
+"""The work cell of a task: the robot, its collision scene with the task's
+obstacles, the tool hanging at its start pose, the slider, the cable and the
+tool's grasp database. Planners build one per task."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _core
+from ..geometry.transforms import frame_along
+from ..grasps.database import GraspSet, grasp_database
+from ..model.robot import Robot
+from ..world.objects import RigidObject, Tool, load_object, load_tool
+from ..world.scene import TABLE_TOP, Scene
+
+TOOL_OBJECT = "tool"
+SLIDER_OBJECT = "slider"
+TAIL_STUB_OBJECT = "tail_stub"
+TAIL_STUB_START = 0.03   # m from T: the stub starts where the cable checks do (the tail trim)
+TAIL_STUB_RADIUS = 0.03   # m, the slider and the fingers around it
+PARKED = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, -10.0], [0, 0, 0, 1.0]])  # far below the floor
+SLACK_POINTS = 12      # points of the modelled slack cable S -> F (fixed end)
+FLOOR_MARGIN = 0.001   # m between a cable lying on the table and the table top
+
+
+@dataclass
+class WorkCell:
+    robot: Robot
+    scene: Scene
+    tool: Tool
+    slider: RigidObject
+    grasps: dict[str, GraspSet]   # per arm
+    anchor: np.ndarray            # B (balancer) or F (fixed end)
+    cable_mode: str
+    cable_radius: float
+    cable_length: float
+    slack_model: str = "catenary"  # fixed end, S -> F: catenary | straight
+    # While set, a capsule this long along υ behind the tail travels with the
+    # held tool (tool_held): the room the cable and the slider need there.
+    tail_stub: float | None = None
+
+    def tail_stub_in_tool(self) -> np.ndarray:
+        """Pose of the tail stub capsule (z along υ) in the tool frame."""
+        v = self.tool.tail_normal / np.linalg.norm(self.tool.tail_normal)
+        return frame_along(self.tool.tail + (TAIL_STUB_START + 0.5 * self.tail_stub) * v, v)
+
+    def ensure_tail_stub(self) -> None:
+        """The stub object, sized for `tail_stub`, parked out of the way."""
+        if TAIL_STUB_OBJECT in self.scene.objects:
+            self.scene.remove(TAIL_STUB_OBJECT)
+        shape = {"kind": "capsule", "dims": [TAIL_STUB_RADIUS, float(self.tail_stub), 0.0]}
+        self.scene.add_object(TAIL_STUB_OBJECT, [shape], PARKED)
+
+    @property
+    def cable_shape(self):
+        """The core's options for the cable through a held slider."""
+        return _core.CableShapeOptions(fixed_end=self.cable_mode == "fixed", catenary=self.slack_model == "catenary",
+                                       length=self.cable_length,
+                                       floor_z=TABLE_TOP + self.cable_radius + FLOOR_MARGIN,
+                                       slack_points=SLACK_POINTS)
+
+    def hanging_cable(self, start: np.ndarray, length: float) -> np.ndarray:
+        """(SLACK_POINTS, 3) a cable of `length` hanging from `start` to the
+        fixed end, lying on the table where it touches (SPEC §6.4)."""
+        return np.asarray(_core.catenary(np.asarray(start, float), self.anchor, float(length), SLACK_POINTS,
+                                         TABLE_TOP + self.cable_radius + FLOOR_MARGIN))
+
+    def cables_through(self, tails: np.ndarray, sliders: np.ndarray) -> np.ndarray:
+        """(N, K, 3) cables T -> S -> anchor, the part beyond S as the mode
+        models it (straight to a balancer; a catenary, or straight, to a
+        fixed end)."""
+        return np.asarray(_core.cables_through_slider(np.asarray(tails, float).reshape(-1, 3),
+                                                      np.asarray(sliders, float).reshape(-1, 3), self.anchor,
+                                                      self.cable_shape))
+
+    def cables_reach(self, tails: np.ndarray, sliders: np.ndarray) -> np.ndarray:
+        """(N,) whether the cable is long enough for T -> S -> anchor (always
+        with a balancer), the rule the candidates and timed bridges apply."""
+        return np.asarray(_core.cables_reach(np.asarray(tails, float).reshape(-1, 3),
+                                             np.asarray(sliders, float).reshape(-1, 3), self.anchor,
+                                             self.cable_shape))
+
+    def tail_world(self, tool_pose: np.ndarray) -> np.ndarray:
+        return tool_pose[:3, :3] @ self.tool.tail + tool_pose[:3, 3]
+
+    def straight_cable(self, tool_poses: np.ndarray) -> np.ndarray:
+        """(N, 2, 3) cables T -> anchor for (N, 4, 4) tool poses."""
+        tails = np.einsum("nij,j->ni", tool_poses[:, :3, :3], self.tool.tail) + tool_poses[:, :3, 3]
+        return np.stack([tails, np.repeat(self.anchor[None], len(tails), axis=0)], axis=1)
+
+
+def build_cell(task, robot: Robot | None = None) -> WorkCell:
+    robot = robot or Robot.load(task.robot)
+    tool = load_tool(task.tool)
+    slider = load_object(task.slider)
+    scene = Scene(robot)
+    task.add_obstacles(scene)
+    scene.add_object(TOOL_OBJECT, tool.shapes, task.initial_tool_pose, offsets=tool.offsets)
+    scene.set_cable(radius=task.cable.radius)
+    grasps = {arm: grasp_database(tool, robot, arm) for arm in robot.arms}
+    return WorkCell(robot, scene, tool, slider, grasps, np.asarray(task.cable.anchor, float),
+                    task.cable.mode, task.cable.radius, task.cable.length, task.cable.slack_model)

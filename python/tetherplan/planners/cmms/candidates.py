@@ -1,0 +1,171 @@
+"""CMMS candidates and discarding (SPEC §6.1-6.2): for every state of a
+tool-holding path, the slider position of the paper's Eq. 5 and whether the
+cable-holding arm can hold the slider there. One core call does the whole
+path (IK over the slider's orientations about the cable for one slider
+grasp, each orientation followed along the path from its own previous
+solution, then per state the orientation that makes the arm's whole motion
+shortest; left-arm and cable collisions); A_cc with the cable through the slider is
+then computed over the whole path in one more call, and states over the
+threshold are discarded too. Where Eq. 5 itself cannot be held, relaxed
+placements (slider_placements) are tried in the same call. The connection
+of kept states into a motion is cmms_connect.py."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ... import _core
+from ...cable import acc as acc_metric
+from ...grasps.database import grasp_database
+from ...world.scene import TABLE_TOP
+from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
+from ..types import GraspUse, PlanState
+
+TURNS = 16           # slider orientations about the cable tried per state
+VERDICTS = {
+    0: "kept",
+    1: "no IK solution for any slider grasp within the joint limits",
+    2: "the cable-holding arm or the slider collides",
+    3: "a cable segment collides with the robot or the environment",
+    4: "A_cc over the threshold",
+    5: "the cable is too short to pass through the slider to its fixed end",
+}
+# Relaxed placements (slider_placements): tilts of the cable away from υ,
+# and scales of alpha_s, tried when Eq. 5 itself cannot be held. A tilt
+# bends the cable at T by that angle, kept below the A_cc threshold.
+TILTS_DEG = (12.0, 20.0, 28.0)
+AZIMUTHS = 8
+SCALES = (0.75, 1.3, 1.8)
+
+
+@dataclass
+class SliderCandidateSet:
+    positions: np.ndarray      # (N, 3) slider centres S
+    slider_poses: np.ndarray   # (N, 4, 4), z along the cable towards the anchor, before `turn`
+    grasp: np.ndarray          # (N,) index into `tcp_in_slider` (the turn used), -1 when discarded
+    tcp_in_slider: np.ndarray  # (turns, 4, 4) the one slider grasp, the slider turned about the cable
+    q: np.ndarray              # (N, dof) the cable arm's solution, NaN rows when discarded
+    verdict: np.ndarray        # (N,) keys of VERDICTS
+    acc: np.ndarray            # (N,) A_cc with the cable through S
+    ik_calls: int
+    collision_checks: int
+    placement: np.ndarray      # (N,) index into the placements tried (0 is Eq. 5), -1 when discarded
+    cables: np.ndarray         # (N, K, 3) the modelled cable T -> S -> anchor
+
+    @property
+    def kept(self) -> np.ndarray:
+        return self.verdict == 0
+
+    def reasons(self) -> dict[str, int]:
+        values, counts = np.unique(self.verdict, return_counts=True)
+        return {VERDICTS[int(v)]: int(c) for v, c in zip(values, counts)}
+
+
+def turned_grasp(tcp_in_slider: np.ndarray, turns: int = TURNS) -> np.ndarray:
+    """One slider grasp with the slider turned about its hole (z) axis: the
+    cable is round, so while the hand holds the slider it may turn it about
+    the cable freely; these are the orientations tried at each state."""
+    out = []
+    for k in range(turns):
+        a = 2 * np.pi * k / turns
+        turn = np.eye(4)
+        turn[:2, :2] = [[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]
+        out.append(turn @ tcp_in_slider)
+    return np.array(out)
+
+
+def slider_placements(tail_normal: np.ndarray, alpha_s: float, relaxed: bool = False,
+                      lifts=()) -> tuple[np.ndarray, np.ndarray]:
+    """(V, 3) T -> S offsets in the tool frame and (V,) world-z lifts: Eq. 5
+    (alpha_s υ) first; with `relaxed`, also alpha_s scaled and the cable
+    tilted away from υ (TILTS_DEG, AZIMUTHS directions); each `lift` raises
+    every one of those (to carry the cable over an obstacle)."""
+    v = np.asarray(tail_normal, float) / np.linalg.norm(tail_normal)
+    offsets = [alpha_s * v]
+    if relaxed:
+        offsets += [scale * alpha_s * v for scale in SCALES]
+        e1 = np.cross(v, [1.0, 0.0, 0.0] if abs(v[0]) < 0.9 else [0.0, 1.0, 0.0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(v, e1)
+        for tilt in np.radians(TILTS_DEG):
+            for az in 2 * np.pi * np.arange(AZIMUTHS) / AZIMUTHS:
+                side = np.cos(az) * e1 + np.sin(az) * e2
+                offsets.append(alpha_s * (np.cos(tilt) * v + np.sin(tilt) * side))
+    all_lifts = [0.0] + [float(h) for h in lifts]
+    placements = np.array([o for _ in all_lifts for o in offsets])
+    return placements, np.repeat(all_lifts, len(offsets))
+
+
+def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
+                      slider_grasp: int = 0, alpha_s: float = 0.12, threshold: float = acc_metric.ACC_THRESHOLD,
+                      clearance: float = 0.05, relaxed: bool = False, lifts=(),
+                      seed: np.ndarray | None = None, turns=None) -> SliderCandidateSet:
+    """Candidates for `states` (all held by `grasp`), the slider held by
+    `slider_arm` with grasp `slider_grasp` of its database throughout (the
+    hand does not regrasp; it may turn the slider about the cable), the
+    other arm following the states' own joints. Only Eq. 5 unless `relaxed`
+    or `lifts` add placements (slider_placements) tried where it fails.
+    `seed`: the cable arm's joints before the path (home by default), where
+    its motion starts. `turns`: which of the TURNS orientations about the
+    cable the hand may use (all by default)."""
+    robot, scene = cell.robot, cell.scene
+    if any(s.holding_arm != grasp.arm for s in states):
+        raise ValueError("states: every state must hold the tool with the given grasp")
+    database = grasp_database(cell.slider, robot, slider_arm)
+    if not 0 <= slider_grasp < len(database):
+        raise ValueError(f"slider_grasp: expected an index below {len(database)}, got {slider_grasp}")
+    tcp_in_slider = turned_grasp(database.tcp_in_object[slider_grasp])
+    if turns is not None:
+        tcp_in_slider = tcp_in_slider[np.asarray(turns, int)]
+    slider_in_tcp = np.linalg.inv(database.tcp_in_object[slider_grasp])
+    gripper = robot.gripper(slider_arm)
+    touch = list(gripper.finger_links + gripper.body_links)
+    if SLIDER_OBJECT not in scene.objects:
+        scene.add_object(SLIDER_OBJECT, cell.slider.shapes, np.eye(4), offsets=cell.slider.offsets)
+    if not alpha_s > 0:
+        raise ValueError(f"alpha_s: expected a positive distance along the tail normal, got {alpha_s}")
+    placements, lift_z = slider_placements(cell.tool.tail_normal, alpha_s, relaxed, lifts)
+    tool_poses = np.array([s.tool_pose for s in states])
+    all_arms = np.array([np.concatenate([s.q_right, s.q_left]) for s in states])
+    scene.attach(TOOL_OBJECT, grasp.arm, grasp.tool_in_tcp)
+    # The cable runs through the slider and between the fingers holding it.
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
+    try:
+        out = _core.slider_candidates(
+            scene._scene, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
+            cell.tool.tail_normal, cell.anchor, placements, lift_z, TABLE_TOP + float(clearance), tcp_in_slider,
+            slider_in_tcp, robot.home(slider_arm) if seed is None else np.asarray(seed, float), cell.cable_shape)
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+        scene.detach(SLIDER_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+        scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+        scene.move_object(TOOL_OBJECT, states[0].tool_pose)
+    positions = np.asarray(out["positions"])
+    acc = acc_metric.angle_accumulation(tool_poses, positions, cell.tool.tail, cell.tool.tail_normal,
+                                        grasp.u, grasp.beta).acc
+    verdict = np.asarray(out["verdict"]).copy()
+    verdict[(verdict == 0) & (acc > threshold)] = 4
+    grasp_index = np.where(verdict == 0, np.asarray(out["grasp"]), -1)
+    q = np.asarray(out["q"]).copy()
+    q[verdict != 0] = np.nan
+    return SliderCandidateSet(positions, np.asarray(out["slider_poses"]), grasp_index, tcp_in_slider, q,
+                              verdict, acc, int(out["ik_calls"]), int(out["collision_checks"]),
+                              np.where(verdict == 0, np.asarray(out["placement"]), -1), np.asarray(out["cables"]))
+
+
+def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
+                       samples: int = 5, grasps: int = 64, **options) -> list[tuple[int, int]]:
+    """(kept count, slider grasp) over an even subsample of the slider's
+    grasps, judged at `samples` evenly spaced states, best first: a cheap
+    first cut before running the candidates over the whole path."""
+    database = grasp_database(cell.slider, cell.robot, slider_arm)
+    tried = np.unique(np.linspace(0, len(database) - 1, min(grasps, len(database))).astype(int))
+    probe = [states[i] for i in np.unique(np.linspace(0, len(states) - 1, samples).astype(int))]
+    ranked = []
+    for g in tried:
+        c = slider_candidates(cell, probe, grasp, slider_arm, slider_grasp=int(g), **options)
+        ranked.append((int(c.kept.sum()), int(g)))
+    ranked.sort(key=lambda item: (-item[0], item[1]))
+    return ranked

@@ -1,0 +1,209 @@
+"""CMMS connect stage (SPEC §6.3): turn the kept slider candidates of a held
+path into one continuous motion of the cable-holding arm, synchronised with
+the tool-holding arm state by state.
+
+Between two kept states the slider arm moves straight in joint space when
+that is valid (laid onto the gap's states; when it needs more steps than
+the gap has, the tool arm waits, its state repeated, so that no joint moves
+more than the resolution between two states), or along a timed bridge (core
+timed_bridge) planned against the tool arm's states one by one, waits
+included, the cable's bend at T bounded by BRIDGE_BEND where that can be
+planned. Every synchronised state is re-validated with the tool, the slider
+and the cable T -> S -> anchor, and A_cc over the whole sequence is checked
+against the threshold. Failures raise PlanningError naming the states."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ... import _core
+from ...cable import acc as acc_metric
+from ...errors import PlanningError
+from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
+from ..seeds import derive_seed
+from ..sequence import by_arm
+from ..types import GraspUse, PlanState, StageClock
+from .candidates import SliderCandidateSet
+
+BRIDGE_BEND = np.radians(35.0)  # rad at T that a timed bridge keeps to when it can
+
+
+@dataclass
+class SyncedPath:
+    q_right: np.ndarray      # (M, dof) both arms, state by state
+    q_left: np.ndarray
+    source: np.ndarray       # (M,) index of the held state each synchronised state shows (waits repeat it)
+    slider: np.ndarray       # (M, 3) slider centres S
+    cables: np.ndarray       # (M, 3, 3) T, S, anchor
+    acc: np.ndarray          # (M,) A_cc through the slider
+
+
+def _steps(a, b, resolution):
+    return max(1, int(np.ceil(np.abs(np.asarray(b) - np.asarray(a)).max() / resolution - 1e-9)))
+
+
+def _lay(path_left: np.ndarray, rights: np.ndarray, indices: np.ndarray, resolution: float):
+    """Lay a slider-arm path (start excluded) onto the gap's right-arm states:
+    resample it to the gap's length if it fits, else make the tool arm wait
+    at the gap's start for the extra steps."""
+    path = np.vstack(path_left)
+    lengths = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(path, axis=0)).max(axis=1))])
+    need = _steps(path[0], path[-1], resolution) if len(path) == 2 else \
+        int(np.ceil(lengths[-1] / resolution - 1e-9)) or 1
+    gap = len(rights)
+    count = max(gap, need)
+    s = np.linspace(0.0, lengths[-1], count + 1)[1:]
+    left = np.array([np.interp(s, lengths, path[:, j]) for j in range(path.shape[1])]).T
+    waits = count - gap
+    right = np.vstack([np.repeat(rights[:1], waits, axis=0), rights]) if waits else rights
+    source = np.concatenate([np.repeat(indices[:1], waits), indices]) if waits else indices
+    return right, left, source
+
+
+class _Connector:
+    def __init__(self, cell: WorkCell, held: list[PlanState], grasp: GraspUse, slider_arm: str,
+                 slider_in_tcp: np.ndarray, task, clock: StageClock):
+        self.cell, self.held, self.grasp, self.arm, self.task, self.clock = cell, held, grasp, slider_arm, task, clock
+        self.slider_in_tcp = slider_in_tcp
+        self.resolution = task.planner["resolution"]
+        self.q_right_all = np.array([s.q_right for s in held])
+        self.tool_poses = np.array([s.tool_pose for s in held])
+
+    def cables(self, source, q_left):
+        robot = self.cell.robot
+        tool = self.tool_poses[source]
+        tails = np.einsum("nij,j->ni", tool[:, :3, :3], self.cell.tool.tail) + tool[:, :3, 3]
+        sliders = (robot.fk_batch(self.arm, q_left) @ self.slider_in_tcp)[:, :3, 3]
+        return self.cell.cables_through(tails, sliders)
+
+    def valid(self, right, left, source):
+        scene = self.cell.scene
+        cables = self.cables(source, left)
+        ok, pairs = scene.check_path(right, left, cables)
+        self.clock.count("collision_checks", len(right))
+        # A slider moved away from T takes cable from beyond it: past the
+        # cable's length the modelled shape would be longer than the cable.
+        short = ~self.cell.cables_reach(cables[:, 0], cables[:, 1])
+        if short.any():
+            ok = np.asarray(ok) & ~short
+            pairs = [list(p) + ([("cable", "too short to reach the fixed end")] if s else [])
+                     for p, s in zip(pairs, short)]
+        return ok, pairs
+
+
+def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.ndarray, tool_poses: np.ndarray,
+                 slider_in_tcp: np.ndarray, max_bend: float, resolution: float, time_limit: float, seed: int):
+    """The cable arm `arm` from q_from (at tool-arm state 0) to q_to (at the
+    last), planned against the tool arm's (G+1, dof) states one by one
+    (core timed_bridge). Returns (state index per planned state, (M, dof)
+    joints), start excluded, or raises PlanningError with the reason. The
+    scene must hold the tool and slider attached as the states hold them."""
+    robot = cell.robot
+    # Full all-arms rows; the core replaces the moving arm's entries.
+    rows = np.hstack(by_arm(robot, arm, np.zeros((len(tool_arm_states), robot.dof(arm))), tool_arm_states))
+    out = _core.timed_bridge(cell.scene._scene, arm, np.asarray(q_from, float), np.asarray(q_to, float), rows,
+                             np.asarray(tool_poses, float), cell.tool.tail, cell.tool.tail_normal, cell.anchor,
+                             np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend), float(resolution),
+                             float(time_limit), int(seed))
+    if not out["success"]:
+        raise PlanningError(out["reason"])
+    return np.asarray(out["index"]), np.asarray(out["q"]), int(out["validity_checks"])
+
+
+def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend):
+    """A gap the straight motion cannot cross: a timed bridge from the last
+    kept state to the next, planned against the tool arm's states one by
+    one, the tool arm waiting where the slider arm needs more steps; laid
+    onto the states and re-validated."""
+    start = max(prev_index, 0)
+    gap = np.concatenate([[start], indices])
+    try:
+        with c.clock.stage("rrt"):
+            index, left, checks = timed_bridge(c.cell, c.arm, prev_q, q_to, c.q_right_all[gap], c.tool_poses[gap],
+                                               c.slider_in_tcp, max_bend, c.resolution,
+                                               c.task.planner["time_limit"], seed)
+        c.clock.count("collision_checks", checks)
+    except PlanningError as exc:
+        reason = str(exc)
+        if reason.startswith("the start is invalid") or reason.startswith("the goal is invalid"):
+            at, q = (start, prev_q) if reason.startswith("the start") else (indices[-1], q_to)
+            _, pairs = c.valid(c.q_right_all[[at]], q[None], np.array([at]))
+            reason += f" ({', '.join('-'.join(p) for p in pairs[0]) or 'the cable bends more than the threshold at T'})"
+        raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {reason}") from None
+    finally:
+        c.clock.count("rrt_queries")
+    source = gap[index]
+    right = c.q_right_all[source]
+    ok, pairs = c.valid(right, left, source)
+    if not ok.all():
+        raise PlanningError(f"the timed bridge over states {indices[0]}-{indices[-1]} fails re-validation: "
+                            f"{pairs[int(np.argmax(~ok))]}")
+    return right, left, source
+
+
+def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candidates: SliderCandidateSet,
+            slider_arm: str, slider_in_tcp: np.ndarray, q_start: np.ndarray, clock: StageClock,
+            seed: int = 0, threshold: float = acc_metric.ACC_THRESHOLD) -> SyncedPath:
+    """The slider arm from `q_start` (holding the slider before the first
+    held state) through the kept candidates to the last held state."""
+    kept = np.flatnonzero(candidates.kept)
+    n = len(held)
+    if len(kept) == 0:
+        raise PlanningError(f"no slider placement is kept at any of the {n} states ({candidates.reasons()})")
+    if kept[-1] != n - 1:
+        raise PlanningError(f"the slider cannot be placed at the end of the path (states {kept[-1] + 1}-{n - 1}: "
+                            f"{candidates.reasons()})")
+    c = _Connector(cell, held, grasp, slider_arm, slider_in_tcp, task, clock)
+    scene = cell.scene
+    gripper = cell.robot.gripper(slider_arm)
+    touch = list(gripper.finger_links + gripper.body_links)
+    scene.attach(TOOL_OBJECT, grasp.arm, grasp.tool_in_tcp)
+    scene.attach(SLIDER_OBJECT, slider_arm, slider_in_tcp, touch)
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
+    # A bend at T up to the grasp angle beta adds nothing to A_cc (the
+    # cable does not reach the hand yet), so a bridge may bend the cable up
+    # to beta + threshold; A_cc over the whole sequence is checked below.
+    # A cable bent that far at T is no longer "straight behind the tool"
+    # (benchmark 1's bridges bent it 92 degrees while the tool waited), so
+    # each bridge is first tried within BRIDGE_BEND.
+    loosest = min(grasp.beta, np.pi / 2) + threshold
+    bends = sorted({min(BRIDGE_BEND, loosest), loosest})
+    rights, lefts, sources = [], [], []
+    try:
+        prev_index, prev_q = -1, np.asarray(q_start, float)
+        for n_gap, index in enumerate(kept):
+            indices = np.arange(prev_index + 1, index + 1)
+            gap_rights = c.q_right_all[indices]
+            q_to = candidates.q[index]
+            right, left, source = _lay([prev_q, q_to], gap_rights, indices, c.resolution)
+            ok, _ = c.valid(right, left, source)
+            for k, bend in enumerate(bends if not ok.all() else []):
+                try:
+                    right, left, source = _bridge_gap(c, prev_index, prev_q, q_to, indices,
+                                                      derive_seed(seed, n_gap), bend)
+                    break
+                except PlanningError:
+                    if k == len(bends) - 1:
+                        raise
+            rights.append(right)
+            lefts.append(left)
+            sources.append(source)
+            prev_index, prev_q = index, q_to
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+        home = [cell.robot.home(a) for a in cell.robot.arms]
+        scene.detach(SLIDER_OBJECT, *home)
+        scene.detach(TOOL_OBJECT, *home)
+        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+    q_right, q_left, source = np.vstack(rights), np.vstack(lefts), np.concatenate(sources)
+    cables = c.cables(source, q_left)
+    with clock.stage("acc"):
+        acc = acc_metric.angle_accumulation(c.tool_poses[source], cables[:, 1], cell.tool.tail,
+                                            cell.tool.tail_normal, grasp.u, grasp.beta).acc
+    if acc.max() > threshold:
+        worst = int(np.argmax(acc))
+        raise PlanningError(f"A_cc reaches {np.degrees(acc.max()):.1f} deg (threshold {np.degrees(threshold):.0f}) "
+                            f"at held state {source[worst]} along the connected slider motion")
+    return SyncedPath(q_right, q_left, source, cables[:, 1], cables, acc)

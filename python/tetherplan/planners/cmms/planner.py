@@ -1,0 +1,432 @@
+"""The paper's planner "omms+cmms" (O+C, SPEC §6): the
+tool-holding arm follows an OMMS while the other arm holds the cable slider
+so that the cable leaves the tail straight behind the tool.
+
+Sequence: the cable arm takes the slider where it rests on the cable; the
+tool arm picks the tool (the slider held still meanwhile); both arms move
+together through the goals, the slider placed by the CMMS stages
+(cmms_candidates.py, cmms_connect.py); the cable arm releases the slider at
+the end (it clamps the cable there) and goes home. If the CMMS fails for an
+OMMS, alpha_s is reduced by 20% and tried once more, then the next common
+grasp of the tool is tried, a bounded number of times, and every failure is
+reported.
+
+With a fixed cable end (balancer-less, SPEC §6.4) the cable beyond the
+slider is modelled as a catenary of the remaining length (or straight, the
+paper's model) and checked against obstacles like the rest; the slider may
+be raised to carry it over them, and once released it stays where it was
+held (nothing pulls the cable straight)."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from ...errors import PlanningError
+from ...geometry.transforms import frame_along
+from ...grasps.database import grasp_database
+from ..cell import SLIDER_OBJECT, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
+from ..measure import measure_acc, record_collisions
+from ..omms import (
+    PRE_GRASP_DISTANCE,
+    _plan,
+    back_off,
+    common_grasps,
+    plan_pick,
+    plan_sequence,
+)
+from ..seeds import derive_seed
+from ..sequence import by_arm, other_arm, segments_to_states, tool_held
+from ..types import Plan, PlanState, StageClock
+from .candidates import rank_slider_grasps, slider_candidates, turned_grasp
+from .connect import connect
+
+MAX_OMMS_TRIES = 4       # common tool grasps tried
+SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
+FIXED_END_LIFTS = (0.05, 0.10, 0.20)  # m, slider raises tried with a fixed cable end
+# Ways off the released slider, from the approach's own line (tried first)
+# to sliding the open jaws off sideways, in their own plane (TCP x): the
+# slider slides and turns onto the straightening cable, and the hand must be
+# out of its way.
+RETREAT_ANGLES = tuple(np.radians([0.0, 45.0, -45.0, 90.0, -90.0]))
+CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps tried first
+
+
+def slider_on_cable(cell: WorkCell, tool_pose: np.ndarray, length: float) -> np.ndarray:
+    """The slider `length` from T along the straight cable T -> anchor, its
+    hole (z) along the cable."""
+    tail = cell.tail_world(tool_pose)
+    d = cell.anchor - tail
+    d /= np.linalg.norm(d)
+    return frame_along(tail + length * d, d)
+
+
+def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
+    """The slider where it rests on the cable, slider_rest from T, its hole
+    along the cable there."""
+    return frame_along(task.slider_rest_position(), task.slider_rest_direction())
+
+
+def _slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
+    """Home -> pre-grasp -> grasp of the resting slider with one slider grasp
+    (any turn about the cable); the other arm at home. Returns (segments in
+    (arm, path) form, q at the grasp, the grasp variant used)."""
+    robot = cell.robot
+    variants = turned_grasp(tcp_in_slider)
+    q = robot.ik_batch(slider_arm, rest @ variants, seeds=robot.home(slider_arm))
+    clock.count("ik_calls", len(variants))
+    q_other = robot.home(other_arm(robot, slider_arm))
+    distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
+    order = np.argsort([np.inf if np.isnan(r).any() else np.abs(r - robot.home(slider_arm)).sum() for r in q])
+    for v in order:
+        if np.isnan(q[v]).any():
+            break
+        q_pre = robot.ik(slider_arm, back_off(rest @ variants[v], distance), seed=q[v])
+        clock.count("ik_calls")
+        if q_pre is None:
+            continue
+        try:
+            with tool_held(cell, None, False, task.initial_tool_pose):
+                to_pre = _plan(cell, slider_arm, robot.home(slider_arm), q_pre, q_other, derive_seed(seed, 0), task, clock)
+                in_ = _plan(cell, slider_arm, q_pre, q[v], q_other, derive_seed(seed, 1), task, clock)
+        except PlanningError:
+            continue
+        return to_pre, in_, q[v], q_pre
+    raise PlanningError("the cable arm cannot reach the resting slider with this slider grasp")
+
+
+def _states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None, slider_pose=None,
+                         slider_arm=None, holder=None, grasp_id=None):
+    """States of one arm moving with everything else still; `slider` is S
+    while held (the cable then runs T -> S -> anchor), `slider_pose` the
+    slider's pose, held or resting on the cable."""
+    robot = cell.robot
+    states = []
+    for q in path:
+        qr, ql = by_arm(robot, arm, q, q_other)
+        if slider is not None:
+            cable = cell.cables_through(cell.tail_world(tool_pose), slider)[0]
+        elif cell.cable_mode == "fixed" and slider_pose is not None:
+            # Nothing pulls a fixed-end cable straight: it runs through the
+            # resting slider, then hangs to F.
+            cable = cell.cables_through(cell.tail_world(tool_pose), slider_pose[:3, 3])[0]
+        else:
+            cable = cell.straight_cable(tool_pose[None])[0]
+        states.append(PlanState(np.array(qr), np.array(ql), tool_pose, holder, grasp_id, slider, cable, phase,
+                                slider_pose=slider_pose, slider_arm=slider_arm))
+    return states
+
+
+def _cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> list[bool]:
+    """Per (grasp, goal joints) candidate: is the cable T -> T + alpha_s υ ->
+    anchor clear of the robot and the environment at every goal (the tool
+    in the hand, the other arm at home)?"""
+    robot, scene = cell.robot, cell.scene
+    v = cell.tool.tail_normal / np.linalg.norm(cell.tool.tail_normal)
+    home = robot.home(slider_arm)
+    out = []
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
+    try:
+        for k, q_goals in candidates:
+            object_in_tcp = cell.grasps[arm].object_in_tcp[k]
+            tools = robot.fk_batch(arm, q_goals[1:]) @ object_in_tcp
+            tails = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail) + tools[:, :3, 3]
+            stretch = tails + alpha_s * np.einsum("nij,j->ni", tools[:, :3, :3], v)
+            cables = np.stack([tails, stretch, np.repeat(cell.anchor[None], len(tails), axis=0)], axis=1)
+            scene.attach(TOOL_OBJECT, arm, object_in_tcp)
+            try:
+                rows = [by_arm(robot, arm, q, home) for q in q_goals[1:]]
+                ok, _ = scene.check_path(np.array([r[0] for r in rows]), np.array([r[1] for r in rows]), cables)
+            finally:
+                scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+            clock.count("collision_checks", len(rows))
+            out.append(bool(ok.all()))
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+    return out
+
+
+def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s, seed):
+    """The OMMS for tool grasp k, planned with a capsule alpha_s long along
+    υ behind the tail travelling with the tool (WorkCell.tail_stub): the
+    path then keeps room for the straight cable and the slider there, which
+    the CMMS needs (a tail swinging into the robot's own arm leaves the
+    slider nowhere to go). When that cannot be planned (a goal itself
+    leaves no such room), the plain OMMS."""
+    cell.tail_stub = alpha_s
+    cell.ensure_tail_stub()
+    # The slider resting on the cable there is the cable arm's to take; the
+    # cable runs along the stub and through the slider.
+    cell.scene.allow_collision(TAIL_STUB_OBJECT, SLIDER_OBJECT)
+    cell.scene.allow_collision(TAIL_STUB_OBJECT, TOOL_OBJECT)
+    cell.scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT, TAIL_STUB_OBJECT])
+    try:
+        return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
+    except PlanningError:
+        clock.count("omms_without_tail_room")
+    finally:
+        cell.tail_stub = None
+        cell.scene.set_cable(radius=cell.cable_radius)
+    return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
+
+
+def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
+    """One OMMS (tool grasp k) with the CMMS on top; PlanningError if not."""
+    robot, scene = cell.robot, cell.scene
+    rest = slider_rest_pose(cell, task)
+    segments = _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s,
+                                                    derive_seed(seed, 0))
+    omms_states, uses = segments_to_states(cell, segments, task.initial_tool_pose)
+    held = [s for s in omms_states if s.grasp is not None]
+    grasp = uses[0]
+    database = grasp_database(cell.slider, robot, slider_arm)
+    threshold = np.radians(task.planner["threshold_deg"])
+    clearance = task.planner.get("slider_clearance", 0.05)
+    # A fixed end's slack cable may lie across an obstacle: raising the
+    # slider shortens the slack and carries the cable over it.
+    lifts = FIXED_END_LIFTS if cell.cable_mode == "fixed" else ()
+    with clock.stage("slider_grasp_ranking"):
+        ranked = rank_slider_grasps(cell, held, grasp, slider_arm, alpha_s=alpha_s, threshold=threshold,
+                                    clearance=clearance, relaxed=True, lifts=lifts)
+    scene.move_object(SLIDER_OBJECT, rest)
+    failures = []
+    for kept, g in ranked[:SLIDER_GRASPS_TRIED]:
+        if kept == 0:
+            break
+        try:
+            to_pre, in_, q_rest, q_pre = _slider_pick(cell, task, slider_arm, database.tcp_in_object[g], rest,
+                                                      clock, derive_seed(seed, 10 + g))
+            slider_in_tcp = np.linalg.inv(robot.fk(slider_arm, q_rest)) @ rest
+            with clock.stage("cmms_candidates"):
+                candidates = slider_candidates(cell, held, grasp, slider_arm, slider_grasp=g, alpha_s=alpha_s,
+                                               threshold=threshold, clearance=clearance, relaxed=True,
+                                               lifts=lifts, seed=q_rest)
+            scene.move_object(SLIDER_OBJECT, rest)
+            clock.count("ik_calls", candidates.ik_calls)
+            clock.count("collision_checks", candidates.collision_checks)
+            with clock.stage("cmms_connect"):
+                synced = connect(cell, task, held, grasp, candidates, slider_arm, slider_in_tcp, q_rest, clock,
+                                 seed=derive_seed(seed, 20 + g), threshold=threshold)
+            # The tool pick again, now with the cable arm holding the slider at rest.
+            scene.attach(SLIDER_OBJECT, slider_arm, slider_in_tcp,
+                         list(robot.gripper(slider_arm).finger_links + robot.gripper(slider_arm).body_links))
+            try:
+                pick = plan_pick(cell, task, arm, k, q_goals[0], q_rest, derive_seed(seed, 30 + g), clock)
+            finally:
+                scene.detach(SLIDER_OBJECT, *by_arm(robot, slider_arm, q_rest, robot.home(arm)))
+                scene.move_object(SLIDER_OBJECT, rest)
+            release = _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock)
+        except PlanningError as exc:
+            failures.append(f"slider grasp {g}: {exc}")
+            scene.move_object(SLIDER_OBJECT, rest)
+            continue
+        return _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, pick, synced,
+                         slider_in_tcp, release), uses
+    raise PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the path")
+
+
+def _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
+    """Open and back off from the slider where the path ends (then home);
+    the slider stays clamped on the cable. With a balancer the cable then
+    straightens and the slider slides with it: the hand backs off far
+    enough (1, 2 or 3 approach distances) to stay clear of it, along its
+    approach or, where that line meets the sliding slider, turned 45 or 90
+    degrees sideways (RETREAT_ANGLES)."""
+    robot, scene = cell.robot, cell.scene
+    q_last = synced.q_left[-1] if slider_arm == "left" else synced.q_right[-1]
+    q_tool = synced.q_right[-1] if slider_arm == "left" else synced.q_left[-1]
+    final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
+    held_pose = robot.fk(slider_arm, q_last) @ slider_in_tcp
+    sliding = _straightening(cell, final_pose, held_pose)
+    distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
+    reason = "no IK solution to back off from the slider at the end"
+    scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
+    held_tcp = robot.fk(slider_arm, q_last)
+    try:
+        for sideways, factor in itertools.product(RETREAT_ANGLES, (1, 2, 3)):
+            q_back = robot.ik(slider_arm, _retreat(held_tcp, factor * distance, sideways), seed=q_last)
+            clock.count("ik_calls")
+            if q_back is None:
+                continue
+            clear = True
+            for pose in sliding:
+                scene.move_object(SLIDER_OBJECT, pose)
+                clear = clear and scene.is_valid(*by_arm(robot, arm, q_tool, q_back))
+            clock.count("collision_checks", len(sliding))
+            if clear:
+                return q_last, q_back, q_tool
+            reason = "the slider sliding along the straightening cable hits the hand that released it"
+    finally:
+        scene.detach(TOOL_OBJECT, *by_arm(robot, arm, robot.home(arm), robot.home(slider_arm)))
+        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+    raise PlanningError(reason)
+
+
+def _retreat(tcp, distance, sideways):
+    """The TCP moved `distance` away from a grasp: back along its approach
+    (TCP -z), turned by `sideways` towards TCP +x. Open jaws slide off the
+    object along any direction in that plane; TCP y would push a finger
+    into it."""
+    step = np.eye(4)
+    step[:3, 3] = distance * np.array([np.sin(sideways), 0.0, -np.cos(sideways)])
+    return tcp @ step
+
+
+def _straightening(cell, final_pose, held_pose) -> list[np.ndarray]:
+    """Slider poses after the release, in steps small enough for A_cc to
+    follow (5 degrees of cable direction at T at most): with a balancer the
+    cable straightens onto T -> B; with a fixed end nothing moves."""
+    if cell.cable_mode == "fixed":
+        return []
+    released = released_slider_pose(cell, final_pose, held_pose)
+    tail = cell.tail_world(final_pose)
+    held_s, free_s = held_pose[:3, 3], released[:3, 3]
+    a, b = held_s - tail, free_s - tail
+    turn = np.arccos(np.clip(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)), -1.0, 1.0))
+    poses = []
+    for t in np.linspace(0.0, 1.0, max(1, int(np.ceil(turn / np.radians(5.0)))) + 1)[1:]:
+        pose = released.copy()
+        pose[:3, 3] = (1 - t) * held_s + t * free_s
+        poses.append(pose)
+    return poses
+
+
+def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, pick, synced, slider_in_tcp,
+              release):
+    robot, scene = cell.robot, cell.scene
+    start = task.initial_tool_pose
+    home_arm = robot.home(arm)
+    states = []
+    states += _states_for_arm_path(cell, slider_arm, to_pre, home_arm, start, "approach", slider_pose=rest)
+    states += _states_for_arm_path(cell, slider_arm, in_[1:], home_arm, start, "approach", slider_pose=rest)
+    rest_s = rest[:3, 3]
+    states += _states_for_arm_path(cell, slider_arm, [q_rest], home_arm, start, "grasp", rest_s, rest, slider_arm)
+    # The tool pick with the slider held at rest.
+    for seg in pick:
+        rows = seg.path[1:] if states else seg.path
+        holder = seg.holder is not None
+        tool_poses = robot.fk_batch(arm, rows) @ grasp.tool_in_tcp if holder else [start] * len(rows)
+        for q, pose in zip(rows, tool_poses):
+            qr, ql = by_arm(robot, arm, q, q_rest)
+            states.append(PlanState(np.array(qr), np.array(ql), pose, arm if holder else None, 0 if holder else None,
+                                    rest_s, cell.cables_through(cell.tail_world(pose), rest_s)[0], seg.phase,
+                                    slider_pose=rest, slider_arm=slider_arm))
+    # Both arms together through the goals.
+    tool_poses = robot.fk_batch(arm, synced.q_right if arm == "right" else synced.q_left) @ grasp.tool_in_tcp
+    slider_poses = robot.fk_batch(slider_arm, synced.q_left if slider_arm == "left" else synced.q_right) @ slider_in_tcp
+    for i in range(len(synced.q_right)):
+        states.append(PlanState(synced.q_right[i].copy(), synced.q_left[i].copy(), tool_poses[i], arm, 0,
+                                slider_poses[i][:3, 3], synced.cables[i], "transfer",
+                                slider_pose=slider_poses[i], slider_arm=slider_arm))
+    # Release: the hand opens and backs off, the slider staying where it was
+    # held; then the cable straightens (the slider clamps it and slides onto
+    # T -> anchor), and the hand goes home.
+    q_last, q_back, q_tool = release
+    final_pose = tool_poses[-1]
+    held_pose = slider_poses[-1]
+    released = released_slider_pose(cell, final_pose, held_pose)
+    scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
+    try:
+        scene.move_object(SLIDER_OBJECT, held_pose)
+        back = _plan(cell, slider_arm, q_last, q_back, q_tool, derive_seed(task.seed, 900), task, StageClock())
+        scene.move_object(SLIDER_OBJECT, released)
+        home = _plan(cell, slider_arm, q_back, robot.home(slider_arm), q_tool, derive_seed(task.seed, 901), task,
+                     StageClock())
+    finally:
+        scene.detach(TOOL_OBJECT, *by_arm(robot, arm, robot.home(arm), robot.home(slider_arm)))
+        scene.move_object(TOOL_OBJECT, start)
+        scene.move_object(SLIDER_OBJECT, rest)
+    states += _states_for_arm_path(cell, slider_arm, back[1:], q_tool, final_pose, "release",
+                                   slider=held_pose[:3, 3], slider_pose=held_pose, holder=arm, grasp_id=0)
+    for pose in _straightening(cell, final_pose, held_pose):
+        states += _states_for_arm_path(cell, slider_arm, [q_back], q_tool, final_pose, "release",
+                                       slider=pose[:3, 3], slider_pose=pose, holder=arm, grasp_id=0)
+    states += _states_for_arm_path(cell, slider_arm, home[1:], q_tool, final_pose, "release", slider_pose=released,
+                                   holder=arm, grasp_id=0)
+    return states
+
+
+def released_slider_pose(cell: WorkCell, tool_pose: np.ndarray, held_pose: np.ndarray) -> np.ndarray:
+    """Where the released slider ends up: it clamps the cable, and the
+    balancer pulls the cable straight, so the slider sits on T -> anchor at
+    the cable length it clamped from T, its hole along the cable. With a
+    fixed end nothing pulls it: it stays where it was held."""
+    if cell.cable_mode == "fixed":
+        return held_pose
+    return slider_on_cable(cell, tool_pose, np.linalg.norm(held_pose[:3, 3] - cell.tail_world(tool_pose)))
+
+
+def _rest_cable_blocked(cell: WorkCell, task) -> list[str]:
+    """Obstacles (and the table) the modelled cable touches at the start,
+    through the resting slider, both arms at home."""
+    robot, scene = cell.robot, cell.scene
+    cable = cell.cables_through(cell.tail_world(task.initial_tool_pose), task.slider_rest_position())[0]
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT, TOOL_OBJECT])
+    try:
+        pairs = scene.collisions(robot.home(robot.arms[0]), robot.home(robot.arms[1]), cable)
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+    links = set(robot.link_names)
+    return sorted({name for pair in pairs if "cable" in pair for name in pair if name != "cable" and name not in links})
+
+
+def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
+    clock = clock or StageClock()
+    robot, scene = cell.robot, cell.scene
+    arm = task.planner.get("holding_arm", "right")
+    slider_arm = other_arm(robot, arm)
+    if SLIDER_OBJECT not in scene.objects:
+        scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
+    blocked = _rest_cable_blocked(cell, task)
+    if blocked:
+        return Plan("omms+cmms", False, f"the cable through the resting slider already touches {', '.join(blocked)} "
+                    "at the start; no slider motion can start from there", [], [], clock.seconds, clock.counts)
+    poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
+    try:
+        candidates = common_grasps(cell, arm, poses, clock)
+    except PlanningError as exc:
+        return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
+    # The slider holds the cable straight out of the tail for alpha_s: a
+    # hand that grips the tool close to the tail sits on that stretch, so
+    # grasps at least CLEAR_OF_TAIL from it go first (then by OMMS order).
+    frames = cell.grasps[arm].tcp_in_object
+    from_tail = {k: float((frames[k][:3, 3] - cell.tool.tail) @ -cell.tool.tail_normal) for k, _ in candidates}
+    candidates = sorted(candidates, key=lambda c: from_tail[c[0]] < CLEAR_OF_TAIL)
+    # The tool arm grasps the tool while the slider rests on the cable just
+    # above it: grasps whose arm would hit the resting slider cannot start.
+    home_slider_arm = robot.home(slider_arm)
+    with tool_held(cell, None, False, task.initial_tool_pose):
+        clear = [c for c in candidates if scene.is_valid(*by_arm(robot, arm, c[1][0], home_slider_arm))]
+    clock.count("collision_checks", len(candidates))
+    if not clear:
+        return Plan("omms+cmms", False, f"all {len(candidates)} common tool grasps put the {arm} arm into the "
+                    "slider resting on the cable above the tool", [], [], clock.seconds, clock.counts)
+    candidates = clear
+    # Grasps whose goal configurations leave the cable room behind the tail
+    # (T -> T + alpha_s υ -> balancer clear of the robot) go first: the
+    # OMMS is planned with that room, which it cannot have at a goal
+    # without it.
+    if cell.cable_mode == "balancer":
+        room = _cable_room_at_goals(cell, arm, slider_arm, candidates, task.planner["alpha_s"], clock)
+        candidates = [c for c, ok in zip(candidates, room) if ok] + [c for c, ok in zip(candidates, room) if not ok]
+    failures = []
+    alpha = task.planner["alpha_s"]
+    for attempt, (k, q_goals) in enumerate(candidates[:MAX_OMMS_TRIES]):
+        for alpha_s in (alpha, 0.8 * alpha):
+            try:
+                states, uses = _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock,
+                                         derive_seed(task.seed, 300 + 10 * attempt + (alpha_s != alpha)))
+            except PlanningError as exc:
+                failures.append(f"tool grasp {k}, alpha_s {alpha_s:.3f}: {exc}")
+                clock.count("cmms_retries")
+                continue
+            grasps = uses[:1]
+            measure_acc(cell, states, grasps, clock)
+            record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
+            scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
+            return Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts)
+    reason = (f"no slider motion keeps A_cc within {task.planner['threshold_deg']} deg and the cable clear for the "
+              f"first {min(len(candidates), MAX_OMMS_TRIES)} of {len(candidates)} common tool grasps: "
+              + " | ".join(failures[:6]))
+    return Plan("omms+cmms", False, reason, [], [], clock.seconds, clock.counts)

@@ -1,0 +1,172 @@
+"""OMMS, the object manipulation motion sequence (SPEC §5; the paper's
+baseline "O"): one arm grasps the hanging tool with a grasp that works at the
+start pose and at every goal, then carries it through the goals in order.
+The cable is ignored while planning; it is modelled straight T -> B and
+measured (A_cc, contacts) afterwards."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import PlanningError
+from .cell import TOOL_OBJECT, WorkCell
+from .measure import measure_acc, record_collisions
+from .seeds import derive_seed
+from .sequence import Holder, Segment, by_arm, other_arm, segments_to_states, tool_held
+from .types import Plan, StageClock
+
+PRE_GRASP_DISTANCE = 0.08   # approach along the gripper axis (SPEC §5), unless the task says
+MAX_GRASPS_TRIED = 5        # common grasps tried when a transfer cannot be planned
+SELECTION_IK_ATTEMPTS = 20  # restarts per grasp and pose while looking for common grasps
+
+
+def common_grasps(cell: WorkCell, arm: str, poses: list[tuple[str, np.ndarray]], clock: StageClock):
+    """Grasps (indices into the arm's grasp set) that are IK-feasible and
+    collision-free with the tool in the hand at every pose, with their IK
+    solutions (P, dof), shortest total joint motion first. Raises
+    PlanningError naming the pose that rules grasps out."""
+    robot, scene = cell.robot, cell.scene
+    grasps = cell.grasps[arm]
+    q_other = robot.home(other_arm(robot, arm))
+    frames = grasps.tcp_in_object
+    # Pose by pose, only grasps still alive are solved, each seeded from its
+    # solution at the previous pose so that one IK branch is followed.
+    alive = np.arange(len(frames))
+    q = np.full((len(poses), len(frames), robot.dof(arm)), np.nan)
+    seeds = np.repeat(robot.home(arm)[None], len(frames), axis=0)
+    for p_index, (name, pose) in enumerate(poses):
+        with clock.stage("ik"):
+            solved = robot.ik_batch(arm, pose @ frames[alive], seeds=seeds[alive],
+                                    max_attempts=SELECTION_IK_ATTEMPTS)
+        clock.count("ik_calls", len(alive))
+        ok = ~np.isnan(solved).any(axis=1)
+        if not ok.any():
+            where = "the start pose" if p_index == 0 else f"goal {name}"
+            survivors = "" if p_index == 0 else f" (of the {len(alive)} grasps that reach the poses before it)"
+            raise PlanningError(f"the {arm} arm cannot reach {where} with any grasp{survivors}: "
+                                "no IK solution within the joint limits")
+        q[p_index, alive[ok]] = solved[ok]
+        seeds[alive[ok]] = solved[ok]
+        alive = alive[ok]
+    feasible = alive
+    kept = []
+    with clock.stage("grasp_selection"):
+        for k in feasible:
+            scene.attach(TOOL_OBJECT, arm, grasps.object_in_tcp[k])
+            qr, ql = by_arm(robot, arm, q[:, k], np.repeat(q_other[None], len(poses), axis=0))
+            ok, _ = scene.check_path(qr, ql)
+            clock.count("collision_checks", len(poses))
+            if ok.all():
+                path = np.vstack([robot.home(arm)[None], q[:, k]])
+                kept.append((float(np.abs(np.diff(path, axis=0)).sum()), int(k), q[:, k]))
+        scene.detach(TOOL_OBJECT, *by_arm(robot, arm, robot.home(arm), q_other))
+        scene.move_object(TOOL_OBJECT, poses[0][1])
+    if not kept:
+        raise PlanningError(f"all {len(feasible)} grasps that reach every pose collide with the robot or the "
+                            f"environment at some pose (tool in the {arm} hand)")
+    kept.sort(key=lambda item: (item[0], item[1]))
+    return [(k, qs) for _, k, qs in kept]
+
+
+def _plan(cell, arm, start, goal, q_other, seed, task, clock, stage=None, tool_cable=None):
+    """One arm motion; a failure names `stage` (e.g. "transfer to goal g2")."""
+    clock.count("rrt_queries")  # failed queries count too
+    try:
+        with clock.stage("rrt"):
+            path = cell.scene.plan_arm(arm, start, goal, q_other, seed=seed, time_limit=task.planner["time_limit"],
+                                       resolution=task.planner["resolution"], tool_cable=tool_cable)
+    except PlanningError as exc:
+        if stage is None:
+            raise
+        raise PlanningError(f"{stage}: {exc}") from None
+    return path
+
+
+def back_off(frame, distance):
+    """The TCP pose `distance` back along the approach (TCP z) from `frame`."""
+    back = np.eye(4)
+    back[2, 3] = -distance
+    return frame @ back
+
+
+def _pre_grasp(cell, arm, grasp_index, q_grasp, start_pose, distance):
+    frame = start_pose @ cell.grasps[arm].tcp_in_object[grasp_index]
+    return cell.robot.ik(arm, back_off(frame, distance), seed=q_grasp)
+
+
+def plan_pick(cell: WorkCell, task, arm: str, grasp_index: int, q_grasp: np.ndarray, q_other: np.ndarray,
+              seed: int, clock: StageClock, start_q=None) -> list[Segment]:
+    """From `start_q` (home by default) to the pre-grasp pose and in to the
+    grasp of the tool where it rests; the last, one-state segment is the
+    grasp itself."""
+    robot = cell.robot
+    start_pose = task.initial_tool_pose
+    distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
+    q_pre = _pre_grasp(cell, arm, grasp_index, q_grasp, start_pose, distance)
+    clock.count("ik_calls")
+    if q_pre is None:
+        raise PlanningError(f"no IK solution for the pre-grasp pose {distance} m behind grasp {grasp_index}")
+    start_q = robot.home(arm) if start_q is None else start_q
+    with tool_held(cell, None, False, start_pose):
+        to_pre = _plan(cell, arm, start_q, q_pre, q_other, derive_seed(seed, 0), task, clock,
+                       stage="approach to the pre-grasp of the tool")
+        to_grasp = _plan(cell, arm, q_pre, q_grasp, q_other, derive_seed(seed, 1), task, clock,
+                         stage="approach from the pre-grasp to the grasp")
+    holder = Holder(arm, grasp_index)
+    return [Segment("approach", arm, to_pre, q_other, None),
+            Segment("approach", arm, to_grasp, q_other, None),
+            Segment("grasp", arm, np.vstack([q_grasp, q_grasp]), q_other, holder)]
+
+
+def plan_transfer(cell: WorkCell, task, holder: Holder, q_from, q_to, q_other, seed, clock,
+                  stage: str = "transfer") -> Segment:
+    """The holding arm from q_from to q_to, with the tool in the hand (and,
+    when the cell has a tail stub, the cable behind the tool checked)."""
+    tool_cable = None
+    if cell.tail_stub and cell.cable_mode == "balancer":
+        # The straight stretch behind the tail and on up to the balancer.
+        object_in_tcp = cell.grasps[holder.arm].object_in_tcp[holder.grasp]
+        tool_cable = (object_in_tcp[:3, :3] @ cell.tool.tail + object_in_tcp[:3, 3],
+                      object_in_tcp[:3, :3] @ cell.tool.tail_normal, cell.tail_stub, cell.anchor)
+    with tool_held(cell, holder, False, task.initial_tool_pose):
+        path = _plan(cell, holder.arm, q_from, q_to, q_other, seed, task, clock, stage=stage, tool_cable=tool_cable)
+    return Segment("transfer", holder.arm, path, q_other, holder)
+
+
+def plan_sequence(cell: WorkCell, task, arm: str, clock: StageClock, grasp_index: int, q_goals: np.ndarray,
+                  seed: int) -> list[Segment]:
+    """Home -> pre-grasp -> grasp -> the goals, for one common grasp."""
+    q_other = cell.robot.home(other_arm(cell.robot, arm))
+    segments = plan_pick(cell, task, arm, grasp_index, q_goals[0], q_other, seed, clock)
+    holder = Holder(arm, grasp_index)
+    for i in range(1, len(q_goals)):
+        segments.append(plan_transfer(cell, task, holder, q_goals[i - 1], q_goals[i], q_other,
+                                      derive_seed(seed, 1 + i), clock,
+                                      stage=f"transfer to {'the first goal' if i == 1 else f'goal {i}'} "
+                                            f"({task.goals[i - 1][0]})"))
+    return segments
+
+
+def plan_omms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
+    """The OMMS plan of a task, or a Plan with success False and the reason."""
+    arm = task.planner.get("holding_arm", "right")
+    clock = clock or StageClock()
+    poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
+    try:
+        candidates = common_grasps(cell, arm, poses, clock)
+    except PlanningError as exc:
+        return Plan("omms", False, str(exc), [], [], clock.seconds, clock.counts)
+    failures = []
+    for attempt, (k, q_goals) in enumerate(candidates[:MAX_GRASPS_TRIED]):
+        try:
+            segments = plan_sequence(cell, task, arm, clock, k, q_goals, derive_seed(task.seed, 100 + attempt))
+        except PlanningError as exc:
+            failures.append(f"grasp {k}: {exc}")
+            continue
+        states, grasps = segments_to_states(cell, segments, task.initial_tool_pose)
+        measure_acc(cell, states, grasps, clock)
+        record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
+        return Plan("omms", True, None, states, grasps, clock.seconds, clock.counts)
+    reason = (f"{len(candidates)} common grasps; the first {min(len(candidates), MAX_GRASPS_TRIED)} "
+              f"could not be planned: " + "; ".join(failures))
+    return Plan("omms", False, reason, [], [], clock.seconds, clock.counts)

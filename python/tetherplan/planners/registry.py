@@ -1,0 +1,48 @@
+"""Plan a task file with a named planner and produce its result dict."""
+
+from __future__ import annotations
+
+from ..errors import TaskError
+from ..io.result import result_dict
+from ..io.task import load_task
+from .cell import build_cell
+from .cmms.planner import plan_cmms
+from .handover import plan_handover
+from .omms import plan_omms
+from .types import StageClock
+
+
+def _progress_bar(quiet: bool, name: str, planner: str):
+    """A tqdm bar on stderr counting planner stages (IK batches, RRT queries,
+    checks); off when quiet or when stderr is not a terminal."""
+    from tqdm import tqdm
+
+    return tqdm(desc=f"{name} [{planner}]", unit=" stage", disable=quiet or None, leave=False)
+
+
+def plan_task(task_or_path, planner: str = "omms", quiet: bool = True) -> dict:
+    task = load_task(task_or_path) if not hasattr(task_or_path, "goals") else task_or_path
+    bar = _progress_bar(quiet, task.name, planner)
+
+    def on_stage(stage: str):
+        bar.set_postfix_str(stage, refresh=False)
+        bar.update(1)
+
+    try:
+        on_stage("work cell and grasps")
+        cell = build_cell(task)
+        clock = StageClock(on_stage)
+        if planner == "omms":
+
+            plan = plan_omms(cell, task, clock)
+        elif planner == "handover":
+
+            plan = plan_handover(cell, task, clock)
+        elif planner == "omms+cmms":
+
+            plan = plan_cmms(cell, task, clock)
+        else:
+            raise TaskError(f"planner: {planner!r} is not available (known: omms, handover, omms+cmms)")
+    finally:
+        bar.close()
+    return result_dict(plan, task, cell)

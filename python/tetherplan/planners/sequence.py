@@ -1,0 +1,102 @@
+"""Motion sequences as segments (one arm moving along a planned path while
+the other holds still), the scene set-up each needs (who holds the tool,
+which extra gripper may touch it), and their conversion into synchronised
+states. Shared by the OMMS and handover planners."""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cell import PARKED, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
+from .measure import grasp_use
+from .types import GraspUse, PlanState
+
+
+@dataclass(frozen=True)
+class Holder:
+    arm: str
+    grasp: int   # index into the arm's grasp set
+
+
+@dataclass
+class Segment:
+    phase: str
+    arm: str                   # the arm that moves
+    path: np.ndarray           # (N, dof) including its first state
+    q_other: np.ndarray        # the other arm, still
+    holder: Holder | None      # who holds the tool meanwhile
+    both_hands: bool = False   # the non-holding gripper may touch the tool
+
+
+def other_arm(robot, arm):
+    return next(a for a in robot.arms if a != arm)
+
+
+def by_arm(robot, arm, q_arm, q_other):
+    """(q_right, q_left) in the robot's arm order."""
+    return (q_arm, q_other) if robot.arms.index(arm) == 0 else (q_other, q_arm)
+
+
+@contextmanager
+def tool_held(cell: WorkCell, holder: Holder | None, both_hands: bool, free_pose: np.ndarray):
+    """The scene with the tool in `holder`'s hand (or free at `free_pose`),
+    and with the other gripper allowed to touch it when `both_hands`."""
+    robot, scene = cell.robot, cell.scene
+    allowed = []
+    if holder is None:
+        scene.move_object(TOOL_OBJECT, free_pose)
+    else:
+        scene.attach(TOOL_OBJECT, holder.arm, cell.grasps[holder.arm].object_in_tcp[holder.grasp])
+        if cell.tail_stub:
+            scene.attach(TAIL_STUB_OBJECT, holder.arm,
+                         cell.grasps[holder.arm].object_in_tcp[holder.grasp] @ cell.tail_stub_in_tool())
+        if both_hands:
+            g = robot.gripper(other_arm(robot, holder.arm))
+            allowed = list(g.finger_links + g.body_links)
+    for link in allowed:
+        scene.allow_collision(TOOL_OBJECT, link)
+    try:
+        yield scene
+    finally:
+        for link in allowed:
+            scene.disallow_collision(TOOL_OBJECT, link)
+        if holder is not None:
+            scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+            if cell.tail_stub:
+                scene.detach(TAIL_STUB_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+                scene.move_object(TAIL_STUB_OBJECT, PARKED)
+        scene.move_object(TOOL_OBJECT, free_pose)
+
+
+def segments_to_states(cell: WorkCell, segments: list[Segment], free_pose: np.ndarray):
+    """Synchronised states (each segment's first state dropped after the
+    first segment: it repeats the previous last state) and the grasps used."""
+    robot = cell.robot
+    uses: list[GraspUse] = []
+    index: dict[Holder, int] = {}
+    states = []
+    for n, seg in enumerate(segments):
+        rows = seg.path if n == 0 else seg.path[1:]
+        if seg.holder is not None and seg.holder not in index:
+            index[seg.holder] = len(uses)
+            uses.append(grasp_use(cell, seg.holder.arm, seg.holder.grasp))
+        if seg.holder is not None:
+            grasp = cell.grasps[seg.holder.arm].object_in_tcp[seg.holder.grasp]
+            if seg.holder.arm == seg.arm:
+                tcps = robot.fk_batch(seg.arm, rows)
+            else:
+                tcps = np.repeat(robot.fk(seg.holder.arm, seg.q_other)[None], len(rows), axis=0)
+            tool_poses = tcps @ grasp
+        else:
+            tool_poses = np.repeat(free_pose[None], len(rows), axis=0)
+        cables = cell.straight_cable(tool_poses) if len(rows) else []
+        for q, pose, cable in zip(rows, tool_poses, cables):
+            qr, ql = by_arm(robot, seg.arm, q, seg.q_other)
+            states.append(PlanState(q_right=np.array(qr), q_left=np.array(ql), tool_pose=pose,
+                                    holding_arm=None if seg.holder is None else seg.holder.arm,
+                                    grasp=None if seg.holder is None else index[seg.holder],
+                                    slider=None, cable=cable, phase=seg.phase, both_hands=seg.both_hands))
+    return states, uses

@@ -1,0 +1,215 @@
+"""Manipulated objects: the tethered tool (with its tail point T and tail
+normal υ) and the cable slider, as collision shapes in their own frame plus
+a triangle mesh of the same body for grasp sampling.
+
+Objects are YAML files (models/tools/NAME.yaml, or any path) listing
+primitives (`cylinder`: radius, length, axis x|y|z; `box`: size; `sphere`:
+radius; each with a centre) or naming a mesh file (STL/OBJ, read by trimesh)
+with an optional scale. A tool also has `tail` and `tail_normal`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ..errors import TaskError
+from ..geometry.mesh import load_mesh
+from ..model.description import MODELS_DIR
+
+TOOLS_DIR = MODELS_DIR / "tools"
+_AXIS_TO_Z = {  # rotation taking the local z axis (FCL's cylinder axis) onto the named axis
+    "x": np.array([[0.0, 0, 1], [0, 1, 0], [-1, 0, 0]]),
+    "y": np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),
+    "z": np.eye(3),
+}
+
+
+@dataclass
+class RigidObject:
+    name: str
+    shapes: list[dict]              # core shape dicts (kind, dims | vertices, triangles)
+    offsets: list[np.ndarray]       # 4x4 pose of each shape in the object frame
+    mass: float
+    source: str
+    # A hole through the object (the slider's, along which the cable runs),
+    # in the object frame: jaws closing along it would press on the faces
+    # it opens on and pinch what runs through.
+    bore_axis: np.ndarray | None = None
+    _mesh: object = field(default=None, repr=False)
+
+    def mesh(self):
+        """The body as one trimesh.Trimesh in the object frame."""
+        if self._mesh is None:
+            import trimesh
+
+            parts = []
+            for shape, offset in zip(self.shapes, self.offsets):
+                if shape["kind"] == "cylinder":
+                    r, length = shape["dims"][:2]
+                    parts.append(trimesh.creation.cylinder(radius=r, height=length, sections=64, transform=offset))
+                elif shape["kind"] == "box":
+                    parts.append(trimesh.creation.box(extents=shape["dims"], transform=offset))
+                elif shape["kind"] == "sphere":
+                    m = trimesh.creation.icosphere(subdivisions=3, radius=shape["dims"][0])
+                    m.apply_transform(offset)
+                    parts.append(m)
+                else:
+                    m = trimesh.Trimesh(vertices=shape["vertices"], faces=shape["triangles"], process=False)
+                    m.apply_transform(offset)
+                    parts.append(m)
+            self._mesh = trimesh.util.concatenate(parts)
+        return self._mesh
+
+    def geometry_key(self) -> str:
+        """A hash of the collision geometry (and the bore the grasps keep
+        off), for caches."""
+        h = hashlib.sha256()
+        for shape, offset in zip(self.shapes, self.offsets):
+            h.update(shape["kind"].encode())
+            for key in ("dims", "vertices", "triangles"):
+                if key in shape:
+                    h.update(np.ascontiguousarray(shape[key], dtype=float).tobytes())
+            h.update(np.ascontiguousarray(offset, dtype=float).tobytes())
+        if self.bore_axis is not None:
+            h.update(b"bore" + np.ascontiguousarray(self.bore_axis, dtype=float).tobytes())
+        return h.hexdigest()[:16]
+
+
+@dataclass
+class Tool(RigidObject):
+    tail: np.ndarray = None         # T in the tool frame
+    tail_normal: np.ndarray = None  # unit υ in the tool frame
+
+    def describe(self) -> dict:
+        return {"name": self.name, "source": self.source, "tail": self.tail.tolist(),
+                "tail_normal": self.tail_normal.tolist(), "mass": self.mass}
+
+
+def _fail(path, key, message):
+    raise TaskError(f"{path}: {key}: {message}")
+
+
+def _numbers(path, value, key, count):
+    if not isinstance(value, (list, tuple)) or len(value) != count or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in value):
+        _fail(path, key, f"expected {count} numbers, got {value!r}")
+    return np.array(value, dtype=float)
+
+
+def _positive(path, value, key):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
+        _fail(path, key, f"expected a positive number, got {value!r}")
+    return float(value)
+
+
+def _parse_shapes(path: Path, doc: dict):
+    shapes, offsets = [], []
+    if "mesh" in doc:
+        mesh_path = path.parent / str(doc["mesh"])
+        scale = doc.get("scale", 1.0)
+        scale = [scale] * 3 if isinstance(scale, (int, float)) else scale
+        vertices, faces = load_mesh(mesh_path, _numbers(path, scale, "scale", 3))
+        shapes.append({"kind": "mesh", "vertices": vertices, "triangles": faces})
+        offsets.append(np.eye(4))
+    raw = doc.get("shapes", [])
+    if not isinstance(raw, list):
+        _fail(path, "shapes", "expected a list of shapes")
+    for i, s in enumerate(raw):
+        key = f"shapes[{i}]"
+        if not isinstance(s, dict) or "kind" not in s:
+            _fail(path, key, f"expected a mapping with a 'kind', got {s!r}")
+        offset = np.eye(4)
+        offset[:3, 3] = _numbers(path, s.get("center", [0, 0, 0]), f"{key}.center", 3)
+        kind = s["kind"]
+        if kind == "cylinder":
+            axis = s.get("axis", "z")
+            if axis not in _AXIS_TO_Z:
+                _fail(path, f"{key}.axis", f"expected x, y or z, got {axis!r}")
+            offset[:3, :3] = _AXIS_TO_Z[axis]
+            dims = [_positive(path, s.get("radius"), f"{key}.radius"), _positive(path, s.get("length"), f"{key}.length"), 0.0]
+        elif kind == "box":
+            size = _numbers(path, s.get("size"), f"{key}.size", 3)
+            if np.any(size <= 0):
+                _fail(path, f"{key}.size", f"every side must be positive, got {size.tolist()}")
+            dims = size.tolist()
+        elif kind == "sphere":
+            dims = [_positive(path, s.get("radius"), f"{key}.radius"), 0.0, 0.0]
+        else:
+            _fail(path, f"{key}.kind", f"expected cylinder, box or sphere, got {kind!r}")
+        shapes.append({"kind": kind, "dims": dims})
+        offsets.append(offset)
+    if not shapes:
+        _fail(path, "shapes", "an object needs a mesh or at least one shape")
+    return shapes, offsets
+
+
+def _resolve(name_or_path) -> Path:
+    candidate = Path(name_or_path)
+    if candidate.suffix in (".yaml", ".yml") or candidate.exists():
+        if not candidate.is_file():
+            raise TaskError(f"{candidate}: object file not found")
+        return candidate.resolve()
+    builtin = TOOLS_DIR / f"{name_or_path}.yaml"
+    if builtin.is_file():
+        return builtin
+    known = sorted(p.stem for p in TOOLS_DIR.glob("*.yaml"))
+    raise TaskError(f"unknown tool or object {str(name_or_path)!r}: built-in ones are {', '.join(known)}")
+
+
+def _read(path: Path) -> dict:
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise TaskError(f"{path}: not valid YAML: {exc}") from exc
+    if not isinstance(doc, dict):
+        raise TaskError(f"{path}: expected a mapping at the top level")
+    return doc
+
+
+def load_object(name_or_path="slider") -> RigidObject:
+    path = _resolve(name_or_path)
+    doc = _read(path)
+    shapes, offsets = _parse_shapes(path, doc)
+    bore = None
+    if doc.get("bore_axis") is not None:
+        bore = _numbers(path, doc["bore_axis"], "bore_axis", 3)
+        norm = np.linalg.norm(bore)
+        # The planner and the simulation thread the cable along the slider's z.
+        if norm == 0 or abs(abs(bore[2]) / norm - 1.0) > 1e-9:
+            _fail(path, "bore_axis", f"expected the object's z axis ([0, 0, 1]), got {bore.tolist()}")
+        bore = bore / norm
+    return RigidObject(str(doc.get("name", path.stem)), shapes, offsets,
+                       _positive(path, doc.get("mass", 0.1), "mass"), str(path), bore_axis=bore)
+
+
+def load_tool(name_or_path="screwdriver") -> Tool:
+    """A built-in tool by name or a tool YAML (primitives or a mesh file, plus
+    `tail` and `tail_normal` in the tool frame)."""
+    path = _resolve(name_or_path)
+    doc = _read(path)
+    shapes, offsets = _parse_shapes(path, doc)
+    for key in ("tail", "tail_normal"):
+        if key not in doc:
+            _fail(path, key, "missing required key (a tool needs its cable connection)")
+    tail = _numbers(path, doc["tail"], "tail", 3)
+    normal = _numbers(path, doc["tail_normal"], "tail_normal", 3)
+    if np.linalg.norm(normal) < 1e-9:
+        _fail(path, "tail_normal", "must not be zero")
+    return Tool(str(doc.get("name", path.stem)), shapes, offsets, _positive(path, doc.get("mass", 0.5), "mass"),
+                str(path), tail=tail, tail_normal=normal / np.linalg.norm(normal))
+
+
+def tool_from_mesh(mesh_path, tail, tail_normal, name=None, scale=1.0, mass=0.5) -> Tool:
+    """A user tool straight from a mesh file (tool frame = the mesh's frame)."""
+    vertices, faces = load_mesh(mesh_path, [scale] * 3)
+    tail = np.asarray(tail, float)
+    normal = np.asarray(tail_normal, float)
+    if tail.shape != (3,) or normal.shape != (3,) or np.linalg.norm(normal) < 1e-9:
+        raise ValueError("tail and tail_normal: expected 3 numbers each, normal non-zero")
+    return Tool(name or Path(mesh_path).stem, [{"kind": "mesh", "vertices": vertices, "triangles": faces}],
+                [np.eye(4)], float(mass), str(mesh_path), tail=tail, tail_normal=normal / np.linalg.norm(normal))
