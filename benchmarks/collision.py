@@ -53,7 +53,7 @@ def bullet_rate(robot, qr, ql):
         p.createMultiBody(0, shape, basePosition=center, physicsClientId=client)
     index = {p.getJointInfo(body, i, physicsClientId=client)[1].decode(): i
              for i in range(p.getNumJoints(body, physicsClientId=client))}
-    names = robot._model.movable_joint_names()
+    names = robot.core.movable_joint_names()
     started = time.perf_counter()
     for a, b in zip(qr, ql):
         for name, v in zip(names, robot.full_configuration({"right": a, "left": b})):

@@ -55,7 +55,7 @@ def bullet_pose(client, body, index):
 
 def set_bullet(client, body, joints, robot, q_by_arm):
     """Every movable joint as the core sees it (fingers included)."""
-    for name, value in zip(robot._model.movable_joint_names(), robot.full_configuration(q_by_arm)):
+    for name, value in zip(robot.core.movable_joint_names(), robot.full_configuration(q_by_arm)):
         pybullet.resetJointState(body, joints[name], value, physicsClientId=client)
 
 
@@ -179,7 +179,7 @@ def test_every_link_pose_matches_pybullet(panda, bullet):
 @pytest.mark.parametrize("arm", ARMS)
 def test_tcp_pose_matches_numpy_urdf_reference(panda, arm):
     reference = UrdfReference(panda.urdf_path)
-    names = panda._model.movable_joint_names()
+    names = panda.core.movable_joint_names()
     qs = random_configurations(panda, arm, 200, seed=43 if arm == "right" else 44)
     for q, pose in zip(qs, panda.fk_batch(arm, qs)):
         values = dict(zip(names, panda.full_configuration({arm: q})))

@@ -39,7 +39,7 @@ def bullet_link_pose(client, body, link_index):
 
 
 def set_bullet_configuration(client, body, joints, robot, q_by_arm):
-    names = robot._model.movable_joint_names()
+    names = robot.core.movable_joint_names()
     for name, value in zip(names, robot.full_configuration(q_by_arm)):
         pybullet.resetJointState(body, joints[name], value, physicsClientId=client)
 
@@ -87,7 +87,7 @@ def test_tcp_pose_matches_numpy_urdf_reference(nextage, arm):
 
 def test_every_link_pose_matches_numpy_urdf_reference(nextage):
     reference = UrdfReference(nextage.urdf_path)
-    names = nextage._model.movable_joint_names()
+    names = nextage.core.movable_joint_names()
     for trial in range(20):
         q_by_arm = {arm: random_configurations(nextage, arm, 1, seed=200 + trial)[0]
                     for arm in nextage.arms}

@@ -53,7 +53,7 @@ def test_reachable_cells_are_reached_by_the_urdf(nextage):
             q = nextage.ik("right", pose, seed=nextage.home("right"), rng_seed=1, max_attempts=IK_ATTEMPTS)
             if q is None:
                 continue
-            values = dict(zip(nextage._model.movable_joint_names(), nextage.full_configuration({"right": q})))
+            values = dict(zip(nextage.core.movable_joint_names(), nextage.full_configuration({"right": q})))
             tcp = fk.link_pose(nextage.tcp_link("right"), values)
             assert np.linalg.norm(tcp[:3, 3] - target) < 1e-4
             found = True

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import checks as check
-from ..model.robot import Robot, _ik_options, _rng_seed
+from ..model.robot import Robot, ik_options, rng_seed_value
 
 
 @dataclass
@@ -30,12 +30,12 @@ def ik_batch_timed(robot: Robot, arm: str, poses, solver: str = "tetherplan", rn
     loop and attempt budget)."""
     robot.dof(arm)
     poses = check.pose_stack(poses, "poses")
-    opts = _ik_options(options)
+    opts = ik_options(options)
     if solver == "tetherplan":
-        out = robot._model.ik_batch(arm, poses, None, _rng_seed(rng_seed), **opts)
+        out = robot.core.ik_batch(arm, poses, None, rng_seed_value(rng_seed), **opts)
     elif solver == "kdl_nr_jl":
         opts.pop("time_limit")
-        out = robot._model.ik_batch_kdl_nr_jl(arm, poses, _rng_seed(rng_seed), **opts)
+        out = robot.core.ik_batch_kdl_nr_jl(arm, poses, rng_seed_value(rng_seed), **opts)
     else:
         raise ValueError(f"solver: expected 'tetherplan' or 'kdl_nr_jl', got {solver!r}")
     return TimedIk(*out)

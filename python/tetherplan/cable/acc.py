@@ -66,7 +66,7 @@ class AccResult:
         return float(self.acc.max()) if len(self.acc) else 0.0
 
 
-_array = check._real_array
+_array = check.real_array
 
 
 def _vector3(value, name: str) -> np.ndarray:
@@ -271,7 +271,7 @@ def _gripper_points_in_tcp(robot, arm: str, points_per_shape: int) -> np.ndarray
     poses = robot.link_poses({arm: robot.home(arm)})
     tcp_inverse = _inverse(poses[robot.tcp_link(arm)])
     chunks = []
-    for e in robot._model.collision_elements():
+    for e in robot.core.collision_elements():
         if e["link"] not in links:
             continue
         kind, dims = e["kind"], e["dims"]

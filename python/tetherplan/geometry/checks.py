@@ -8,7 +8,7 @@ import numpy as np
 RIGID_TOLERANCE = 1e-6
 
 
-def _real_array(value, name: str, expected: str) -> np.ndarray:
+def real_array(value, name: str, expected: str) -> np.ndarray:
     """A float64 C-contiguous array (no copy when the input already is one),
     refusing complex numbers and non-numbers (None, strings) instead of
     letting numpy drop imaginary parts or turn None into NaN."""
@@ -22,7 +22,7 @@ def _real_array(value, name: str, expected: str) -> np.ndarray:
 
 
 def joint_vector(value, dof: int, name: str) -> np.ndarray:
-    q = _real_array(value, name, f"{dof} numbers")
+    q = real_array(value, name, f"{dof} numbers")
     if q.shape != (dof,):
         raise ValueError(f"{name}: expected shape ({dof},), got {q.shape}")
     if not np.all(np.isfinite(q)):
@@ -31,7 +31,7 @@ def joint_vector(value, dof: int, name: str) -> np.ndarray:
 
 
 def joint_matrix(value, dof: int, name: str) -> np.ndarray:
-    q = _real_array(value, name, f"an (N, {dof}) array of numbers")
+    q = real_array(value, name, f"an (N, {dof}) array of numbers")
     if q.ndim != 2 or q.shape[1] != dof:
         raise ValueError(f"{name}: expected shape (N, {dof}), got {q.shape}")
     bad = ~np.all(np.isfinite(q), axis=1)
@@ -54,7 +54,7 @@ def _rigid_problem(m: np.ndarray) -> str | None:
 
 
 def pose(value, name: str) -> np.ndarray:
-    m = _real_array(value, name, "a 4x4 homogeneous transform")
+    m = real_array(value, name, "a 4x4 homogeneous transform")
     if m.shape != (4, 4):
         raise ValueError(f"{name}: expected shape (4, 4), got {m.shape}")
     problem = _rigid_problem(m)
@@ -64,7 +64,7 @@ def pose(value, name: str) -> np.ndarray:
 
 
 def pose_stack(value, name: str) -> np.ndarray:
-    m = _real_array(value, name, "an (N, 4, 4) array of transforms")
+    m = real_array(value, name, "an (N, 4, 4) array of transforms")
     if m.ndim != 3 or m.shape[1:] != (4, 4):
         raise ValueError(f"{name}: expected shape (N, 4, 4), got {m.shape}")
     r = m[:, :3, :3]

@@ -80,13 +80,13 @@ def gripper_geometry(robot: Robot, arm: str, opening: float | None = None):
         raise ValueError(f"arm: {arm!r} has no gripper in the robot description")
     values = {}
     for joint in g.joints:
-        upper = robot._model.joint_info(joint)["upper"]
+        upper = robot.core.joint_info(joint)["upper"]
         values[joint] = upper if opening is None else min(max(opening, 0.0), upper)
     poses = robot.link_poses({arm: robot.home(arm)}, joint_values=values)
     tcp_inv = np.linalg.inv(poses[robot.tcp_link(arm)])
     shapes, offsets = [], []
     links = set(g.finger_links + g.body_links)
-    for e in robot._model.collision_elements():
+    for e in robot.core.collision_elements():
         if e["link"] not in links:
             continue
         if e["kind"] == "mesh":

@@ -56,7 +56,7 @@ def result_dict(plan: Plan, task, cell) -> dict:
             "joint_names": {arm: robot.joint_names(arm) for arm in robot.arms},
             "fixed_joints": robot.fixed_joints,
             "planning_limits": {arm: [_list(lim) for lim in robot.limits(arm)] for arm in robot.arms},
-            "joint_values": dict(zip(robot._model.movable_joint_names(), robot.full_configuration().tolist())),
+            "joint_values": dict(zip(robot.core.movable_joint_names(), robot.full_configuration().tolist())),
             "allowed_collisions": [list(p) for p in robot.allowed_collisions()],
             "touch_links": {arm: list(robot.gripper(arm).finger_links + robot.gripper(arm).body_links)
                             for arm in robot.arms if robot.gripper(arm)},

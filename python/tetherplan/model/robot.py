@@ -162,6 +162,12 @@ class Robot:
         return str(self.description.urdf_path)
 
     @property
+    def core(self):
+        """The compiled robot model (tetherplan._core.RobotModel) that the
+        scene and the batched queries are built on."""
+        return self._model
+
+    @property
     def arms(self) -> tuple[str, ...]:
         return tuple(self.description.arms)
 
@@ -283,7 +289,7 @@ class Robot:
         pose = check.pose(pose, "pose")
         if seed is not None:
             seed = check.joint_vector(seed, dof, "seed")
-        return self._model.ik(arm, pose, seed, _rng_seed(rng_seed), **_ik_options(options))
+        return self._model.ik(arm, pose, seed, rng_seed_value(rng_seed), **ik_options(options))
 
     def ik_batch(self, arm: str, poses, seeds=None, rng_seed: int = 0, **options) -> np.ndarray:
         """(N, 4, 4) poses -> (N, dof) configurations, NaN rows where IK failed.
@@ -296,20 +302,20 @@ class Robot:
                      else check.joint_matrix(seeds, dof, "seeds"))
             if seeds.ndim == 2 and seeds.shape[0] != poses.shape[0]:
                 raise ValueError(f"seeds: expected {poses.shape[0]} rows (one per pose), got {seeds.shape[0]}")
-        q, _, _, _ = self._model.ik_batch(arm, poses, seeds, _rng_seed(rng_seed), **_ik_options(options))
+        q, _, _, _ = self._model.ik_batch(arm, poses, seeds, rng_seed_value(rng_seed), **ik_options(options))
         return q
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, urdf={self.urdf_path!r}, arms={self.arms})"
 
 
-def _rng_seed(value) -> int:
+def rng_seed_value(value) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 <= value < 2**64:
         raise ValueError(f"rng_seed: expected an integer in [0, 2**64), got {value!r}")
     return int(value)
 
 
-def _ik_options(options: dict) -> dict:
+def ik_options(options: dict) -> dict:
     unknown = set(options) - set(IK_DEFAULTS)
     if unknown:
         hint = " (the batch seeds argument is 'seeds')" if "seed" in unknown else ""

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import PlanningError
 from .cell import WorkCell
 from .measure import measure_acc, record_collisions
-from .omms import PRE_GRASP_DISTANCE, _plan, back_off, plan_pick, plan_transfer
+from .omms import PRE_GRASP_DISTANCE, plan_motion, back_off, plan_pick, plan_transfer
 from .seeds import derive_seed
 from .sequence import Holder, Segment, by_arm, other_arm, segments_to_states, tool_held
 from .types import Plan, StageClock
@@ -206,13 +206,13 @@ def _plan_steps(hp: HandoverPlanner, layers, exchanges, handover_pose_list, firs
             if q_pre_t is None or q_pre_g is None:
                 raise PlanningError("no IK solution for a pre-grasp or pre-release pose at the handover")
             with tool_held(cell, giver, False, task.initial_tool_pose):
-                in_t = _plan(cell, taker.arm, home_taker, q_pre_t, q_g, derive_seed(s, 1), task, clock)
+                in_t = plan_motion(cell, taker.arm, home_taker, q_pre_t, q_g, derive_seed(s, 1), task, clock)
             with tool_held(cell, giver, True, task.initial_tool_pose):
-                close_t = _plan(cell, taker.arm, q_pre_t, q_t, q_g, derive_seed(s, 2), task, clock)
+                close_t = plan_motion(cell, taker.arm, q_pre_t, q_t, q_g, derive_seed(s, 2), task, clock)
             with tool_held(cell, taker, True, task.initial_tool_pose):
-                open_g = _plan(cell, giver.arm, q_g, q_pre_g, q_t, derive_seed(s, 3), task, clock)
+                open_g = plan_motion(cell, giver.arm, q_g, q_pre_g, q_t, derive_seed(s, 3), task, clock)
             with tool_held(cell, taker, False, task.initial_tool_pose):
-                out_g = _plan(cell, giver.arm, q_pre_g, home_giver, q_t, derive_seed(s, 4), task, clock)
+                out_g = plan_motion(cell, giver.arm, q_pre_g, home_giver, q_t, derive_seed(s, 4), task, clock)
             segments += [Segment("handover", taker.arm, in_t, q_g, giver),
                          Segment("handover", taker.arm, close_t, q_g, giver, both_hands=True),
                          Segment("handover", giver.arm, open_g, q_t, taker, both_hands=True),

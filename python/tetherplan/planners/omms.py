@@ -68,7 +68,7 @@ def common_grasps(cell: WorkCell, arm: str, poses: list[tuple[str, np.ndarray]],
     return [(k, qs) for _, k, qs in kept]
 
 
-def _plan(cell, arm, start, goal, q_other, seed, task, clock, stage=None, tool_cable=None):
+def plan_motion(cell, arm, start, goal, q_other, seed, task, clock, stage=None, tool_cable=None):
     """One arm motion; a failure names `stage` (e.g. "transfer to goal g2")."""
     clock.count("rrt_queries")  # failed queries count too
     try:
@@ -108,9 +108,9 @@ def plan_pick(cell: WorkCell, task, arm: str, grasp_index: int, q_grasp: np.ndar
         raise PlanningError(f"no IK solution for the pre-grasp pose {distance} m behind grasp {grasp_index}")
     start_q = robot.home(arm) if start_q is None else start_q
     with tool_held(cell, None, False, start_pose):
-        to_pre = _plan(cell, arm, start_q, q_pre, q_other, derive_seed(seed, 0), task, clock,
+        to_pre = plan_motion(cell, arm, start_q, q_pre, q_other, derive_seed(seed, 0), task, clock,
                        stage="approach to the pre-grasp of the tool")
-        to_grasp = _plan(cell, arm, q_pre, q_grasp, q_other, derive_seed(seed, 1), task, clock,
+        to_grasp = plan_motion(cell, arm, q_pre, q_grasp, q_other, derive_seed(seed, 1), task, clock,
                          stage="approach from the pre-grasp to the grasp")
     holder = Holder(arm, grasp_index)
     return [Segment("approach", arm, to_pre, q_other, None),
@@ -129,7 +129,7 @@ def plan_transfer(cell: WorkCell, task, holder: Holder, q_from, q_to, q_other, s
         tool_cable = (object_in_tcp[:3, :3] @ cell.tool.tail + object_in_tcp[:3, 3],
                       object_in_tcp[:3, :3] @ cell.tool.tail_normal, cell.tail_stub, cell.anchor)
     with tool_held(cell, holder, False, task.initial_tool_pose):
-        path = _plan(cell, holder.arm, q_from, q_to, q_other, seed, task, clock, stage=stage, tool_cable=tool_cable)
+        path = plan_motion(cell, holder.arm, q_from, q_to, q_other, seed, task, clock, stage=stage, tool_cable=tool_cable)
     return Segment("transfer", holder.arm, path, q_other, holder)
 
 

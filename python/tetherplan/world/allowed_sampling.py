@@ -19,7 +19,7 @@ def sample_allowed_pairs(robot, samples: int = 20000, seed: int = 0) -> list[tup
     for arm in robot.arms:
         lo, hi = robot.limits(arm)
         columns.append(lo + (hi - lo) * rng.random((samples, len(lo))))
-    counts = scene._scene.robot_contact_counts(np.hstack(columns))
+    counts = scene.core.robot_contact_counts(np.hstack(columns))
     links = sorted(geometry_links(robot))
     movers = moving_arms(robot)
     adjacent = set(adjacent_pairs(robot))

@@ -58,7 +58,7 @@ class Scene:
         if not isinstance(robot, Robot):
             raise ValueError(f"robot: expected a tp.Robot, got {type(robot).__name__}")
         self.robot = robot
-        self._scene = _core.CollisionScene(robot._model)
+        self._scene = _core.CollisionScene(robot.core)
         self._dof = [robot.dof(a) for a in robot.arms]
         self._add_robot_geometry()
         for a, b in robot.allowed_collisions():
@@ -71,7 +71,7 @@ class Scene:
         self.set_cable()
 
     def _add_robot_geometry(self):
-        for element in self.robot._model.collision_elements():
+        for element in self.robot.core.collision_elements():
             shape = {"kind": element["kind"], "dims": element["dims"]}
             if element["kind"] == "mesh":
                 path = resolve_mesh_path(element["mesh_filename"], self.robot.urdf_path)
@@ -204,6 +204,12 @@ class Scene:
                 raise ValueError("cables: contains NaN or inf")
         ok, pairs = self._scene.check_path(np.hstack([qr, ql]), cables)
         return np.asarray(ok), [[tuple(p) for p in ps] for ps in pairs]
+
+    @property
+    def core(self):
+        """The compiled collision scene (tetherplan._core.CollisionScene),
+        for the core's whole-path queries."""
+        return self._scene
 
     @property
     def check_count(self) -> int:

@@ -134,7 +134,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
     try:
         out = _core.slider_candidates(
-            scene._scene, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
+            scene.core, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
             cell.tool.tail_normal, cell.anchor, placements, lift_z, TABLE_TOP + float(clearance), tcp_in_slider,
             slider_in_tcp, robot.home(slider_arm) if seed is None else np.asarray(seed, float), cell.cable_shape)
     finally:

@@ -103,7 +103,7 @@ def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.nda
     robot = cell.robot
     # Full all-arms rows; the core replaces the moving arm's entries.
     rows = np.hstack(by_arm(robot, arm, np.zeros((len(tool_arm_states), robot.dof(arm))), tool_arm_states))
-    out = _core.timed_bridge(cell.scene._scene, arm, np.asarray(q_from, float), np.asarray(q_to, float), rows,
+    out = _core.timed_bridge(cell.scene.core, arm, np.asarray(q_from, float), np.asarray(q_to, float), rows,
                              np.asarray(tool_poses, float), cell.tool.tail, cell.tool.tail_normal, cell.anchor,
                              np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend), float(resolution),
                              float(time_limit), int(seed))

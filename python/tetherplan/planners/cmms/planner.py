@@ -30,7 +30,7 @@ from ..cell import SLIDER_OBJECT, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
 from ..measure import measure_acc, record_collisions
 from ..omms import (
     PRE_GRASP_DISTANCE,
-    _plan,
+    plan_motion,
     back_off,
     common_grasps,
     plan_pick,
@@ -88,8 +88,8 @@ def _slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
             continue
         try:
             with tool_held(cell, None, False, task.initial_tool_pose):
-                to_pre = _plan(cell, slider_arm, robot.home(slider_arm), q_pre, q_other, derive_seed(seed, 0), task, clock)
-                in_ = _plan(cell, slider_arm, q_pre, q[v], q_other, derive_seed(seed, 1), task, clock)
+                to_pre = plan_motion(cell, slider_arm, robot.home(slider_arm), q_pre, q_other, derive_seed(seed, 0), task, clock)
+                in_ = plan_motion(cell, slider_arm, q_pre, q[v], q_other, derive_seed(seed, 1), task, clock)
         except PlanningError:
             continue
         return to_pre, in_, q[v], q_pre
@@ -329,9 +329,9 @@ def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, 
     scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
     try:
         scene.move_object(SLIDER_OBJECT, held_pose)
-        back = _plan(cell, slider_arm, q_last, q_back, q_tool, derive_seed(task.seed, 900), task, StageClock())
+        back = plan_motion(cell, slider_arm, q_last, q_back, q_tool, derive_seed(task.seed, 900), task, StageClock())
         scene.move_object(SLIDER_OBJECT, released)
-        home = _plan(cell, slider_arm, q_back, robot.home(slider_arm), q_tool, derive_seed(task.seed, 901), task,
+        home = plan_motion(cell, slider_arm, q_back, robot.home(slider_arm), q_tool, derive_seed(task.seed, 901), task,
                      StageClock())
     finally:
         scene.detach(TOOL_OBJECT, *by_arm(robot, arm, robot.home(arm), robot.home(slider_arm)))
