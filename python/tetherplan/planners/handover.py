@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import PlanningError
 from .cell import WorkCell
 from .measure import measure_acc, record_collisions
-from .omms import PRE_GRASP_DISTANCE, plan_motion, back_off, plan_pick, plan_transfer
+from .omms import PRE_GRASP_DISTANCE, back_off, plan_motion, plan_pick, plan_transfer
 from .seeds import derive_seed
 from .sequence import Holder, Segment, by_arm, other_arm, segments_to_states, tool_held
 from .types import Plan, StageClock

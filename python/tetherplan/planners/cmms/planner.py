@@ -30,9 +30,9 @@ from ..cell import SLIDER_OBJECT, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
 from ..measure import measure_acc, record_collisions
 from ..omms import (
     PRE_GRASP_DISTANCE,
-    plan_motion,
     back_off,
     common_grasps,
+    plan_motion,
     plan_pick,
     plan_sequence,
 )
