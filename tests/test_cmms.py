@@ -150,22 +150,22 @@ def _held_in_scene(cell, task, plan, slider_in_tcp):
         yield scene
     finally:
         scene.set_cable()
-        scene.detach("slider", cell.robot.home("right"), cell.robot.home("left"))
-        scene.detach("tool", cell.robot.home("right"), cell.robot.home("left"))
+        scene.detach("slider")
+        scene.detach("tool")
         scene.move_object("tool", task.initial_tool_pose)
 
 
 def _assert_synchronised_and_valid(planned, path, slider_in_tcp):
     task, cell, plan, held, sg = planned
-    assert path.q_right.shape == path.q_left.shape and len(path.source) == len(path.q_left)
+    assert path.q["right"].shape == path.q["left"].shape and len(path.source) == len(path.q["left"])
     assert np.all(np.diff(path.source) >= 0) and path.source[-1] == len(held) - 1
     # Waiting repeats a held state; otherwise the tool arm follows the OMMS states exactly.
-    np.testing.assert_array_equal(path.q_right, np.array([held[i].q_right for i in path.source]))
-    for q in (path.q_right, path.q_left):
+    np.testing.assert_array_equal(path.q["right"], np.array([held[i].q["right"] for i in path.source]))
+    for q in (path.q["right"], path.q["left"]):
         assert np.abs(np.diff(q, axis=0)).max() <= task.planner["resolution"] + 1e-12
     # Independent re-check of every synchronised state with tool, slider and cable.
     with _held_in_scene(cell, task, plan, slider_in_tcp) as scene:
-        ok, pairs = scene.check_path(path.q_right, path.q_left, path.cables)
+        ok, pairs = scene.check_path(path.q["right"], path.q["left"], path.cables)
     assert ok.all(), [p for p in pairs if p][:3]
     assert path.acc.max() <= np.radians(30)
 
@@ -176,7 +176,7 @@ def test_connect_synchronises_both_arms(planned):
     path, slider_in_tcp = _connect(planned, c)
     _assert_synchronised_and_valid(planned, path, slider_in_tcp)
     again, _ = _connect(planned, c)
-    np.testing.assert_array_equal(path.q_left, again.q_left)
+    np.testing.assert_array_equal(path.q["left"], again.q["left"])
 
 
 def test_connect_bridges_a_gap_of_discarded_states(planned):
@@ -255,7 +255,7 @@ def test_timed_bridge_states_are_timed_valid_and_reproducible(planned):
     c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
     first = int(np.argmax([np.abs(c.q[i] - c.q[i + 40]).max() for i in range(len(held) - 40)]))
     last = first + 40
-    rights = np.array([s.q_right for s in held[first:last + 1]])
+    rights = np.array([s.q["right"] for s in held[first:last + 1]])
     tools = np.array([s.tool_pose for s in held[first:last + 1]])
     q_from, q_to = c.q[first], c.q[last]
     slider_in_tcp = np.linalg.inv(grasp_database(cell.slider, cell.robot, "left").tcp_in_object[sg])
@@ -311,7 +311,7 @@ def test_connect_refuses_a_straight_slider_motion_the_fixed_cable_cannot_follow(
     c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
     slider_in_tcp = np.linalg.inv(grasp_database(cell.slider, cell.robot, "left").tcp_in_object[sg])
     kept = np.flatnonzero(c.kept)[:10]
-    right = np.array([held[i].q_right for i in kept])
+    right = np.array([held[i].q["right"] for i in kept])
     anchor = np.array([0.30, 0.40, 0.907])
     tails = np.einsum("nij,j->ni", np.array([held[i].tool_pose for i in kept])[:, :3, :3], cell.tool.tail) + \
         np.array([held[i].tool_pose for i in kept])[:, :3, 3]

@@ -51,7 +51,7 @@ def test_attached_object_moves_with_the_hand(nextage, scene):
     q_low = nextage.ik("right", lowered, seed=qr)
     assert q_low is not None
     assert ("table", "tool") in scene.collisions(q_low, ql)
-    scene.detach("tool", qr, ql)
+    scene.detach("tool", {"right": qr, "left": ql})
     assert any("tool" in p for p in scene.collisions(qr, ql))
 
 

@@ -29,13 +29,24 @@ def _shape(shape: dict) -> dict:
     return out
 
 
+def file_arms(robot) -> dict[str, str]:
+    """Which of the robot's arms each of the file's fields q_right / q_left
+    holds: the arms of those names, or else the robot's two arms in order."""
+    if set(robot.arms) == {"right", "left"}:
+        return {"q_right": "right", "q_left": "left"}
+    if len(robot.arms) != 2:
+        raise TaskError(f"robot {robot.name}: {FORMAT} holds two arms, the robot has {list(robot.arms)}")
+    return {"q_right": robot.arms[0], "q_left": robot.arms[1]}
+
+
 def result_dict(plan: Plan, task, cell) -> dict:
     robot = cell.robot
     acc = plan.acc
+    fields = file_arms(robot)
     states = []
     for s in plan.states:
         states.append({
-            "q_right": _list(s.q_right), "q_left": _list(s.q_left),
+            **{key: _list(s.q[arm]) for key, arm in fields.items()},
             "tool_pose": _list(s.tool_pose), "holding_arm": s.holding_arm, "grasp": s.grasp,
             "slider": _list(s.slider), "slider_pose": _list(s.slider_pose), "slider_arm": s.slider_arm,
             "cable": _list(s.cable),

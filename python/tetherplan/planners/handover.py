@@ -22,7 +22,7 @@ from .cell import WorkCell
 from .measure import measure_acc, record_collisions
 from .omms import PRE_GRASP_DISTANCE, back_off, plan_motion, plan_pick, plan_transfer
 from .seeds import derive_seed
-from .sequence import Holder, Segment, by_arm, other_arm, segments_to_states, tool_held
+from .sequence import Holder, Segment, arms_at, other_arm, segments_to_states, tool_held
 from .types import Plan, StageClock
 
 GRASPS_PER_ARM = 200           # an even subsample of each arm's grasp database, at the task's poses
@@ -92,7 +92,7 @@ class HandoverPlanner:
                     holder = Holder(arm, int(k))
                     with tool_held(self.cell, holder, False, self.task.initial_tool_pose):
                         self.clock.count("collision_checks")
-                        if scene.is_valid(*by_arm(robot, arm, qk, home_other)):
+                        if scene.state_valid(arms_at(robot, arm, qk, home_other)):
                             out[holder] = qk
         return out
 
@@ -112,9 +112,9 @@ class HandoverPlanner:
                 q_pre_t = np.array([self.pre[h] for h, _ in takers])
                 fixed = np.repeat(q_g[None], len(takers), 0)
                 with tool_held(self.cell, giver, True, self.task.initial_tool_pose):
-                    both, _ = scene.check_path(*by_arm(robot, giver.arm, fixed, q_t))
+                    both, _ = scene.check_states(arms_at(robot, giver.arm, fixed, q_t))
                 with tool_held(self.cell, giver, False, self.task.initial_tool_pose):
-                    coming, _ = scene.check_path(*by_arm(robot, giver.arm, fixed, q_pre_t))
+                    coming, _ = scene.check_states(arms_at(robot, giver.arm, fixed, q_pre_t))
                 self.clock.count("collision_checks", 2 * len(takers))
                 for (t, _), a, b in zip(takers, both, coming):
                     ok_pairs[(giver, t)] = bool(a and b)
@@ -124,8 +124,8 @@ class HandoverPlanner:
                     continue
                 q_pre_g = np.array([self.pre[h] for h, _ in givers])
                 with tool_held(self.cell, taker, False, self.task.initial_tool_pose):
-                    leaving, _ = scene.check_path(*by_arm(robot, taker.arm, np.repeat(q_t[None], len(givers), 0),
-                                                          q_pre_g))
+                    leaving, _ = scene.check_states(arms_at(robot, taker.arm, np.repeat(q_t[None], len(givers), 0),
+                                                            q_pre_g))
                 self.clock.count("collision_checks", len(givers))
                 for (g, _), good in zip(givers, leaving):
                     ok_pairs[(g, taker)] = bool(good)

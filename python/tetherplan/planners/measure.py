@@ -81,7 +81,7 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
         if slider_arm is not None:
             g = robot.gripper(slider_arm)
             touch = list(g.finger_links + g.body_links)
-            hand = robot.fk(slider_arm, states[idx[0]].q_left if slider_arm == "left" else states[idx[0]].q_right)
+            hand = robot.fk(slider_arm, states[idx[0]].q[slider_arm])
             scene.attach(SLIDER_OBJECT, slider_arm, np.linalg.inv(hand) @ states[idx[0]].slider_pose, touch)
             scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
         if grasp_id is None:
@@ -95,9 +95,8 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
                 allowed = list(gr.finger_links + gr.body_links)
                 for link in allowed:
                     scene.allow_collision(TOOL_OBJECT, link)
-        qr = np.array([states[i].q_right for i in idx])
-        ql = np.array([states[i].q_left for i in idx])
-        _, pairs = scene.check_path(qr, ql, np.array([states[i].cable for i in idx]))
+        qs = {a: np.array([states[i].q[a] for i in idx]) for a in robot.arms}
+        _, pairs = scene.check_states(qs, np.array([states[i].cable for i in idx]))
         clock.count("collision_checks", len(idx))
         for i, ps in zip(idx, pairs):
             states[i].collisions = [list(p) for p in ps if "cable" not in p]
@@ -105,10 +104,10 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
         for link in allowed:
             scene.disallow_collision(TOOL_OBJECT, link)
         if grasp_id is not None:
-            scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+            scene.detach(TOOL_OBJECT)
         scene.set_cable(radius=cell.cable_radius)
         if slider_arm is not None:
-            scene.detach(SLIDER_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+            scene.detach(SLIDER_OBJECT)
         if slider_arm is not None or free_slider is not None:
             # The slider's own pose is the next group's business; park it
             # where the recorded states place it last.

@@ -12,7 +12,15 @@ from ..errors import PlanningError
 from .cell import TOOL_OBJECT, WorkCell
 from .measure import measure_acc, record_collisions
 from .seeds import derive_seed
-from .sequence import Holder, Segment, by_arm, other_arm, segments_to_states, tool_held
+from .sequence import (
+    Holder,
+    Segment,
+    arms_at,
+    holding_arm,
+    other_arm,
+    segments_to_states,
+    tool_held,
+)
 from .types import Plan, StageClock
 
 PRE_GRASP_DISTANCE = 0.08   # approach along the gripper axis (SPEC §5), unless the task says
@@ -53,13 +61,12 @@ def common_grasps(cell: WorkCell, arm: str, poses: list[tuple[str, np.ndarray]],
     with clock.stage("grasp_selection"):
         for k in feasible:
             scene.attach(TOOL_OBJECT, arm, grasps.object_in_tcp[k])
-            qr, ql = by_arm(robot, arm, q[:, k], np.repeat(q_other[None], len(poses), axis=0))
-            ok, _ = scene.check_path(qr, ql)
+            ok, _ = scene.check_states(arms_at(robot, arm, q[:, k], np.repeat(q_other[None], len(poses), axis=0)))
             clock.count("collision_checks", len(poses))
             if ok.all():
                 path = np.vstack([robot.home(arm)[None], q[:, k]])
                 kept.append((float(np.abs(np.diff(path, axis=0)).sum()), int(k), q[:, k]))
-        scene.detach(TOOL_OBJECT, *by_arm(robot, arm, robot.home(arm), q_other))
+        scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, poses[0][1])
     if not kept:
         raise PlanningError(f"all {len(feasible)} grasps that reach every pose collide with the robot or the "
@@ -149,7 +156,7 @@ def plan_sequence(cell: WorkCell, task, arm: str, clock: StageClock, grasp_index
 
 def plan_omms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     """The OMMS plan of a task, or a Plan with success False and the reason."""
-    arm = task.planner.get("holding_arm", "right")
+    arm = holding_arm(cell.robot, task)
     clock = clock or StageClock()
     poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
     try:

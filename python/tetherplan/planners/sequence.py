@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import TaskError
 from .cell import PARKED, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
 from .measure import grasp_use
 from .types import GraspUse, PlanState
@@ -35,9 +36,19 @@ def other_arm(robot, arm):
     return next(a for a in robot.arms if a != arm)
 
 
-def by_arm(robot, arm, q_arm, q_other):
-    """(q_right, q_left) in the robot's arm order."""
-    return (q_arm, q_other) if robot.arms.index(arm) == 0 else (q_other, q_arm)
+def holding_arm(robot, task) -> str:
+    """The arm that handles the tool: the task's planner.holding_arm, or the
+    robot's first arm."""
+    arm = task.planner.get("holding_arm") or robot.arms[0]
+    if arm not in robot.arms:
+        raise TaskError(f"planner.holding_arm: {arm!r} is not an arm of {robot.name} (its arms: {list(robot.arms)})")
+    return arm
+
+
+def arms_at(robot, arm, q_arm, q_other) -> dict[str, np.ndarray]:
+    """{arm name: joints} with `arm` at q_arm and the other arm at q_other
+    (single states or (N, dof) rows alike)."""
+    return {arm: q_arm, other_arm(robot, arm): q_other}
 
 
 @contextmanager
@@ -64,9 +75,9 @@ def tool_held(cell: WorkCell, holder: Holder | None, both_hands: bool, free_pose
         for link in allowed:
             scene.disallow_collision(TOOL_OBJECT, link)
         if holder is not None:
-            scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+            scene.detach(TOOL_OBJECT)
             if cell.tail_stub:
-                scene.detach(TAIL_STUB_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+                scene.detach(TAIL_STUB_OBJECT)
                 scene.move_object(TAIL_STUB_OBJECT, PARKED)
         scene.move_object(TOOL_OBJECT, free_pose)
 
@@ -94,8 +105,7 @@ def segments_to_states(cell: WorkCell, segments: list[Segment], free_pose: np.nd
             tool_poses = np.repeat(free_pose[None], len(rows), axis=0)
         cables = cell.straight_cable(tool_poses) if len(rows) else []
         for q, pose, cable in zip(rows, tool_poses, cables):
-            qr, ql = by_arm(robot, seg.arm, q, seg.q_other)
-            states.append(PlanState(q_right=np.array(qr), q_left=np.array(ql), tool_pose=pose,
+            states.append(PlanState(q=arms_at(robot, seg.arm, np.array(q), np.array(seg.q_other)), tool_pose=pose,
                                     holding_arm=None if seg.holder is None else seg.holder.arm,
                                     grasp=None if seg.holder is None else index[seg.holder],
                                     slider=None, cable=cable, phase=seg.phase, both_hands=seg.both_hands))

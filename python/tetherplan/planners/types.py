@@ -22,8 +22,7 @@ class GraspUse:
 
 @dataclass
 class PlanState:
-    q_right: np.ndarray
-    q_left: np.ndarray
+    q: dict[str, np.ndarray]  # joints by arm name
     tool_pose: np.ndarray     # 4x4 in the world frame
     holding_arm: str | None
     grasp: int | None         # index into Plan.grasps

@@ -9,6 +9,7 @@ query. All checking and planning runs in the C++ core.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,13 +80,6 @@ class Scene:
                 shape = {"kind": "convex", "vertices": vertices, "triangles": faces}
             self._scene.add_link_shape(element["link"], shape, np.asarray(element["origin"]))
 
-    # -- configuration vectors ----------------------------------------------
-    def _arms_vector(self, qs, names=None) -> np.ndarray:
-        names = names or [f"q_{a}" for a in self.robot.arms]
-        if len(qs) != len(self._dof):
-            raise ValueError(f"expected one configuration per arm ({', '.join(self.robot.arms)}), got {len(qs)}")
-        return np.concatenate([_vector(q, n, name) for q, n, name in zip(qs, self._dof, names)])
-
     def _cable(self, cable):
         if cable is None:
             return None
@@ -147,9 +141,11 @@ class Scene:
             touch_links = list(g.finger_links + g.body_links) if g else []
         self._scene.attach_object(name, arm, check.pose(object_in_tcp, "object_in_tcp"), list(touch_links))
 
-    def detach(self, name: str, *qs) -> None:
-        """Release `name` where the hand holds it in configuration `qs`."""
-        self._scene.detach_object(name, self._arms_vector(qs))
+    def detach(self, name: str, q: Mapping | None = None) -> None:
+        """Release `name` where the hand holds it with the arms at {arm:
+        joints} (every arm at home by default)."""
+        q = {a: self.robot.home(a) for a in self.robot.arms} if q is None else q
+        self._scene.detach_object(name, self._by_arm(q, False))
 
     def remove(self, name: str) -> None:
         self._scene.remove_object(name)
@@ -172,38 +168,81 @@ class Scene:
         self._scene.set_cable_options(_positive(radius, "radius"), float(tail_trim), list(ignore))
 
     # -- queries -------------------------------------------------------------
-    def is_valid(self, q_right, q_left, cable=None) -> bool:
-        """True when nothing collides: self, other arm, table, obstacles,
-        attached objects, and the cable polyline if given."""
-        return bool(self._scene.is_valid(self._arms_vector([q_right, q_left]), self._cable(cable)))
+    # Planners pass joints keyed by arm name (`state_*`, `check_states`);
+    # the positional forms take one array per arm in `robot.arms` order
+    # (q_right, q_left on NEXTAGE), as SPEC §12 writes them.
+    def _by_arm(self, qs, batch: bool) -> np.ndarray:
+        """The core's joint vector (or (N, total dof) matrix): the arms'
+        joints side by side in robot.arms order, from {arm: q}."""
+        if not isinstance(qs, Mapping):
+            raise ValueError(f"q: expected a mapping from arm name to joints, got {type(qs).__name__}")
+        unknown = sorted(set(qs) - set(self.robot.arms))
+        missing = [a for a in self.robot.arms if a not in qs]
+        if unknown or missing:
+            raise ValueError(f"q: expected joints for the arms {list(self.robot.arms)}, got {sorted(qs)}")
+        if not batch:
+            return np.concatenate([_vector(qs[a], n, f"q_{a}") for a, n in zip(self.robot.arms, self._dof)])
+        rows = [check.joint_matrix(qs[a], n, f"q_{a}") for a, n in zip(self.robot.arms, self._dof)]
+        if len({len(r) for r in rows}) != 1:
+            raise ValueError(f"q: every arm needs the same number of states, got "
+                             f"{ {a: len(r) for a, r in zip(self.robot.arms, rows)} }")
+        return np.hstack(rows)
 
-    def collisions(self, q_right, q_left, cable=None) -> list[tuple[str, str]]:
-        """Every colliding pair, by name (links, objects, "cable")."""
-        return [tuple(p) for p in self._scene.collisions(self._arms_vector([q_right, q_left]), self._cable(cable))]
+    def _positional(self, args, cable):
+        """({arm: joints}, cable) from one joint array per arm in robot.arms
+        order, optionally followed by the cable."""
+        n = len(self.robot.arms)
+        if len(args) == n + 1 and cable is None:
+            args, cable = args[:n], args[n]
+        if len(args) != n:
+            raise ValueError(f"expected one joint array per arm {list(self.robot.arms)} (then optionally the "
+                             f"cable), got {len(args)} arguments")
+        return dict(zip(self.robot.arms, args)), cable
 
-    def distance(self, q_right, q_left, cable=None) -> Distance:
+    def state_valid(self, q: Mapping, cable=None) -> bool:
+        """True when nothing collides with the arms at {arm: joints}: self,
+        other arm, table, obstacles, attached objects, and the cable polyline
+        if given."""
+        return bool(self._scene.is_valid(self._by_arm(q, False), self._cable(cable)))
+
+    def state_collisions(self, q: Mapping, cable=None) -> list[tuple[str, str]]:
+        """Every colliding pair at {arm: joints}, by name (links, objects, "cable")."""
+        return [tuple(p) for p in self._scene.collisions(self._by_arm(q, False), self._cable(cable))]
+
+    def check_states(self, qs: Mapping, cables=None):
+        """Whole path in one call: {arm: (N, dof)} and optionally (N, K, 3)
+        cable polylines. Returns (valid: (N,) bool, pairs: list of colliding
+        pairs per state, empty where valid)."""
+        q_all = self._by_arm(qs, True)
+        if cables is not None:
+            cables = np.asarray(cables, dtype=float)
+            if cables.ndim != 3 or cables.shape[0] != len(q_all) or cables.shape[2] != 3:
+                raise ValueError(f"cables: expected shape ({len(q_all)}, K, 3), got {cables.shape}")
+            if not np.all(np.isfinite(cables)):
+                raise ValueError("cables: contains NaN or inf")
+        ok, pairs = self._scene.check_path(q_all, cables)
+        return np.asarray(ok), [[tuple(p) for p in ps] for ps in pairs]
+
+    def is_valid(self, *q, cable=None) -> bool:
+        """`state_valid` with one joint vector per arm, in robot.arms order."""
+        return self.state_valid(*self._positional(q, cable))
+
+    def collisions(self, *q, cable=None) -> list[tuple[str, str]]:
+        """`state_collisions` with one joint vector per arm, in robot.arms order."""
+        return self.state_collisions(*self._positional(q, cable))
+
+    def distance(self, *q, cable=None) -> Distance:
         """Smallest distance over all checked pairs, with the pair and the
-        closest points (0 and in_collision when something collides)."""
-        d = self._scene.distance(self._arms_vector([q_right, q_left]), self._cable(cable))
+        closest points (0 and in_collision when something collides); one
+        joint vector per arm, in robot.arms order."""
+        q, cable = self._positional(q, cable)
+        d = self._scene.distance(self._by_arm(q, False), self._cable(cable))
         return Distance(float(d["distance"]), bool(d["in_collision"]), tuple(d["pair"]),
                         (np.asarray(d["points"][0]), np.asarray(d["points"][1])))
 
-    def check_path(self, q_right, q_left, cables=None):
-        """Whole path in one call: (N, dof) arrays for each arm and optionally
-        (N, K, 3) cable polylines. Returns (valid: (N,) bool, pairs: list of
-        colliding pairs per state, empty where valid)."""
-        qr = check.joint_matrix(q_right, self._dof[0], "q_right")
-        ql = check.joint_matrix(q_left, self._dof[1], "q_left")
-        if len(qr) != len(ql):
-            raise ValueError(f"q_right and q_left must have the same number of states, got {len(qr)} and {len(ql)}")
-        if cables is not None:
-            cables = np.asarray(cables, dtype=float)
-            if cables.ndim != 3 or cables.shape[0] != len(qr) or cables.shape[2] != 3:
-                raise ValueError(f"cables: expected shape ({len(qr)}, K, 3), got {cables.shape}")
-            if not np.all(np.isfinite(cables)):
-                raise ValueError("cables: contains NaN or inf")
-        ok, pairs = self._scene.check_path(np.hstack([qr, ql]), cables)
-        return np.asarray(ok), [[tuple(p) for p in ps] for ps in pairs]
+    def check_path(self, *qs, cables=None):
+        """`check_states` with one (N, dof) array per arm, in robot.arms order."""
+        return self.check_states(*self._positional(qs, cables))
 
     @property
     def core(self):

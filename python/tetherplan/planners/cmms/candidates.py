@@ -128,7 +128,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
         raise ValueError(f"alpha_s: expected a positive distance along the tail normal, got {alpha_s}")
     placements, lift_z = slider_placements(cell.tool.tail_normal, alpha_s, relaxed, lifts)
     tool_poses = np.array([s.tool_pose for s in states])
-    all_arms = np.array([np.concatenate([s.q_right, s.q_left]) for s in states])
+    all_arms = np.array([np.concatenate([s.q[a] for a in robot.arms]) for s in states])
     scene.attach(TOOL_OBJECT, grasp.arm, grasp.tool_in_tcp)
     # The cable runs through the slider and between the fingers holding it.
     scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
@@ -139,8 +139,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
             slider_in_tcp, robot.home(slider_arm) if seed is None else np.asarray(seed, float), cell.cable_shape)
     finally:
         scene.set_cable(radius=cell.cable_radius)
-        scene.detach(SLIDER_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
-        scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
+        scene.detach(SLIDER_OBJECT)
+        scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, states[0].tool_pose)
     positions = np.asarray(out["positions"])
     acc = acc_metric.angle_accumulation(tool_poses, positions, cell.tool.tail, cell.tool.tail_normal,

@@ -23,7 +23,7 @@ from ...cable import acc as acc_metric
 from ...errors import PlanningError
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..seeds import derive_seed
-from ..sequence import by_arm
+from ..sequence import arms_at
 from ..types import GraspUse, PlanState, StageClock
 from .candidates import SliderCandidateSet
 
@@ -32,8 +32,7 @@ BRIDGE_BEND = np.radians(35.0)  # rad at T that a timed bridge keeps to when it 
 
 @dataclass
 class SyncedPath:
-    q_right: np.ndarray      # (M, dof) both arms, state by state
-    q_left: np.ndarray
+    q: dict[str, np.ndarray]  # (M, dof) per arm name, both arms state by state
     source: np.ndarray       # (M,) index of the held state each synchronised state shows (waits repeat it)
     slider: np.ndarray       # (M, 3) slider centres S
     cables: np.ndarray       # (M, 3, 3) T, S, anchor
@@ -44,22 +43,23 @@ def _steps(a, b, resolution):
     return max(1, int(np.ceil(np.abs(np.asarray(b) - np.asarray(a)).max() / resolution - 1e-9)))
 
 
-def _lay(path_left: np.ndarray, rights: np.ndarray, indices: np.ndarray, resolution: float):
-    """Lay a slider-arm path (start excluded) onto the gap's right-arm states:
+def _lay(cable_path: np.ndarray, tool_states: np.ndarray, indices: np.ndarray, resolution: float):
+    """Lay a slider-arm path (start excluded) onto the gap's tool-arm states:
     resample it to the gap's length if it fits, else make the tool arm wait
-    at the gap's start for the extra steps."""
-    path = np.vstack(path_left)
+    at the gap's start for the extra steps. Returns (tool-arm states,
+    slider-arm states, held-state index per state)."""
+    path = np.vstack(cable_path)
     lengths = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(path, axis=0)).max(axis=1))])
     need = _steps(path[0], path[-1], resolution) if len(path) == 2 else \
         int(np.ceil(lengths[-1] / resolution - 1e-9)) or 1
-    gap = len(rights)
+    gap = len(tool_states)
     count = max(gap, need)
     s = np.linspace(0.0, lengths[-1], count + 1)[1:]
-    left = np.array([np.interp(s, lengths, path[:, j]) for j in range(path.shape[1])]).T
+    cable_q = np.array([np.interp(s, lengths, path[:, j]) for j in range(path.shape[1])]).T
     waits = count - gap
-    right = np.vstack([np.repeat(rights[:1], waits, axis=0), rights]) if waits else rights
+    tool_q = np.vstack([np.repeat(tool_states[:1], waits, axis=0), tool_states]) if waits else tool_states
     source = np.concatenate([np.repeat(indices[:1], waits), indices]) if waits else indices
-    return right, left, source
+    return tool_q, cable_q, source
 
 
 class _Connector:
@@ -68,21 +68,22 @@ class _Connector:
         self.cell, self.held, self.grasp, self.arm, self.task, self.clock = cell, held, grasp, slider_arm, task, clock
         self.slider_in_tcp = slider_in_tcp
         self.resolution = task.planner["resolution"]
-        self.q_right_all = np.array([s.q_right for s in held])
+        self.tool_arm = grasp.arm
+        self.tool_q_all = np.array([s.q[grasp.arm] for s in held])
         self.tool_poses = np.array([s.tool_pose for s in held])
 
-    def cables(self, source, q_left):
+    def cables(self, source, cable_q):
         robot = self.cell.robot
         tool = self.tool_poses[source]
         tails = np.einsum("nij,j->ni", tool[:, :3, :3], self.cell.tool.tail) + tool[:, :3, 3]
-        sliders = (robot.fk_batch(self.arm, q_left) @ self.slider_in_tcp)[:, :3, 3]
+        sliders = (robot.fk_batch(self.arm, cable_q) @ self.slider_in_tcp)[:, :3, 3]
         return self.cell.cables_through(tails, sliders)
 
-    def valid(self, right, left, source):
+    def valid(self, tool_q, cable_q, source):
         scene = self.cell.scene
-        cables = self.cables(source, left)
-        ok, pairs = scene.check_path(right, left, cables)
-        self.clock.count("collision_checks", len(right))
+        cables = self.cables(source, cable_q)
+        ok, pairs = scene.check_states({self.tool_arm: tool_q, self.arm: cable_q}, cables)
+        self.clock.count("collision_checks", len(tool_q))
         # A slider moved away from T takes cable from beyond it: past the
         # cable's length the modelled shape would be longer than the cable.
         short = ~self.cell.cables_reach(cables[:, 0], cables[:, 1])
@@ -102,7 +103,8 @@ def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.nda
     scene must hold the tool and slider attached as the states hold them."""
     robot = cell.robot
     # Full all-arms rows; the core replaces the moving arm's entries.
-    rows = np.hstack(by_arm(robot, arm, np.zeros((len(tool_arm_states), robot.dof(arm))), tool_arm_states))
+    by_name = arms_at(robot, arm, np.zeros((len(tool_arm_states), robot.dof(arm))), tool_arm_states)
+    rows = np.hstack([by_name[a] for a in robot.arms])
     out = _core.timed_bridge(cell.scene.core, arm, np.asarray(q_from, float), np.asarray(q_to, float), rows,
                              np.asarray(tool_poses, float), cell.tool.tail, cell.tool.tail_normal, cell.anchor,
                              np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend), float(resolution),
@@ -121,7 +123,7 @@ def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend
     gap = np.concatenate([[start], indices])
     try:
         with c.clock.stage("rrt"):
-            index, left, checks = timed_bridge(c.cell, c.arm, prev_q, q_to, c.q_right_all[gap], c.tool_poses[gap],
+            index, cable_q, checks = timed_bridge(c.cell, c.arm, prev_q, q_to, c.tool_q_all[gap], c.tool_poses[gap],
                                                c.slider_in_tcp, max_bend, c.resolution,
                                                c.task.planner["time_limit"], seed)
         c.clock.count("collision_checks", checks)
@@ -129,18 +131,18 @@ def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend
         reason = str(exc)
         if reason.startswith("the start is invalid") or reason.startswith("the goal is invalid"):
             at, q = (start, prev_q) if reason.startswith("the start") else (indices[-1], q_to)
-            _, pairs = c.valid(c.q_right_all[[at]], q[None], np.array([at]))
+            _, pairs = c.valid(c.tool_q_all[[at]], q[None], np.array([at]))
             reason += f" ({', '.join('-'.join(p) for p in pairs[0]) or 'the cable bends more than the threshold at T'})"
         raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {reason}") from None
     finally:
         c.clock.count("rrt_queries")
     source = gap[index]
-    right = c.q_right_all[source]
-    ok, pairs = c.valid(right, left, source)
+    tool_q = c.tool_q_all[source]
+    ok, pairs = c.valid(tool_q, cable_q, source)
     if not ok.all():
         raise PlanningError(f"the timed bridge over states {indices[0]}-{indices[-1]} fails re-validation: "
                             f"{pairs[int(np.argmax(~ok))]}")
-    return right, left, source
+    return tool_q, cable_q, source
 
 
 def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candidates: SliderCandidateSet,
@@ -170,35 +172,33 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
     # each bridge is first tried within BRIDGE_BEND.
     loosest = min(grasp.beta, np.pi / 2) + threshold
     bends = sorted({min(BRIDGE_BEND, loosest), loosest})
-    rights, lefts, sources = [], [], []
+    tool_parts, cable_parts, sources = [], [], []
     try:
         prev_index, prev_q = -1, np.asarray(q_start, float)
         for n_gap, index in enumerate(kept):
             indices = np.arange(prev_index + 1, index + 1)
-            gap_rights = c.q_right_all[indices]
             q_to = candidates.q[index]
-            right, left, source = _lay([prev_q, q_to], gap_rights, indices, c.resolution)
-            ok, _ = c.valid(right, left, source)
+            tool_q, cable_q, source = _lay([prev_q, q_to], c.tool_q_all[indices], indices, c.resolution)
+            ok, _ = c.valid(tool_q, cable_q, source)
             for k, bend in enumerate(bends if not ok.all() else []):
                 try:
-                    right, left, source = _bridge_gap(c, prev_index, prev_q, q_to, indices,
-                                                      derive_seed(seed, n_gap), bend)
+                    tool_q, cable_q, source = _bridge_gap(c, prev_index, prev_q, q_to, indices,
+                                                          derive_seed(seed, n_gap), bend)
                     break
                 except PlanningError:
                     if k == len(bends) - 1:
                         raise
-            rights.append(right)
-            lefts.append(left)
+            tool_parts.append(tool_q)
+            cable_parts.append(cable_q)
             sources.append(source)
             prev_index, prev_q = index, q_to
     finally:
         scene.set_cable(radius=cell.cable_radius)
-        home = [cell.robot.home(a) for a in cell.robot.arms]
-        scene.detach(SLIDER_OBJECT, *home)
-        scene.detach(TOOL_OBJECT, *home)
+        scene.detach(SLIDER_OBJECT)
+        scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-    q_right, q_left, source = np.vstack(rights), np.vstack(lefts), np.concatenate(sources)
-    cables = c.cables(source, q_left)
+    tool_q, cable_q, source = np.vstack(tool_parts), np.vstack(cable_parts), np.concatenate(sources)
+    cables = c.cables(source, cable_q)
     with clock.stage("acc"):
         acc = acc_metric.angle_accumulation(c.tool_poses[source], cables[:, 1], cell.tool.tail,
                                             cell.tool.tail_normal, grasp.u, grasp.beta).acc
@@ -206,4 +206,4 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
         worst = int(np.argmax(acc))
         raise PlanningError(f"A_cc reaches {np.degrees(acc.max()):.1f} deg (threshold {np.degrees(threshold):.0f}) "
                             f"at held state {source[worst]} along the connected slider motion")
-    return SyncedPath(q_right, q_left, source, cables[:, 1], cables, acc)
+    return SyncedPath({grasp.arm: tool_q, slider_arm: cable_q}, source, cables[:, 1], cables, acc)

@@ -37,7 +37,7 @@ from ..omms import (
     plan_sequence,
 )
 from ..seeds import derive_seed
-from ..sequence import by_arm, other_arm, segments_to_states, tool_held
+from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool_held
 from ..types import Plan, PlanState, StageClock
 from .candidates import rank_slider_grasps, slider_candidates, turned_grasp
 from .connect import connect
@@ -104,7 +104,6 @@ def _states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None
     robot = cell.robot
     states = []
     for q in path:
-        qr, ql = by_arm(robot, arm, q, q_other)
         if slider is not None:
             cable = cell.cables_through(cell.tail_world(tool_pose), slider)[0]
         elif cell.cable_mode == "fixed" and slider_pose is not None:
@@ -113,7 +112,8 @@ def _states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None
             cable = cell.cables_through(cell.tail_world(tool_pose), slider_pose[:3, 3])[0]
         else:
             cable = cell.straight_cable(tool_pose[None])[0]
-        states.append(PlanState(np.array(qr), np.array(ql), tool_pose, holder, grasp_id, slider, cable, phase,
+        states.append(PlanState(arms_at(robot, arm, np.array(q), np.array(q_other)), tool_pose, holder, grasp_id,
+                                slider, cable, phase,
                                 slider_pose=slider_pose, slider_arm=slider_arm))
     return states
 
@@ -136,11 +136,12 @@ def _cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> l
             cables = np.stack([tails, stretch, np.repeat(cell.anchor[None], len(tails), axis=0)], axis=1)
             scene.attach(TOOL_OBJECT, arm, object_in_tcp)
             try:
-                rows = [by_arm(robot, arm, q, home) for q in q_goals[1:]]
-                ok, _ = scene.check_path(np.array([r[0] for r in rows]), np.array([r[1] for r in rows]), cables)
+                goals = q_goals[1:]
+                ok, _ = scene.check_states(arms_at(robot, arm, goals, np.repeat(home[None], len(goals), axis=0)),
+                                           cables)
             finally:
-                scene.detach(TOOL_OBJECT, robot.home(robot.arms[0]), robot.home(robot.arms[1]))
-            clock.count("collision_checks", len(rows))
+                scene.detach(TOOL_OBJECT)
+            clock.count("collision_checks", len(goals))
             out.append(bool(ok.all()))
     finally:
         scene.set_cable(radius=cell.cable_radius)
@@ -214,7 +215,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
             try:
                 pick = plan_pick(cell, task, arm, k, q_goals[0], q_rest, derive_seed(seed, 30 + g), clock)
             finally:
-                scene.detach(SLIDER_OBJECT, *by_arm(robot, slider_arm, q_rest, robot.home(arm)))
+                scene.detach(SLIDER_OBJECT, arms_at(robot, slider_arm, q_rest, robot.home(arm)))
                 scene.move_object(SLIDER_OBJECT, rest)
             release = _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock)
         except PlanningError as exc:
@@ -234,8 +235,8 @@ def _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
     approach or, where that line meets the sliding slider, turned 45 or 90
     degrees sideways (RETREAT_ANGLES)."""
     robot, scene = cell.robot, cell.scene
-    q_last = synced.q_left[-1] if slider_arm == "left" else synced.q_right[-1]
-    q_tool = synced.q_right[-1] if slider_arm == "left" else synced.q_left[-1]
+    q_last = synced.q[slider_arm][-1]
+    q_tool = synced.q[arm][-1]
     final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
     held_pose = robot.fk(slider_arm, q_last) @ slider_in_tcp
     sliding = _straightening(cell, final_pose, held_pose)
@@ -252,13 +253,13 @@ def _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
             clear = True
             for pose in sliding:
                 scene.move_object(SLIDER_OBJECT, pose)
-                clear = clear and scene.is_valid(*by_arm(robot, arm, q_tool, q_back))
+                clear = clear and scene.state_valid(arms_at(robot, arm, q_tool, q_back))
             clock.count("collision_checks", len(sliding))
             if clear:
                 return q_last, q_back, q_tool
             reason = "the slider sliding along the straightening cable hits the hand that released it"
     finally:
-        scene.detach(TOOL_OBJECT, *by_arm(robot, arm, robot.home(arm), robot.home(slider_arm)))
+        scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
     raise PlanningError(reason)
 
@@ -308,15 +309,15 @@ def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, 
         holder = seg.holder is not None
         tool_poses = robot.fk_batch(arm, rows) @ grasp.tool_in_tcp if holder else [start] * len(rows)
         for q, pose in zip(rows, tool_poses):
-            qr, ql = by_arm(robot, arm, q, q_rest)
-            states.append(PlanState(np.array(qr), np.array(ql), pose, arm if holder else None, 0 if holder else None,
+            states.append(PlanState(arms_at(robot, arm, np.array(q), np.array(q_rest)), pose,
+                                    arm if holder else None, 0 if holder else None,
                                     rest_s, cell.cables_through(cell.tail_world(pose), rest_s)[0], seg.phase,
                                     slider_pose=rest, slider_arm=slider_arm))
     # Both arms together through the goals.
-    tool_poses = robot.fk_batch(arm, synced.q_right if arm == "right" else synced.q_left) @ grasp.tool_in_tcp
-    slider_poses = robot.fk_batch(slider_arm, synced.q_left if slider_arm == "left" else synced.q_right) @ slider_in_tcp
-    for i in range(len(synced.q_right)):
-        states.append(PlanState(synced.q_right[i].copy(), synced.q_left[i].copy(), tool_poses[i], arm, 0,
+    tool_poses = robot.fk_batch(arm, synced.q[arm]) @ grasp.tool_in_tcp
+    slider_poses = robot.fk_batch(slider_arm, synced.q[slider_arm]) @ slider_in_tcp
+    for i in range(len(synced.source)):
+        states.append(PlanState({a: synced.q[a][i].copy() for a in robot.arms}, tool_poses[i], arm, 0,
                                 slider_poses[i][:3, 3], synced.cables[i], "transfer",
                                 slider_pose=slider_poses[i], slider_arm=slider_arm))
     # Release: the hand opens and backs off, the slider staying where it was
@@ -334,7 +335,7 @@ def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, 
         home = plan_motion(cell, slider_arm, q_back, robot.home(slider_arm), q_tool, derive_seed(task.seed, 901), task,
                      StageClock())
     finally:
-        scene.detach(TOOL_OBJECT, *by_arm(robot, arm, robot.home(arm), robot.home(slider_arm)))
+        scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, start)
         scene.move_object(SLIDER_OBJECT, rest)
     states += _states_for_arm_path(cell, slider_arm, back[1:], q_tool, final_pose, "release",
@@ -364,7 +365,7 @@ def _rest_cable_blocked(cell: WorkCell, task) -> list[str]:
     cable = cell.cables_through(cell.tail_world(task.initial_tool_pose), task.slider_rest_position())[0]
     scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT, TOOL_OBJECT])
     try:
-        pairs = scene.collisions(robot.home(robot.arms[0]), robot.home(robot.arms[1]), cable)
+        pairs = scene.state_collisions({a: robot.home(a) for a in robot.arms}, cable)
     finally:
         scene.set_cable(radius=cell.cable_radius)
     links = set(robot.link_names)
@@ -374,7 +375,7 @@ def _rest_cable_blocked(cell: WorkCell, task) -> list[str]:
 def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     clock = clock or StageClock()
     robot, scene = cell.robot, cell.scene
-    arm = task.planner.get("holding_arm", "right")
+    arm = holding_arm(robot, task)
     slider_arm = other_arm(robot, arm)
     if SLIDER_OBJECT not in scene.objects:
         scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
@@ -397,7 +398,7 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     # above it: grasps whose arm would hit the resting slider cannot start.
     home_slider_arm = robot.home(slider_arm)
     with tool_held(cell, None, False, task.initial_tool_pose):
-        clear = [c for c in candidates if scene.is_valid(*by_arm(robot, arm, c[1][0], home_slider_arm))]
+        clear = [c for c in candidates if scene.state_valid(arms_at(robot, arm, c[1][0], home_slider_arm))]
     clock.count("collision_checks", len(candidates))
     if not clear:
         return Plan("omms+cmms", False, f"all {len(candidates)} common tool grasps put the {arm} arm into the "
