@@ -8,10 +8,13 @@ import numpy as np
 import pytest
 
 import tetherplan as tp
+from tetherplan import _core
 from tetherplan.planners.cell import build_cell
 from tetherplan.planners.cmms.candidates import rank_slider_grasps, slider_candidates
 from tetherplan.planners.omms import plan_omms
 from tetherplan.planners.types import GraspUse
+
+Verdict = _core.Verdict
 
 from conftest import SMALL_TASK
 
@@ -78,7 +81,7 @@ def test_variants_chosen_make_the_motion_no_longer_than_any_one_variant(planned)
 def test_out_of_reach_is_discarded_for_no_ik(planned):
     task, cell, plan, held, sg = planned
     c = slider_candidates(cell, held[:10], plan.grasps[0], "left", slider_grasp=sg, alpha_s=1.5)
-    assert (c.verdict == 1).all(), c.reasons()
+    assert (c.verdict == int(Verdict.no_ik)).all(), c.reasons()
 
 
 def test_obstacle_at_the_slider_is_an_arm_collision(planned):
@@ -90,7 +93,7 @@ def test_obstacle_at_the_slider_is_an_arm_collision(planned):
         c = slider_candidates(cell, held[k:k + 1], plan.grasps[0], "left", slider_grasp=sg)
     finally:
         cell.scene.remove("block")
-    assert c.verdict.tolist() == [2], c.reasons()
+    assert c.verdict.tolist() == [int(Verdict.arm_collides)], c.reasons()
 
 
 def test_obstacle_on_the_cable_is_a_cable_collision(planned):
@@ -103,7 +106,7 @@ def test_obstacle_on_the_cable_is_a_cable_collision(planned):
         c = slider_candidates(cell, held[k:k + 1], plan.grasps[0], "left", slider_grasp=sg)
     finally:
         cell.scene.remove("beam")
-    assert c.verdict.tolist() == [3], c.reasons()
+    assert c.verdict.tolist() == [int(Verdict.cable_collides)], c.reasons()
 
 
 def test_bending_over_the_threshold_is_discarded(planned):
@@ -117,8 +120,8 @@ def test_bending_over_the_threshold_is_discarded(planned):
     c = slider_candidates(cell, held, lifted_grasp, "left", slider_grasp=sg, clearance=0.65)
     over = c.acc > np.radians(30)
     assert over.any() and (~over).any()
-    assert (c.verdict[over] == 4).all()
-    assert (c.verdict[~over] == 0).all()
+    assert (c.verdict[over] == int(Verdict.acc_over_threshold)).all()
+    assert (c.verdict[~over] == int(Verdict.kept)).all()
     plain = slider_candidates(cell, held, g, "left", slider_grasp=sg, clearance=0.65)
     assert plain.kept.all() and plain.acc.max() == 0.0
 
@@ -183,7 +186,7 @@ def test_connect_bridges_a_gap_of_discarded_states(planned):
     task, cell, plan, held, sg = planned
     c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
     gap = slice(len(held) // 3, len(held) // 3 + 25)
-    c.verdict[gap] = 3
+    c.verdict[gap] = int(Verdict.cable_collides)
     c.q[gap] = np.nan
     path, slider_in_tcp = _connect(planned, c)
     _assert_synchronised_and_valid(planned, path, slider_in_tcp)
@@ -212,7 +215,7 @@ def test_connect_bridges_within_the_tight_bend_first_then_the_grasp_bound(planne
     for refuse_tight, expected in ((False, [cc.BRIDGE_BEND]), (True, [cc.BRIDGE_BEND, loosest])):
         c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
         gap = slice(len(held) // 3, len(held) // 3 + 25)
-        c.verdict[gap] = 3
+        c.verdict[gap] = int(Verdict.cable_collides)
         c.q[gap] = np.nan
         asked.clear()
         monkeypatch.setattr(cc, "timed_bridge", lambda *a, r=refuse_tight: spy(*a, refuse_tight=r))
@@ -232,7 +235,7 @@ def test_connect_fails_with_a_reason(planned):
 
     task, cell, plan, held, sg = planned
     c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
-    c.verdict[-3:] = 1
+    c.verdict[-3:] = int(Verdict.no_ik)
     with pytest.raises(PlanningError, match=r"cannot be placed at the end of the path"):
         _connect(planned, c)
     c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
@@ -275,9 +278,10 @@ def test_timed_bridge_states_are_timed_valid_and_reproducible(planned):
         out = (sliders - tails) / np.linalg.norm(sliders - tails, axis=1)[:, None]
         assert np.degrees(np.arccos(np.clip((out * normals).sum(axis=1), -1, 1))).max() <= 30 + 1e-9
         try:
-            with pytest.raises(PlanningError, match="goal is invalid"):
+            with pytest.raises(PlanningError, match="goal is invalid") as failed:
                 scene.add_sphere("on_goal", (cell.robot.fk("left", q_to) @ slider_in_tcp)[:3, 3], 0.03)
                 timed_bridge(cell, "left", q_from, q_to, rights, tools, slider_in_tcp, np.radians(30), 0.02, 2.0, 7)
+            assert failed.value.status == _core.PlanStatus.invalid_goal
         finally:
             if "on_goal" in scene.objects:
                 scene.remove("on_goal")
@@ -292,7 +296,7 @@ def test_cable_too_short_for_the_fixed_end_is_discarded(planned):
     assert c.reasons() == {"the cable is too short to pass through the slider to its fixed end": 5}
     roomy = dataclasses.replace(short, cable_length=1.0)
     c = slider_candidates(roomy, held[:5], plan.grasps[0], "left", slider_grasp=sg)
-    assert not (c.verdict == 5).any() and c.cables.shape == (5, 13, 3)
+    assert not (c.verdict == int(Verdict.cable_too_short)).any() and c.cables.shape == (5, 13, 3)
     np.testing.assert_allclose(c.cables[:, -1], np.repeat([[0.30, 0.40, 0.907]], 5, axis=0))
 
 

@@ -61,7 +61,7 @@ def closest(client, a, b, link_a=None, link_b=None, reach=0.05):
 
 def test_robot_against_obstacles_agrees_with_pybullet(nextage, world):
     scene, client, robot, obstacles, joints, links = world
-    geometry_links = {e["link"] for e in nextage.core.collision_elements()}
+    geometry_links = {e.link for e in nextage.core.collision_elements()}
     decided = agreed = hits = 0
     for trial in range(300):
         q = {arm: random_configurations(nextage, arm, 1, seed=1000 + 2 * trial + k)[0]
@@ -87,7 +87,7 @@ def test_robot_against_obstacles_agrees_with_pybullet(nextage, world):
 
 def test_self_collisions_agree_with_pybullet(nextage, world):
     scene, client, robot, obstacles, joints, links = world
-    geometry_links = sorted({e["link"] for e in nextage.core.collision_elements()})
+    geometry_links = sorted({e.link for e in nextage.core.collision_elements()})
     allowed = set(nextage.allowed_collisions())
     pairs = [(a, b) for i, a in enumerate(geometry_links) for b in geometry_links[i + 1:]
              if (a, b) not in allowed]

@@ -65,8 +65,8 @@ def test_unreachable_pose_returns_none_and_nan(nextage):
 def test_ik_reports_attempts(nextage):
     target = nextage.fk("left", nextage.home("left"))
     q, info = nextage.ik_with_info("left", target, seed=nextage.home("left"))
-    assert info["success"] and info["attempts"] == 1
-    assert info["position_error"] <= POSITION_TOLERANCE
+    assert info.success and info.attempts == 1
+    assert info.position_error <= POSITION_TOLERANCE
 
 
 def test_arms_are_mirror_images(nextage):
@@ -100,8 +100,8 @@ def test_failure_reports_no_residual(nextage):
     far = np.eye(4)
     far[:3, 3] = [3.0, 0, 0]
     q, info = nextage.ik_with_info("right", far, max_attempts=3)
-    assert q is None and not info["success"]
-    assert np.isnan(info["position_error"]) and np.isnan(info["rotation_error"])
+    assert q is None and not info.success
+    assert np.isnan(info.position_error) and np.isnan(info.rotation_error)
 
 
 def test_continuous_joint_wraps_and_keeps_full_range(tmp_path, nextage):

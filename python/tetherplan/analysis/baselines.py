@@ -38,4 +38,4 @@ def ik_batch_timed(robot: Robot, arm: str, poses, solver: str = "tetherplan", rn
         out = robot.core.ik_batch_kdl_nr_jl(arm, poses, rng_seed_value(rng_seed), **opts)
     else:
         raise ValueError(f"solver: expected 'tetherplan' or 'kdl_nr_jl', got {solver!r}")
-    return TimedIk(*out)
+    return TimedIk(out.q, out.success, out.attempts, out.seconds)

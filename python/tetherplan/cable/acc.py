@@ -135,11 +135,11 @@ def angle_accumulation(tool_poses, anchors, tail, tail_normal, side_axis, beta,
     if isinstance(max_depth, bool) or not isinstance(max_depth, (int, np.integer)) or not 0 <= max_depth <= 30:
         raise ValueError(f"max_depth: expected an integer in [0, 30], got {max_depth!r}")
     r = _core.angle_accumulation(poses, points, tail, normal, u, beta, int(max_depth))
-    steps = np.asarray(r["unresolved_steps"], dtype=int)
+    steps = np.asarray(r.unresolved_steps, dtype=int)
     return AccResult(
-        bending=r["bending"], phi=r["phi"], phi_unwrapped=r["phi_unwrapped"], acc=r["acc"],
-        acc_ee=r["acc_ee"], acc_tool=r["acc_tool"], subdivisions=int(r["subdivisions"]),
-        unresolved=len(steps), midpoints=int(r["midpoints"]), unresolved_steps=steps,
+        bending=r.bending, phi=r.phi, phi_unwrapped=r.phi_unwrapped, acc=r.acc,
+        acc_ee=r.acc_ee, acc_tool=r.acc_tool, subdivisions=int(r.subdivisions),
+        unresolved=len(steps), midpoints=int(r.midpoints), unresolved_steps=steps,
     )
 
 
@@ -165,13 +165,12 @@ def side_axis(tool_in_tcp, tail, tail_normal, hand_point=None,
     point_in_tool = _inverse(pose) @ np.append(point_in_tcp, 1.0)
     try:
         return np.asarray(_core.side_axis(point_in_tool[:3], tail, normal, min_offset))
-    except ValueError as exc:
-        message = str(exc)
-        if not message.startswith("hand_point: lies on the tail axis"):
-            raise
+    except _core.TailAxisError as exc:
+        # The core's message names its own argument first ("hand_point: ..."); ours names the grasp.
+        detail = str(exc).partition(":")[2]
         what = "the TCP" if hand_point is None else f"hand_point {point_in_tcp.tolist()}"
         raise ValueError(
-            f"tool_in_tcp: {what}{message[len('hand_point:'):]}; pass hand_point, a point of the "
+            f"tool_in_tcp: {what}{detail}; pass hand_point, a point of the "
             "hand off that axis in TCP coordinates (e.g. the flange centre (0, 0, -tcp_from_flange))"
         ) from None
 
@@ -240,8 +239,8 @@ def _sphere_surface(radius: float, n: int) -> np.ndarray:
 def _mesh_surface(element: dict, urdf_path: str, n: int) -> np.ndarray:
     """The convex hull's vertices plus area-weighted samples of its faces
     (fixed seed): the hull, as the collision scene uses it."""
-    vertices, faces = convex_hull(*load_mesh(resolve_mesh_path(element["mesh_filename"], urdf_path),
-                                             element["mesh_scale"]))
+    vertices, faces = convex_hull(*load_mesh(resolve_mesh_path(element.mesh_filename, urdf_path),
+                                             element.mesh_scale))
     extra = max(0, n - len(vertices))
     if extra == 0 or len(faces) == 0:
         return vertices
@@ -272,9 +271,9 @@ def _gripper_points_in_tcp(robot, arm: str, points_per_shape: int) -> np.ndarray
     tcp_inverse = _inverse(poses[robot.tcp_link(arm)])
     chunks = []
     for e in robot.core.collision_elements():
-        if e["link"] not in links:
+        if e.link not in links:
             continue
-        kind, dims = e["kind"], e["dims"]
+        kind, dims = e.kind, e.dims
         if kind == "box":
             local = _box_surface(dims, points_per_shape)
         elif kind == "cylinder":
@@ -283,7 +282,7 @@ def _gripper_points_in_tcp(robot, arm: str, points_per_shape: int) -> np.ndarray
             local = _sphere_surface(dims[0], points_per_shape)
         else:
             local = _mesh_surface(e, robot.urdf_path, points_per_shape)
-        m = tcp_inverse @ poses[e["link"]] @ np.asarray(e["origin"])
+        m = tcp_inverse @ poses[e.link] @ np.asarray(e.origin)
         chunks.append(local @ m[:3, :3].T + m[:3, 3])
     points = np.concatenate(chunks) if chunks else np.zeros((0, 3))
     points.setflags(write=False)

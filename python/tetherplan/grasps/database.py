@@ -80,22 +80,22 @@ def gripper_geometry(robot: Robot, arm: str, opening: float | None = None):
         raise ValueError(f"arm: {arm!r} has no gripper in the robot description")
     values = {}
     for joint in g.joints:
-        upper = robot.core.joint_info(joint)["upper"]
+        upper = robot.core.joint_info(joint).upper
         values[joint] = upper if opening is None else min(max(opening, 0.0), upper)
     poses = robot.link_poses({arm: robot.home(arm)}, joint_values=values)
     tcp_inv = np.linalg.inv(poses[robot.tcp_link(arm)])
     shapes, offsets = [], []
     links = set(g.finger_links + g.body_links)
     for e in robot.core.collision_elements():
-        if e["link"] not in links:
+        if e.link not in links:
             continue
-        if e["kind"] == "mesh":
+        if e.kind == "mesh":
 
-            v, f = convex_hull(*load_mesh(resolve_mesh_path(e["mesh_filename"], robot.urdf_path), e["mesh_scale"]))
+            v, f = convex_hull(*load_mesh(resolve_mesh_path(e.mesh_filename, robot.urdf_path), e.mesh_scale))
             shapes.append({"kind": "convex", "vertices": v, "triangles": f})
         else:
-            shapes.append({"kind": e["kind"], "dims": e["dims"]})
-        offsets.append(tcp_inv @ poses[e["link"]] @ np.asarray(e["origin"]))
+            shapes.append({"kind": e.kind, "dims": e.dims})
+        offsets.append(tcp_inv @ poses[e.link] @ np.asarray(e.origin))
     return shapes, offsets
 
 

@@ -50,8 +50,8 @@ class Robot:
             # The margin is an angle: continuous joints have no stops to keep
             # away from and prismatic joints are in metres, so both keep
             # their URDF range.
-            angular = np.array([not (self._model.joint_info(j)["continuous"] or
-                                     self._model.joint_info(j)["prismatic"]) for j in arm.joints])
+            angular = np.array([not (self._model.joint_info(j).continuous or
+                                     self._model.joint_info(j).prismatic) for j in arm.joints])
             margin = description.planning_limit_margin
             lo_p, hi_p = lo + margin * angular, hi - margin * angular
             if np.any(lo_p > hi_p):
@@ -79,7 +79,7 @@ class Robot:
         for name, arm in description.arms.items():
             for joint in arm.gripper.joints if arm.gripper else ():
                 try:
-                    self._model.set_joint_position(joint, self._model.joint_info(joint)["upper"])
+                    self._model.set_joint_position(joint, self._model.joint_info(joint).upper)
                 except ValueError as exc:
                     raise TaskError(f"{description.path}: gripper.{name}.joints: {exc}") from exc
 
@@ -137,12 +137,12 @@ class Robot:
     def _chain_joints(self, base: str, tip: str) -> list[str]:
         joints, link = [], tip
         movable = set(self._model.movable_joint_names())
-        by_child = {self._model.joint_info(j)["child_link"]: j for j in self._model.joint_names()}
+        by_child = {self._model.joint_info(j).child_link: j for j in self._model.joint_names()}
         while link != base and link in by_child:
             joint = by_child[link]
             if joint in movable:
                 joints.append(joint)
-            link = self._model.joint_info(joint)["parent_link"]
+            link = self._model.joint_info(joint).parent_link
         return joints[::-1]
 
     @classmethod
@@ -302,8 +302,7 @@ class Robot:
                      else check.joint_matrix(seeds, dof, "seeds"))
             if seeds.ndim == 2 and seeds.shape[0] != poses.shape[0]:
                 raise ValueError(f"seeds: expected {poses.shape[0]} rows (one per pose), got {seeds.shape[0]}")
-        q, _, _, _ = self._model.ik_batch(arm, poses, seeds, rng_seed_value(rng_seed), **ik_options(options))
-        return q
+        return self._model.ik_batch(arm, poses, seeds, rng_seed_value(rng_seed), **ik_options(options)).q
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, urdf={self.urdf_path!r}, arms={self.arms})"

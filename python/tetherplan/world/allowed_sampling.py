@@ -19,7 +19,8 @@ def sample_allowed_pairs(robot, samples: int = 20000, seed: int = 0) -> list[tup
     for arm in robot.arms:
         lo, hi = robot.limits(arm)
         columns.append(lo + (hi - lo) * rng.random((samples, len(lo))))
-    counts = scene.core.robot_contact_counts(np.hstack(columns))
+    contacts = scene.core.robot_contact_counts(np.hstack(columns))
+    counts = dict(zip(contacts.pairs, contacts.counts.tolist()))
     links = sorted(geometry_links(robot))
     movers = moving_arms(robot)
     adjacent = set(adjacent_pairs(robot))

@@ -73,12 +73,12 @@ class Scene:
 
     def _add_robot_geometry(self):
         for element in self.robot.core.collision_elements():
-            shape = {"kind": element["kind"], "dims": element["dims"]}
-            if element["kind"] == "mesh":
-                path = resolve_mesh_path(element["mesh_filename"], self.robot.urdf_path)
-                vertices, faces = convex_hull(*load_mesh(path, element["mesh_scale"]))
+            shape = {"kind": element.kind, "dims": element.dims}
+            if element.kind == "mesh":
+                path = resolve_mesh_path(element.mesh_filename, self.robot.urdf_path)
+                vertices, faces = convex_hull(*load_mesh(path, element.mesh_scale))
                 shape = {"kind": "convex", "vertices": vertices, "triangles": faces}
-            self._scene.add_link_shape(element["link"], shape, np.asarray(element["origin"]))
+            self._scene.add_link_shape(element.link, shape, np.asarray(element.origin))
 
     def _cable(self, cable):
         if cable is None:
@@ -220,8 +220,8 @@ class Scene:
                 raise ValueError(f"cables: expected shape ({len(q_all)}, K, 3), got {cables.shape}")
             if not np.all(np.isfinite(cables)):
                 raise ValueError("cables: contains NaN or inf")
-        ok, pairs = self._scene.check_path(q_all, cables)
-        return np.asarray(ok), [[tuple(p) for p in ps] for ps in pairs]
+        checked = self._scene.check_path(q_all, cables)
+        return checked.valid, [[tuple(p) for p in ps] for ps in checked.collisions]
 
     def is_valid(self, *q, cable=None) -> bool:
         """`state_valid` with one joint vector per arm, in robot.arms order."""
@@ -237,8 +237,7 @@ class Scene:
         joint vector per arm, in robot.arms order."""
         q, cable = self._positional(q, cable)
         d = self._scene.distance(self._by_arm(q, False), self._cable(cable))
-        return Distance(float(d["distance"]), bool(d["in_collision"]), tuple(d["pair"]),
-                        (np.asarray(d["points"][0]), np.asarray(d["points"][1])))
+        return Distance(float(d.distance), bool(d.in_collision), tuple(d.pair), (d.point_a, d.point_b))
 
     def check_path(self, *qs, cables=None):
         """`check_states` with one (N, dof) array per arm, in robot.arms order."""
@@ -280,18 +279,18 @@ class Scene:
             path_all = np.vstack([np.concatenate([q_start if a == arm else row for a in self.robot.arms]) for row in op])
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
-        result = self._scene.plan_arm(arm, q_start, q_goal, q_all, path_all, _positive(resolution, "resolution"),
-                                      _positive(time_limit, "time_limit"), int(seed), int(shortcut_rounds),
-                                      None if tool_cable is None else tuple(tool_cable))
-        if not result["success"]:
-            raise PlanningError(f"{arm} arm: {result['reason']}")
-        return np.asarray(result["path"])
+        result = _core.plan_arm(self._scene, arm, q_start, q_goal, q_all, path_all, _positive(resolution, "resolution"),
+                                _positive(time_limit, "time_limit"), int(seed), int(shortcut_rounds),
+                                None if tool_cable is None else tuple(tool_cable))
+        if result.status != _core.PlanStatus.ok:
+            raise PlanningError(f"{arm} arm: {result.reason}")
+        return result.path
 
 
 def shape_distance(shape_a: dict, pose_a, shape_b: dict, pose_b) -> tuple[float, bool]:
     """(distance, in_collision) of two posed shapes through the core's FCL
     path (shape dicts as in Scene.add_object). For diagnostics and tests."""
-    d, hit = _core.shape_distance(shape_a, check.pose(pose_a, "pose_a"), shape_b, check.pose(pose_b, "pose_b"))
-    return float(d), bool(hit)
+    d = _core.shape_distance(shape_a, check.pose(pose_a, "pose_a"), shape_b, check.pose(pose_b, "pose_b"))
+    return float(d.distance), bool(d.in_collision)
 
 

@@ -24,14 +24,16 @@ from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..types import GraspUse, PlanState
 
 TURNS = 16           # slider orientations about the cable tried per state
+Verdict = _core.Verdict
 VERDICTS = {
-    0: "kept",
-    1: "no IK solution for any slider grasp within the joint limits",
-    2: "the cable-holding arm or the slider collides",
-    3: "a cable segment collides with the robot or the environment",
-    4: "A_cc over the threshold",
-    5: "the cable is too short to pass through the slider to its fixed end",
+    Verdict.kept: "kept",
+    Verdict.no_ik: "no IK solution for any slider grasp within the joint limits",
+    Verdict.arm_collides: "the cable-holding arm or the slider collides",
+    Verdict.cable_collides: "a cable segment collides with the robot or the environment",
+    Verdict.acc_over_threshold: "A_cc over the threshold",
+    Verdict.cable_too_short: "the cable is too short to pass through the slider to its fixed end",
 }
+KEPT = int(Verdict.kept)  # verdict arrays hold int(Verdict.x), so numpy masks compare with these
 # Relaxed placements (slider_placements): tilts of the cable away from υ,
 # and scales of alpha_s, tried when Eq. 5 itself cannot be held. A tilt
 # bends the cable at T by that angle, kept below the A_cc threshold.
@@ -47,7 +49,7 @@ class SliderCandidateSet:
     grasp: np.ndarray          # (N,) index into `tcp_in_slider` (the turn used), -1 when discarded
     tcp_in_slider: np.ndarray  # (turns, 4, 4) the one slider grasp, the slider turned about the cable
     q: np.ndarray              # (N, dof) the cable arm's solution, NaN rows when discarded
-    verdict: np.ndarray        # (N,) keys of VERDICTS
+    verdict: np.ndarray        # (N,) int(Verdict.x), a key of VERDICTS
     acc: np.ndarray            # (N,) A_cc with the cable through S
     ik_calls: int
     collision_checks: int
@@ -56,11 +58,11 @@ class SliderCandidateSet:
 
     @property
     def kept(self) -> np.ndarray:
-        return self.verdict == 0
+        return self.verdict == KEPT
 
     def reasons(self) -> dict[str, int]:
         values, counts = np.unique(self.verdict, return_counts=True)
-        return {VERDICTS[int(v)]: int(c) for v, c in zip(values, counts)}
+        return {VERDICTS[Verdict(int(v))]: int(c) for v, c in zip(values, counts)}
 
 
 def turned_grasp(tcp_in_slider: np.ndarray, turns: int = TURNS) -> np.ndarray:
@@ -142,17 +144,18 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
         scene.detach(SLIDER_OBJECT)
         scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, states[0].tool_pose)
-    positions = np.asarray(out["positions"])
+    positions = out.positions
     acc = acc_metric.angle_accumulation(tool_poses, positions, cell.tool.tail, cell.tool.tail_normal,
                                         grasp.u, grasp.beta).acc
-    verdict = np.asarray(out["verdict"]).copy()
-    verdict[(verdict == 0) & (acc > threshold)] = 4
-    grasp_index = np.where(verdict == 0, np.asarray(out["grasp"]), -1)
-    q = np.asarray(out["q"]).copy()
-    q[verdict != 0] = np.nan
-    return SliderCandidateSet(positions, np.asarray(out["slider_poses"]), grasp_index, tcp_in_slider, q,
-                              verdict, acc, int(out["ik_calls"]), int(out["collision_checks"]),
-                              np.where(verdict == 0, np.asarray(out["placement"]), -1), np.asarray(out["cables"]))
+    verdict = out.verdict.copy()
+    verdict[(verdict == KEPT) & (acc > threshold)] = int(Verdict.acc_over_threshold)
+    kept = verdict == KEPT
+    grasp_index = np.where(kept, out.grasp, -1)
+    q = out.q.copy()
+    q[~kept] = np.nan
+    return SliderCandidateSet(positions, out.slider_poses, grasp_index, tcp_in_slider, q, verdict, acc,
+                              int(out.ik_calls), int(out.collision_checks), np.where(kept, out.placement, -1),
+                              out.cables)
 
 
 def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,

@@ -94,12 +94,21 @@ class _Connector:
         return ok, pairs
 
 
+class BridgeError(PlanningError):
+    """A timed bridge that was not found; `status` (a core PlanStatus) says
+    which way it failed, the message says why for a person."""
+
+    def __init__(self, status, reason: str):
+        super().__init__(reason)
+        self.status = status
+
+
 def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.ndarray, tool_poses: np.ndarray,
                  slider_in_tcp: np.ndarray, max_bend: float, resolution: float, time_limit: float, seed: int):
     """The cable arm `arm` from q_from (at tool-arm state 0) to q_to (at the
     last), planned against the tool arm's (G+1, dof) states one by one
     (core timed_bridge). Returns (state index per planned state, (M, dof)
-    joints), start excluded, or raises PlanningError with the reason. The
+    joints), start excluded, or raises BridgeError with the status and reason. The
     scene must hold the tool and slider attached as the states hold them."""
     robot = cell.robot
     # Full all-arms rows; the core replaces the moving arm's entries.
@@ -109,9 +118,9 @@ def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.nda
                              np.asarray(tool_poses, float), cell.tool.tail, cell.tool.tail_normal, cell.anchor,
                              np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend), float(resolution),
                              float(time_limit), int(seed))
-    if not out["success"]:
-        raise PlanningError(out["reason"])
-    return np.asarray(out["index"]), np.asarray(out["q"]), int(out["validity_checks"])
+    if out.status != _core.PlanStatus.ok:
+        raise BridgeError(out.status, out.reason)
+    return out.index, out.q, int(out.validity_checks)
 
 
 def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend):
@@ -129,8 +138,10 @@ def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend
         c.clock.count("collision_checks", checks)
     except PlanningError as exc:
         reason = str(exc)
-        if reason.startswith("the start is invalid") or reason.startswith("the goal is invalid"):
-            at, q = (start, prev_q) if reason.startswith("the start") else (indices[-1], q_to)
+        status = exc.status if isinstance(exc, BridgeError) else None
+        ends = {_core.PlanStatus.invalid_start: (start, prev_q), _core.PlanStatus.invalid_goal: (indices[-1], q_to)}
+        if status in ends:
+            at, q = ends[status]
             _, pairs = c.valid(c.tool_q_all[[at]], q[None], np.array([at]))
             reason += f" ({', '.join('-'.join(p) for p in pairs[0]) or 'the cable bends more than the threshold at T'})"
         raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {reason}") from None
