@@ -106,6 +106,49 @@ void collectCollisions(const urdf::Link& link, const std::string& source,
   }
 }
 
+// The URDF parsed by urdfdom, its console messages kept for the error.
+urdf::ModelInterfaceSharedPtr parseUrdf(const std::string& xml, const std::string& source) {
+  urdf::ModelInterfaceSharedPtr urdf_model;
+  std::lock_guard<std::mutex> lock(parseMutex());
+  CapturingLog capture;
+  console_bridge::useOutputHandler(&capture);
+  try {
+    urdf_model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    capture.messages += e.what();
+  }
+  console_bridge::restorePreviousOutputHandler();
+  if (!urdf_model) {
+    throw ModelError(source + ": not a valid URDF" +
+                     (capture.messages.empty() ? std::string() : " (" + capture.messages + ")"));
+  }
+  return urdf_model;
+}
+
+JointInfo jointInfo(const urdf::Joint& joint, const std::string& parent, const std::string& child,
+                    const std::string& source) {
+  JointInfo info;
+  info.name = joint.name;
+  info.parent_link = parent;
+  info.child_link = child;
+  info.movable = joint.type == urdf::Joint::REVOLUTE || joint.type == urdf::Joint::CONTINUOUS ||
+                 joint.type == urdf::Joint::PRISMATIC;
+  info.continuous = joint.type == urdf::Joint::CONTINUOUS;
+  info.prismatic = joint.type == urdf::Joint::PRISMATIC;
+  if (info.continuous) {
+    info.lower = -M_PI;
+    info.upper = M_PI;
+  } else if (info.movable) {
+    if (!joint.limits) throw ModelError(source + ": joint '" + joint.name + "' has no <limit>");
+    info.lower = joint.limits->lower;
+    info.upper = joint.limits->upper;
+    if (!(info.lower <= info.upper)) {
+      throw ModelError(source + ": joint '" + joint.name + "' has lower limit above its upper limit");
+    }
+  }
+  return info;
+}
+
 }  // namespace
 
 RobotModel RobotModel::fromUrdfFile(const std::string& path) {
@@ -124,22 +167,7 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
 
 void RobotModel::build(const std::string& xml, const std::string& source) {
   source_ = source;
-  urdf::ModelInterfaceSharedPtr urdf_model;
-  {
-    std::lock_guard<std::mutex> lock(parseMutex());
-    CapturingLog capture;
-    console_bridge::useOutputHandler(&capture);
-    try {
-      urdf_model = urdf::parseURDF(xml);
-    } catch (const std::exception& e) {
-      capture.messages += e.what();
-    }
-    console_bridge::restorePreviousOutputHandler();
-    if (!urdf_model) {
-      throw ModelError(source + ": not a valid URDF" +
-                       (capture.messages.empty() ? std::string() : " (" + capture.messages + ")"));
-    }
-  }
+  const urdf::ModelInterfaceSharedPtr urdf_model = parseUrdf(xml, source);
   name_ = urdf_model->getName();
   urdf::LinkConstSharedPtr root = urdf_model->getRoot();
   if (!root) throw ModelError(source + ": the URDF has no root link");
@@ -163,29 +191,7 @@ void RobotModel::build(const std::string& xml, const std::string& source) {
           if (!tree_->addSegment(segment, link->name)) {
             throw ModelError(source + ": cannot add link '" + child->name + "' to the tree");
           }
-          JointInfo info;
-          info.name = joint->name;
-          info.parent_link = link->name;
-          info.child_link = child->name;
-          info.movable = joint->type == urdf::Joint::REVOLUTE ||
-                         joint->type == urdf::Joint::CONTINUOUS ||
-                         joint->type == urdf::Joint::PRISMATIC;
-          info.continuous = joint->type == urdf::Joint::CONTINUOUS;
-          info.prismatic = joint->type == urdf::Joint::PRISMATIC;
-          if (info.continuous) {
-            info.lower = -M_PI;
-            info.upper = M_PI;
-          } else if (info.movable) {
-            if (!joint->limits) {
-              throw ModelError(source + ": joint '" + joint->name + "' has no <limit>");
-            }
-            info.lower = joint->limits->lower;
-            info.upper = joint->limits->upper;
-            if (!(info.lower <= info.upper)) {
-              throw ModelError(source + ": joint '" + joint->name +
-                               "' has lower limit above its upper limit");
-            }
-          }
+          const JointInfo info = jointInfo(*joint, link->name, child->name, source);
           joint_index_[info.name] = static_cast<int>(joints_.size());
           joints_.push_back(info);
 

@@ -160,19 +160,60 @@ std::vector<Config> discretize(const std::vector<Config>& waypoints, int dof, do
   return out;
 }
 
-}  // namespace
+// The planned arm's states checked against every context (the other arms
+// held, or each state of their sweep), with the cable behind the held tool
+// when the request asks for it.
+class ArmStates {
+ public:
+  ArmStates(CollisionScene& scene, const PlanRequest& request)
+      : scene_(scene), request_(request), arm_(scene.model().arm(request.arm)), dof_(arm_.dof()),
+        offset_(scene.model().armOffset(request.arm)),
+        contexts_(request.other_path.empty() ? std::vector<Config>{request.all_arms} : request.other_path) {}
 
-int stepsBetween(const double* a, const double* b, int dof, double resolution) {
-  double largest = 0.0;
-  for (int j = 0; j < dof; ++j) largest = std::max(largest, std::abs(b[j] - a[j]));
-  return std::max(1, static_cast<int>(std::ceil(largest / resolution - 1e-9)));
-}
+  bool valid(const double* q) {
+    const CablePolyline cable = cableFor(q);
+    for (const Config& context : contexts_) {
+      buffer_ = context;
+      std::copy(q, q + dof_, buffer_.begin() + offset_);
+      if (!scene_.isValid(buffer_.data(), cable)) return false;
+    }
+    return true;
+  }
 
-PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
-  const auto started = std::chrono::steady_clock::now();
-  const RobotModel& model = scene.model();
-  const ArmChain& arm = model.arm(request.arm);
-  const int dof = arm.dof();
+  // The colliding pairs at q, for the reason a person reads.
+  std::string explain(const Config& q) {
+    const CablePolyline cable = cableFor(q.data());
+    for (const Config& context : contexts_) {
+      buffer_ = context;
+      std::copy(q.begin(), q.end(), buffer_.begin() + offset_);
+      const auto pairs = scene_.collisions(buffer_.data(), cable);
+      if (!pairs.empty()) return describePairs(pairs);
+    }
+    return std::string("unknown pair");
+  }
+
+ private:
+  // The cable behind the held tool for arm joints q (none unless asked for).
+  CablePolyline cableFor(const double* q) {
+    if (!(request_.cable_length > 0.0)) return CablePolyline{};
+    const Eigen::Isometry3d tcp = arm_.fk(q);
+    const Eigen::Vector3d t = tcp * request_.cable_tail_in_tcp;
+    const Eigen::Vector3d s = t + request_.cable_length * (tcp.linear() * request_.cable_normal_in_tcp).normalized();
+    const Eigen::Vector3d& b = request_.cable_anchor;
+    cable_points_ = {t.x(), t.y(), t.z(), s.x(), s.y(), s.z(), b.x(), b.y(), b.z()};
+    return CablePolyline{cable_points_.data(), 3};
+  }
+
+  CollisionScene& scene_;
+  const PlanRequest& request_;
+  const ArmChain& arm_;
+  const int dof_, offset_;
+  const std::vector<Config> contexts_;
+  Config buffer_;
+  std::array<double, 9> cable_points_{};
+};
+
+void checkRequest(const CollisionScene& scene, const PlanRequest& request, int dof) {
   requireFiniteVector(request.start, dof, "start");
   requireFiniteVector(request.goal, dof, "goal");
   requireFiniteVector(request.all_arms, scene.totalArmDof(), "configuration of the other arms");
@@ -182,69 +223,13 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
   if (!(request.resolution > 0.0) || !(request.time_limit > 0.0)) {
     throw std::invalid_argument("resolution and time_limit must be positive");
   }
-  const int offset = model.armOffset(request.arm);
+}
 
-  PlanResult result;
-  const std::uint64_t checks_before = scene.checkCount();
-  auto finish = [&](PlanStatus status, const std::string& reason) {
-    result.status = status;
-    result.success = status == PlanStatus::Ok;
-    result.reason = reason;
-    result.validity_checks = scene.checkCount() - checks_before;
-    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    return result;
-  };
-  const CablePolyline no_cable;
-  const bool with_cable = request.cable_length > 0.0;
-  std::array<double, 9> cable_points{};
-  // The cable behind the held tool for arm joints q (with_cable only).
-  auto cable_for = [&](const double* q) {
-    if (!with_cable) return no_cable;
-    const Eigen::Isometry3d tcp = arm.fk(q);
-    const Eigen::Vector3d t = tcp * request.cable_tail_in_tcp;
-    const Eigen::Vector3d s = t + request.cable_length * (tcp.linear() * request.cable_normal_in_tcp).normalized();
-    const Eigen::Vector3d& b = request.cable_anchor;
-    cable_points = {t.x(), t.y(), t.z(), s.x(), s.y(), s.z(), b.x(), b.y(), b.z()};
-    return CablePolyline{cable_points.data(), 3};
-  };
-  std::vector<Config> contexts = request.other_path.empty()
-                                     ? std::vector<Config>{request.all_arms}
-                                     : request.other_path;
-  Config buffer;
-  auto valid = [&](const double* q) {
-    const CablePolyline cable = cable_for(q);
-    for (const Config& context : contexts) {
-      buffer = context;
-      std::copy(q, q + dof, buffer.begin() + offset);
-      if (!scene.isValid(buffer.data(), cable)) return false;
-    }
-    return true;
-  };
-  auto explain = [&](const Config& q) {
-    const CablePolyline cable = cable_for(q.data());
-    for (const Config& context : contexts) {
-      buffer = context;
-      std::copy(q.begin(), q.end(), buffer.begin() + offset);
-      const auto pairs = scene.collisions(buffer.data(), cable);
-      if (!pairs.empty()) return describePairs(pairs);
-    }
-    return std::string("unknown pair");
-  };
-
-  struct End {
-    const Config* q;
-    const char* what;
-    PlanStatus out_of_limits, in_collision;
-  };
-  for (const End& end : {End{&request.start, "start", PlanStatus::StartOutOfLimits, PlanStatus::StartInCollision},
-                         End{&request.goal, "goal", PlanStatus::GoalOutOfLimits, PlanStatus::GoalInCollision}}) {
-    const std::string limits = describeLimits(arm, *end.q, end.what);
-    if (!limits.empty()) return finish(end.out_of_limits, limits);
-    if (!valid(end.q->data())) {
-      return finish(end.in_collision, std::string(end.what) + " is in collision: " + explain(*end.q));
-    }
-  }
-
+// The arm's joint space within its planning limits, sampled from the
+// request's seed, every state and motion checked by `valid`.
+ob::SpaceInformationPtr makeSpace(const ArmChain& arm, const PlanRequest& request, const Validity& valid,
+                                  std::shared_ptr<ResolutionMotionValidator>& motion) {
+  const int dof = arm.dof();
   auto space = std::make_shared<ob::RealVectorStateSpace>(dof);
   ob::RealVectorBounds bounds(dof);
   for (int j = 0; j < dof; ++j) {
@@ -257,39 +242,89 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
     return std::make_shared<SeededSampler>(s, seed);
   });
   auto si = std::make_shared<ob::SpaceInformation>(space);
-  si->setStateValidityChecker([&](const ob::State* s) { return valid(values(s)); });
-  auto motion = std::make_shared<ResolutionMotionValidator>(si, dof, request.resolution, valid);
+  si->setStateValidityChecker([valid](const ob::State* s) { return valid(values(s)); });
+  motion = std::make_shared<ResolutionMotionValidator>(si, dof, request.resolution, valid);
   si->setMotionValidator(motion);
   si->setup();
+  return si;
+}
 
+// RRT-Connect from start to goal within the time limit, then our seeded
+// shortcutting; false when it found no exact solution.
+bool rrtConnect(const ob::SpaceInformationPtr& si, const ResolutionMotionValidator& motion,
+                const PlanRequest& request, int dof, std::vector<Config>& waypoints) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ob::ScopedState<> start(si->getStateSpace()), goal(si->getStateSpace());
+  for (int j = 0; j < dof; ++j) {
+    start[j] = request.start[j];
+    goal[j] = request.goal[j];
+  }
+  auto problem = std::make_shared<ob::ProblemDefinition>(si);
+  problem->setStartAndGoalStates(start, goal);
+  auto planner = std::make_shared<og::RRTConnect>(si);
+  // GNAT, OMPL's default, picks pivots with its own process-global RNG.
+  planner->setNearestNeighbors<ompl::NearestNeighborsLinear>();
+  planner->setProblemDefinition(problem);
+  planner->setup();
+  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(request.time_limit));
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) return false;
+  auto* path = problem->getSolutionPath()->as<og::PathGeometric>();
+  for (const ob::State* s : path->getStates()) waypoints.emplace_back(values(s), values(s) + dof);
+  Rng rng(Rng::derive(request.seed, 1));
+  shortcut(waypoints, request.shortcut_rounds, rng, motion);
+  return true;
+}
+
+}  // namespace
+
+int stepsBetween(const double* a, const double* b, int dof, double resolution) {
+  double largest = 0.0;
+  for (int j = 0; j < dof; ++j) largest = std::max(largest, std::abs(b[j] - a[j]));
+  return std::max(1, static_cast<int>(std::ceil(largest / resolution - 1e-9)));
+}
+
+PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
+  const auto started = std::chrono::steady_clock::now();
+  const ArmChain& arm = scene.model().arm(request.arm);
+  const int dof = arm.dof();
+  checkRequest(scene, request, dof);
+  PlanResult result;
+  const std::uint64_t checks_before = scene.checkCount();
+  auto finish = [&](PlanStatus status, const std::string& reason) {
+    result.status = status;
+    result.success = status == PlanStatus::Ok;
+    result.reason = reason;
+    result.validity_checks = scene.checkCount() - checks_before;
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return result;
+  };
+  ArmStates states(scene, request);
+  const Validity valid = [&states](const double* q) { return states.valid(q); };
+
+  struct End {
+    const Config* q;
+    const char* what;
+    PlanStatus out_of_limits, in_collision;
+  };
+  for (const End& end : {End{&request.start, "start", PlanStatus::StartOutOfLimits, PlanStatus::StartInCollision},
+                         End{&request.goal, "goal", PlanStatus::GoalOutOfLimits, PlanStatus::GoalInCollision}}) {
+    const std::string limits = describeLimits(arm, *end.q, end.what);
+    if (!limits.empty()) return finish(end.out_of_limits, limits);
+    if (!valid(end.q->data())) {
+      return finish(end.in_collision, std::string(end.what) + " is in collision: " + states.explain(*end.q));
+    }
+  }
+
+  std::shared_ptr<ResolutionMotionValidator> motion;
+  const ob::SpaceInformationPtr si = makeSpace(arm, request, valid, motion);
   std::vector<Config> waypoints;
   if (motion->check(request.start.data(), request.goal.data(), nullptr)) {
     waypoints = {request.start, request.goal};
     result.direct = true;
-  } else {
-    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
-    ob::ScopedState<> start(space), goal(space);
-    for (int j = 0; j < dof; ++j) {
-      start[j] = request.start[j];
-      goal[j] = request.goal[j];
-    }
-    auto problem = std::make_shared<ob::ProblemDefinition>(si);
-    problem->setStartAndGoalStates(start, goal);
-    auto planner = std::make_shared<og::RRTConnect>(si);
-    // GNAT, OMPL's default, picks pivots with its own process-global RNG.
-    planner->setNearestNeighbors<ompl::NearestNeighborsLinear>();
-    planner->setProblemDefinition(problem);
-    planner->setup();
-    const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(request.time_limit));
-    if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-      std::ostringstream why;
-      why << "no path found within the time limit of " << request.time_limit << " s (RRT-Connect)";
-      return finish(PlanStatus::NoPath, why.str());
-    }
-    auto* path = problem->getSolutionPath()->as<og::PathGeometric>();
-    for (const ob::State* s : path->getStates()) waypoints.emplace_back(values(s), values(s) + dof);
-    Rng rng(Rng::derive(seed, 1));
-    shortcut(waypoints, request.shortcut_rounds, rng, *motion);
+  } else if (!rrtConnect(si, *motion, request, dof, waypoints)) {
+    std::ostringstream why;
+    why << "no path found within the time limit of " << request.time_limit << " s (RRT-Connect)";
+    return finish(PlanStatus::NoPath, why.str());
   }
   result.waypoints = static_cast<int>(waypoints.size());
   result.path = discretize(waypoints, dof, request.resolution);

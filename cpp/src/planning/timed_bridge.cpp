@@ -92,6 +92,86 @@ void shortcut(Bridge& bridge, std::vector<Node>& path, int rounds, Rng& rng) {
   }
 }
 
+// The tree of timed states and, once found, the straight timed motion from
+// tree[found_from] to the goal.
+struct Search {
+  std::vector<Node> tree;
+  std::vector<Node> found;
+  int found_from = -1;
+};
+
+// The tree node nearest (fewest steps) to a target at or after its state index, or -1.
+int nearestNode(const Bridge& bridge, const std::vector<Node>& tree, const Eigen::VectorXd& target,
+                int target_index, int& nearest_steps) {
+  int nearest = -1;
+  nearest_steps = std::numeric_limits<int>::max();
+  for (int n = 0; n < static_cast<int>(tree.size()); ++n) {
+    if (tree[n].index > target_index) continue;
+    const int steps = bridge.stepsTo(tree[n].q, tree[n].index, target, target_index);
+    if (steps < nearest_steps) nearest = n, nearest_steps = steps;
+  }
+  return nearest;
+}
+
+// Extends the tree a few steps from `nearest` towards the target, the other
+// arm moving on; the index of the last node added (nearest when none was valid).
+int extend(Bridge& bridge, std::vector<Node>& tree, int nearest, int nearest_steps, const Eigen::VectorXd& target,
+           int target_index, int steps) {
+  Node from = tree[nearest];
+  const Eigen::VectorXd end = from.q + (target - from.q) * (static_cast<double>(steps) / nearest_steps);
+  int parent = nearest;
+  for (int k = 1; k <= steps; ++k) {
+    Node n{from.q + (end - from.q) * (static_cast<double>(k) / steps), std::min(target_index, from.index + k), parent};
+    if (!bridge.valid(n.q, n.index)) break;
+    tree.push_back(std::move(n));
+    parent = static_cast<int>(tree.size()) - 1;
+  }
+  return parent;
+}
+
+Search growTree(Bridge& bridge, const ArmChain& arm, const TimedBridgeRequest& r, const Eigen::VectorXd& start,
+                const Eigen::VectorXd& goal, Rng& rng, std::chrono::steady_clock::time_point started) {
+  const int dof = bridge.dof(), last = bridge.last();
+  Search search;
+  std::vector<Node>& tree = search.tree;
+  tree.push_back({start, 0, -1});
+  int best_to_goal = std::numeric_limits<int>::max();
+  const double seconds = r.time_limit;
+  for (int iteration = 0; static_cast<int>(tree.size()) < r.max_nodes; ++iteration) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > seconds) break;
+    // Sample a (joints, state) target; now and then the goal itself.
+    Eigen::VectorXd target(dof);
+    int target_index = last;
+    if (rng.uniform() < 0.1) {
+      target = goal;
+    } else {
+      for (int j = 0; j < dof; ++j) target[j] = rng.uniform(arm.lower()[j], arm.upper()[j]);
+      target_index = static_cast<int>(rng.uniform() * (last + 1));
+    }
+    int nearest_steps = 0;
+    const int nearest = nearestNode(bridge, tree, target, target_index, nearest_steps);
+    if (nearest < 0) continue;
+    constexpr int kExtendSteps = 8;
+    const int steps = std::min(nearest_steps, kExtendSteps);
+    if (steps == 0) continue;
+    const int parent = extend(bridge, tree, nearest, nearest_steps, target, target_index, steps);
+    if (parent == nearest) continue;
+    // Try the straight timed motion from the new node to the goal when it
+    // is the nearest yet, or every so often.
+    const Node& tip = tree[parent];
+    const int to_goal = bridge.stepsTo(tip.q, tip.index, goal, last);
+    if (to_goal < best_to_goal || iteration % 16 == 0) {
+      best_to_goal = std::min(best_to_goal, to_goal);
+      search.found = bridge.straight(tip.q, tip.index, goal, last);
+      if (!search.found.empty()) {
+        search.found_from = parent;
+        break;
+      }
+    }
+  }
+  return search;
+}
+
 }  // namespace
 
 TimedBridgeResult planTimedBridge(CollisionScene& scene, const TimedBridgeRequest& r) {
@@ -123,57 +203,10 @@ TimedBridgeResult planTimedBridge(CollisionScene& scene, const TimedBridgeReques
   }
   const ArmChain& arm = scene.model().arm(r.arm);
   Rng rng(r.seed);
-  std::vector<Node> tree{{start, 0, -1}};
-  int best_to_goal = std::numeric_limits<int>::max();
-  std::vector<Node> found;
-  int found_from = -1;
-  const double seconds = r.time_limit;
-  for (int iteration = 0; static_cast<int>(tree.size()) < r.max_nodes; ++iteration) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > seconds) break;
-    // Sample a (joints, state) target; now and then the goal itself.
-    Eigen::VectorXd target(dof);
-    int target_index = last;
-    if (rng.uniform() < 0.1) {
-      target = goal;
-    } else {
-      for (int j = 0; j < dof; ++j) target[j] = rng.uniform(arm.lower()[j], arm.upper()[j]);
-      target_index = static_cast<int>(rng.uniform() * (last + 1));
-    }
-    int nearest = -1, nearest_steps = std::numeric_limits<int>::max();
-    for (int n = 0; n < static_cast<int>(tree.size()); ++n) {
-      if (tree[n].index > target_index) continue;
-      const int steps = bridge.stepsTo(tree[n].q, tree[n].index, target, target_index);
-      if (steps < nearest_steps) nearest = n, nearest_steps = steps;
-    }
-    if (nearest < 0) continue;
-    // Extend a few steps towards the target, the other arm moving on.
-    constexpr int kExtendSteps = 8;
-    const int steps = std::min(nearest_steps, kExtendSteps);
-    if (steps == 0) continue;
-    Node from = tree[nearest];
-    const Eigen::VectorXd end = from.q + (target - from.q) * (static_cast<double>(steps) / nearest_steps);
-    int parent = nearest;
-    for (int k = 1; k <= steps; ++k) {
-      Node n{from.q + (end - from.q) * (static_cast<double>(k) / steps), std::min(target_index, from.index + k),
-             parent};
-      if (!bridge.valid(n.q, n.index)) break;
-      tree.push_back(std::move(n));
-      parent = static_cast<int>(tree.size()) - 1;
-    }
-    if (parent == nearest) continue;
-    // Try the straight timed motion from the new node to the goal when it
-    // is the nearest yet, or every so often.
-    const Node& tip = tree[parent];
-    const int to_goal = bridge.stepsTo(tip.q, tip.index, goal, last);
-    if (to_goal < best_to_goal || iteration % 16 == 0) {
-      best_to_goal = std::min(best_to_goal, to_goal);
-      found = bridge.straight(tip.q, tip.index, goal, last);
-      if (!found.empty()) {
-        found_from = parent;
-        break;
-      }
-    }
-  }
+  const Search search = growTree(bridge, arm, r, start, goal, rng, started);
+  const std::vector<Node>& tree = search.tree;
+  const std::vector<Node>& found = search.found;
+  const int found_from = search.found_from;
   result.nodes = static_cast<int>(tree.size());
   if (found_from < 0) {
     result.validity_checks = bridge.checks();
