@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import PlanningError
 from .cell import WorkCell
+from .invariants import checked
 from .measure import measure_acc, record_collisions
 from .omms import PRE_GRASP_DISTANCE, back_off, plan_motion, plan_pick, plan_transfer
 from .seeds import derive_seed
@@ -258,7 +259,7 @@ def plan_handover(cell: WorkCell, task, clock: StageClock | None = None) -> Plan
         measure_acc(cell, states, grasps, clock)
         record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
         clock.count("handovers", sum(1 for _, kind, *_ in steps if kind == "handover"))
-        return Plan("handover", True, None, states, grasps, clock.seconds, clock.counts)
+        return checked(cell, task, Plan("handover", True, None, states, grasps, clock.seconds, clock.counts))
     reason = "no sequence of holders and handovers reaches every goal in order"
     if failures:
         reason += f"; motions that could not be planned: {'; '.join(failures[:3])}"

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import PlanningError
 from .cell import TOOL_OBJECT, WorkCell
+from .invariants import checked
 from .measure import measure_acc, record_collisions
 from .seeds import derive_seed
 from .sequence import (
@@ -173,7 +174,7 @@ def plan_omms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         states, grasps = segments_to_states(cell, segments, task.initial_tool_pose)
         measure_acc(cell, states, grasps, clock)
         record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
-        return Plan("omms", True, None, states, grasps, clock.seconds, clock.counts)
+        return checked(cell, task, Plan("omms", True, None, states, grasps, clock.seconds, clock.counts))
     reason = (f"{len(candidates)} common grasps; the first {min(len(candidates), MAX_GRASPS_TRIED)} "
               f"could not be planned: " + "; ".join(failures))
     return Plan("omms", False, reason, [], [], clock.seconds, clock.counts)

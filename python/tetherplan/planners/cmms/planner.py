@@ -27,6 +27,7 @@ from ...errors import PlanningError
 from ...geometry.transforms import frame_along
 from ...grasps.database import grasp_database
 from ..cell import SLIDER_OBJECT, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
+from ..invariants import checked
 from ..measure import measure_acc, record_collisions
 from ..omms import (
     PRE_GRASP_DISTANCE,
@@ -427,7 +428,7 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
             measure_acc(cell, states, grasps, clock)
             record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
             scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
-            return Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts)
+            return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts))
     reason = (f"no slider motion keeps A_cc within {task.planner['threshold_deg']} deg and the cable clear for the "
               f"first {min(len(candidates), MAX_OMMS_TRIES)} of {len(candidates)} common tool grasps: "
               + " | ".join(failures[:6]))

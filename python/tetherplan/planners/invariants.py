@@ -1,0 +1,105 @@
+"""What every plan must be before a planner may call it a success: the
+structural invariants that `tetherplan check` tests on the file, asserted
+on the plan itself. A plan that breaks one becomes a failure that names
+what broke, never a success."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from .cell import WorkCell
+from .types import Plan
+
+POSE_TOLERANCE = 1e-6      # m and rotation-matrix entries, as the checker's
+GOAL_TOLERANCE = 1e-4      # a goal counts as reached within this, as the checker's
+TOOL_STEP = 0.03           # m: more than a joint step can carry the tool between two states
+TOOL_TURN = 0.1            # rad, likewise
+MAX_LISTED = 3
+
+
+def _continuity(cell: WorkCell, plan: Plan, resolution: float) -> list[str]:
+    out = []
+    for arm in cell.robot.arms:
+        q = np.array([s.q[arm] for s in plan.states])
+        steps = np.abs(np.diff(q, axis=0)).max(axis=1) if len(q) > 1 else np.zeros(0)
+        out += [f"states {i}-{i + 1}: the {arm} arm jumps {steps[i]:.4f} rad (resolution {resolution})"
+                for i in np.flatnonzero(steps > resolution + 1e-9)[:MAX_LISTED]]
+    poses = np.array([s.tool_pose for s in plan.states])
+    if len(poses) > 1:
+        moves = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1)
+        cos = (np.einsum("nij,nij->n", poses[:-1, :3, :3], poses[1:, :3, :3]) - 1) / 2
+        turns = np.arccos(np.clip(cos, -1, 1))
+        out += [f"states {i}-{i + 1}: the tool jumps {moves[i]:.3f} m / {turns[i]:.3f} rad"
+                for i in np.flatnonzero((moves > TOOL_STEP) | (turns > TOOL_TURN))[:MAX_LISTED]]
+    return out
+
+
+def _tool_in_hand(cell: WorkCell, plan: Plan, start_pose: np.ndarray) -> list[str]:
+    """Held, the tool is where the holding hand's grasp puts it; free, it
+    rests at its start pose."""
+    out = []
+    for i, s in enumerate(plan.states):
+        if s.holding_arm is None:
+            expected = start_pose
+        else:
+            expected = cell.robot.fk(s.holding_arm, s.q[s.holding_arm]) @ plan.grasps[s.grasp].tool_in_tcp
+        err = np.abs(expected - s.tool_pose).max()
+        if err > POSE_TOLERANCE:
+            where = f"the {s.holding_arm} hand's grasp" if s.holding_arm else "its start pose"
+            out.append(f"state {i}: the tool is {err:.2e} away from {where}")
+            if len(out) == MAX_LISTED:
+                break
+    return out
+
+
+def _goals_in_order(plan: Plan, goals) -> list[str]:
+    i = 0
+    for name, target in goals:
+        while i < len(plan.states) and not (plan.states[i].holding_arm is not None and
+                                             np.abs(plan.states[i].tool_pose - target).max() < GOAL_TOLERANCE):
+            i += 1
+        if i == len(plan.states):
+            return [f"goal {name}: the tool never reaches it (in order)"]
+    return []
+
+
+def _cable(cell: WorkCell, plan: Plan) -> list[str]:
+    """The cable runs from T to its anchor, through the slider wherever the
+    state places one on it."""
+    out = []
+    for i, s in enumerate(plan.states):
+        cable = np.asarray(s.cable)
+        if np.linalg.norm(cable[0] - cell.tail_world(s.tool_pose)) > POSE_TOLERANCE:
+            out.append(f"state {i}: the cable does not start at the tail point T")
+        elif np.linalg.norm(cable[-1] - cell.anchor) > POSE_TOLERANCE:
+            out.append(f"state {i}: the cable does not end at its anchor")
+        elif s.slider is not None and not (np.linalg.norm(cable - s.slider, axis=1) < POSE_TOLERANCE).any():
+            out.append(f"state {i}: the cable does not pass through the slider")
+        if len(out) == MAX_LISTED:
+            break
+    return out
+
+
+def structural_problems(cell: WorkCell, task, plan: Plan) -> list[str]:
+    """Every broken invariant of `plan`, empty when it has none."""
+    if not plan.states:
+        return ["the plan has no states"]
+    home = [f"state 0: the {a} arm does not start at home" for a in cell.robot.arms
+            if np.abs(plan.states[0].q[a] - cell.robot.home(a)).max() > 1e-9]
+    return (home + _continuity(cell, plan, task.planner["resolution"])
+            + _tool_in_hand(cell, plan, task.initial_tool_pose)
+            + _goals_in_order(plan, task.goals) + _cable(cell, plan))
+
+
+def checked(cell: WorkCell, task, plan: Plan) -> Plan:
+    """`plan` if it keeps every invariant, else the same plan as a failure
+    whose reason lists what broke."""
+    if not plan.success:
+        return plan
+    problems = structural_problems(cell, task, plan)
+    if not problems:
+        return plan
+    return replace(plan, success=False,
+                   failure_reason=f"{plan.planner} produced a plan that breaks its invariants: " + "; ".join(problems))
