@@ -183,12 +183,12 @@ def _plan_steps(hp: HandoverPlanner, layers, exchanges, handover_pose_list, firs
     q_other = robot.home(other_arm(robot, holder.arm))
     try:
         segments += plan_pick(cell, task, holder.arm, holder.grasp, layers[0][holder], q_other,
-                              derive_seed(seed, "pick"), clock)
+                              derive_seed(seed, 0), clock)
     except PlanningError as exc:
         exc.step = ("pick", holder)
         raise
     for n, (j, kind, prev, nxt, e_index) in enumerate(steps):
-        s = derive_seed(seed, "handover", n)
+        s = derive_seed(seed, 10 + 10 * n)
         q_from = layers[j - 1][prev]
         try:
             if kind == "stay":
@@ -207,19 +207,19 @@ def _plan_steps(hp: HandoverPlanner, layers, exchanges, handover_pose_list, firs
             if q_pre_t is None or q_pre_g is None:
                 raise PlanningError("no IK solution for a pre-grasp or pre-release pose at the handover")
             with tool_held(cell, giver, False, task.initial_tool_pose):
-                in_t = plan_motion(cell, taker.arm, home_taker, q_pre_t, q_g, derive_seed(s, "taker_pre_grasp"), task, clock)
+                in_t = plan_motion(cell, taker.arm, home_taker, q_pre_t, q_g, derive_seed(s, 1), task, clock)
             with tool_held(cell, giver, True, task.initial_tool_pose):
-                close_t = plan_motion(cell, taker.arm, q_pre_t, q_t, q_g, derive_seed(s, "taker_grasp"), task, clock)
+                close_t = plan_motion(cell, taker.arm, q_pre_t, q_t, q_g, derive_seed(s, 2), task, clock)
             with tool_held(cell, taker, True, task.initial_tool_pose):
-                open_g = plan_motion(cell, giver.arm, q_g, q_pre_g, q_t, derive_seed(s, "giver_release"), task, clock)
+                open_g = plan_motion(cell, giver.arm, q_g, q_pre_g, q_t, derive_seed(s, 3), task, clock)
             with tool_held(cell, taker, False, task.initial_tool_pose):
-                out_g = plan_motion(cell, giver.arm, q_pre_g, home_giver, q_t, derive_seed(s, "giver_home"), task, clock)
+                out_g = plan_motion(cell, giver.arm, q_pre_g, home_giver, q_t, derive_seed(s, 4), task, clock)
             segments += [Segment("handover", taker.arm, in_t, q_g, giver),
                          Segment("handover", taker.arm, close_t, q_g, giver, both_hands=True),
                          Segment("handover", giver.arm, open_g, q_t, taker, both_hands=True),
                          Segment("handover", giver.arm, out_g, q_t, taker)]
             q_other = home_giver
-            segments.append(plan_transfer(cell, task, taker, q_t, layers[j][nxt], q_other, derive_seed(s, "transfer"), clock))
+            segments.append(plan_transfer(cell, task, taker, q_t, layers[j][nxt], q_other, derive_seed(s, 5), clock))
         except PlanningError as exc:
             exc.step = ("stay", j, nxt) if kind == "stay" else ("handover", j, e_index)
             raise
@@ -250,7 +250,7 @@ def plan_handover(cell: WorkCell, task, clock: StageClock | None = None) -> Plan
         first, steps = found
         try:
             segments = _plan_steps(hp, layers, exchanges, handover_pose_list, first, steps,
-                                   derive_seed(task.seed, "handover_plan", attempt))
+                                   derive_seed(task.seed, 200 + attempt))
         except PlanningError as exc:
             banned.add(getattr(exc, "step", None))
             failures.append(str(exc))

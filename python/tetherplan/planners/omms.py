@@ -116,9 +116,9 @@ def plan_pick(cell: WorkCell, task, arm: str, grasp_index: int, q_grasp: np.ndar
         raise PlanningError(f"no IK solution for the pre-grasp pose {distance} m behind grasp {grasp_index}")
     start_q = robot.home(arm) if start_q is None else start_q
     with tool_held(cell, None, False, start_pose):
-        to_pre = plan_motion(cell, arm, start_q, q_pre, q_other, derive_seed(seed, "pre_grasp"), task, clock,
+        to_pre = plan_motion(cell, arm, start_q, q_pre, q_other, derive_seed(seed, 0), task, clock,
                        stage="approach to the pre-grasp of the tool")
-        to_grasp = plan_motion(cell, arm, q_pre, q_grasp, q_other, derive_seed(seed, "grasp"), task, clock,
+        to_grasp = plan_motion(cell, arm, q_pre, q_grasp, q_other, derive_seed(seed, 1), task, clock,
                          stage="approach from the pre-grasp to the grasp")
     holder = Holder(arm, grasp_index)
     return [Segment("approach", arm, to_pre, q_other, None),
@@ -149,7 +149,7 @@ def plan_sequence(cell: WorkCell, task, arm: str, clock: StageClock, grasp_index
     holder = Holder(arm, grasp_index)
     for i in range(1, len(q_goals)):
         segments.append(plan_transfer(cell, task, holder, q_goals[i - 1], q_goals[i], q_other,
-                                      derive_seed(seed, "transfer", i), clock,
+                                      derive_seed(seed, 1 + i), clock,
                                       stage=f"transfer to {'the first goal' if i == 1 else f'goal {i}'} "
                                             f"({task.goals[i - 1][0]})"))
     return segments
@@ -167,7 +167,7 @@ def plan_omms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     failures = []
     for attempt, (k, q_goals) in enumerate(candidates[:MAX_GRASPS_TRIED]):
         try:
-            segments = plan_sequence(cell, task, arm, clock, k, q_goals, derive_seed(task.seed, "omms", attempt))
+            segments = plan_sequence(cell, task, arm, clock, k, q_goals, derive_seed(task.seed, 100 + attempt))
         except PlanningError as exc:
             failures.append(f"grasp {k}: {exc}")
             continue

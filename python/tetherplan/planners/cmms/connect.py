@@ -183,7 +183,7 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
             for k, bend in enumerate(bends if not ok.all() else []):
                 try:
                     tool_q, cable_q, source = _bridge_gap(c, prev_index, prev_q, q_to, indices,
-                                                          derive_seed(seed, "bridge", n_gap), bend)
+                                                          derive_seed(seed, n_gap), bend)
                     break
                 except PlanningError:
                     if k == len(bends) - 1:

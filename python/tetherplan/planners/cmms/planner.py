@@ -89,8 +89,8 @@ def _slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
             continue
         try:
             with tool_held(cell, None, False, task.initial_tool_pose):
-                to_pre = plan_motion(cell, slider_arm, robot.home(slider_arm), q_pre, q_other, derive_seed(seed, "slider_pre_grasp"), task, clock)
-                in_ = plan_motion(cell, slider_arm, q_pre, q[v], q_other, derive_seed(seed, "slider_grasp"), task, clock)
+                to_pre = plan_motion(cell, slider_arm, robot.home(slider_arm), q_pre, q_other, derive_seed(seed, 0), task, clock)
+                in_ = plan_motion(cell, slider_arm, q_pre, q[v], q_other, derive_seed(seed, 1), task, clock)
         except PlanningError:
             continue
         return to_pre, in_, q[v], q_pre
@@ -178,7 +178,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
     robot, scene = cell.robot, cell.scene
     rest = slider_rest_pose(cell, task)
     segments = _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s,
-                                                    derive_seed(seed, "omms"))
+                                                    derive_seed(seed, 0))
     omms_states, uses = segments_to_states(cell, segments, task.initial_tool_pose)
     held = [s for s in omms_states if s.grasp is not None]
     grasp = uses[0]
@@ -198,7 +198,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
             break
         try:
             to_pre, in_, q_rest, q_pre = _slider_pick(cell, task, slider_arm, database.tcp_in_object[g], rest,
-                                                      clock, derive_seed(seed, "slider_pick", g))
+                                                      clock, derive_seed(seed, 10 + g))
             slider_in_tcp = np.linalg.inv(robot.fk(slider_arm, q_rest)) @ rest
             with clock.stage("cmms_candidates"):
                 candidates = slider_candidates(cell, held, grasp, slider_arm, slider_grasp=g, alpha_s=alpha_s,
@@ -209,12 +209,12 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
             clock.count("collision_checks", candidates.collision_checks)
             with clock.stage("cmms_connect"):
                 synced = connect(cell, task, held, grasp, candidates, slider_arm, slider_in_tcp, q_rest, clock,
-                                 seed=derive_seed(seed, "connect", g), threshold=threshold)
+                                 seed=derive_seed(seed, 20 + g), threshold=threshold)
             # The tool pick again, now with the cable arm holding the slider at rest.
             scene.attach(SLIDER_OBJECT, slider_arm, slider_in_tcp,
                          list(robot.gripper(slider_arm).finger_links + robot.gripper(slider_arm).body_links))
             try:
-                pick = plan_pick(cell, task, arm, k, q_goals[0], q_rest, derive_seed(seed, "tool_pick", g), clock)
+                pick = plan_pick(cell, task, arm, k, q_goals[0], q_rest, derive_seed(seed, 30 + g), clock)
             finally:
                 scene.detach(SLIDER_OBJECT, arms_at(robot, slider_arm, q_rest, robot.home(arm)))
                 scene.move_object(SLIDER_OBJECT, rest)
@@ -331,9 +331,9 @@ def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, 
     scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
     try:
         scene.move_object(SLIDER_OBJECT, held_pose)
-        back = plan_motion(cell, slider_arm, q_last, q_back, q_tool, derive_seed(task.seed, "release_back_off"), task, StageClock())
+        back = plan_motion(cell, slider_arm, q_last, q_back, q_tool, derive_seed(task.seed, 900), task, StageClock())
         scene.move_object(SLIDER_OBJECT, released)
-        home = plan_motion(cell, slider_arm, q_back, robot.home(slider_arm), q_tool, derive_seed(task.seed, "release_home"), task,
+        home = plan_motion(cell, slider_arm, q_back, robot.home(slider_arm), q_tool, derive_seed(task.seed, 901), task,
                      StageClock())
     finally:
         scene.detach(TOOL_OBJECT)
@@ -415,11 +415,10 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     failures = []
     alpha = task.planner["alpha_s"]
     for attempt, (k, q_goals) in enumerate(candidates[:MAX_OMMS_TRIES]):
-        attempt_seed = derive_seed(task.seed, "omms+cmms", attempt)
-        for retry, alpha_s in enumerate((alpha, 0.8 * alpha)):
+        for alpha_s in (alpha, 0.8 * alpha):
             try:
                 states, uses = _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock,
-                                         derive_seed(attempt_seed, "alpha_s", retry))
+                                         derive_seed(task.seed, 300 + 10 * attempt + (alpha_s != alpha)))
             except PlanningError as exc:
                 failures.append(f"tool grasp {k}, alpha_s {alpha_s:.3f}: {exc}")
                 clock.count("cmms_retries")
