@@ -329,7 +329,7 @@ def test_connect_refuses_a_straight_slider_motion_the_fixed_cable_cannot_follow(
 
 
 def test_retreats_slide_the_open_jaws_off_without_pushing_a_finger_in():
-    from tetherplan.planners.cmms.planner import RETREAT_ANGLES, _retreat
+    from tetherplan.planners.cmms.release import RETREAT_ANGLES, retreat
     from tetherplan.planners.omms import back_off
 
     rng = np.random.default_rng(3)
@@ -337,9 +337,9 @@ def test_retreats_slide_the_open_jaws_off_without_pushing_a_finger_in():
     tcp = np.eye(4)
     tcp[:3, :3] = q * np.sign(np.linalg.det(q))
     tcp[:3, 3] = [0.4, 0.1, 1.1]
-    np.testing.assert_allclose(_retreat(tcp, 0.08, RETREAT_ANGLES[0]), back_off(tcp, 0.08))  # the approach's line first
+    np.testing.assert_allclose(retreat(tcp, 0.08, RETREAT_ANGLES[0]), back_off(tcp, 0.08))  # the approach's line first
     for angle in RETREAT_ANGLES:
-        moved = _retreat(tcp, 0.08, angle)
+        moved = retreat(tcp, 0.08, angle)
         step = moved[:3, 3] - tcp[:3, 3]
         assert np.linalg.norm(step) == pytest.approx(0.08)
         assert abs(step @ tcp[:3, 1]) < 1e-12   # never along the jaw axis

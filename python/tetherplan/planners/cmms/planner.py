@@ -5,8 +5,9 @@ so that the cable leaves the tail straight behind the tool.
 Sequence: the cable arm takes the slider where it rests on the cable; the
 tool arm picks the tool (the slider held still meanwhile); both arms move
 together through the goals, the slider placed by the CMMS stages
-(cmms_candidates.py, cmms_connect.py); the cable arm releases the slider at
-the end (it clamps the cable there) and goes home. If the CMMS fails for an
+(candidates.py, connect.py); the cable arm releases the slider at the end
+(release.py: it clamps the cable there) and goes home; assemble.py puts
+the pieces' states together. If the CMMS fails for an
 OMMS, alpha_s is reduced by 20% and tried once more, then the next common
 grasp of the tool is tried, a bounded number of times, and every failure is
 reported.
@@ -18,8 +19,6 @@ be raised to carry it over them, and once released it stays where it was
 held (nothing pulls the cable straight)."""
 
 from __future__ import annotations
-
-import itertools
 
 import numpy as np
 
@@ -39,28 +38,16 @@ from ..omms import (
 )
 from ..seeds import derive_seed
 from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool_held
-from ..types import Plan, PlanState, StageClock
+from ..types import Plan, StageClock
+from .assemble import CmmsMotion, assemble
 from .candidates import rank_slider_grasps, slider_candidates, turned_grasp
 from .connect import connect
+from .release import plan_release
 
 MAX_OMMS_TRIES = 4       # common tool grasps tried
 SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
 FIXED_END_LIFTS = (0.05, 0.10, 0.20)  # m, slider raises tried with a fixed cable end
-# Ways off the released slider, from the approach's own line (tried first)
-# to sliding the open jaws off sideways, in their own plane (TCP x): the
-# slider slides and turns onto the straightening cable, and the hand must be
-# out of its way.
-RETREAT_ANGLES = tuple(np.radians([0.0, 45.0, -45.0, 90.0, -90.0]))
 CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps tried first
-
-
-def slider_on_cable(cell: WorkCell, tool_pose: np.ndarray, length: float) -> np.ndarray:
-    """The slider `length` from T along the straight cable T -> anchor, its
-    hole (z) along the cable."""
-    tail = cell.tail_world(tool_pose)
-    d = cell.anchor - tail
-    d /= np.linalg.norm(d)
-    return frame_along(tail + length * d, d)
 
 
 def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
@@ -95,28 +82,6 @@ def _slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
             continue
         return to_pre, in_, q[v], q_pre
     raise PlanningError("the cable arm cannot reach the resting slider with this slider grasp")
-
-
-def _states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None, slider_pose=None,
-                         slider_arm=None, holder=None, grasp_id=None):
-    """States of one arm moving with everything else still; `slider` is S
-    while held (the cable then runs T -> S -> anchor), `slider_pose` the
-    slider's pose, held or resting on the cable."""
-    robot = cell.robot
-    states = []
-    for q in path:
-        if slider is not None:
-            cable = cell.cables_through(cell.tail_world(tool_pose), slider)[0]
-        elif cell.cable_mode == "fixed" and slider_pose is not None:
-            # Nothing pulls a fixed-end cable straight: it runs through the
-            # resting slider, then hangs to F.
-            cable = cell.cables_through(cell.tail_world(tool_pose), slider_pose[:3, 3])[0]
-        else:
-            cable = cell.straight_cable(tool_pose[None])[0]
-        states.append(PlanState(arms_at(robot, arm, np.array(q), np.array(q_other)), tool_pose, holder, grasp_id,
-                                slider, cable, phase,
-                                slider_pose=slider_pose, slider_arm=slider_arm))
-    return states
 
 
 def _cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> list[bool]:
@@ -218,145 +183,15 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
             finally:
                 scene.detach(SLIDER_OBJECT, arms_at(robot, slider_arm, q_rest, robot.home(arm)))
                 scene.move_object(SLIDER_OBJECT, rest)
-            release = _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock)
+            release = plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock)
         except PlanningError as exc:
             failures.append(f"slider grasp {g}: {exc}")
             scene.move_object(SLIDER_OBJECT, rest)
             continue
-        return _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, pick, synced,
-                         slider_in_tcp, release), uses
+        motion = CmmsMotion(arm, slider_arm, grasp, rest, slider_in_tcp, [to_pre, in_], q_rest, pick, synced,
+                            release)
+        return assemble(cell, task, motion), uses
     raise PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the path")
-
-
-def _release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
-    """Open and back off from the slider where the path ends (then home);
-    the slider stays clamped on the cable. With a balancer the cable then
-    straightens and the slider slides with it: the hand backs off far
-    enough (1, 2 or 3 approach distances) to stay clear of it, along its
-    approach or, where that line meets the sliding slider, turned 45 or 90
-    degrees sideways (RETREAT_ANGLES)."""
-    robot, scene = cell.robot, cell.scene
-    q_last = synced.q[slider_arm][-1]
-    q_tool = synced.q[arm][-1]
-    final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
-    held_pose = robot.fk(slider_arm, q_last) @ slider_in_tcp
-    sliding = _straightening(cell, final_pose, held_pose)
-    distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
-    reason = "no IK solution to back off from the slider at the end"
-    scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
-    held_tcp = robot.fk(slider_arm, q_last)
-    try:
-        for sideways, factor in itertools.product(RETREAT_ANGLES, (1, 2, 3)):
-            q_back = robot.ik(slider_arm, _retreat(held_tcp, factor * distance, sideways), seed=q_last)
-            clock.count("ik_calls")
-            if q_back is None:
-                continue
-            clear = True
-            for pose in sliding:
-                scene.move_object(SLIDER_OBJECT, pose)
-                clear = clear and scene.state_valid(arms_at(robot, arm, q_tool, q_back))
-            clock.count("collision_checks", len(sliding))
-            if clear:
-                return q_last, q_back, q_tool
-            reason = "the slider sliding along the straightening cable hits the hand that released it"
-    finally:
-        scene.detach(TOOL_OBJECT)
-        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-    raise PlanningError(reason)
-
-
-def _retreat(tcp, distance, sideways):
-    """The TCP moved `distance` away from a grasp: back along its approach
-    (TCP -z), turned by `sideways` towards TCP +x. Open jaws slide off the
-    object along any direction in that plane; TCP y would push a finger
-    into it."""
-    step = np.eye(4)
-    step[:3, 3] = distance * np.array([np.sin(sideways), 0.0, -np.cos(sideways)])
-    return tcp @ step
-
-
-def _straightening(cell, final_pose, held_pose) -> list[np.ndarray]:
-    """Slider poses after the release, in steps small enough for A_cc to
-    follow (5 degrees of cable direction at T at most): with a balancer the
-    cable straightens onto T -> B; with a fixed end nothing moves."""
-    if cell.cable_mode == "fixed":
-        return []
-    released = released_slider_pose(cell, final_pose, held_pose)
-    tail = cell.tail_world(final_pose)
-    held_s, free_s = held_pose[:3, 3], released[:3, 3]
-    a, b = held_s - tail, free_s - tail
-    turn = np.arccos(np.clip(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)), -1.0, 1.0))
-    poses = []
-    for t in np.linspace(0.0, 1.0, max(1, int(np.ceil(turn / np.radians(5.0)))) + 1)[1:]:
-        pose = released.copy()
-        pose[:3, 3] = (1 - t) * held_s + t * free_s
-        poses.append(pose)
-    return poses
-
-
-def _assemble(cell, task, arm, slider_arm, grasp, k, rest, to_pre, in_, q_rest, pick, synced, slider_in_tcp,
-              release):
-    robot, scene = cell.robot, cell.scene
-    start = task.initial_tool_pose
-    home_arm = robot.home(arm)
-    states = []
-    states += _states_for_arm_path(cell, slider_arm, to_pre, home_arm, start, "approach", slider_pose=rest)
-    states += _states_for_arm_path(cell, slider_arm, in_[1:], home_arm, start, "approach", slider_pose=rest)
-    rest_s = rest[:3, 3]
-    states += _states_for_arm_path(cell, slider_arm, [q_rest], home_arm, start, "grasp", rest_s, rest, slider_arm)
-    # The tool pick with the slider held at rest.
-    for seg in pick:
-        rows = seg.path[1:] if states else seg.path
-        holder = seg.holder is not None
-        tool_poses = robot.fk_batch(arm, rows) @ grasp.tool_in_tcp if holder else [start] * len(rows)
-        for q, pose in zip(rows, tool_poses):
-            states.append(PlanState(arms_at(robot, arm, np.array(q), np.array(q_rest)), pose,
-                                    arm if holder else None, 0 if holder else None,
-                                    rest_s, cell.cables_through(cell.tail_world(pose), rest_s)[0], seg.phase,
-                                    slider_pose=rest, slider_arm=slider_arm))
-    # Both arms together through the goals.
-    tool_poses = robot.fk_batch(arm, synced.q[arm]) @ grasp.tool_in_tcp
-    slider_poses = robot.fk_batch(slider_arm, synced.q[slider_arm]) @ slider_in_tcp
-    for i in range(len(synced.source)):
-        states.append(PlanState({a: synced.q[a][i].copy() for a in robot.arms}, tool_poses[i], arm, 0,
-                                slider_poses[i][:3, 3], synced.cables[i], "transfer",
-                                slider_pose=slider_poses[i], slider_arm=slider_arm))
-    # Release: the hand opens and backs off, the slider staying where it was
-    # held; then the cable straightens (the slider clamps it and slides onto
-    # T -> anchor), and the hand goes home.
-    q_last, q_back, q_tool = release
-    final_pose = tool_poses[-1]
-    held_pose = slider_poses[-1]
-    released = released_slider_pose(cell, final_pose, held_pose)
-    scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
-    try:
-        scene.move_object(SLIDER_OBJECT, held_pose)
-        back = plan_motion(cell, slider_arm, q_last, q_back, q_tool, derive_seed(task.seed, 900), task, StageClock())
-        scene.move_object(SLIDER_OBJECT, released)
-        home = plan_motion(cell, slider_arm, q_back, robot.home(slider_arm), q_tool, derive_seed(task.seed, 901), task,
-                     StageClock())
-    finally:
-        scene.detach(TOOL_OBJECT)
-        scene.move_object(TOOL_OBJECT, start)
-        scene.move_object(SLIDER_OBJECT, rest)
-    states += _states_for_arm_path(cell, slider_arm, back[1:], q_tool, final_pose, "release",
-                                   slider=held_pose[:3, 3], slider_pose=held_pose, holder=arm, grasp_id=0)
-    for pose in _straightening(cell, final_pose, held_pose):
-        states += _states_for_arm_path(cell, slider_arm, [q_back], q_tool, final_pose, "release",
-                                       slider=pose[:3, 3], slider_pose=pose, holder=arm, grasp_id=0)
-    states += _states_for_arm_path(cell, slider_arm, home[1:], q_tool, final_pose, "release", slider_pose=released,
-                                   holder=arm, grasp_id=0)
-    return states
-
-
-def released_slider_pose(cell: WorkCell, tool_pose: np.ndarray, held_pose: np.ndarray) -> np.ndarray:
-    """Where the released slider ends up: it clamps the cable, and the
-    balancer pulls the cable straight, so the slider sits on T -> anchor at
-    the cable length it clamped from T, its hole along the cable. With a
-    fixed end nothing pulls it: it stays where it was held."""
-    if cell.cable_mode == "fixed":
-        return held_pose
-    return slider_on_cable(cell, tool_pose, np.linalg.norm(held_pose[:3, 3] - cell.tail_world(tool_pose)))
 
 
 def _rest_cable_blocked(cell: WorkCell, task) -> list[str]:
