@@ -8,6 +8,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import TaskError
 from ..io.result import write_result
 from ..model.robot import Robot
@@ -23,9 +25,6 @@ LABELS = {"omms+cmms": "O+C", "omms": "O", "handover": "H"}
 
 def run_demo(out, robot: str = "nextage", quick: bool = False, say=print) -> Path:
     """`quick`: benchmark 4 and the first 150 states of its replay (for the tests)."""
-    import numpy as np
-
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if Robot.load(robot).name != "nextage":
@@ -67,3 +66,20 @@ def run_demo(out, robot: str = "nextage", quick: bool = False, say=print) -> Pat
             + (f"; stopped: {report['fault']}" if report["fault"] else ""))
     say(f"results in {out.resolve()}")
     return out
+
+
+def run(args) -> int:
+    run_demo(Path(args.out), robot=args.robot, quick=args.quick)
+    return 0
+
+
+def add_parser(commands) -> None:
+    demo = commands.add_parser(
+        "demo", help="the main job on built-in defaults",
+        description="Plan the paper's benchmark 1 with O+C, O and H, check each result, print a short table "
+                    "and write the results, an A_cc plot and a GIF of the O+C plan replayed with a simulated "
+                    "cable to a folder.")
+    demo.add_argument("--robot", default="nextage", help="robot (the paper's benchmarks are NEXTAGE's)")
+    demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
+    demo.add_argument("--quick", action="store_true", help="benchmark 4 and a short replay (for the tests)")
+    demo.set_defaults(run=run)

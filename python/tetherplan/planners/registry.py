@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from tqdm import tqdm
+
 from ..errors import TaskError
 from ..io.result import result_dict
 from ..io.task import load_task
@@ -11,12 +13,13 @@ from .handover import plan_handover
 from .omms import plan_omms
 from .types import StageClock
 
+# The planners by the names task files, results and the command line use.
+PLANNERS = {"omms": plan_omms, "handover": plan_handover, "omms+cmms": plan_cmms}
+
 
 def _progress_bar(quiet: bool, name: str, planner: str):
     """A tqdm bar on stderr counting planner stages (IK batches, RRT queries,
     checks); off when quiet or when stderr is not a terminal."""
-    from tqdm import tqdm
-
     return tqdm(desc=f"{name} [{planner}]", unit=" stage", disable=quiet or None, leave=False)
 
 
@@ -32,17 +35,9 @@ def plan_task(task_or_path, planner: str = "omms", quiet: bool = True) -> dict:
         on_stage("work cell and grasps")
         cell = build_cell(task)
         clock = StageClock(on_stage)
-        if planner == "omms":
-
-            plan = plan_omms(cell, task, clock)
-        elif planner == "handover":
-
-            plan = plan_handover(cell, task, clock)
-        elif planner == "omms+cmms":
-
-            plan = plan_cmms(cell, task, clock)
-        else:
-            raise TaskError(f"planner: {planner!r} is not available (known: omms, handover, omms+cmms)")
+        if planner not in PLANNERS:
+            raise TaskError(f"planner: {planner!r} is not available (known: {', '.join(PLANNERS)})")
+        plan = PLANNERS[planner](cell, task, clock)
     finally:
         bar.close()
     return result_dict(plan, task, cell)
