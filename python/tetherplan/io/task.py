@@ -342,48 +342,21 @@ def task_from_dict(data: dict, name: str = "task", base_dir=".") -> Task:
     return _build(src, default_name=name, source=None)
 
 
-def _build(src: Source, default_name: str, source: str | None) -> Task:
-    data = src.data
-    if data is None:
-        src.fail((), f"the file is empty; a task needs at least format: {FORMAT} and goals")
-    if not isinstance(data, dict):
-        src.fail((), f"expected a mapping of task keys at the top level, got {short_repr(data)}")
-    if "format" not in data:
-        src.fail(("format",), f"missing required key (expected format: {FORMAT})")
-    if data["format"] != FORMAT:
-        src.fail(("format",), f"expected {FORMAT!r}, got {short_repr(data['format'])}; this version of tetherplan "
-                              f"reads {FORMAT} task files")
-    validate_schema(data, src)
-
-    robot = _resolve_robot(src, data.get("robot", "nextage"))
-    tool_name = _resolve_object(src, "tool", data.get("tool", "screwdriver"))
-    slider = _resolve_object(src, "slider", data.get("slider", "slider"))
-
-    try:
-        tool = load_tool(tool_name)
-    except TaskError as exc:
-        src.fail(("tool",), f"cannot load the tool: {exc}")
-
-    # Cable
+def _read_cable(src: Source, data: dict) -> Cable:
+    """The cable block, defaults filled in."""
     c = data.get("cable", {})
     mode = c.get("mode", "balancer")
     anchor_default = BALANCER_ANCHOR if mode == "balancer" else FIXED_ANCHOR
     anchor = _finite(src, ("cable", "anchor"), c.get("anchor", anchor_default))
     length = float(_finite(src, ("cable", "length"), c.get("length", CABLE_DEFAULTS["length"])))
     radius = float(_finite(src, ("cable", "radius"), c.get("radius", CABLE_DEFAULTS["radius"])))
-    cable = Cable(mode, anchor, length, radius, c.get("slack_model", CABLE_DEFAULTS["slack_model"]))
+    return Cable(mode, anchor, length, radius, c.get("slack_model", CABLE_DEFAULTS["slack_model"]))
 
-    slider_rest = float(_finite(src, ("slider_rest",), data.get("slider_rest", SLIDER_REST)))
-    rest_height = float(_finite(src, ("rest_height",), data.get("rest_height", REST_HEIGHT)))
 
-    # Initial pose
-    if "initial_tool_pose" in data:
-        initial = _pose(src, ("initial_tool_pose",), data["initial_tool_pose"])
-    else:
-        xy = anchor[:2] if mode == "balancer" else BALANCER_ANCHOR[:2]
-        initial = rest_pose(tool.tail, tool.tail_normal, xy, rest_height)
 
-    # Goals
+def _read_goals(src: Source, data: dict):
+    """(goals, catalogue numbers or None per goal, the catalogue path): poses
+    given inline, or by number or name from the task's goal_set."""
     catalogue, goal_set = None, None
     if "goal_set" in data:
         gs = (src.directory / data["goal_set"]).resolve()
@@ -418,8 +391,11 @@ def _build(src: Source, default_name: str, source: str | None) -> Task:
             name = str(g["name"])
         goals.append((name, pose.copy()))
         refs.append(number)
+    return goals, refs, goal_set
 
-    # Obstacles
+
+def _read_obstacles(src: Source, data: dict) -> list[dict]:
+    """The obstacles, named, with their numbers checked."""
     obstacles, names = [], set()
     for i, o in enumerate(data.get("obstacles", [])):
         parts = ("obstacles", i)
@@ -442,14 +418,58 @@ def _build(src: Source, default_name: str, source: str | None) -> Task:
         else:
             entry["yaw"] = float(_finite(src, parts + ("yaw",), o.get("yaw", 0.0)))
         obstacles.append(entry)
+    return obstacles
 
-    # Planner
+
+def _read_planner(src: Source, data: dict) -> dict:
+    """The planner options over PLANNER_DEFAULTS, numbers checked."""
     planner = dict(PLANNER_DEFAULTS)
     for k, v in data.get("planner", {}).items():
         if isinstance(v, (int, float)) and not isinstance(v, bool):
             _finite(src, ("planner", k), v)
             v = float(v)
         planner[k] = v
+    return planner
+
+
+def _build(src: Source, default_name: str, source: str | None) -> Task:
+    data = src.data
+    if data is None:
+        src.fail((), f"the file is empty; a task needs at least format: {FORMAT} and goals")
+    if not isinstance(data, dict):
+        src.fail((), f"expected a mapping of task keys at the top level, got {short_repr(data)}")
+    if "format" not in data:
+        src.fail(("format",), f"missing required key (expected format: {FORMAT})")
+    if data["format"] != FORMAT:
+        src.fail(("format",), f"expected {FORMAT!r}, got {short_repr(data['format'])}; this version of tetherplan "
+                              f"reads {FORMAT} task files")
+    validate_schema(data, src)
+
+    robot = _resolve_robot(src, data.get("robot", "nextage"))
+    tool_name = _resolve_object(src, "tool", data.get("tool", "screwdriver"))
+    slider = _resolve_object(src, "slider", data.get("slider", "slider"))
+
+    try:
+        tool = load_tool(tool_name)
+    except TaskError as exc:
+        src.fail(("tool",), f"cannot load the tool: {exc}")
+
+    cable = _read_cable(src, data)
+    mode, anchor = cable.mode, cable.anchor
+
+    slider_rest = float(_finite(src, ("slider_rest",), data.get("slider_rest", SLIDER_REST)))
+    rest_height = float(_finite(src, ("rest_height",), data.get("rest_height", REST_HEIGHT)))
+
+    # Initial pose
+    if "initial_tool_pose" in data:
+        initial = _pose(src, ("initial_tool_pose",), data["initial_tool_pose"])
+    else:
+        xy = anchor[:2] if mode == "balancer" else BALANCER_ANCHOR[:2]
+        initial = rest_pose(tool.tail, tool.tail_normal, xy, rest_height)
+
+    goals, refs, goal_set = _read_goals(src, data)
+    obstacles = _read_obstacles(src, data)
+    planner = _read_planner(src, data)
     seed = int(data.get("seed", 0))
 
     task = Task(name=str(data.get("name", default_name)), robot=robot, tool=tool_name, slider=slider,
