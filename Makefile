@@ -50,8 +50,10 @@ test: test-cpp test-python
 test-cpp: .stamp-install
 	ctest --test-dir $(BUILD_DIR) --output-on-failure
 
+# Both cores (or all a machine has); workers steal queued tests from each
+# other, and share planned results through tests/conftest.py's plan cache.
 test-python: .stamp-install
-	$(VPY) -m pytest -q tests
+	$(VPY) -m pytest -q -n auto --dist worksteal tests
 
 bench: .stamp-install
 	$(VPY) benchmarks/kinematics.py --out $(OUT)/bench

@@ -68,12 +68,10 @@ def planned(request):
         path = folder / f"{key}.json"
         with open(folder / f"{key}.lock", "w") as lock:
             fcntl.flock(lock, fcntl.LOCK_EX)   # another worker may be planning it
-            if path.is_file():
-                return json.loads(path.read_text())
-            result = plan_task(task, planner)
-            tmp = path.with_suffix(".tmp")
-            tmp.write_text(json.dumps(result))
-            tmp.replace(path)
-        return result
+            if not path.is_file():
+                tmp = path.with_suffix(".tmp")
+                tmp.write_text(json.dumps(plan_task(task, planner)))
+                tmp.replace(path)
+        return json.loads(path.read_text())   # each caller its own copy to change
 
     return plan

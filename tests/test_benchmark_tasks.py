@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from tetherplan.verify.check import check_result
-from tetherplan.planners.registry import plan_task
 
 from tetherplan.paper import TASKS
 MAX_ACC = {}  # (planner, bench) -> max A_cc in degrees, filled by the tests below
@@ -16,8 +15,8 @@ MAX_ACC = {}  # (planner, bench) -> max A_cc in degrees, filled by the tests bel
 
 @pytest.mark.parametrize("planner", ["omms", "handover", "omms+cmms"])
 @pytest.mark.parametrize("number", range(1, 7))
-def test_benchmark_plans_and_checks(number, planner):
-    result = plan_task(TASKS / f"bench{number}.yaml", planner)
+def test_benchmark_plans_and_checks(planned, number, planner):
+    result = planned(TASKS / f"bench{number}.yaml", planner)
     summary = result["summary"]
     assert summary["success"], summary["failure_reason"]
     report = check_result(result)

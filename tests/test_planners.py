@@ -28,8 +28,8 @@ def grasp_cache(tmp_path_factory, monkeypatch):
 
 
 @pytest.mark.parametrize("planner", ["omms", "handover"])
-def test_plan_passes_the_independent_check(tmp_path, planner):
-    result = plan_task(task_file(tmp_path, SMALL), planner)
+def test_plan_passes_the_independent_check(planned, tmp_path, planner):
+    result = planned(task_file(tmp_path, SMALL), planner)
     s = result["summary"]
     assert s["success"], s["failure_reason"]
     report = check_result(result)
@@ -49,8 +49,8 @@ def test_same_task_and_seed_same_result(tmp_path):
     assert json.dumps(without_timing(a)) == json.dumps(without_timing(b))
 
 
-def test_checker_catches_tampering(tmp_path):
-    result = plan_task(task_file(tmp_path, SMALL), "omms")
+def test_checker_catches_tampering(planned, tmp_path):
+    result = planned(task_file(tmp_path, SMALL), "omms")
     bad = json.loads(json.dumps(result))
     held = next(i for i, s in enumerate(bad["states"]) if s["holding_arm"])
     bad["states"][held + 5]["q_right"][2] += 0.1          # a jump and a wrong tool pose
@@ -116,9 +116,9 @@ def test_check_rejects_a_non_result(tmp_path, capsys):
     assert "format: expected 'tetherplan.result/1'" in capsys.readouterr().err
 
 
-def test_cmms_plan_holds_the_cable_behind_the_tool(tmp_path):
+def test_cmms_plan_holds_the_cable_behind_the_tool(planned, tmp_path):
     path = task_file(tmp_path, SMALL)
-    result = plan_task(path, "omms+cmms")
+    result = planned(path, "omms+cmms")
     s = result["summary"]
     assert s["success"], s["failure_reason"]
     report = check_result(result)
@@ -130,9 +130,9 @@ def test_cmms_plan_holds_the_cable_behind_the_tool(tmp_path):
     # While the slider is held the cable leaves the tail straight behind the
     # tool: no accumulation; O's bending comes back only once it is released.
     assert s["max_acc_deg_before_release"] <= 30.0
-    omms = plan_task(path, "omms")
+    omms = planned(path, "omms")
     assert s["max_acc_deg_before_release"] <= omms["summary"]["max_acc_deg"]
-    again = plan_task(path, "omms+cmms")
+    again = plan_task(path, "omms+cmms")   # planned afresh: the same task and seed give the same plan
     assert json.dumps(without_timing(result)) == json.dumps(without_timing(again))
     # The checker places the slider too: one pushed into the table is caught.
     bad = json.loads(json.dumps(result))
@@ -159,7 +159,7 @@ def _touches_box(polyline, radius=0.004):
     return _box_distance(polyline) < radius - 1e-4
 
 
-def test_cmms_fixed_end_carries_the_cable_clear_of_a_box(tmp_path):
+def test_cmms_fixed_end_carries_the_cable_clear_of_a_box(planned, tmp_path):
     from tetherplan.planners.cell import build_cell
     from tetherplan.io.task import load_task
 
@@ -171,7 +171,7 @@ def test_cmms_fixed_end_carries_the_cable_clear_of_a_box(tmp_path):
     cell = build_cell(task)
     for _, pose in task.goals:
         assert _touches_box(cell.hanging_cable(task.tail_point(pose), task.cable.length))
-    result = plan_task(path, "omms+cmms")
+    result = planned(path, "omms+cmms")
     s = result["summary"]
     assert s["success"], s["failure_reason"]
     report = check_result(result)
@@ -184,7 +184,7 @@ def test_cmms_fixed_end_carries_the_cable_clear_of_a_box(tmp_path):
             assert not _touches_box(np.asarray(st["cable"]))
             assert np.allclose(st["cable"][-1], [0.30, 0.40, 0.907])
     assert s["max_acc_deg_before_release"] <= 30.0
-    again = plan_task(path, "omms+cmms")
+    again = plan_task(path, "omms+cmms")   # planned afresh
     assert json.dumps(without_timing(result)) == json.dumps(without_timing(again))
 
 

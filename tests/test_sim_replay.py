@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from tetherplan.cli.main import main
-from tetherplan.planners.registry import plan_task
 from tetherplan.io.result import write_result
 from tetherplan.sim import SimSettings, simulate, simulate_result, without_timing
 from tetherplan.sim.guide import CLEARANCE, ROD_RADIUS
@@ -18,13 +17,13 @@ from conftest import SMALL_TASK
 
 
 @pytest.fixture(scope="module")
-def small_plan(tmp_path_factory):
+def small_plan(planned, tmp_path_factory):
     """O+C on the small task, cut after the first hundred states with the
     slider in hand (the whole plan replays too; a test need not wait for it)."""
     folder = tmp_path_factory.mktemp("sim")
     task = folder / "small.yaml"
     task.write_text(SMALL_TASK)
-    result = plan_task(task, "omms+cmms", quiet=True)
+    result = planned(task, "omms+cmms")
     assert result["summary"]["success"], result["summary"]["failure_reason"]
     first_held = next(i for i, s in enumerate(result["states"]) if s["slider_arm"] and s["holding_arm"])
     short = json.loads(json.dumps(result))
@@ -123,7 +122,7 @@ def test_report_written_by_the_api(small_plan, tmp_path):
     assert json.loads((tmp_path / "r.json").read_text())["totals"] == report["totals"]
 
 
-def test_fixed_end_replay_says_whether_the_cable_touched_the_box(tmp_path):
+def test_fixed_end_replay_says_whether_the_cable_touched_the_box(planned, tmp_path):
     """The balancer-less case: the whole cable is laid out (not the
     plan's shorter modelled polyline), lies on the table, and every contact
     with the box is in the report."""
@@ -131,7 +130,7 @@ def test_fixed_end_replay_says_whether_the_cable_touched_the_box(tmp_path):
 
     task = tmp_path / "box.yaml"
     task.write_text(FIXED_END + f"obstacles:\n  - {{name: box, type: box, center: {BOX}, size: {BOX_SIZE}}}\n")
-    result = plan_task(task, "omms+cmms", quiet=True)
+    result = planned(task, "omms+cmms")
     assert result["summary"]["success"], result["summary"]["failure_reason"]
     first_held = next(i for i, s in enumerate(result["states"]) if s["slider_arm"] and s["holding_arm"])
     result["states"] = result["states"][:first_held + 60]
