@@ -137,3 +137,25 @@ def test_bad_scene_arguments(nextage, scene):
         scene.add_box("RARM_TCP", [0, 0, 0], [0.1, 0.1, 0.1])
     with pytest.raises(ValueError, match=r"cables: expected shape \(2, K, 3\)"):
         scene.check_path(np.stack([qr, qr]), np.stack([ql, ql]), cables=np.zeros((3, 2, 3)))
+
+
+def test_joints_by_arm_name_and_in_arm_order_agree(nextage, scene):
+    rng = np.random.default_rng(5)
+    lo_r, hi_r = nextage.limits("right")
+    lo_l, hi_l = nextage.limits("left")
+    qr = lo_r + (hi_r - lo_r) * rng.random((40, 6))
+    ql = lo_l + (hi_l - lo_l) * rng.random((40, 6))
+    ok, pairs = scene.check_path(qr, ql)
+    ok_named, pairs_named = scene.check_states({"left": ql, "right": qr})
+    np.testing.assert_array_equal(ok, ok_named)
+    assert pairs == pairs_named
+    assert 0 < ok.sum() < len(ok)          # the sample has both verdicts
+    for i in range(len(ok)):
+        assert scene.state_valid({"left": ql[i], "right": qr[i]}) == scene.is_valid(qr[i], ql[i]) == ok[i]
+        assert set(scene.state_collisions({"right": qr[i], "left": ql[i]})) == set(pairs[i])
+    with pytest.raises(ValueError, match=r"q: expected joints for the arms \['right', 'left'\], got \['right'\]"):
+        scene.state_valid({"right": qr[0]})
+    with pytest.raises(ValueError, match=r"q_left: expected shape \(6,\)"):
+        scene.state_valid({"right": qr[0], "left": ql[0][:4]})
+    with pytest.raises(ValueError, match=r"every arm needs the same number of states"):
+        scene.check_states({"right": qr, "left": ql[:5]})
