@@ -37,6 +37,9 @@ from . import GOALS
 SEED = 7                       # the box positions
 TRIALS = 10
 QUICK_TRIALS = 1
+# --quick replays this many states of each plan: the tests check the
+# pipeline, not the whole motion (a full O+C plan is ~100 simulated seconds).
+QUICK_REPLAY_STATES = 300
 # F: the table's far right corner. From the near corners (the default F)
 # the cable to the resting slider crosses the arm on that side.
 FIXED_END = [0.79, -0.45, 0.907]
@@ -157,8 +160,9 @@ def sample_boxes(count: int, seed: int = SEED) -> list[dict]:
     return boxes
 
 
-def run_trial(index: int, box: dict, folder: Path) -> list[dict]:
-    """Plan the trial with O and O+C, check, judge by the model and replay."""
+def run_trial(index: int, box: dict, folder: Path, replay_states: int | None = None) -> list[dict]:
+    """Plan the trial with O and O+C, check, judge by the model and replay
+    (the first `replay_states` states only, if given)."""
     task = folder / f"trial{index:02d}.yaml"
     task.write_text(task_text(index, box))
     rows = []
@@ -174,7 +178,8 @@ def run_trial(index: int, box: dict, folder: Path) -> list[dict]:
             write_result(result, folder / f"trial{index:02d}-{planner}.json")
             row["check_ok"] = check_result(result).ok
             row["model_states_touching_box"] = model_touches(result, box)
-            report = simulate(result)
+            report = simulate(result if replay_states is None else
+                              dict(result, states=result["states"][:replay_states]))
             row.update({"sim_ok": report["ok"], "sim_fault": report["fault"],
                         "sim_states": report["totals"]["states_simulated"], "states": len(result["states"]),
                         "sim_states_touching_box": report["totals"]["contacts"].get("box", 0)})
@@ -241,7 +246,7 @@ def reproduce_table2(out, quick: bool = False, progress=None) -> dict:
     count = QUICK_TRIALS if quick else TRIALS
     rows = []
     for index, box in enumerate(sample_boxes(count), start=1):
-        rows += run_trial(index, box, folder)
+        rows += run_trial(index, box, folder, QUICK_REPLAY_STATES if quick else None)
         if progress:
             progress(1)
     summary = summarise(rows)
