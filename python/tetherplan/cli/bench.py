@@ -41,6 +41,8 @@ def add_parser(commands) -> None:
     bench.add_argument("--out", default="out/paper", help="output folder (default: out/paper)")
     bench.add_argument("--tables", type=int, nargs="+", choices=[1, 2], default=[1, 2],
                        help="which tables (default: 1 2; Table I about 3 minutes, Table II about 35)")
-    bench.add_argument("--quick", action="store_true", help="Table I on benchmark 4, Table II one trial replayed for its first 300 states (for the tests)")
+    bench.add_argument("--quick", action="store_true",
+                       help="Table I on benchmark 4, Table II one trial replayed for its first 300 states (for the "
+                            "tests)")
     bench.add_argument("--quiet", action="store_true", help="no progress display")
     bench.set_defaults(run=run)
