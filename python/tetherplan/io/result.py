@@ -39,6 +39,15 @@ def file_arms(robot) -> dict[str, str]:
     return {"q_right": robot.arms[0], "q_left": robot.arms[1]}
 
 
+def arm_fields(result: dict) -> dict[str, str]:
+    """A result file's arms (its robot's, in order) and the state field
+    (`q_right` / `q_left`) holding each: `file_arms` read back."""
+    arms = list(result["robot"]["joint_names"])
+    if set(arms) == {"right", "left"}:
+        return {arm: f"q_{arm}" for arm in arms}
+    return dict(zip(arms, ("q_right", "q_left")))
+
+
 def result_dict(plan: Plan, task, cell) -> dict:
     robot = cell.robot
     acc = plan.acc

@@ -38,6 +38,9 @@ class ArmSpec:
     joints: tuple[str, ...]
     home: tuple[float, ...]
     gripper: GripperSpec | None
+    # rad/s^2 per joint (in `joints` order): what a time-parameterised
+    # trajectory may ask of each joint (a URDF has velocity limits only).
+    acceleration_limits: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -128,6 +131,14 @@ def _gripper(r: _Reader, value, key: str) -> GripperSpec:
     )
 
 
+def _accelerations(r: _Reader, value, key: str, count: int) -> tuple[float, ...]:
+    """One positive number for every joint of the arm, or a list of them."""
+    values = (r.number(value, key),) * count if isinstance(value, (int, float)) else r.numbers(value, key, count)
+    if any(v <= 0.0 for v in values):
+        r.fail(key, f"expected accelerations > 0 (rad/s^2), got {list(values)}")
+    return values
+
+
 def load_description(path: Path) -> RobotDescription:
     r = _Reader(path)
     try:
@@ -156,6 +167,7 @@ def load_description(path: Path) -> RobotDescription:
 
     grippers = r.mapping(doc.get("gripper", {}), "gripper")
     homes = r.mapping(r.require(doc, "home", ""), "home")
+    accelerations = r.mapping(doc.get("acceleration_limits", {}) or {}, "acceleration_limits")
     arms_raw = r.mapping(r.require(doc, "arms", ""), "arms")
     if not arms_raw:
         r.fail("arms", "expected at least one arm")
@@ -175,12 +187,18 @@ def load_description(path: Path) -> RobotDescription:
             joints=joints,
             home=r.numbers(homes[arm_name], f"home.{arm_name}", len(joints)),
             gripper=_gripper(r, grippers[arm_name], f"gripper.{arm_name}") if arm_name in grippers else None,
+            acceleration_limits=(_accelerations(r, accelerations[arm_name], f"acceleration_limits.{arm_name}",
+                                                len(joints)) if arm_name in accelerations else None),
         )
+    for arm_name in accelerations:
+        if arm_name not in arms:
+            r.fail(f"acceleration_limits.{arm_name}", f"no arm of this name (arms: {list(arms)})")
     fixed_raw = r.mapping(doc.get("fixed_joints", {}) or {}, "fixed_joints")
     fixed = {str(k): r.number(v, f"fixed_joints.{k}") for k, v in fixed_raw.items()}
     margin = r.number(doc.get("planning_limit_margin", 0.0), "planning_limit_margin")
     if margin < 0.0:
         r.fail("planning_limit_margin", f"expected a value >= 0, got {margin}")
-    known = {"name", "urdf", "urdf_builder", "arms", "fixed_joints", "planning_limit_margin", "gripper", "home"}
+    known = {"name", "urdf", "urdf_builder", "arms", "fixed_joints", "planning_limit_margin", "gripper", "home",
+             "acceleration_limits"}
     extra = {k: v for k, v in doc.items() if k not in known}
     return RobotDescription(path, name, urdf_path, arms, fixed, margin, extra)

@@ -46,6 +46,12 @@ gripper:
     tcp_from_flange: 0.105
     finger_size: [0.054, 0.026, 0.021]
 
+# Joint accelerations a timed trajectory may use (rad/s^2; `tetherplan export`):
+# Franka's published maxima for joints 1-7.
+acceleration_limits:
+  right: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]
+  left: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]
+
 # Home: both hands 0.35 m above the table, in front of the shoulders and just
 # outside the tool region (TCP at x 0.42, y -+0.25, z 1.25), pointing straight
 # down with the jaws opening along y; elbows up and out. The left home is the

@@ -39,6 +39,13 @@ gripper:
     tcp_from_flange: 0.145
     finger_size: [0.045, 0.01, 0.02]
 
+# Joint accelerations a timed trajectory may use (rad/s^2; `tetherplan export`).
+# The URDF gives each arm joint 3 rad/s; 5 rad/s^2 reaches that in 0.6 s,
+# a gentle figure for a robot working beside people.
+acceleration_limits:
+  right: 5.0
+  left: 5.0
+
 # Home: forearms folded up (JOINT2 = -143 deg) with the grippers pointing forward-down
 # over the table, and each arm yawed 15 deg outward at JOINT0 to give the hands room.
 # JOINT0 axes are (nearly) +z, so a positive turn swings a forward-pointing hand
