@@ -9,6 +9,7 @@ from tqdm import tqdm
 
 from ..errors import TaskError
 from ..io.result import read_result
+from ..io.trajectory import read_trajectory
 from ..sim import SimSettings, simulate_result
 
 
@@ -17,13 +18,14 @@ def run(args) -> int:
     if not result["summary"]["success"]:
         raise TaskError(f"{args.result}: a planning failure ({result['summary']['failure_reason']}): nothing to replay")
     settings = SimSettings(state_duration=args.state_duration, tension=args.tension)
+    trajectory = read_trajectory(args.trajectory) if args.trajectory else None
     with tqdm(total=len(result["states"]), desc=f"sim {Path(args.result).name}", unit=" state",
               disable=args.quiet or None, leave=False) as bar:
         def progress(done, total):
             bar.update(done - bar.n)
         try:
             report = simulate_result(result, gif=args.gif, mp4=args.mp4, report=args.report, settings=settings,
-                                     progress=progress, gui=args.gui)
+                                     progress=progress, gui=args.gui, trajectory=trajectory)
         except ValueError as exc:
             raise TaskError(f"{args.result}: {exc}") from exc
     t = report["totals"]
@@ -60,6 +62,8 @@ def add_parser(commands) -> None:
     sim.add_argument("--gui", action="store_true", help="open PyBullet's window (needs a display)")
     sim.add_argument("--state-duration", type=float, default=0.05,
                      help="seconds per planned state (default 0.05: 0.02 rad steps at 0.4 rad/s)")
+    sim.add_argument("--trajectory", help="replay on the clock of this timed trajectory (`tetherplan export "
+                                          "RESULT`, JSON) instead of --state-duration per state")
     sim.add_argument("--tension", type=float, default=10.0, help="the balancer's pull, N (default 10)")
     sim.add_argument("--quiet", action="store_true", help="no progress display")
     sim.set_defaults(run=run)

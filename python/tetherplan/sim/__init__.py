@@ -14,8 +14,9 @@ __all__ = ["simulate", "simulate_result", "SimSettings", "SimFault", "Camera", "
 
 
 def simulate_result(result: dict, *, gif=None, mp4=None, report=None, settings: SimSettings | None = None,
-                    camera: Camera | None = None, progress=None, gui: bool = False) -> dict:
-    """Replay `result`; write the report (JSON) and the frames (GIF, MP4)
+                    camera: Camera | None = None, progress=None, gui: bool = False, trajectory: dict | None = None) -> dict:
+    """Replay `result` (on the clock of `trajectory`, a
+    `tetherplan.trajectory/1` dict, when given); write the report (JSON) and the frames (GIF, MP4)
     where asked. Returns the report, with the render time per frame in its
     timing."""
     recorder = {}
@@ -29,7 +30,8 @@ def simulate_result(result: dict, *, gif=None, mp4=None, report=None, settings: 
                 recorder["r"].capture()
         return on_state
 
-    out = simulate(result, settings, progress=progress, record=record if (gif or mp4) else None, gui=gui)
+    out = simulate(result, settings, progress=progress, record=record if (gif or mp4) else None, gui=gui,
+                   trajectory=trajectory)
     if recorder:
         frames = recorder["r"].frames
         out["timing"]["frames"] = len(frames)

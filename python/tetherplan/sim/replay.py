@@ -2,7 +2,7 @@
 
 The arms follow the synchronised states under joint position control, one
 state every `state_duration` seconds, targets interpolated linearly in
-between. A held tool or slider moves rigidly with the simulated gripper:
+between, or on the clock of a timed trajectory (`tetherplan export`). A held tool or slider moves rigidly with the simulated gripper:
 driven at every step to where the grasp, taken when the hand closed, puts
 it (a rigid constraint to the hand left PyBullet's iterative solver, with a
 0.6 kg tool on one side and 2 g cable segments on the other, far from
@@ -29,6 +29,7 @@ from .cable import SimCable
 from .driver import Driver
 from .guide import Guide
 from .measure import bending, deviation, length, point_to_polyline
+from .timed import TrajectoryClock
 
 # Collision groups: the cable touches robot, tool, obstacles and the bore's
 # ring; nothing else collides (the checker has already judged the rigid bodies), so the
@@ -96,7 +97,8 @@ def _jump_fault(result, i):
 
 
 class Replay:
-    def __init__(self, result: dict, settings: SimSettings | None = None, visuals: bool = False, gui: bool = False):
+    def __init__(self, result: dict, settings: SimSettings | None = None, visuals: bool = False, gui: bool = False,
+                 trajectory: dict | None = None):
         self.result, self.settings = result, settings or SimSettings()
         self.settings.validate()
         if not result["summary"]["success"] or not result["states"]:
@@ -115,6 +117,7 @@ class Replay:
         self.tcp = {arm: self._link_index(name) for arm, name in result["robot"]["tcp_links"].items()}
         self.driven = [self.joints[n] for n in result["robot"]["joint_values"]]
         self.plan_targets = self._plan_targets()
+        self.clock = TrajectoryClock(result, trajectory, self.plan_targets) if trajectory is not None else None
         self.uses_slider = self.slider is not None and any(s.get("slider_arm") for s in result["states"])
         self._last_points = None
         self._set_groups()
@@ -343,7 +346,19 @@ class Replay:
             other, link = (b, point[4]) if a in self.cable_bodies else (a, point[3])
             contacts.add(self.names[link] if other == self.robot else self.bodies.get(other, str(other)))
 
+    def state_seconds(self, i) -> float:
+        """How long the motion from state i-1 to state i takes."""
+        return self.clock.seconds(i) if self.clock is not None else self.settings.state_duration
+
     def _move(self, i, contacts):
+        if self.clock is not None:
+            start, seconds = self.clock.state_times[i - 1], self.clock.seconds(i)
+            steps = int(round(seconds / self.settings.time_step))
+            if steps:
+                targets, velocities = self.clock.at(start + seconds * np.arange(1, steps + 1) / steps)
+                for q, v in zip(targets, velocities):
+                    self._step(q.tolist(), v.tolist(), contacts)
+            return
         steps = max(1, int(round(self.settings.state_duration / self.settings.time_step)))
         velocities = ((self.plan_targets[i] - self.plan_targets[i - 1]) / self.settings.state_duration).tolist()
         for k in range(1, steps + 1):
@@ -365,14 +380,14 @@ class Replay:
             return points
         return self.outlet.active(points)
 
-    def _speed(self, active) -> float:
+    def _speed(self, active, seconds) -> float:
         """The fastest point of the cable out of the balancer over the last
-        state (m/s); what is inside it floats, and does not count."""
+        state, `seconds` long (m/s); what is inside it floats, and does not count."""
         now = active[:-1] if self.outlet is not None else active
         before = now if self._last_points is None else self._last_points
         self._last_points = now
         common = min(len(before), len(now))
-        return SimCable.speed(before[:common], now[:common], self.settings.state_duration)
+        return SimCable.speed(before[:common], now[:common], max(seconds, self.settings.time_step))
 
     def joint_error(self, i) -> float:
         states = self.p.getJointStates(self.robot, self.driven, physicsClientId=self.client)
@@ -396,7 +411,7 @@ class Replay:
             "cable_out_m": length(active),
             "slider": ("held" if self.slider_arm else "clamped" if self.clamp is not None else
                        "resting" if self.uses_slider else None),
-            "max_link_speed": self._speed(active),
+            "max_link_speed": self._speed(active, self.state_seconds(i) if i else self.settings.state_duration),
             "tracking_error_rad": self.joint_error(i),
         }
         if self.balancer:
@@ -493,6 +508,7 @@ class Replay:
             "planner": self.result.get("planner"),
             "cable_mode": self.result["cable"]["mode"],
             "settings": asdict(self.settings),
+            "clock": "trajectory" if self.clock is not None else "state_duration",
             "ok": fault is None,
             "fault": fault,
             "max_deviation_m": worst["deviation_m"] if worst else None,
@@ -512,14 +528,14 @@ TIMING_KEYS = ("timing",)
 
 
 def simulate(result: dict, settings: SimSettings | None = None, *, progress=None, record=None, gui: bool = False,
-             replay_hook=None) -> dict:
+             replay_hook=None, trajectory: dict | None = None) -> dict:
     """Replay a result and return its report. `record(replay)` is called
     before the motion and returns a callback `on_state(i)` (e.g. rendering
     frames). A result that cannot be set up (a cable too short for its
     balancer) is a report with a fault."""
     settings = settings or SimSettings()
     try:
-        replay = Replay(result, settings, visuals=record is not None, gui=gui)
+        replay = Replay(result, settings, visuals=record is not None, gui=gui, trajectory=trajectory)
     except SimFault as exc:
         return {"format": REPORT_FORMAT, "planner": result.get("planner"), "cable_mode": result["cable"]["mode"],
                 "settings": asdict(settings), "ok": False, "fault": str(exc),
