@@ -6,9 +6,9 @@ import argparse
 import sys
 
 from ..errors import PlanningError, TaskError
-from . import bench, check, demo, grasps, plan, sim, workspace
+from . import bench, check, demo, export, grasps, plan, sim, view, workspace
 
-COMMANDS = (demo, plan, check, sim, workspace, bench, grasps)
+COMMANDS = (demo, plan, check, sim, export, view, workspace, bench, grasps)
 
 
 def build_parser() -> argparse.ArgumentParser:
