@@ -27,6 +27,7 @@ import numpy as np
 from ..grasps.database import grasp_database
 from ..model.robot import Robot
 from ..world.objects import load_object
+from .sweep import run_trials
 
 REFERENCE = (0.40, 0.0, 1.45)          # the paper's reference point near the balancer
 M_FRACTION, G_FRACTION = 0.8, 0.5
@@ -72,24 +73,47 @@ def _poses(points: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     return poses
 
 
-def reachability(robot: Robot, box: Box, progress=None, threads: int = 2) -> dict:
+_ROBOTS: dict[str, Robot] = {}
+
+
+def _robot(description: str) -> Robot:
+    """A Ray worker's robot, loaded once per process from its description."""
+    if description not in _ROBOTS:
+        _ROBOTS[description] = Robot.load(Path(description))
+    return _ROBOTS[description]
+
+
+def reach_job(robot: Robot | str, arm: str, orientation: str, points: np.ndarray) -> np.ndarray:
+    """Which points the arm reaches with one hand orientation (one IK batch)."""
+    robot = _robot(robot) if isinstance(robot, str) else robot
+    q = robot.ik_batch(arm, _poses(points, HAND_ORIENTATIONS[orientation]), seeds=robot.home(arm), rng_seed=1,
+                       max_attempts=IK_ATTEMPTS)
+    return ~np.isnan(q).any(axis=1)
+
+
+def _map(robot: Robot, job, arguments, progress, threads: int, ray: str | None) -> list:
+    """job(robot, *a) for each a, in order: on threads in this process (the
+    core releases the GIL), or as Ray tasks that load the robot themselves."""
+    if ray is not None:
+        return run_trials(job, [(str(robot.description.path), *a) for a in arguments], ray=ray, progress=progress)
+    out = []
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        for value in pool.map(lambda a: job(robot, *a), arguments):
+            out.append(value)
+            if progress:
+                progress(1)
+    return out
+
+
+def reachability(robot: Robot, box: Box, progress=None, threads: int = 2, ray: str | None = None) -> dict:
     """Per arm, a boolean grid (nx, ny, nz): IK succeeds for some hand orientation."""
     xs, ys, zs = box.axes()
     points = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), axis=-1).reshape(-1, 3)
     jobs = [(arm, name) for arm in robot.arms for name in HAND_ORIENTATIONS]
-
-    def solve(job):
-        arm, name = job
-        q = robot.ik_batch(arm, _poses(points, HAND_ORIENTATIONS[name]), seeds=robot.home(arm), rng_seed=1,
-                           max_attempts=IK_ATTEMPTS)
-        return job, ~np.isnan(q).any(axis=1)
-
     reach = {arm: np.zeros(len(points), bool) for arm in robot.arms}
-    with ThreadPoolExecutor(max_workers=threads) as pool:
-        for (arm, _), ok in pool.map(solve, jobs):
-            reach[arm] |= ok
-            if progress:
-                progress(1)
+    for (arm, _), ok in zip(jobs, _map(robot, reach_job, [(a, n, points) for a, n in jobs], progress, threads,
+                                        ray)):
+        reach[arm] |= ok
     shape = (len(xs), len(ys), len(zs))
     return {arm: r.reshape(shape) for arm, r in reach.items()}
 
@@ -101,32 +125,33 @@ def column_ranking(both: np.ndarray, xs, ys):
     return sorted(rows, key=lambda r: (-r[2], abs(r[1]), r[0], r[1]))
 
 
+def manipulability_job(robot: Robot | str, arm: str, slider: np.ndarray, grasps_tcp_in_slider: np.ndarray):
+    """(mean penalised manipulability over the feasible grasps, feasible
+    grasp count) per slider pose of one chunk (one IK batch)."""
+    robot = _robot(robot) if isinstance(robot, str) else robot
+    k = len(grasps_tcp_in_slider)
+    tcp = np.einsum("pij,gjk->pgik", slider, grasps_tcp_in_slider).reshape(-1, 4, 4)
+    q = robot.ik_batch(arm, tcp, seeds=robot.home(arm), rng_seed=2, max_attempts=IK_ATTEMPTS)
+    ok = ~np.isnan(q).any(axis=1)
+    m = np.zeros(len(q))
+    if ok.any():
+        m[ok] = robot.manipulability_batch(arm, q[ok], penalized=True)
+    ok, m = ok.reshape(len(slider), k), m.reshape(len(slider), k)
+    g = ok.sum(axis=1)
+    return np.where(g > 0, m.sum(axis=1) / np.maximum(g, 1), 0.0), g
+
+
 def slider_manipulability(robot: Robot, points: np.ndarray, grasps_tcp_in_slider: np.ndarray, arm: str = "left",
-                          progress=None, threads: int = 2, chunk: int | None = None):
+                          progress=None, threads: int = 2, chunk: int | None = None, ray: str | None = None):
     """(M, G) per point: the slider upright at each point, every grasp tried."""
-    n, k, chunk = len(points), len(grasps_tcp_in_slider), chunk or POINT_CHUNK
+    n, chunk = len(points), chunk or POINT_CHUNK
     slider = _poses(points, np.eye(3))
-    chunks = [range(a, min(a + chunk, n)) for a in range(0, n, chunk)]
-
-    def solve(rows):
-        rows = list(rows)
-        tcp = np.einsum("pij,gjk->pgik", slider[rows], grasps_tcp_in_slider).reshape(-1, 4, 4)
-        q = robot.ik_batch(arm, tcp, seeds=robot.home(arm), rng_seed=2, max_attempts=IK_ATTEMPTS)
-        ok = ~np.isnan(q).any(axis=1)
-        m = np.zeros(len(q))
-        if ok.any():
-            m[ok] = robot.manipulability_batch(arm, q[ok], penalized=True)
-        ok, m = ok.reshape(len(rows), k), m.reshape(len(rows), k)
-        g = ok.sum(axis=1)
-        mean = np.where(g > 0, m.sum(axis=1) / np.maximum(g, 1), 0.0)
-        return rows, mean, g
-
+    chunks = [list(range(a, min(a + chunk, n))) for a in range(0, n, chunk)]
     M, G = np.zeros(n), np.zeros(n, int)
-    with ThreadPoolExecutor(max_workers=threads) as pool:
-        for rows, mean, g in pool.map(solve, chunks):
-            M[rows], G[rows] = mean, g
-            if progress:
-                progress(1)
+    solved = _map(robot, manipulability_job, [(arm, slider[rows], grasps_tcp_in_slider) for rows in chunks],
+                  progress, threads, ray)
+    for rows, (mean, g) in zip(chunks, solved):
+        M[rows], G[rows] = mean, g
     return M, G
 
 
@@ -152,20 +177,21 @@ def slider_grasp_sample(robot: Robot, arm: str = "left", count: int = GRASP_SAMP
     return database[picked], int(len(database))
 
 
-def analyse(robot: Robot, box: Box | None = None, progress=None) -> dict:
+def analyse(robot: Robot, box: Box | None = None, progress=None, ray: str | None = None) -> dict:
+    """The whole study; its IK batches as Ray tasks when `ray` is given."""
     box = box or Box()
     xs, ys, zs = box.axes()
-    reach = reachability(robot, box, progress)
+    reach = reachability(robot, box, progress, ray=ray)
     both = reach["right"] & reach["left"] if {"right", "left"} <= set(reach) else next(iter(reach.values()))
     ranking = column_ranking(both, xs, ys)
     grasps, database_size = slider_grasp_sample(robot)
     cube = _sphere_grid(box)
-    M, G = slider_manipulability(robot, cube, grasps, progress=progress)
+    M, G = slider_manipulability(robot, cube, grasps, progress=progress, ray=ray)
     at_reference = int(np.argmin(np.linalg.norm(cube - np.asarray(REFERENCE), axis=1)))
     M_p, G_p = float(M[at_reference]), int(G[at_reference])
     # The slice through the reference point over the box, for the heat maps.
     slice_points = np.stack(np.meshgrid(xs, ys, [REFERENCE[2]], indexing="ij"), axis=-1).reshape(-1, 3)
-    M_slice, G_slice = slider_manipulability(robot, slice_points, grasps, progress=progress)
+    M_slice, G_slice = slider_manipulability(robot, slice_points, grasps, progress=progress, ray=ray)
     best = ranking[0]
     return {
         "format": "tetherplan.workspace/1",

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from ..analysis.sweep import LOCAL
 from ..paper import table2
 from ..paper.reproduce import PLANNERS, QUICK_BENCHMARKS, reproduce
 
@@ -15,19 +16,26 @@ def run(args) -> int:
     if 1 in args.tables:
         count = (len(QUICK_BENCHMARKS) if args.quick else 6) * len(PLANNERS)
         with tqdm(total=count, desc="Table I", unit=" plan", disable=args.quiet or None, leave=False) as bar:
-            summary = reproduce(out, quick=args.quick, progress=bar.update)
+            summary = reproduce(out, quick=args.quick, progress=bar.update, ray=args.ray)
         print((out / "table1.md").read_text(), end="")
         ok &= all(r["check_ok"] is not False for r in summary["rows"])
         written += ["table1.json", "table1.md", "fig8.png"]
     if 2 in args.tables:
         count = table2.QUICK_TRIALS if args.quick else table2.TRIALS
         with tqdm(total=count, desc="Table II", unit=" trial", disable=args.quiet or None, leave=False) as bar:
-            summary = table2.reproduce_table2(out, quick=args.quick, progress=bar.update)
+            summary = table2.reproduce_table2(out, quick=args.quick, progress=bar.update, ray=args.ray)
         print((out / "table2.md").read_text(), end="")
         ok &= all(r.get("check_ok") is not False for r in summary["trials"])
         written += ["table2.json", "table2.md", "table2/"]
     print("-> " + ", ".join(str(out / name) for name in written))
     return 0 if ok else 1
+
+
+def add_ray_argument(parser, what: str) -> None:
+    parser.add_argument("--ray", nargs="?", const=LOCAL, default=None, metavar="ADDRESS",
+                        help=f"run {what} as Ray tasks: on a local Ray started for the run, or on the cluster at "
+                             "ADDRESS (e.g. ray://head:10001, or auto); needs the [cluster] extra. The numbers "
+                             "are those of a run without --ray")
 
 
 def add_parser(commands) -> None:
@@ -44,5 +52,6 @@ def add_parser(commands) -> None:
     bench.add_argument("--quick", action="store_true",
                        help="Table I on benchmark 4, Table II one trial replayed for its first 300 states (for the "
                             "tests)")
+    add_ray_argument(bench, "each plan of Table I and each trial of Table II")
     bench.add_argument("--quiet", action="store_true", help="no progress display")
     bench.set_defaults(run=run)

@@ -6,6 +6,7 @@ from tqdm import tqdm
 
 from ..analysis.workspace import Box, analyse, jobs, write_outputs
 from ..model.robot import Robot
+from .bench import add_ray_argument
 
 
 def run(args) -> int:
@@ -13,7 +14,7 @@ def run(args) -> int:
     box = Box(step=0.1 if args.quick else 0.05)
     with tqdm(total=jobs(robot, box), desc="workspace", unit=" batch", disable=args.quiet or None,
               leave=False) as bar:
-        analysis = analyse(robot, box, progress=bar.update)
+        analysis = analyse(robot, box, progress=bar.update, ray=args.ray)
     out = write_outputs(analysis, args.out)
     print(f"{robot.name}: {analysis['omega_cells']} cells reached by both arms (grid {box.step} m); best (x, y) "
           f"{tuple(analysis['best_xy'])} with {analysis['best_count']} z cells")
@@ -34,5 +35,6 @@ def add_parser(commands) -> None:
     workspace.add_argument("--robot", default="nextage", help="built-in robot name or robot description YAML")
     workspace.add_argument("--out", default="out/workspace", help="output folder (default: out/workspace)")
     workspace.add_argument("--quick", action="store_true", help="a 0.1 m grid (a quick look, and the tests)")
+    add_ray_argument(workspace, "the IK batches")
     workspace.add_argument("--quiet", action="store_true", help="no progress display")
     workspace.set_defaults(run=run)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.sweep import run_trials
 from ..planners.registry import plan_task
 from ..verify.check import check_result
 from . import PAPER_TABLE_I, task_path
@@ -21,25 +22,30 @@ LABELS = {"omms+cmms": "O+C", "omms": "O", "handover": "H"}
 QUICK_BENCHMARKS = (4,)
 
 
-def table1(benchmarks=range(1, 7), progress=None) -> tuple[list[dict], dict]:
-    """Rows (bench, planner, max/mean A_cc, success, planning time, check) and the A_cc curves."""
-    rows, curves = [], {}
-    for number in benchmarks:
-        for planner in PLANNERS:
-            started = time.perf_counter()
-            result = plan_task(task_path(number), planner, quiet=True)
-            seconds = time.perf_counter() - started
-            s = result["summary"]
-            report = check_result(result) if s["success"] else None
-            paper = PAPER_TABLE_I[planner][number - 1]
-            rows.append({"bench": number, "planner": planner, "success": s["success"],
-                         "failure_reason": s["failure_reason"], "max_acc_deg": s["max_acc_deg"],
-                         "mean_acc_deg": s["mean_acc_deg"], "planning_time": round(seconds, 3),
-                         "check_ok": None if report is None else report.ok,
-                         "paper_max_acc_deg": paper[0], "paper_mean_acc_deg": paper[1]})
-            curves[(number, planner)] = np.degrees([st["acc"] for st in result["states"]])
-            if progress:
-                progress(1)
+def table1_trial(number: int, planner: str) -> tuple[dict, list[float]]:
+    """One cell of Table I: the row (bench, planner, max/mean A_cc, success,
+    planning time, check) and the A_cc curve (degrees)."""
+    started = time.perf_counter()
+    result = plan_task(task_path(number), planner, quiet=True)
+    seconds = time.perf_counter() - started
+    s = result["summary"]
+    report = check_result(result) if s["success"] else None
+    paper = PAPER_TABLE_I[planner][number - 1]
+    row = {"bench": number, "planner": planner, "success": s["success"],
+           "failure_reason": s["failure_reason"], "max_acc_deg": s["max_acc_deg"],
+           "mean_acc_deg": s["mean_acc_deg"], "planning_time": round(seconds, 3),
+           "check_ok": None if report is None else report.ok,
+           "paper_max_acc_deg": paper[0], "paper_mean_acc_deg": paper[1]}
+    return row, np.degrees([st["acc"] for st in result["states"]]).tolist()
+
+
+def table1(benchmarks=range(1, 7), progress=None, ray: str | None = None) -> tuple[list[dict], dict]:
+    """Rows and A_cc curves of every (benchmark, planner), in that order;
+    as Ray tasks when `ray` is given (see analysis/sweep.py)."""
+    cells = [(number, planner) for number in benchmarks for planner in PLANNERS]
+    done = run_trials(table1_trial, cells, ray=ray, progress=progress)
+    rows = [row for row, _ in done]
+    curves = {cell: np.asarray(curve) for cell, (_, curve) in zip(cells, done)}
     return rows, curves
 
 
@@ -105,11 +111,11 @@ def figure8(curves, path) -> Path:
     return path
 
 
-def reproduce(out, quick: bool = False, progress=None) -> dict:
+def reproduce(out, quick: bool = False, progress=None, ray: str | None = None) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     benchmarks = QUICK_BENCHMARKS if quick else range(1, 7)
-    rows, curves = table1(benchmarks, progress)
+    rows, curves = table1(benchmarks, progress, ray=ray)
     reduction = reductions(rows)
     summary = {"format": "tetherplan.table1/1", "rows": rows, "reductions": reduction, "quick": quick}
     (out / "table1.json").write_text(json.dumps(summary, indent=1) + "\n")

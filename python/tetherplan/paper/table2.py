@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from ..analysis.sweep import run_trials
 from ..io.result import write_result
 from ..io.task import load_task
 from ..planners.cell import build_cell
@@ -239,16 +240,14 @@ def table2_markdown(summary, rows) -> str:
     return "\n".join(lines) + "\n"
 
 
-def reproduce_table2(out, quick: bool = False, progress=None) -> dict:
+def reproduce_table2(out, quick: bool = False, progress=None, ray: str | None = None) -> dict:
     out = Path(out)
     folder = out / "table2"
     folder.mkdir(parents=True, exist_ok=True)
     count = QUICK_TRIALS if quick else TRIALS
-    rows = []
-    for index, box in enumerate(sample_boxes(count), start=1):
-        rows += run_trial(index, box, folder, QUICK_REPLAY_STATES if quick else None)
-        if progress:
-            progress(1)
+    replay = QUICK_REPLAY_STATES if quick else None
+    trials = [(index, box, folder, replay) for index, box in enumerate(sample_boxes(count), start=1)]
+    rows = [row for trial in run_trials(run_trial, trials, ray=ray, progress=progress) for row in trial]
     summary = summarise(rows)
     table = {"format": "tetherplan.table2/1", "seed": SEED, "quick": quick, "goals": list(GOAL_NUMBERS),
              **summary, "paper": PAPER_TABLE_II, "trials": rows}
