@@ -17,15 +17,18 @@ CHROMIUM = next((p for p in (shutil.which("chromium"), shutil.which("chromium-br
 
 
 def screenshot(url: str, out: Path, *, size=(1280, 800), settle: float = 6.0, timeout: float = 90.0,
-               ready_js: str = "document.querySelector('canvas') !== null") -> bytes:
+               ready_js: str = "document.querySelector('canvas') !== null", offline: bool = False) -> bytes:
     """PNG bytes of `url` once `ready_js` holds and `settle` more seconds
-    have passed; also written to `out`."""
+    have passed; also written to `out`. `offline`: every network request
+    goes to a closed local port, so a page that needs the network fails."""
     profile = tempfile.mkdtemp(prefix="tp-chromium-")
     log = open(Path(profile) / "stderr.log", "w+")
     proc = subprocess.Popen(
         [CHROMIUM, "--headless=new", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
          "--no-first-run", "--disable-extensions", "--disable-dev-shm-usage", f"--user-data-dir={profile}",
-         f"--window-size={size[0]},{size[1]}", "--remote-debugging-port=0", "about:blank"],
+         f"--window-size={size[0]},{size[1]}", "--remote-debugging-port=0"]
+        + (["--proxy-server=http://127.0.0.1:9", "--proxy-bypass-list=<-loopback>"] if offline else [])
+        + ["about:blank"],
         stdout=subprocess.DEVNULL, stderr=log, text=True)
     try:
         port = _devtools_port(proc, Path(profile) / "stderr.log", timeout)

@@ -38,6 +38,19 @@ def test_quick_table1_and_fig8(tmp_path, capsys):
     assert (tmp_path / "fig8.png").read_bytes()[:4] == b"\x89PNG"
 
 
+def test_quick_table1_on_a_local_ray_gives_the_serial_numbers(tmp_path):
+    """The same plans as Ray tasks on a local Ray: every number of
+    table1.json but the planning times is the serial run's."""
+    pytest.importorskip("ray")
+    serial, on_ray = tmp_path / "serial", tmp_path / "ray"
+    assert main(["bench", "paper", "--quick", "--tables", "1", "--out", str(serial), "--quiet"]) == 0
+    assert main(["bench", "paper", "--quick", "--tables", "1", "--ray", "--out", str(on_ray), "--quiet"]) == 0
+    a, b = (json.loads((d / "table1.json").read_text()) for d in (serial, on_ray))
+    for row in a["rows"] + b["rows"]:
+        assert row.pop("planning_time") > 0
+    assert a == b
+
+
 def test_reductions_by_hand():
     rows = [{"bench": 1, "planner": "omms+cmms", "success": True, "max_acc_deg": 10.0},
             {"bench": 1, "planner": "omms", "success": True, "max_acc_deg": 40.0},

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from ..errors import TaskError
 from ..io.result import write_result
@@ -23,8 +24,9 @@ PLANNERS = ("omms+cmms", "omms", "handover")
 LABELS = {"omms+cmms": "O+C", "omms": "O", "handover": "H"}
 
 
-def run_demo(out, robot: str = "nextage", quick: bool = False, say=print) -> Path:
-    """`quick`: benchmark 4 and the first 150 states of its replay (for the tests)."""
+def run_demo(out, robot: str = "nextage", quick: bool = False, say=print, quiet: bool = False) -> Path:
+    """`quick`: benchmark 4 and the first 150 states of its replay (for the
+    tests). Progress bars on a terminal unless `quiet`."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if Robot.load(robot).name != "nextage":
@@ -32,7 +34,7 @@ def run_demo(out, robot: str = "nextage", quick: bool = False, say=print) -> Pat
     bench = 4 if quick else 1
     say(f"planning the paper's benchmark {bench} with {', '.join(LABELS[p] for p in PLANNERS)} ...")
     results, curves, lines = {}, {}, []
-    for planner in PLANNERS:
+    for planner in tqdm(PLANNERS, desc="demo: planning", unit=" planner", disable=quiet or None, leave=False):
         started = time.perf_counter()
         result = plan_task(task_path(bench), planner, quiet=True)
         seconds = time.perf_counter() - started
@@ -56,8 +58,11 @@ def run_demo(out, robot: str = "nextage", quick: bool = False, say=print) -> Pat
         if quick:
             oc = dict(oc, states=oc["states"][:150])
         say("replaying the O+C plan with a simulated cable ...")
-        report = simulate_result(oc, gif=out / f"bench{bench}-omms+cmms.gif",
-                                 report=out / f"bench{bench}-omms+cmms-sim.json")
+        with tqdm(total=len(oc["states"]), desc="demo: replay", unit=" state", disable=quiet or None,
+                  leave=False) as bar:
+            report = simulate_result(oc, gif=out / f"bench{bench}-omms+cmms.gif",
+                                     report=out / f"bench{bench}-omms+cmms-sim.json",
+                                     progress=lambda done, total: bar.update(done - bar.n))
         t = report["totals"]
         held = t.get("max_deviation_while_held_m")
         say(f"  {t['states_simulated']} of {t['states']} states replayed"
@@ -69,7 +74,7 @@ def run_demo(out, robot: str = "nextage", quick: bool = False, say=print) -> Pat
 
 
 def run(args) -> int:
-    run_demo(Path(args.out), robot=args.robot, quick=args.quick)
+    run_demo(Path(args.out), robot=args.robot, quick=args.quick, quiet=args.quiet)
     return 0
 
 
@@ -82,4 +87,5 @@ def add_parser(commands) -> None:
     demo.add_argument("--robot", default="nextage", help="robot (the paper's benchmarks are NEXTAGE's)")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
     demo.add_argument("--quick", action="store_true", help="benchmark 4 and a short replay (for the tests)")
+    demo.add_argument("--quiet", action="store_true", help="no progress display")
     demo.set_defaults(run=run)

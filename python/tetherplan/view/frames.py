@@ -19,7 +19,7 @@ from ..verify.bullet_world import TABLE
 ROBOT_COLOUR = (190, 195, 205)
 TOOL_COLOUR = (50, 115, 215)
 SLIDER_COLOUR = (240, 190, 25)
-TABLE_COLOUR = (190, 178, 150)
+TABLE_COLOUR = (160, 120, 80)
 OBSTACLE_COLOUR = (205, 115, 65)
 LOW_ACC, HIGH_ACC = np.array([40, 170, 70]), np.array([220, 40, 40])   # cable colour at A_cc 0 and at the threshold
 
