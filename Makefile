@@ -59,6 +59,7 @@ bench: .stamp-install
 	$(VPY) benchmarks/kinematics.py --out $(OUT)/bench
 	$(VPY) benchmarks/collision.py --out $(OUT)/bench
 	$(VPY) benchmarks/planners.py --out $(OUT)/bench
+	$(VPY) benchmarks/random_tasks.py --out $(OUT)/bench
 	$(VPY) benchmarks/sim.py --out $(OUT)/bench
 
 clean:
