@@ -263,7 +263,9 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
             record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
             scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
             return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts))
-    reason = (f"no slider motion keeps A_cc within {task.planner['threshold_deg']} deg and the cable clear for the "
-              f"first {min(len(candidates), MAX_OMMS_TRIES)} of {len(candidates)} common tool grasps: "
+    # Each attempt's own reason says what stopped it (an IK, a motion, a
+    # slider placement, A_cc); the summary line claims none of them.
+    reason = (f"no O+C plan (A_cc within {task.planner['threshold_deg']} deg, the cable clear) with the first "
+              f"{min(len(candidates), MAX_OMMS_TRIES)} of {len(candidates)} common tool grasps: "
               + " | ".join(failures[:6]))
     return Plan("omms+cmms", False, reason, [], [], clock.seconds, clock.counts)
