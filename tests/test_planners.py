@@ -248,3 +248,29 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     assert [a for _, a in calls][:2] == [0.12, 0.096]
     assert result["summary"]["counts"]["cmms_retries"] >= 1
     assert check_result(result).ok
+
+
+@pytest.mark.parametrize("planner", ["omms", "omms+cmms", "handover"])
+def test_a_spent_time_budget_is_a_reported_failure(tmp_path, planner):
+    """planner.time_budget bounds the whole plan: once spent, no further
+    work starts and the failure says so, with what was tried."""
+    text = SMALL.replace("seed: 3", "seed: 3\nplanner: {time_budget: 0.001}")
+    result = plan_task(task_file(tmp_path, text), planner)
+    s = result["summary"]
+    assert not s["success"] and not result["states"]
+    assert s["failure_reason"].startswith("the time budget of 0.001 s is spent; what was tried:")
+    assert check_result(result).ok
+
+
+def test_without_a_budget_the_clock_changes_nothing():
+    from tetherplan.errors import TimeBudgetSpent
+    from tetherplan.planners.types import StageClock
+
+    free = StageClock()
+    assert free.remaining() == float("inf") and free.limit(2.0) == 2.0
+    free.require("anything")
+    assert free.explain("why") == "why"
+    spent = StageClock(budget=0.0)
+    assert spent.limit(2.0) == pytest.approx(1e-3)
+    with pytest.raises(TimeBudgetSpent, match=r"the time budget of 0 s was spent before the next step"):
+        spent.require("the next step")

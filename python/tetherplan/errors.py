@@ -10,3 +10,7 @@ class TaskError(ValueError):
 
 class PlanningError(RuntimeError):
     """A plan could not be found; the message says which stage and why."""
+
+
+class TimeBudgetSpent(PlanningError):
+    """The task's planner.time_budget ran out before a plan was found."""

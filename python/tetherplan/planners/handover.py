@@ -263,4 +263,4 @@ def plan_handover(cell: WorkCell, task, clock: StageClock | None = None) -> Plan
     reason = "no sequence of holders and handovers reaches every goal in order"
     if failures:
         reason += f"; motions that could not be planned: {'; '.join(failures[:3])}"
-    return Plan("handover", False, reason, [], [], clock.seconds, clock.counts)
+    return Plan("handover", False, clock.explain(reason), [], [], clock.seconds, clock.counts)

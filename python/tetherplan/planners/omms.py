@@ -78,10 +78,12 @@ def common_grasps(cell: WorkCell, arm: str, poses: list[tuple[str, np.ndarray]],
 
 def plan_motion(cell, arm, start, goal, q_other, seed, task, clock, stage=None, tool_cable=None):
     """One arm motion; a failure names `stage` (e.g. "transfer to goal g2")."""
+    clock.require(stage or f"a motion of the {arm} arm")
     clock.count("rrt_queries")  # failed queries count too
     try:
         with clock.stage("rrt"):
-            path = cell.scene.plan_arm(arm, start, goal, q_other, seed=seed, time_limit=task.planner["time_limit"],
+            path = cell.scene.plan_arm(arm, start, goal, q_other, seed=seed,
+                                       time_limit=clock.limit(task.planner["time_limit"]),
                                        resolution=task.planner["resolution"], tool_cable=tool_cable)
     except PlanningError as exc:
         if stage is None:
@@ -177,4 +179,4 @@ def plan_omms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         return checked(cell, task, Plan("omms", True, None, states, grasps, clock.seconds, clock.counts))
     reason = (f"{len(candidates)} common grasps; the first {min(len(candidates), MAX_GRASPS_TRIED)} "
               f"could not be planned: " + "; ".join(failures))
-    return Plan("omms", False, reason, [], [], clock.seconds, clock.counts)
+    return Plan("omms", False, clock.explain(reason), [], [], clock.seconds, clock.counts)

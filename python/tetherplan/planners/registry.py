@@ -34,7 +34,7 @@ def plan_task(task_or_path, planner: str = "omms", quiet: bool = True) -> dict:
     try:
         on_stage("work cell and grasps")
         cell = build_cell(task)
-        clock = StageClock(on_stage)
+        clock = StageClock(on_stage, budget=task.planner.get("time_budget"))
         if planner not in PLANNERS:
             raise TaskError(f"planner: {planner!r} is not available (known: {', '.join(PLANNERS)})")
         plan = PLANNERS[planner](cell, task, clock)

@@ -9,6 +9,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import TimeBudgetSpent
+
 PHASES = ("approach", "grasp", "transfer", "handover", "release")
 
 
@@ -58,12 +60,37 @@ class Plan:
 
 class StageClock:
     """Accumulates wall time per named stage and simple counters; `on_stage`
-    (if given) is told each time a stage starts, for a progress display."""
+    (if given) is told each time a stage starts, for a progress display.
+    With a `budget` (seconds for the whole plan), `require` refuses to start
+    more work once it is spent and `limit` caps a query's own time limit by
+    what is left; without one both leave everything as it is."""
 
-    def __init__(self, on_stage=None):
+    def __init__(self, on_stage=None, budget: float | None = None):
         self.seconds: dict[str, float] = {}
         self.counts: dict[str, int] = {}
         self.on_stage = on_stage
+        self.budget = budget
+        self.started = time.perf_counter()
+
+    def remaining(self) -> float:
+        if self.budget is None:
+            return float("inf")
+        return self.budget - (time.perf_counter() - self.started)
+
+    def require(self, what: str) -> None:
+        """Raise TimeBudgetSpent if the budget is spent before `what`."""
+        if self.remaining() <= 0:
+            raise TimeBudgetSpent(f"the time budget of {self.budget:g} s was spent before {what}")
+
+    def explain(self, reason: str) -> str:
+        """A failure's reason, led by the spent budget when that ended it."""
+        if self.remaining() <= 0:
+            return f"the time budget of {self.budget:g} s is spent; what was tried: {reason}"
+        return reason
+
+    def limit(self, seconds: float) -> float:
+        """`seconds`, or what is left of the budget if that is less."""
+        return min(float(seconds), max(self.remaining(), 1e-3))
 
     @contextmanager
     def stage(self, name: str):

@@ -21,7 +21,7 @@ from ...cable import acc as acc_metric
 from ...grasps.database import grasp_database
 from ...world.scene import TABLE_TOP
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
-from ..types import GraspUse, PlanState
+from ..types import GraspUse, PlanState, StageClock
 
 TURNS = 16           # slider orientations about the cable tried per state
 Verdict = _core.Verdict
@@ -159,7 +159,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
 
 
 def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
-                       samples: int = 5, grasps: int = 64, **options) -> list[tuple[int, int]]:
+                       samples: int = 5, grasps: int = 64, clock: StageClock | None = None,
+                       **options) -> list[tuple[int, int]]:
     """(kept count, slider grasp) over an even subsample of the slider's
     grasps, judged at `samples` evenly spaced states, best first: a cheap
     first cut before running the candidates over the whole path."""
@@ -168,6 +169,8 @@ def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse,
     probe = [states[i] for i in np.unique(np.linspace(0, len(states) - 1, samples).astype(int))]
     ranked = []
     for g in tried:
+        if clock is not None:
+            clock.require("ranking the slider grasps")
         c = slider_candidates(cell, probe, grasp, slider_arm, slider_grasp=int(g), **options)
         ranked.append((int(c.kept.sum()), int(g)))
     ranked.sort(key=lambda item: (-item[0], item[1]))

@@ -130,11 +130,12 @@ def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend
     onto the states and re-validated."""
     start = max(prev_index, 0)
     gap = np.concatenate([[start], indices])
+    c.clock.require(f"a slider motion over states {indices[0]}-{indices[-1]}")
     try:
         with c.clock.stage("rrt"):
             index, cable_q, checks = timed_bridge(c.cell, c.arm, prev_q, q_to, c.tool_q_all[gap], c.tool_poses[gap],
                                                c.slider_in_tcp, max_bend, c.resolution,
-                                               c.task.planner["time_limit"], seed)
+                                               c.clock.limit(c.task.planner["time_limit"]), seed)
         c.clock.count("collision_checks", checks)
     except PlanningError as exc:
         reason = str(exc)

@@ -155,7 +155,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
     lifts = FIXED_END_LIFTS if cell.cable_mode == "fixed" else ()
     with clock.stage("slider_grasp_ranking"):
         ranked = rank_slider_grasps(cell, held, grasp, slider_arm, alpha_s=alpha_s, threshold=threshold,
-                                    clearance=clearance, relaxed=True, lifts=lifts)
+                                    clearance=clearance, relaxed=True, lifts=lifts, clock=clock)
     scene.move_object(SLIDER_OBJECT, rest)
     failures = []
     for kept, g in ranked[:SLIDER_GRASPS_TRIED]:
@@ -165,6 +165,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
             to_pre, in_, q_rest, q_pre = _slider_pick(cell, task, slider_arm, database.tcp_in_object[g], rest,
                                                       clock, derive_seed(seed, 10 + g))
             slider_in_tcp = np.linalg.inv(robot.fk(slider_arm, q_rest)) @ rest
+            clock.require(f"the slider candidates of slider grasp {g}")
             with clock.stage("cmms_candidates"):
                 candidates = slider_candidates(cell, held, grasp, slider_arm, slider_grasp=g, alpha_s=alpha_s,
                                                threshold=threshold, clearance=clearance, relaxed=True,
@@ -268,4 +269,4 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     reason = (f"no O+C plan (A_cc within {task.planner['threshold_deg']} deg, the cable clear) with the first "
               f"{min(len(candidates), MAX_OMMS_TRIES)} of {len(candidates)} common tool grasps: "
               + " | ".join(failures[:6]))
-    return Plan("omms+cmms", False, reason, [], [], clock.seconds, clock.counts)
+    return Plan("omms+cmms", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
