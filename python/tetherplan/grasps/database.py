@@ -20,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import os
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -51,11 +52,14 @@ class GraspSet:
     def __len__(self):
         return len(self.widths)
 
-    @property
+    @cached_property
     def object_in_tcp(self) -> np.ndarray:
         """(N, 4, 4) the object frame in the TCP frame (a result file's
-        `tool_in_tcp`)."""
-        return np.linalg.inv(self.tcp_in_object)
+        `tool_in_tcp`); inverted once, read-only (the planners read it per
+        grasp and pose: 2,400 inversions a read)."""
+        inverse = np.linalg.inv(self.tcp_in_object)
+        inverse.flags.writeable = False
+        return inverse
 
     def summary(self) -> dict:
         if len(self) == 0:
