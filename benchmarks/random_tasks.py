@@ -10,38 +10,33 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from pathlib import Path
 
 import numpy as np
 
-from tetherplan.analysis.random_tasks import random_tasks
-from tetherplan.planners.registry import plan_task
-from tetherplan.verify.check import check_result
+from tqdm import tqdm
+
+from tetherplan.analysis.random_tasks import plan_and_check, random_tasks
+from tetherplan.analysis.sweep import LOCAL, run_trials
 
 LABELS = {"omms": "O", "omms+cmms": "O+C", "handover": "H"}
 
 
-def run(count: int, seed: int, planners: list[str]) -> list[dict]:
+def run(count: int, seed: int, planners: list[str], ray: str | None = None) -> list[dict]:
+    """Every (task, planner) of the seed, serially or as Ray tasks (`ray`:
+    "local" or a cluster's address); rows in that order either way."""
+    tasks = random_tasks(count, seed=seed)
+    cells = [(task, common, planner) for task, common in tasks for planner in planners]
+    with tqdm(total=len(cells), desc=f"seed {seed}", unit=" plan", leave=False) as bar:
+        done = run_trials(plan_and_check, [(t.to_dict(), t.name, p) for t, _, p in cells], ray=ray,
+                          progress=bar.update)
     rows = []
-    for task, common in random_tasks(count, seed=seed):
-        for planner in planners:
-            started = time.perf_counter()
-            result = plan_task(task, planner)
-            seconds = time.perf_counter() - started
-            s = result["summary"]
-            report = check_result(result) if s["success"] else None
-            rows.append({"task": task.name, "seed": seed, "common_grasps": common, "planner": planner,
-                         "success": s["success"], "failure_reason": s["failure_reason"],
-                         "max_acc_deg": s["max_acc_deg"], "mean_acc_deg": s["mean_acc_deg"],
-                         "max_acc_deg_before_release": s.get("max_acc_deg_before_release"),
-                         "states": s["states"], "seconds": round(seconds, 3),
-                         "check_ok": None if report is None else report.ok,
-                         "check_problems": None if report is None else report.problems[:5]})
-            print(f"{task.name:<14}{LABELS[planner]:<5}{'yes' if s['success'] else 'no':<5}"
-                  f"{_fmt(s['max_acc_deg'])}{_fmt(s['mean_acc_deg'])}{seconds:>9.1f}"
-                  f"{'' if report is None else ('  ok' if report.ok else '  CHECK FAILS')}"
-                  f"{'' if s['success'] else '  ' + str(s['failure_reason'])[:150]}", flush=True)
+    for (task, common, planner), r in zip(cells, done):
+        rows.append({"task": task.name, "seed": seed, "common_grasps": common, "planner": planner, **r})
+        print(f"{task.name:<14}{LABELS[planner]:<5}{'yes' if r['success'] else 'no':<5}"
+              f"{_fmt(r['max_acc_deg'])}{_fmt(r['mean_acc_deg'])}{r['seconds']:>9.1f}"
+              f"{'' if r['check_ok'] is None else ('  ok' if r['check_ok'] else '  CHECK FAILS')}"
+              f"{'' if r['success'] else '  ' + str(r['failure_reason'])[:150]}", flush=True)
     return rows
 
 
@@ -93,13 +88,15 @@ def main(argv=None):
     parser.add_argument("--planners", nargs="+", default=["omms", "omms+cmms", "handover"],
                         choices=list(LABELS))
     parser.add_argument("--out", default="out/bench")
+    parser.add_argument("--ray", nargs="?", const=LOCAL, default=None, metavar="ADDRESS",
+                        help="plan as Ray tasks: on a local Ray, or on the cluster at ADDRESS (the [cluster] extra)")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     report = {"format": "tetherplan.random_tasks/1", "count": args.count, "seeds": args.seeds, "by_seed": {}}
     text = []
     for seed in args.seeds:
-        rows = run(args.count, seed, args.planners)
+        rows = run(args.count, seed, args.planners, ray=args.ray)
         summ = summary(rows, args.planners)
         report["by_seed"][str(seed)] = {"summary": summ, "rows": rows}
         text.append(f"### seed {seed}, {args.count} tasks\n\n" + markdown(summ, args.planners))

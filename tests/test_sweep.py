@@ -37,3 +37,13 @@ def test_workspace_batches_are_the_same_on_threads_and_by_description(nextage):
     by_path = workspace.reach_job(str(nextage.description.path), "right", next(iter(workspace.HAND_ORIENTATIONS)),
                                   points)
     assert by_robot.tolist() == by_path.tolist() and not by_robot[2]
+
+
+def test_a_random_task_reaches_a_ray_worker_unchanged():
+    """benchmarks/random_tasks.py --ray sends each task as its dict: the
+    worker's task is the drawn one."""
+    from tetherplan.analysis.random_tasks import random_tasks
+    from tetherplan.io.task import task_from_dict
+
+    (task, _), = random_tasks(1, seed=0)
+    assert task_from_dict(json.loads(json.dumps(task.to_dict())), name=task.name) == task

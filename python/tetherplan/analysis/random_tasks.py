@@ -8,6 +8,7 @@ task, not a test of the cable planning)."""
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +19,9 @@ from ..geometry.transforms import pose_to_dict
 from ..io.task import BALANCER_ANCHOR, Task, task_from_dict
 from ..planners.cell import build_cell
 from ..planners.omms import common_grasps
+from ..planners.registry import plan_task
 from ..planners.types import StageClock
+from ..verify.check import check_result
 from ..world.scene import TABLE_TOP
 
 
@@ -93,3 +96,20 @@ def random_tasks(count: int, seed: int = 0, space: RandomTaskSpace = RandomTaskS
         if len(tasks) == count:
             return tasks
     raise ValueError(f"random tasks: only {len(tasks)} of {count} tasks kept after {max_draws} draws")
+
+
+def plan_and_check(task_data: dict, name: str, planner: str) -> dict:
+    """One trial of a random-task sweep (a Ray task: plain data in and
+    out): the task planned and, if planned, checked; the summary's numbers,
+    the planning time and the checker's verdict."""
+    task = task_from_dict(task_data, name=name)
+    started = time.perf_counter()
+    result = plan_task(task, planner)
+    seconds = time.perf_counter() - started
+    s = result["summary"]
+    report = check_result(result) if s["success"] else None
+    return {"success": s["success"], "failure_reason": s["failure_reason"], "max_acc_deg": s["max_acc_deg"],
+            "mean_acc_deg": s["mean_acc_deg"], "max_acc_deg_before_release": s.get("max_acc_deg_before_release"),
+            "states": s["states"], "seconds": round(seconds, 3),
+            "check_ok": None if report is None else report.ok,
+            "check_problems": None if report is None else report.problems[:5]}
