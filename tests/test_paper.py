@@ -23,8 +23,18 @@ def test_the_six_tasks_ship_with_the_package():
     assert sorted(p.name for p in TASKS.glob("bench*.yaml")) == [f"bench{i}.yaml" for i in range(1, 7)]
 
 
-def test_quick_table1_and_fig8(tmp_path, capsys):
-    assert main(["bench", "paper", "--quick", "--tables", "1", "--out", str(tmp_path), "--quiet"]) == 0
+@pytest.fixture(scope="module")
+def quick_table1(tmp_path_factory):
+    """`bench paper --quick --tables 1`'s folder, run once for the tests here."""
+    out = tmp_path_factory.mktemp("table1")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("TETHERPLAN_CACHE", str(tmp_path_factory.getbasetemp() / "cache"))
+        assert main(["bench", "paper", "--quick", "--tables", "1", "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+def test_quick_table1_and_fig8(quick_table1):
+    tmp_path = quick_table1
     data = json.loads((tmp_path / "table1.json").read_text())
     rows = data["rows"]
     assert {(r["bench"], r["planner"]) for r in rows} == {(4, "omms+cmms"), (4, "omms"), (4, "handover")}
@@ -38,12 +48,11 @@ def test_quick_table1_and_fig8(tmp_path, capsys):
     assert (tmp_path / "fig8.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_quick_table1_on_a_local_ray_gives_the_serial_numbers(tmp_path):
+def test_quick_table1_on_a_local_ray_gives_the_serial_numbers(quick_table1, tmp_path):
     """The same plans as Ray tasks on a local Ray: every number of
     table1.json but the planning times is the serial run's."""
     pytest.importorskip("ray")
-    serial, on_ray = tmp_path / "serial", tmp_path / "ray"
-    assert main(["bench", "paper", "--quick", "--tables", "1", "--out", str(serial), "--quiet"]) == 0
+    serial, on_ray = quick_table1, tmp_path / "ray"
     assert main(["bench", "paper", "--quick", "--tables", "1", "--ray", "--out", str(on_ray), "--quiet"]) == 0
     a, b = (json.loads((d / "table1.json").read_text()) for d in (serial, on_ray))
     for row in a["rows"] + b["rows"]:

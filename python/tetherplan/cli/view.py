@@ -6,16 +6,13 @@ from pathlib import Path
 
 from ..errors import TaskError
 from ..io.result import read_result
+from ..view import viewer
 from ..view.frames import view_data
 
 
 def run(args) -> int:
     result = read_result(args.result)
     data = view_data(result, source=str(args.result))
-    try:
-        from ..view import viewer
-    except ImportError as exc:
-        raise TaskError(f"view needs viser: pip install 'tetherplan[view]' ({exc})") from exc
     try:
         if args.html:
             Path(args.html).parent.mkdir(parents=True, exist_ok=True)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TaskError
-from ..geometry.transforms import matrix_to_quaternion, quaternion_to_matrix
+from ..geometry.transforms import quaternion_to_matrix
 from ..io.result import arm_fields
 from ..model.robot import Robot
 from ..verify.bullet_world import TABLE
@@ -87,7 +87,8 @@ def _link_parts(robot: Robot) -> dict[str, list[Part]]:
 def _goal_pose(goal: dict) -> np.ndarray:
     pose = np.eye(4)
     pose[:3, 3] = goal["position"]
-    pose[:3, :3] = (quaternion_to_matrix(goal["quaternion"]) if "quaternion" in goal
+    pose[:3, :3] = (quaternion_to_matrix(np.asarray(goal["quaternion"], float) / np.linalg.norm(goal["quaternion"]))
+                    if "quaternion" in goal
                     else np.asarray(goal["rotation"], float))
     return pose
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import socket
 import time
 
 import numpy as np
@@ -176,8 +177,6 @@ def save_page(data: ViewData, path, port: int = 0) -> list[int]:
 
 
 def _free_port() -> int:
-    import socket
-
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
