@@ -88,33 +88,17 @@ def _synced_states(cell: WorkCell, m: CmmsMotion) -> list[PlanState]:
             for i in range(len(synced.source))]
 
 
-def _carry_states(cell: WorkCell, m: CmmsMotion, final_pose) -> list[PlanState]:
-    """The cable arm carrying the slider onto the straightened cable, the
-    tool arm still at the last goal."""
-    robot, r = cell.robot, m.release
-    poses = robot.fk_batch(m.slider_arm, r.carry) @ m.slider_in_tcp
-    tails = np.repeat(cell.tail_world(final_pose)[None], len(poses), axis=0)
-    cables = cell.cables_through(tails, poses[:, :3, 3])
-    return [PlanState(arms_at(robot, m.slider_arm, q.copy(), r.q_tool.copy()), final_pose, m.tool_arm, 0,
-                      pose[:3, 3], cable, "release", slider_pose=pose, slider_arm=m.slider_arm)
-            for q, pose, cable in zip(r.carry, poses, cables)]
-
-
 def _release_states(cell: WorkCell, task, m: CmmsMotion, final_pose, held_pose) -> list[PlanState]:
     """The hand opens and backs off, the slider staying where it was held;
     then the cable straightens (the slider clamps it and slides onto
-    T -> anchor), and the hand goes home. A release that carries the slider
-    there first lets go where nothing slides."""
+    T -> anchor), and the hand goes home."""
     robot, scene = cell.robot, cell.scene
     r = m.release
     released = released_slider_pose(cell, final_pose, held_pose)
-    states, q_open = [], r.q_held
-    if r.carry is not None:
-        states, q_open, held_pose = _carry_states(cell, m, final_pose), r.carry[-1], released
     scene.attach(TOOL_OBJECT, m.tool_arm, m.grasp.tool_in_tcp)
     try:
         scene.move_object(SLIDER_OBJECT, held_pose)
-        back = plan_motion(cell, m.slider_arm, q_open, r.q_back, r.q_tool, derive_seed(task.seed, 900), task,
+        back = plan_motion(cell, m.slider_arm, r.q_held, r.q_back, r.q_tool, derive_seed(task.seed, 900), task,
                            StageClock())
         scene.move_object(SLIDER_OBJECT, released)
         home = plan_motion(cell, m.slider_arm, r.q_back, robot.home(m.slider_arm), r.q_tool,
@@ -124,12 +108,11 @@ def _release_states(cell: WorkCell, task, m: CmmsMotion, final_pose, held_pose) 
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
         scene.move_object(SLIDER_OBJECT, m.slider_rest)
     held = dict(holder=m.tool_arm, grasp_id=0)
-    states += states_for_arm_path(cell, m.slider_arm, back[1:], r.q_tool, final_pose, "release",
-                                  slider=held_pose[:3, 3], slider_pose=held_pose, **held)
-    if r.carry is None:
-        for pose in straightening(cell, final_pose, held_pose):
-            states += states_for_arm_path(cell, m.slider_arm, [r.q_back], r.q_tool, final_pose, "release",
-                                          slider=pose[:3, 3], slider_pose=pose, **held)
+    states = states_for_arm_path(cell, m.slider_arm, back[1:], r.q_tool, final_pose, "release",
+                                 slider=held_pose[:3, 3], slider_pose=held_pose, **held)
+    for pose in straightening(cell, final_pose, held_pose):
+        states += states_for_arm_path(cell, m.slider_arm, [r.q_back], r.q_tool, final_pose, "release",
+                                      slider=pose[:3, 3], slider_pose=pose, **held)
     states += states_for_arm_path(cell, m.slider_arm, home[1:], r.q_tool, final_pose, "release",
                                   slider_pose=released, **held)
     return states
