@@ -24,6 +24,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TaskError
+from ..geometry.bounds import (
+    MAX_OBSTACLES,
+    MAX_SIZE,
+    MAX_TASK_BYTES,
+    coordinate_problem,
+    size_problem,
+)
 from ..geometry.transforms import (
     nearest_rotation,
     pose_to_dict,
@@ -84,10 +91,28 @@ def _finite(src, parts, values):
     return arr
 
 
+def _coordinates(src, parts, values):
+    """Finite numbers within the work cell's scale (geometry/bounds.py)."""
+    arr = _finite(src, parts, values)
+    problem = coordinate_problem(arr)
+    if problem:
+        src.fail(parts, f"{problem} ({short_repr(values)})")
+    return arr
+
+
+def _size(src, parts, values, what="size"):
+    """Finite sizes (lengths, radii) within the work cell's scale."""
+    arr = _finite(src, parts, values)
+    problem = size_problem(arr, what)
+    if problem:
+        src.fail(parts, f"{problem} ({short_repr(values)})")
+    return arr
+
+
 def _pose(src: Source, parts, d: dict) -> np.ndarray:
     parts = tuple(parts)
     pose = np.eye(4)
-    pose[:3, 3] = _finite(src, parts + ("position",), d["position"])
+    pose[:3, 3] = _coordinates(src, parts + ("position",), d["position"])
     if "quaternion" in d:
         q = _finite(src, parts + ("quaternion",), d["quaternion"])
         n = np.linalg.norm(q)
@@ -327,19 +352,29 @@ def load_goal_catalogue(path) -> list[tuple[str, np.ndarray]]:
 # Loading
 
 
-def load_task(path) -> Task:
-    """Read, validate and resolve a task file. Raises TaskError."""
+def load_task(path, allow_large: bool = False) -> Task:
+    """Read, validate and resolve a task file. Raises TaskError. Files over
+    MAX_TASK_BYTES or with more than MAX_OBSTACLES obstacles are refused
+    before they are parsed or validated unless ``allow_large``."""
     display = str(path)
     p = Path(path)
+    if not allow_large:
+        try:
+            size = p.stat().st_size
+        except OSError:
+            size = 0  # _read_source names the problem
+        if size > MAX_TASK_BYTES:
+            raise TaskError(f"{display}: the file is {size:,} bytes, over the limit of {MAX_TASK_BYTES:,} bytes "
+                            f"for a task file (pass --allow-large, or allow_large=True, to read it anyway)")
     src = _read_source(p, display)
-    return _build(src, default_name=p.stem, source=str(p.resolve()))
+    return _build(src, default_name=p.stem, source=str(p.resolve()), allow_large=allow_large)
 
 
-def task_from_dict(data: dict, name: str = "task", base_dir=".") -> Task:
+def task_from_dict(data: dict, name: str = "task", base_dir=".", allow_large: bool = False) -> Task:
     """A task from an already parsed mapping (e.g. a result file's echo);
     relative paths are taken relative to ``base_dir``."""
     src = DictSource(f"<{name}>", Path(base_dir).resolve(), data)
-    return _build(src, default_name=name, source=None)
+    return _build(src, default_name=name, source=None, allow_large=allow_large)
 
 
 def _read_cable(src: Source, data: dict) -> Cable:
@@ -347,9 +382,9 @@ def _read_cable(src: Source, data: dict) -> Cable:
     c = data.get("cable", {})
     mode = c.get("mode", "balancer")
     anchor_default = BALANCER_ANCHOR if mode == "balancer" else FIXED_ANCHOR
-    anchor = _finite(src, ("cable", "anchor"), c.get("anchor", anchor_default))
-    length = float(_finite(src, ("cable", "length"), c.get("length", CABLE_DEFAULTS["length"])))
-    radius = float(_finite(src, ("cable", "radius"), c.get("radius", CABLE_DEFAULTS["radius"])))
+    anchor = _coordinates(src, ("cable", "anchor"), c.get("anchor", anchor_default))
+    length = float(_size(src, ("cable", "length"), c.get("length", CABLE_DEFAULTS["length"]), "length"))
+    radius = float(_size(src, ("cable", "radius"), c.get("radius", CABLE_DEFAULTS["radius"]), "radius"))
     return Cable(mode, anchor, length, radius, c.get("slack_model", CABLE_DEFAULTS["slack_model"]))
 
 
@@ -407,14 +442,14 @@ def _read_obstacles(src: Source, data: dict) -> list[dict]:
         names.add(name)
         kind = o.get("type", "box")
         entry = {"name": name, "type": kind,
-                 "center": [float(v) for v in _finite(src, parts + ("center",), o["center"])]}
+                 "center": [float(v) for v in _coordinates(src, parts + ("center",), o["center"])]}
         if kind == "box":
-            entry["size"] = [float(v) for v in _finite(src, parts + ("size",), o["size"])]
+            entry["size"] = [float(v) for v in _size(src, parts + ("size",), o["size"])]
         if kind == "cylinder":
-            entry["radius"] = float(_finite(src, parts + ("radius",), o["radius"]))
-            entry["length"] = float(_finite(src, parts + ("length",), o["length"]))
+            entry["radius"] = float(_size(src, parts + ("radius",), o["radius"], "radius"))
+            entry["length"] = float(_size(src, parts + ("length",), o["length"], "length"))
         if kind == "sphere":
-            entry["radius"] = float(_finite(src, parts + ("radius",), o["radius"]))
+            entry["radius"] = float(_size(src, parts + ("radius",), o["radius"], "radius"))
         else:
             entry["yaw"] = float(_finite(src, parts + ("yaw",), o.get("yaw", 0.0)))
         obstacles.append(entry)
@@ -427,12 +462,25 @@ def _read_planner(src: Source, data: dict) -> dict:
     for k, v in data.get("planner", {}).items():
         if isinstance(v, (int, float)) and not isinstance(v, bool):
             _finite(src, ("planner", k), v)
+            if k in _PLANNER_LENGTHS:
+                _size(src, ("planner", k), v, "length")
+            if k in _PLANNER_RANGES:
+                lo, hi, unit = _PLANNER_RANGES[k]
+                if not lo <= v <= hi:
+                    src.fail(("planner", k), f"expected a value in [{lo:g}, {hi:g}] {unit}, got {v!r}")
             v = float(v)
         planner[k] = v
     return planner
 
 
-def _build(src: Source, default_name: str, source: str | None) -> Task:
+# Planner options that are lengths in the work cell (bounded as sizes), and
+# the others' ranges: a resolution far below a milliradian makes the
+# discretised paths millions of states long.
+_PLANNER_LENGTHS = ("alpha_s", "approach_distance")
+_PLANNER_RANGES = {"resolution": (1e-3, 0.5, "rad"), "slider_clearance": (0.0, MAX_SIZE, "m")}
+
+
+def _build(src: Source, default_name: str, source: str | None, allow_large: bool = False) -> Task:
     data = src.data
     if data is None:
         src.fail((), f"the file is empty; a task needs at least format: {FORMAT} and goals")
@@ -443,6 +491,10 @@ def _build(src: Source, default_name: str, source: str | None) -> Task:
     if data["format"] != FORMAT:
         src.fail(("format",), f"expected {FORMAT!r}, got {short_repr(data['format'])}; this version of tetherplan "
                               f"reads {FORMAT} task files")
+    obstacles_given = data.get("obstacles")
+    if not allow_large and isinstance(obstacles_given, list) and len(obstacles_given) > MAX_OBSTACLES:
+        src.fail(("obstacles",), f"{len(obstacles_given):,} obstacles, over the limit of {MAX_OBSTACLES:,} "
+                                 f"for a task (pass --allow-large, or allow_large=True, to plan it anyway)")
     validate_schema(data, src)
 
     robot = _resolve_robot(src, data.get("robot", "nextage"))
@@ -457,8 +509,8 @@ def _build(src: Source, default_name: str, source: str | None) -> Task:
     cable = _read_cable(src, data)
     mode, anchor = cable.mode, cable.anchor
 
-    slider_rest = float(_finite(src, ("slider_rest",), data.get("slider_rest", SLIDER_REST)))
-    rest_height = float(_finite(src, ("rest_height",), data.get("rest_height", REST_HEIGHT)))
+    slider_rest = float(_size(src, ("slider_rest",), data.get("slider_rest", SLIDER_REST), "length"))
+    rest_height = float(_coordinates(src, ("rest_height",), data.get("rest_height", REST_HEIGHT)))
 
     # Initial pose
     if "initial_tool_pose" in data:

@@ -18,6 +18,7 @@ import numpy as np
 import yaml
 
 from ..errors import TaskError
+from ..geometry.bounds import coordinate_problem, size_problem
 from ..geometry.mesh import load_mesh
 from ..model.description import MODELS_DIR
 
@@ -107,13 +108,33 @@ def _positive(path, value, key):
     return float(value)
 
 
+def _point(path, value, key):
+    """3 numbers within the work cell's scale (geometry/bounds.py)."""
+    v = _numbers(path, value, key, 3)
+    problem = coordinate_problem(v)
+    if problem:
+        _fail(path, key, problem)
+    return v
+
+
+def _length(path, value, key, what="size"):
+    v = _positive(path, value, key)
+    problem = size_problem(v, what)
+    if problem:
+        _fail(path, key, problem)
+    return v
+
+
 def _parse_shapes(path: Path, doc: dict):
     shapes, offsets = [], []
     if "mesh" in doc:
         mesh_path = path.parent / str(doc["mesh"])
         scale = doc.get("scale", 1.0)
         scale = [scale] * 3 if isinstance(scale, (int, float)) else scale
-        vertices, faces = load_mesh(mesh_path, _numbers(path, scale, "scale", 3))
+        scale = _numbers(path, scale, "scale", 3)
+        if np.any(scale <= 0):
+            _fail(path, "scale", f"expected positive scale factors, got {scale.tolist()}")
+        vertices, faces = load_mesh(mesh_path, scale)
         shapes.append({"kind": "mesh", "vertices": vertices, "triangles": faces})
         offsets.append(np.eye(4))
     raw = doc.get("shapes", [])
@@ -124,21 +145,25 @@ def _parse_shapes(path: Path, doc: dict):
         if not isinstance(s, dict) or "kind" not in s:
             _fail(path, key, f"expected a mapping with a 'kind', got {s!r}")
         offset = np.eye(4)
-        offset[:3, 3] = _numbers(path, s.get("center", [0, 0, 0]), f"{key}.center", 3)
+        offset[:3, 3] = _point(path, s.get("center", [0, 0, 0]), f"{key}.center")
         kind = s["kind"]
         if kind == "cylinder":
             axis = s.get("axis", "z")
             if axis not in _AXIS_TO_Z:
                 _fail(path, f"{key}.axis", f"expected x, y or z, got {axis!r}")
             offset[:3, :3] = _AXIS_TO_Z[axis]
-            dims = [_positive(path, s.get("radius"), f"{key}.radius"), _positive(path, s.get("length"), f"{key}.length"), 0.0]
+            dims = [_length(path, s.get("radius"), f"{key}.radius", "radius"),
+                    _length(path, s.get("length"), f"{key}.length", "length"), 0.0]
         elif kind == "box":
             size = _numbers(path, s.get("size"), f"{key}.size", 3)
             if np.any(size <= 0):
                 _fail(path, f"{key}.size", f"every side must be positive, got {size.tolist()}")
+            problem = size_problem(size)
+            if problem:
+                _fail(path, f"{key}.size", problem)
             dims = size.tolist()
         elif kind == "sphere":
-            dims = [_positive(path, s.get("radius"), f"{key}.radius"), 0.0, 0.0]
+            dims = [_length(path, s.get("radius"), f"{key}.radius", "radius"), 0.0, 0.0]
         else:
             _fail(path, f"{key}.kind", f"expected cylinder, box or sphere, got {kind!r}")
         shapes.append({"kind": kind, "dims": dims})
@@ -164,6 +189,8 @@ def _resolve(name_or_path) -> Path:
 def _read(path: Path) -> dict:
     try:
         doc = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TaskError(f"{path}: cannot read: {exc}") from None
     except yaml.YAMLError as exc:
         raise TaskError(f"{path}: not valid YAML: {exc}") from exc
     if not isinstance(doc, dict):
@@ -196,7 +223,7 @@ def load_tool(name_or_path="screwdriver") -> Tool:
     for key in ("tail", "tail_normal"):
         if key not in doc:
             _fail(path, key, "missing required key (a tool needs its cable connection)")
-    tail = _numbers(path, doc["tail"], "tail", 3)
+    tail = _point(path, doc["tail"], "tail")
     normal = _numbers(path, doc["tail_normal"], "tail_normal", 3)
     if np.linalg.norm(normal) < 1e-9:
         _fail(path, "tail_normal", "must not be zero")
