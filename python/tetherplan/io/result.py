@@ -6,6 +6,7 @@ Same task and seed give the same file apart from the timing fields
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -101,9 +102,17 @@ def result_dict(plan: Plan, task, cell) -> dict:
 
 
 def write_result(result: dict, path) -> Path:
+    """Write the file whole or not at all: into a temporary file beside it,
+    then renamed over it."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(result, indent=1, sort_keys=False) + "\n")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(json.dumps(result, indent=1, sort_keys=False) + "\n")
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
     return path
 
 
@@ -126,3 +135,239 @@ def without_timing(result: dict) -> dict:
     for key in TIMING_KEYS:
         out["summary"].pop(key, None)
     return out
+
+
+# ---------------------------------------------------------------------------
+# Validation of a result file before a checker or a replay uses it
+
+
+def _where(parts) -> str:
+    out = ""
+    for p in parts:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out
+
+
+class _Fields:
+    """Type and shape checks of one result file, each failure a TaskError
+    naming the file, the field's path and what was expected."""
+
+    def __init__(self, display: str):
+        self.display = display
+
+    def fail(self, parts, message):
+        raise TaskError(f"{self.display}: {_where(parts)}: {message}")
+
+    def get(self, d, parts, key, kind=dict, optional=False):
+        if not isinstance(d, dict) or key not in d:
+            if optional:
+                return None
+            self.fail(tuple(parts) + (key,), "missing")
+        value = d[key]
+        if value is None and optional:
+            return None
+        names = {dict: "a mapping", list: "a list", str: "a string", bool: "true or false"}
+        if kind is not None and (not isinstance(value, kind) or (kind is not bool and isinstance(value, bool))):
+            self.fail(tuple(parts) + (key,), f"expected {names.get(kind, kind.__name__)}, got {repr(value)[:60]}")
+        return value
+
+    def number(self, value, parts):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(parts, f"expected a number, got {repr(value)[:60]}")
+        return float(value)
+
+    def array(self, value, parts, shape):
+        """Numbers of the given shape (None in shape: any length >= 1)."""
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            self.fail(parts, f"expected numbers of shape {shape}, got {repr(value)[:60]}")
+        if arr.ndim != len(shape) or any(n is not None and n != m for n, m in zip(shape, arr.shape)) \
+                or any(m == 0 for m in arr.shape) or _has_bool(value):
+            self.fail(parts, f"expected numbers of shape {tuple('N' if n is None else n for n in shape)}, "
+                             f"got {repr(value)[:60]}")
+        return arr
+
+
+def _has_bool(value) -> bool:
+    if isinstance(value, bool):
+        return True
+    if isinstance(value, (list, tuple)):
+        return any(_has_bool(v) for v in value)
+    return False
+
+
+def _urdf_problem(path: str) -> str | None:
+    """None when `path` is a readable URDF (XML with a <robot> root)."""
+    import xml.etree.ElementTree as ET
+
+    p = Path(path)
+    if not p.is_file():
+        return f"URDF not found: {path}"
+    try:
+        root = ET.parse(p).getroot()
+    except ET.ParseError as exc:
+        return f"{path} is not a URDF (XML parse error: {exc})"
+    except (OSError, UnicodeDecodeError) as exc:
+        return f"cannot read {path}: {exc}"
+    if root.tag != "robot":
+        return f"{path} is not a URDF (the XML root is <{root.tag}>, expected <robot>)"
+    return None
+
+
+def _object_fields(f: _Fields, obj, parts):
+    shapes = f.get(obj, parts, "shapes", list)
+    offsets = f.get(obj, parts, "offsets", list)
+    if not shapes or len(offsets) != len(shapes):
+        f.fail(parts + ("offsets",), f"expected one 4x4 offset per shape ({len(shapes)} shapes)")
+    for i, s in enumerate(shapes):
+        sp = parts + ("shapes", i)
+        kind = f.get(s, sp[:-1] + (i,), "kind", str)
+        if kind in ("mesh", "convex"):
+            f.array(f.get(s, sp, "vertices", list), sp + ("vertices",), (None, 3))
+            tri = f.array(f.get(s, sp, "triangles", list), sp + ("triangles",), (None, 3))
+            if np.any(tri != np.round(tri)) or tri.min() < 0 or tri.max() >= len(s["vertices"]):
+                f.fail(sp + ("triangles",), "expected vertex indices")
+        elif kind in ("box", "cylinder", "sphere"):
+            f.array(f.get(s, sp, "dims", list), sp + ("dims",), (3,))
+        else:
+            f.fail(sp + ("kind",), f"expected box, cylinder, sphere, mesh or convex, got {kind!r}")
+        f.array(offsets[i], parts + ("offsets", i), (4, 4))
+
+
+def validate_result(data: dict, display: str = "<result>") -> None:
+    """Check every field `tetherplan check` and `tetherplan sim` read, before
+    they read it: types and shapes, the arms' joint counts, indices in range,
+    and that robot.urdf_path exists and is a URDF. Values (NaN, limits,
+    continuity, collisions) are the checker's; this only makes sure they
+    can be looked at. Raises TaskError naming the field."""
+    f = _Fields(display)
+    if not isinstance(data, dict):
+        f.fail((), "expected a JSON object")
+    f.get(data, (), "planner", str)
+    task = f.get(data, (), "task", dict)
+    robot = f.get(data, (), "robot", dict)
+    r = ("robot",)
+    urdf = f.get(robot, r, "urdf_path", str)
+    problem = _urdf_problem(urdf)
+    if problem:
+        f.fail(r + ("urdf_path",), problem)
+    description = f.get(robot, r, "description", str)
+    if not Path(description).is_file():
+        f.fail(r + ("description",), f"robot description not found: {description}")
+    joint_names = f.get(robot, r, "joint_names", dict)
+    for arm in ("right", "left"):
+        names = f.get(joint_names, r + ("joint_names",), arm, list)
+        if not names or not all(isinstance(n, str) for n in names):
+            f.fail(r + ("joint_names", arm), "expected a non-empty list of joint names")
+    tcp = f.get(robot, r, "tcp_links", dict)
+    for arm in ("right", "left"):
+        f.get(tcp, r + ("tcp_links",), arm, str)
+    values = f.get(robot, r, "joint_values", dict)
+    for k, v in values.items():
+        f.number(v, r + ("joint_values", k))
+    for i, pair in enumerate(f.get(robot, r, "allowed_collisions", list)):
+        if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(x, str) for x in pair)):
+            f.fail(r + ("allowed_collisions", i), f"expected a pair of names, got {repr(pair)[:60]}")
+    touch = f.get(robot, r, "touch_links", dict)
+    for arm, links in touch.items():
+        if not isinstance(links, list) or not all(isinstance(x, str) for x in links):
+            f.fail(r + ("touch_links", arm), "expected a list of link names")
+    f.number(f.get(robot, r, "resolution", None), r + ("resolution",))
+    home = f.get(robot, r, "home", dict)
+    for arm in ("right", "left"):
+        f.array(f.get(home, r + ("home",), arm, list), r + ("home", arm), (len(joint_names[arm]),))
+
+    tool = f.get(data, (), "tool", dict)
+    _object_fields(f, tool, ("tool",))
+    f.array(f.get(tool, ("tool",), "tail", list), ("tool", "tail"), (3,))
+    f.array(f.get(tool, ("tool",), "tail_normal", list), ("tool", "tail_normal"), (3,))
+    slider = f.get(data, (), "slider", dict, optional=True)
+    if slider is not None:
+        _object_fields(f, slider, ("slider",))
+    cable = f.get(data, (), "cable", dict)
+    if cable.get("mode") not in ("balancer", "fixed"):
+        f.fail(("cable", "mode"), f"expected balancer or fixed, got {cable.get('mode')!r}")
+    f.array(f.get(cable, ("cable",), "anchor", list), ("cable", "anchor"), (3,))
+    for key in ("radius", "length"):
+        f.number(f.get(cable, ("cable",), key, None), ("cable", key))
+
+    t = ("task",)
+    for key in ("initial_tool_pose",):
+        _pose_fields(f, f.get(task, t, key, dict), t + (key,))
+    goals = f.get(task, t, "goals", list)
+    for i, g in enumerate(goals):
+        _pose_fields(f, g, t + ("goals", i))
+    for i, o in enumerate(f.get(task, t, "obstacles", list, optional=True) or []):
+        op = t + ("obstacles", i)
+        if not isinstance(o, dict):
+            f.fail(op, "expected an obstacle mapping")
+        f.get(o, op, "name", str)
+        kind = o.get("type", "box")
+        f.array(f.get(o, op, "center", list), op + ("center",), (3,))
+        if kind == "box":
+            f.array(f.get(o, op, "size", list), op + ("size",), (3,))
+        elif kind in ("cylinder", "sphere"):
+            f.number(f.get(o, op, "radius", None), op + ("radius",))
+            if kind == "cylinder":
+                f.number(f.get(o, op, "length", None), op + ("length",))
+        else:
+            f.fail(op + ("type",), f"expected box, cylinder or sphere, got {kind!r}")
+        if "yaw" in o:
+            f.number(o["yaw"], op + ("yaw",))
+    f.get(task, t, "cable", dict)
+    f.array(f.get(task["cable"], t + ("cable",), "anchor", list), t + ("cable", "anchor"), (3,))
+    planner = f.get(task, t, "planner", dict)
+    f.number(f.get(planner, t + ("planner",), "resolution", None), t + ("planner", "resolution"))
+
+    grasps = f.get(data, (), "grasps", list)
+    for i, g in enumerate(grasps):
+        gp = ("grasps", i)
+        if f.get(g, gp, "arm", str) not in ("right", "left"):
+            f.fail(gp + ("arm",), f"expected right or left, got {g['arm']!r}")
+        f.array(f.get(g, gp, "tool_in_tcp", list), gp + ("tool_in_tcp",), (4, 4))
+        f.number(f.get(g, gp, "beta", None), gp + ("beta",))
+        f.array(f.get(g, gp, "u", list), gp + ("u",), (3,))
+
+    summary = f.get(data, (), "summary", dict)
+    f.get(summary, ("summary",), "success", bool)
+    for key in ("max_acc_deg", "mean_acc_deg"):
+        if summary.get(key) is not None:
+            f.number(summary[key], ("summary", key))
+    states = f.get(data, (), "states", list)
+    for i, s in enumerate(states):
+        sp = ("states", i)
+        if not isinstance(s, dict):
+            f.fail(sp, "expected a state mapping")
+        for arm in ("right", "left"):
+            f.array(f.get(s, sp, f"q_{arm}", list), sp + (f"q_{arm}",), (len(joint_names[arm]),))
+        f.array(f.get(s, sp, "tool_pose", list), sp + ("tool_pose",), (4, 4))
+        f.array(f.get(s, sp, "cable", list), sp + ("cable",), (None, 3))
+        if len(s["cable"]) < 2:
+            f.fail(sp + ("cable",), "expected at least 2 points (T to the anchor)")
+        for key in ("bending", "phi_unwrapped", "acc", "acc_ee", "acc_tool"):
+            f.number(f.get(s, sp, key, None), sp + (key,))
+        for key in ("holding_arm", "slider_arm"):
+            if s.get(key) not in (None, "right", "left"):
+                f.fail(sp + (key,), f"expected right, left or null, got {s.get(key)!r}")
+        grasp = s.get("grasp")
+        if grasp is not None and (isinstance(grasp, bool) or not isinstance(grasp, int)
+                                  or not 0 <= grasp < len(grasps)):
+            f.fail(sp + ("grasp",), f"expected null or an index into grasps (0 to {len(grasps) - 1}), got {grasp!r}")
+        if s.get("holding_arm") is not None and grasp is None:
+            f.fail(sp + ("grasp",), "expected the index of the grasp of the hand holding the tool, got null")
+        if s.get("slider") is not None:
+            f.array(s["slider"], sp + ("slider",), (3,))
+        if s.get("slider_pose") is not None:
+            f.array(s["slider_pose"], sp + ("slider_pose",), (4, 4))
+        f.get(s, sp, "collisions", list)
+        f.get(s, sp, "phase", str, optional=True)
+
+
+def _pose_fields(f: _Fields, d, parts):
+    if not isinstance(d, dict):
+        f.fail(parts, "expected a pose mapping {position, quaternion}")
+    f.array(f.get(d, parts, "position", list), parts + ("position",), (3,))
+    q = f.array(f.get(d, parts, "quaternion", list), parts + ("quaternion",), (4,))
+    if np.all(np.isfinite(q)) and not np.linalg.norm(q) > 1e-9:
+        f.fail(parts + ("quaternion",), f"expected a non-zero quaternion, got {d['quaternion']!r}")

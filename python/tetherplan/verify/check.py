@@ -9,6 +9,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import TaskError
+from ..geometry.bounds import coordinate_problem, size_problem
+from ..io.result import validate_result
 from .acc_reference import reference_acc
 from .bullet_world import PARKED, TABLE_TOP, bullet_world, quat
 from .urdf_fk import UrdfReference
@@ -73,6 +76,49 @@ def check_finite(result, report):
         v = result["summary"].get(key)
         if not isinstance(v, (int, float)) or not np.isfinite(v):
             report.add(f"summary: {key} is {v!r}, expected a finite number")
+
+
+def check_bounds(result, report):
+    """The world is one the planner can represent: every coordinate and size
+    of the task echo, the objects and the states within the work cell's
+    scale (geometry/bounds.py, the limits the task reader applies)."""
+    task = result["task"]
+    points = [("task.cable.anchor", task["cable"]["anchor"]), ("cable.anchor", result["cable"]["anchor"]),
+              ("task.initial_tool_pose.position", task["initial_tool_pose"]["position"]),
+              ("tool.tail", result["tool"]["tail"])]
+    points += [(f"task.goals[{i}].position", g["position"]) for i, g in enumerate(task["goals"])]
+    sizes = [("cable.radius", result["cable"]["radius"])]
+    if result["cable"]["mode"] == "fixed":
+        sizes.append(("cable.length", result["cable"]["length"]))
+    for i, o in enumerate(task.get("obstacles", [])):
+        points.append((f"task.obstacles[{i}].center", o["center"]))
+        for key in ("size", "radius", "length"):
+            if key in o:
+                sizes.append((f"task.obstacles[{i}].{key}", o[key]))
+    for which in ("tool", "slider"):
+        for i, shape in enumerate((result.get(which) or {}).get("shapes", [])):
+            if "vertices" in shape:
+                points.append((f"{which}.shapes[{i}].vertices", shape["vertices"]))
+            else:
+                dims = [d for d in shape["dims"] if d != 0.0]
+                sizes.append((f"{which}.shapes[{i}].dims", dims))
+    for key, value in points:
+        problem = coordinate_problem(value)
+        if problem:
+            report.add(f"{key}: {problem}")
+    for key, value in sizes:
+        problem = size_problem(value)
+        if problem:
+            report.add(f"{key}: {problem}")
+    for i, st in enumerate(result["states"]):
+        for key in ("tool_pose", "cable", "slider"):
+            if st.get(key) is None:
+                continue
+            value = np.asarray(st[key], float)
+            problem = coordinate_problem(value[:3, 3] if key == "tool_pose" else value)
+            if problem:
+                report.add(f"state {i}: {key}: {problem}")
+                break
 
 
 def check_task(result, report):
@@ -272,6 +318,11 @@ def check_acc(result, report):
 
 def check_result(result: dict, collisions: bool = True) -> CheckReport:
     report = CheckReport()
+    try:
+        validate_result(result)
+    except TaskError as exc:
+        report.add(f"malformed result file: {exc}")
+        return report
     summary = result.get("summary", {})
     states = result.get("states", [])
     if summary.get("success") not in (True, False):
@@ -290,6 +341,9 @@ def check_result(result: dict, collisions: bool = True) -> CheckReport:
         report.add("summary: success is true but a failure_reason is given")
     try:
         check_finite(result, report)
+        if report.problems:
+            return report
+        check_bounds(result, report)
         if report.problems:
             return report
         check_task(result, report)
