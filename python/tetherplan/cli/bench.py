@@ -8,10 +8,15 @@ from tqdm import tqdm
 
 from ..paper import table2
 from ..paper.reproduce import PLANNERS, QUICK_BENCHMARKS, reproduce
+from .outputs import MANIFEST, Outputs, clear_previous, write_manifest
 
 
 def run(args) -> int:
     out, ok, written = Path(args.out), True, []
+    # The files of the previous run into this folder go first, so that old
+    # and new results never mix; this run's are listed in its manifest.
+    clear_previous(out)
+    outputs = getattr(args, "outputs", None) or Outputs([out])
     if 1 in args.tables:
         count = (len(QUICK_BENCHMARKS) if args.quick else 6) * len(PLANNERS)
         with tqdm(total=count, desc="Table I", unit=" plan", disable=args.quiet or None, leave=False) as bar:
@@ -26,7 +31,9 @@ def run(args) -> int:
         print((out / "table2.md").read_text(), end="")
         ok &= all(r.get("check_ok") is not False for r in summary["trials"])
         written += ["table2.json", "table2.md", "table2/"]
-    print("-> " + ", ".join(str(out / name) for name in written))
+    write_manifest(out, outputs, "bench paper" + (" --quick" if args.quick else "")
+                   + f" --tables {' '.join(map(str, args.tables))}")
+    print("-> " + ", ".join(str(out / name) for name in written + [MANIFEST]))
     return 0 if ok else 1
 
 
@@ -45,4 +52,4 @@ def add_parser(commands) -> None:
                        help="Table I on benchmark 4, Table II one trial replayed for its first 300 states (for the "
                             "tests)")
     bench.add_argument("--quiet", action="store_true", help="no progress display")
-    bench.set_defaults(run=run)
+    bench.set_defaults(run=run, output_folders=lambda a: [(a.out, "--out")])

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import sys
 
-from ..io.result import read_result
+from ..io.result import read_result, validate_result
 from ..verify.check import check_result
 
 
 def run(args) -> int:
     result = read_result(args.result)
+    validate_result(result, args.result)
     report = check_result(result, collisions=not args.no_collisions)
     for problem in report.problems:
         print(f"{args.result}: {problem}")

@@ -82,4 +82,4 @@ def add_parser(commands) -> None:
     demo.add_argument("--robot", default="nextage", help="robot (the paper's benchmarks are NEXTAGE's)")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
     demo.add_argument("--quick", action="store_true", help="benchmark 4 and a short replay (for the tests)")
-    demo.set_defaults(run=run)
+    demo.set_defaults(run=run, output_folders=lambda a: [(a.out, "--out")])

@@ -9,7 +9,7 @@ from ..planners.registry import PLANNERS, plan_task
 
 
 def run(args) -> int:
-    result = plan_task(args.task, args.planner, quiet=args.quiet)
+    result = plan_task(args.task, args.planner, quiet=args.quiet, allow_large=args.allow_large)
 
     path = write_result(result, args.output)
     s = result["summary"]
@@ -29,4 +29,6 @@ def add_parser(commands) -> None:
     plan.add_argument("--planner", choices=PLANNERS, default="omms")
     plan.add_argument("-o", "--output", required=True, help="result file to write (JSON)")
     plan.add_argument("--quiet", action="store_true", help="no progress display")
-    plan.set_defaults(run=run)
+    plan.add_argument("--allow-large", action="store_true",
+                      help="read task files over the size or obstacle limits (docs/task_format.md, \"Bounds\")")
+    plan.set_defaults(run=run, output_files=lambda a: [(a.output, "-o")])

@@ -8,12 +8,13 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..errors import TaskError
-from ..io.result import read_result
+from ..io.result import read_result, validate_result
 from ..sim import SimSettings, simulate_result
 
 
 def run(args) -> int:
     result = read_result(args.result)
+    validate_result(result, args.result)
     if not result["summary"]["success"]:
         raise TaskError(f"{args.result}: a planning failure ({result['summary']['failure_reason']}): nothing to replay")
     settings = SimSettings(state_duration=args.state_duration, tension=args.tension)
@@ -62,4 +63,4 @@ def add_parser(commands) -> None:
                      help="seconds per planned state (default 0.05: 0.02 rad steps at 0.4 rad/s)")
     sim.add_argument("--tension", type=float, default=10.0, help="the balancer's pull, N (default 10)")
     sim.add_argument("--quiet", action="store_true", help="no progress display")
-    sim.set_defaults(run=run)
+    sim.set_defaults(run=run, output_files=lambda a: [(a.gif, "--gif"), (a.mp4, "--mp4"), (a.report, "--report")])

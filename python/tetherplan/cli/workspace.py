@@ -35,4 +35,4 @@ def add_parser(commands) -> None:
     workspace.add_argument("--out", default="out/workspace", help="output folder (default: out/workspace)")
     workspace.add_argument("--quick", action="store_true", help="a 0.1 m grid (a quick look, and the tests)")
     workspace.add_argument("--quiet", action="store_true", help="no progress display")
-    workspace.set_defaults(run=run)
+    workspace.set_defaults(run=run, output_folders=lambda a: [(a.out, "--out")])

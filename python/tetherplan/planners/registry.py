@@ -23,8 +23,10 @@ def _progress_bar(quiet: bool, name: str, planner: str):
     return tqdm(desc=f"{name} [{planner}]", unit=" stage", disable=quiet or None, leave=False)
 
 
-def plan_task(task_or_path, planner: str = "omms", quiet: bool = True) -> dict:
-    task = load_task(task_or_path) if not hasattr(task_or_path, "goals") else task_or_path
+def plan_task(task_or_path, planner: str = "omms", quiet: bool = True, allow_large: bool = False) -> dict:
+    """`allow_large`: read a task file over the size or obstacle limits
+    (tetherplan.geometry.bounds)."""
+    task = load_task(task_or_path, allow_large=allow_large) if not hasattr(task_or_path, "goals") else task_or_path
     bar = _progress_bar(quiet, task.name, planner)
 
     def on_stage(stage: str):
