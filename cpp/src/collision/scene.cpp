@@ -8,6 +8,7 @@
 #include <fcl/narrowphase/collision.h>
 
 #include "narrow_phase.hpp"
+#include "static_tree.hpp"
 #include "tetherplan/util/checks.hpp"
 
 namespace tetherplan {
@@ -36,9 +37,13 @@ NamePair ordered(const std::string& a, const std::string& b) {
   return a < b ? NamePair(a, b) : NamePair(b, a);
 }
 
+// Static bodies moved after the tree was built are checked one by one until
+// this many have been, then the tree is rebuilt.
+constexpr size_t kMaxLoose = 64;
+
 }  // namespace
 
-CollisionScene::CollisionScene(const RobotModel& model) : model_(model) {
+CollisionScene::CollisionScene(const RobotModel& model) : model_(model), tree_(std::make_unique<StaticTree>()) {
   arm_names_ = model_.armNames();
   if (arm_names_.empty()) throw std::invalid_argument("the robot model has no arms");
   for (const std::string& arm : arm_names_) {
@@ -75,6 +80,7 @@ void CollisionScene::addLinkShape(const std::string& link, const Shape& shape,
   body->geometry = makeGeometry(shape, body->bound_center, body->bound_radius);
   bodies_.push_back(std::move(body));
   pairs_dirty_ = true;
+  tree_dirty_ = true;
 }
 
 void CollisionScene::allowCollision(const std::string& a, const std::string& b) {
@@ -148,6 +154,7 @@ void CollisionScene::addObject(const std::string& name, const std::vector<Shape>
   if (hasObject(name)) throw std::invalid_argument("an object named '" + name + "' already exists");
   for (auto& body : made) bodies_.push_back(std::move(body));
   pairs_dirty_ = true;
+  tree_dirty_ = true;
 }
 
 void CollisionScene::setObjectPose(const std::string& name, const Eigen::Isometry3d& pose) {
@@ -162,6 +169,19 @@ void CollisionScene::setObjectPose(const std::string& name, const Eigen::Isometr
     found = true;
   }
   if (!found) throw std::invalid_argument("no object named '" + name + "'");
+  if (tree_dirty_) return;
+  // Keep the tree: the moved bodies leave it and are checked one by one.
+  for (size_t i = 0; i < bodies_.size(); ++i) {
+    Body& body = *bodies_[i];
+    if (body.kind != Body::Kind::Object || body.owner != name) continue;
+    body.world = body.frame * body.offset;
+    body.world_center = body.world * body.bound_center;
+    if (in_tree_[i]) {
+      in_tree_[i] = 0;
+      loose_.push_back(static_cast<int>(i));
+    }
+  }
+  if (loose_.size() > kMaxLoose) tree_dirty_ = true;
 }
 
 void CollisionScene::attachObject(const std::string& name, const std::string& arm,
@@ -182,6 +202,7 @@ void CollisionScene::attachObject(const std::string& name, const std::string& ar
   }
   if (!found) throw std::invalid_argument("no object named '" + name + "'");
   pairs_dirty_ = true;
+  tree_dirty_ = true;
 }
 
 void CollisionScene::detachObject(const std::string& name, const double* arm_q) {
@@ -199,6 +220,7 @@ void CollisionScene::detachObject(const std::string& name, const double* arm_q) 
   }
   if (!found) throw std::invalid_argument("no object named '" + name + "'");
   pairs_dirty_ = true;
+  tree_dirty_ = true;
 }
 
 void CollisionScene::removeObject(const std::string& name) {
@@ -211,6 +233,7 @@ void CollisionScene::removeObject(const std::string& name) {
                 bodies_.end());
   if (bodies_.size() == before) throw std::invalid_argument("no object named '" + name + "'");
   pairs_dirty_ = true;
+  tree_dirty_ = true;
 }
 
 void CollisionScene::setCableOptions(double radius, double tail_trim,
@@ -225,22 +248,66 @@ void CollisionScene::setCableOptions(double radius, double tail_trim,
   cable_ignore_ = std::set<std::string>(ignore.begin(), ignore.end());
 }
 
+namespace {
+bool isStatic(int kind_object, int attached_arm) { return kind_object && attached_arm < 0; }
+}  // namespace
+
 void CollisionScene::rebuildPairs() {
-  pairs_.clear();
+  moving_.clear();
+  static_.clear();
   for (size_t i = 0; i < bodies_.size(); ++i) {
-    for (size_t j = i + 1; j < bodies_.size(); ++j) {
+    const Body& b = *bodies_[i];
+    (isStatic(b.kind == Body::Kind::Object, b.attached_arm) ? static_ : moving_).push_back(static_cast<int>(i));
+  }
+  // Moving pairs in index order; the world does not move against itself,
+  // and moving-static pairs are found through the tree at query time.
+  pairs_.clear();
+  for (size_t x = 0; x < moving_.size(); ++x) {
+    for (size_t y = x + 1; y < moving_.size(); ++y) {
+      const int i = moving_[x], j = moving_[y];
       const Body& a = *bodies_[i];
       const Body& b = *bodies_[j];
       if (a.owner == b.owner) continue;
-      const bool a_static = a.kind == Body::Kind::Object && a.attached_arm < 0;
-      const bool b_static = b.kind == Body::Kind::Object && b.attached_arm < 0;
-      if (a_static && b_static) continue;  // the world does not move against itself
       if (a.touch.count(b.owner) || b.touch.count(a.owner)) continue;
       if (isAllowed(a.owner, b.owner)) continue;
-      pairs_.emplace_back(static_cast<int>(i), static_cast<int>(j));
+      pairs_.emplace_back(i, j);
     }
   }
   pairs_dirty_ = false;
+}
+
+bool CollisionScene::keepStaticPair(const Body& a, const Body& b) const {
+  if (a.owner == b.owner) return false;
+  if (a.touch.count(b.owner) || b.touch.count(a.owner)) return false;
+  return !isAllowed(a.owner, b.owner);
+}
+
+bool CollisionScene::cableSkips(const Body& body) const {
+  return cable_ignore_.count(body.owner) > 0 || isAllowed("cable", body.owner);
+}
+
+void CollisionScene::rebuildTree() {
+  if (pairs_dirty_) rebuildPairs();
+  in_tree_.assign(bodies_.size(), 0);
+  loose_.clear();
+  std::vector<Eigen::Vector3d> centers;
+  std::vector<double> radii;
+  std::vector<int> ids;
+  for (int i : static_) {
+    Body& body = *bodies_[i];
+    body.world = body.frame * body.offset;
+    body.world_center = body.world * body.bound_center;
+    if (body.world_center.allFinite() && std::isfinite(body.bound_radius)) {
+      centers.push_back(body.world_center);
+      radii.push_back(body.bound_radius);
+      ids.push_back(i);
+      in_tree_[i] = 1;
+    } else {
+      loose_.push_back(i);  // no finite bound: always checked
+    }
+  }
+  tree_->build(centers, radii, ids);
+  tree_dirty_ = false;
 }
 
 void CollisionScene::poseBodies(const double* arm_q) {
@@ -254,7 +321,10 @@ void CollisionScene::poseBodies(const double* arm_q) {
     offset += static_cast<int>(arm_slots_[a].size());
   }
   model_.linkPoses(q_full_, link_poses_);
-  for (auto& body : bodies_) {
+  if (pairs_dirty_) rebuildPairs();
+  if (tree_dirty_) rebuildTree();  // static bodies are posed there and in setObjectPose
+  for (int index : moving_) {
+    Body* body = bodies_[index].get();
     switch (body->kind) {
       case Body::Kind::Link:
         body->world = link_poses_[body->link] * body->offset;
@@ -322,25 +392,72 @@ bool CollisionScene::bodiesCollide(const Body& a, const Body& b) {
 template <typename Visit>
 void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit) {
   if (filter == Filter::SelfOnly) {
+    std::vector<int> links;
     for (size_t i = 0; i < bodies_.size(); ++i) {
-      for (size_t j = i + 1; j < bodies_.size(); ++j) {
-        const Body& a = *bodies_[i];
-        const Body& b = *bodies_[j];
-        if (a.kind != Body::Kind::Link || b.kind != Body::Kind::Link || a.owner == b.owner) continue;
+      if (bodies_[i]->kind == Body::Kind::Link) links.push_back(static_cast<int>(i));
+    }
+    for (size_t x = 0; x < links.size(); ++x) {
+      for (size_t y = x + 1; y < links.size(); ++y) {
+        const Body& a = *bodies_[links[x]];
+        const Body& b = *bodies_[links[y]];
+        if (a.owner == b.owner) continue;
         if (!visit(a, b)) return;
       }
     }
     return;
   }
   if (pairs_dirty_) rebuildPairs();
+  if (tree_dirty_) rebuildTree();
   for (const auto& [i, j] : pairs_) {
     if (!visit(*bodies_[i], *bodies_[j])) return;
   }
-  for (int s = 0; s < active_cable_segments_; ++s) {
-    const Body& segment = *cable_bodies_[s];
-    for (const auto& body : bodies_) {
-      if (cable_ignore_.count(body->owner) || isAllowed("cable", body->owner)) continue;
-      if (!visit(segment, *body)) return;
+  // A moving and a static body, in index order (as the narrow phase has
+  // always seen them).
+  auto with_static = [&](int m, int s) {
+    const Body& a = *bodies_[std::min(m, s)];
+    const Body& b = *bodies_[std::max(m, s)];
+    if (!keepStaticPair(a, b)) return true;
+    return static_cast<bool>(visit(a, b));
+  };
+  for (int m : moving_) {
+    const Body& body = *bodies_[m];
+    if (filter == Filter::Every) {
+      for (int s : static_) {
+        if (!with_static(m, s)) return;
+      }
+      continue;
+    }
+    const bool go = tree_->query(body.world_center, body.bound_radius, [&](int s) {
+      return !in_tree_[s] || with_static(m, s);
+    });
+    if (!go) return;
+    for (int s : loose_) {
+      if (!with_static(m, s)) return;
+    }
+  }
+  for (int k = 0; k < active_cable_segments_; ++k) {
+    const Body& segment = *cable_bodies_[k];
+    for (int m : moving_) {
+      const Body& body = *bodies_[m];
+      if (cableSkips(body)) continue;
+      if (!visit(segment, body)) return;
+    }
+    auto with_cable = [&](int s) {
+      const Body& body = *bodies_[s];
+      if (cableSkips(body)) return true;
+      return static_cast<bool>(visit(segment, body));
+    };
+    if (filter == Filter::Every) {
+      for (int s : static_) {
+        if (!with_cable(s)) return;
+      }
+      continue;
+    }
+    const bool go = tree_->query(segment.world_center, segment.bound_radius,
+                                 [&](int s) { return !in_tree_[s] || with_cable(s); });
+    if (!go) return;
+    for (int s : loose_) {
+      if (!with_cable(s)) return;
     }
   }
 }
@@ -391,7 +508,7 @@ DistanceAnswer CollisionScene::distance(const double* arm_q, const CablePolyline
   poseCable(cable);
   DistanceAnswer best;
   best.distance = INFINITY;
-  forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
+  forEachCandidatePair(Filter::Every, [&](const Body& a, const Body& b) {
     // Bounding spheres give a lower bound: skip pairs that cannot beat the best.
     const double lower = (a.world_center - b.world_center).norm() - a.bound_radius - b.bound_radius;
     if (lower >= best.distance) return true;

@@ -2,9 +2,12 @@
 // to a hand, and the cable as a chain of capsules, checked with FCL.
 //
 // A query takes the configurations of all arms (concatenated in the model's
-// arm order) and optionally a cable polyline; it poses every body, then runs
-// the narrow phase only on pairs that the allowed-collision matrix keeps and
-// whose bounding spheres overlap.
+// arm order) and optionally a cable polyline; it poses every moving body,
+// then runs the narrow phase only on pairs that the allowed-collision matrix
+// keeps and whose bounding spheres overlap. Static bodies (obstacles, free
+// objects) sit in a bounding-volume tree, so a moving body or a cable
+// segment meets only those near it: the cost of a query grows with the
+// obstacles near the robot, not with all of them.
 #pragma once
 
 #include <cstdint>
@@ -27,6 +30,8 @@ struct CablePolyline {
   const double* points = nullptr;  // K x 3, row-major
   int count = 0;
 };
+
+class StaticTree;
 
 class CollisionScene {
  public:
@@ -79,10 +84,16 @@ class CollisionScene {
 
  private:
   struct Body;
-  enum class Filter { Matrix, SelfOnly };
+  // Matrix: pairs the allowed-collision matrix keeps, static bodies through
+  // the tree (only those near a moving body); Every: the same pairs with
+  // every static body (distances); SelfOnly: robot link pairs.
+  enum class Filter { Matrix, Every, SelfOnly };
   void poseBodies(const double* arm_q);
   void poseCable(const CablePolyline& cable);
   void rebuildPairs();
+  void rebuildTree();
+  bool keepStaticPair(const Body& moving, const Body& fixed) const;
+  bool cableSkips(const Body& body) const;
   template <typename Visit>
   void forEachCandidatePair(Filter filter, Visit&& visit);
   bool bodiesCollide(const Body& a, const Body& b);
@@ -100,8 +111,14 @@ class CollisionScene {
   double cable_tail_trim_ = 0.03;
   std::set<std::string> cable_ignore_;
   std::set<NamePair> allowed_;
-  std::vector<std::pair<int, int>> pairs_;
+  std::vector<std::pair<int, int>> pairs_;   // moving x moving, kept by the matrix
   bool pairs_dirty_ = true;
+  std::vector<int> moving_;                  // bodies that move with the arms
+  std::vector<int> static_;                  // the others, in index order
+  std::unique_ptr<StaticTree> tree_;
+  std::vector<char> in_tree_;                // per body: reachable through tree_
+  std::vector<int> loose_;                   // static bodies checked without the tree
+  bool tree_dirty_ = true;
   std::vector<Eigen::Isometry3d> link_poses_;
   Eigen::VectorXd q_full_;
   std::mutex mutex_;
