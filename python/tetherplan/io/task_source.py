@@ -21,7 +21,12 @@ SCHEMA_PATH = Path(__file__).resolve().parent / "schemas" / "task.schema.json"
 # YAML with line numbers per key path
 
 
-class _Loader(yaml.SafeLoader):
+# libyaml's parser when PyYAML has it (ten times faster on large files; the
+# same nodes, marks and errors), else PyYAML's own.
+_BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _Loader(_BaseLoader):
     """SafeLoader that also reads ``1e-3`` (no dot) as a float, as YAML 1.2
     and JSON do; PyYAML's YAML 1.1 rules would make it a string."""
 
@@ -244,8 +249,49 @@ def _schema_messages(error, src: Source):
     return [(src.line(parts), f"{prefix}{error.message}")]
 
 
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _plainly_valid_obstacle(o) -> bool:
+    """True only for an obstacle the schema certainly accepts (the common
+    shapes, checked directly: schema validation of thousands of obstacles
+    takes seconds); anything else goes through the schema for its message."""
+    if not isinstance(o, dict):
+        return False
+    kind = o.get("type", "box")
+    keys = {"box": {"name", "type", "center", "size", "yaw"}, "cylinder": {"name", "type", "center", "radius", "length", "yaw"},
+            "sphere": {"name", "type", "center", "radius"}}.get(kind) if isinstance(kind, str) else None
+    if keys is None or not set(o) <= keys or "center" not in o:
+        return False
+    if "name" in o and not (isinstance(o["name"], str) and o["name"]):
+        return False
+    c = o["center"]
+    if not (isinstance(c, list) and len(c) == 3 and all(_number(v) for v in c)):
+        return False
+    if "yaw" in o and not _number(o["yaw"]):
+        return False
+    if kind == "box":
+        s = o.get("size")
+        return isinstance(s, list) and len(s) == 3 and all(_number(v) and v > 0 for v in s)
+    need = ("radius", "length") if kind == "cylinder" else ("radius",)
+    return all(k in o and _number(o[k]) and o[k] > 0 for k in need)
+
+
 def validate_schema(data, src: Source, ref: str | None = None) -> None:
-    errors = sorted(_validator(ref).iter_errors(data), key=lambda e: [str(p) for p in e.absolute_path])
+    obstacles = data.get("obstacles") if ref is None and isinstance(data, dict) else None
+    if isinstance(obstacles, list) and len(obstacles) > 100:
+        # The obstacles one by one, those of the common shapes directly.
+        errors = list(_validator(ref).iter_errors({k: v for k, v in data.items() if k != "obstacles"}))
+        item = _validator("#/$defs/obstacle")
+        for i, o in enumerate(obstacles):
+            if not _plainly_valid_obstacle(o):
+                for e in item.iter_errors(o):
+                    e.path.extendleft([i, "obstacles"])
+                    errors.append(e)
+        errors.sort(key=lambda e: [str(p) for p in e.absolute_path])
+    else:
+        errors = sorted(_validator(ref).iter_errors(data), key=lambda e: [str(p) for p in e.absolute_path])
     messages = []
     for e in errors:
         for m in _schema_messages(e, src):
