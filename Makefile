@@ -60,6 +60,7 @@ bench: .stamp-install
 	$(VPY) benchmarks/collision.py --out $(OUT)/bench
 	$(VPY) benchmarks/planners.py --out $(OUT)/bench
 	$(VPY) benchmarks/sim.py --out $(OUT)/bench
+	$(VPY) benchmarks/scale.py --out $(OUT)/bench
 
 clean:
 	rm -rf build $(OUT) .stamp-install
