@@ -14,9 +14,10 @@ from ..sim import SimSettings, simulate_result
 
 def run(args) -> int:
     result = read_result(args.result)
+    summary = result.get("summary")
+    if isinstance(summary, dict) and summary.get("success") is False:
+        raise TaskError(f"{args.result}: a planning failure ({summary.get('failure_reason')}): nothing to replay")
     validate_result(result, args.result)
-    if not result["summary"]["success"]:
-        raise TaskError(f"{args.result}: a planning failure ({result['summary']['failure_reason']}): nothing to replay")
     settings = SimSettings(state_duration=args.state_duration, tension=args.tension)
     with tqdm(total=len(result["states"]), desc=f"sim {Path(args.result).name}", unit=" state",
               disable=args.quiet or None, leave=False) as bar:
