@@ -16,6 +16,14 @@ from conftest import DOWN, SMALL_TASK
 SMALL = SMALL_TASK
 
 
+def _plan_only(result):
+    """The result without timing and without the task file's path: `planned`
+    may have planned the same task from another test's file."""
+    out = without_timing(result)
+    out["task"].pop("source", None)
+    return out
+
+
 def task_file(tmp_path, text, name="task.yaml"):
     path = tmp_path / name
     path.write_text(text)
@@ -133,7 +141,7 @@ def test_cmms_plan_holds_the_cable_behind_the_tool(planned, tmp_path):
     omms = planned(path, "omms")
     assert s["max_acc_deg_before_release"] <= omms["summary"]["max_acc_deg"]
     again = plan_task(path, "omms+cmms")   # planned afresh: the same task and seed give the same plan
-    assert json.dumps(without_timing(result)) == json.dumps(without_timing(again))
+    assert json.dumps(_plan_only(result)) == json.dumps(_plan_only(again))
     # The checker places the slider too: one pushed into the table is caught.
     bad = json.loads(json.dumps(result))
     state = next(st for st in bad["states"] if st["slider_arm"] == "left")
@@ -185,7 +193,7 @@ def test_cmms_fixed_end_carries_the_cable_clear_of_a_box(planned, tmp_path):
             assert np.allclose(st["cable"][-1], [0.30, 0.40, 0.907])
     assert s["max_acc_deg_before_release"] <= 30.0
     again = plan_task(path, "omms+cmms")   # planned afresh
-    assert json.dumps(without_timing(result)) == json.dumps(without_timing(again))
+    assert json.dumps(_plan_only(result)) == json.dumps(_plan_only(again))
 
 
 def test_cmms_fixed_end_inside_an_obstacle_is_a_reported_failure(tmp_path):
