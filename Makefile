@@ -63,6 +63,7 @@ bench: .stamp-install
 	$(VPY) benchmarks/planners.py --out $(OUT)/bench
 	$(VPY) benchmarks/random_tasks.py --out $(OUT)/bench
 	$(VPY) benchmarks/sim.py --out $(OUT)/bench
+	$(VPY) benchmarks/scale.py --out $(OUT)/bench
 
 clean:
 	rm -rf build $(OUT) .stamp-install

@@ -46,4 +46,4 @@ def add_parser(commands) -> None:
     export.add_argument("--acceleration-scale", type=float, default=1.0,
                         help="fraction of the acceleration limits to use (default 1)")
     export.add_argument("--force", action="store_true", help="time the states of a failed plan too")
-    export.set_defaults(run=run)
+    export.set_defaults(run=run, output_files=lambda a: [(a.out, "--out")])

@@ -8,15 +8,17 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..errors import TaskError
-from ..io.result import read_result
+from ..io.result import read_result, validate_result
 from ..io.trajectory import read_trajectory
 from ..sim import SimSettings, simulate_result
 
 
 def run(args) -> int:
     result = read_result(args.result)
-    if not result["summary"]["success"]:
-        raise TaskError(f"{args.result}: a planning failure ({result['summary']['failure_reason']}): nothing to replay")
+    summary = result.get("summary")
+    if isinstance(summary, dict) and summary.get("success") is False:
+        raise TaskError(f"{args.result}: a planning failure ({summary.get('failure_reason')}): nothing to replay")
+    validate_result(result, args.result)
     settings = SimSettings(state_duration=args.state_duration, tension=args.tension)
     trajectory = read_trajectory(args.trajectory) if args.trajectory else None
     with tqdm(total=len(result["states"]), desc=f"sim {Path(args.result).name}", unit=" state",
@@ -66,4 +68,4 @@ def add_parser(commands) -> None:
                                           "RESULT`, JSON) instead of --state-duration per state")
     sim.add_argument("--tension", type=float, default=10.0, help="the balancer's pull, N (default 10)")
     sim.add_argument("--quiet", action="store_true", help="no progress display")
-    sim.set_defaults(run=run)
+    sim.set_defaults(run=run, output_files=lambda a: [(a.gif, "--gif"), (a.mp4, "--mp4"), (a.report, "--report")])

@@ -38,4 +38,4 @@ def add_parser(commands) -> None:
     view.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080)")
     view.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1; 0.0.0.0 for "
                                                         "other machines)")
-    view.set_defaults(run=run)
+    view.set_defaults(run=run, output_files=lambda a: [(a.html, "--html")])
