@@ -137,7 +137,8 @@ def test_bad_input_is_a_clear_error(exported, tmp_path, capsys):
     failed = dict(result, summary=dict(result["summary"], success=False, failure_reason="no path"))
     (tmp_path / "failed.json").write_text(json.dumps(failed))
     assert main(["export", str(tmp_path / "failed.json"), "--out", str(tmp_path / "x.json")]) == 1
-    assert "failed plan" in capsys.readouterr().err and "--force" in capsys.readouterr().err + "--force"
+    err = capsys.readouterr().err
+    assert "failed plan" in err and "--force" in err
     assert main(["export", str(tmp_path / "failed.json"), "--out", str(tmp_path / "x.json"), "--force"]) == 0
     urdf = Path(result["robot"]["urdf_path"]).read_text()
     stripped = tmp_path / "nolimits.urdf"

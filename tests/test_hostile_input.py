@@ -9,7 +9,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
@@ -143,14 +142,26 @@ def test_checker_refuses_a_world_beyond_the_bounds(result_file):
 
 
 @pytest.mark.parametrize("where", ["folder", "under a file"])
-def test_unwritable_output_is_refused_before_planning(tmp_path, capsys, where):
+def test_unwritable_output_is_refused_before_planning(tmp_path, capsys, monkeypatch, where):
+    import tetherplan.cli.plan as plan_command
+
+    planned = []
+    monkeypatch.setattr(plan_command, "plan_task", lambda *a, **k: planned.append(a))
     target = tmp_path if where == "folder" else tmp_path / "file.txt" / "r.json"
     (tmp_path / "file.txt").write_text("x")
-    started = time.perf_counter()
     assert main(["plan", str(task_path(1)), "--planner", "omms+cmms", "-o", str(target), "--quiet"]) == 1
-    assert time.perf_counter() - started < 5.0   # refused up front, not after an O+C plan
+    assert planned == []          # refused up front, before any planning
     err = capsys.readouterr().err
     assert f"-o {target}" in err and "Traceback" not in err, err
+
+
+def test_an_existing_output_file_is_overwritten_not_refused(tmp_path):
+    from tetherplan.cli.outputs import check_output_file
+
+    old = tmp_path / "r.json"
+    old.write_text("{}")
+    assert check_output_file(old, "-o") == old
+    assert check_output_file(tmp_path / "new" / "r.json", "-o") == tmp_path / "new" / "r.json"
 
 
 def test_sim_outputs_are_checked_first(tmp_path, result_file, capsys):

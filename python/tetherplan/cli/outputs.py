@@ -24,7 +24,7 @@ def _nearest_existing(path: Path) -> Path:
 
 def _creatable(path: Path, option: str, what: str) -> None:
     """Refuse `path` unless its missing parent folders can be made and it can be written."""
-    base = _nearest_existing(path.parent if not path.exists() else path)
+    base = _nearest_existing(path.parent)   # an existing file there is overwritten, not refused
     if base.exists() and not base.is_dir():
         raise TaskError(f"{option} {path}: {base} is a file, not a folder: cannot write the {what} there")
     if not os.access(base, os.W_OK | os.X_OK):
