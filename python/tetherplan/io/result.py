@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import TaskError
 from ..planners.types import Plan
+from .versioned_json import read_versioned_json
 
 FORMAT = "tetherplan.result/1"
 TIMING_KEYS = ("planning_time",)
@@ -126,16 +127,7 @@ def write_result(result: dict, path) -> Path:
 
 
 def read_result(path) -> dict:
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise TaskError(f"{path}: result file not found") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise TaskError(f"{path}: not a JSON result file: {exc}") from exc
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise TaskError(f"{path}: format: expected {FORMAT!r}, got {data.get('format') if isinstance(data, dict) else data!r}")
-    return data
+    return read_versioned_json(path, "result", FORMAT)
 
 
 def without_timing(result: dict) -> dict:

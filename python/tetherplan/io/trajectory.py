@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TaskError
+from .versioned_json import read_versioned_json
 
 FORMAT = "tetherplan.trajectory/1"
 SERIES = ("positions", "velocities", "accelerations")
@@ -47,15 +48,7 @@ def write_trajectory(trajectory: dict, path, fmt: str = "json") -> Path:
 def read_trajectory(path) -> dict:
     """A JSON trajectory file, checked for what a replay relies on."""
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise TaskError(f"{path}: trajectory file not found") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise TaskError(f"{path}: not a JSON trajectory file (CSV files are for controllers): {exc}") from exc
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        got = data.get("format") if isinstance(data, dict) else data
-        raise TaskError(f"{path}: format: expected {FORMAT!r}, got {got!r}")
+    data = read_versioned_json(path, "trajectory", FORMAT, hint=" (CSV files are for controllers)")
     times = np.asarray(data.get("times", []), dtype=float)
     if times.ndim != 1 or len(times) == 0 or np.any(np.diff(times) <= 0):
         raise TaskError(f"{path}: times: expected a non-empty increasing list")
