@@ -110,26 +110,26 @@ bool CollisionScene::hasObject(const std::string& name) const {
   return false;
 }
 
-std::vector<std::string> CollisionScene::objectNames() const {
+namespace {
+
+// The owners of the bodies of one kind, each once, in the order first seen.
+template <typename Bodies, typename Kind>
+std::vector<std::string> ownersOf(const Bodies& bodies, Kind kind) {
   std::vector<std::string> names;
-  for (const auto& body : bodies_) {
-    if (body->kind == Body::Kind::Object &&
-        std::find(names.begin(), names.end(), body->owner) == names.end()) {
+  for (const auto& body : bodies) {
+    if (body->kind == kind && std::find(names.begin(), names.end(), body->owner) == names.end()) {
       names.push_back(body->owner);
     }
   }
   return names;
 }
 
+}  // namespace
+
+std::vector<std::string> CollisionScene::objectNames() const { return ownersOf(bodies_, Body::Kind::Object); }
+
 std::vector<std::string> CollisionScene::linkNamesWithGeometry() const {
-  std::vector<std::string> names;
-  for (const auto& body : bodies_) {
-    if (body->kind == Body::Kind::Link &&
-        std::find(names.begin(), names.end(), body->owner) == names.end()) {
-      names.push_back(body->owner);
-    }
-  }
-  return names;
+  return ownersOf(bodies_, Body::Kind::Link);
 }
 
 void CollisionScene::addObject(const std::string& name, const std::vector<Shape>& shapes,
