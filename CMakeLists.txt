@@ -25,6 +25,8 @@ add_library(tetherplan_core STATIC
   cpp/src/model/robot_model.cpp
   cpp/src/model/kinematics.cpp
   cpp/src/model/ik_solver.cpp
+  cpp/src/collision/closed_form.cpp
+  cpp/src/collision/volumes.cpp
   cpp/src/collision/narrow_phase.cpp
   cpp/src/collision/shape.cpp
   cpp/src/collision/scene.cpp
@@ -42,7 +44,9 @@ target_include_directories(tetherplan_core PUBLIC
   ${OMPL_INCLUDE_DIRS})
 target_link_libraries(tetherplan_core PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
   fcl ${OMPL_LIBRARIES})
-target_compile_options(tetherplan_core PRIVATE -Wall -Wextra)
+# Calls inside the core go straight to their targets (no PLT, inlining
+# allowed): it is linked into one module, where nothing interposes them.
+target_compile_options(tetherplan_core PRIVATE -Wall -Wextra -fno-semantic-interposition)
 
 if(TETHERPLAN_BUILD_PYTHON)
   find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)

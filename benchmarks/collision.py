@@ -1,13 +1,21 @@
-"""Collision checking and arm planning speed. Prints a table and writes JSON;
-numbers are reported, never asserted.
+"""Collision checking and arm planning speed, each beside a peer measured in
+the same run. Prints a table and writes JSON; numbers are reported, never
+asserted.
 
 - Full dual-arm state checks per second: both arms, a tool attached to the
   right hand, a box obstacle, the table, and a 3-point cable polyline, for
   random states, through one batched call (check_path) and through one
-  Python call per state (is_valid); PyBullet on the same URDF and boxes
-  (performCollisionDetection + getContactPoints) as the reference point.
+  Python call per state (is_valid). Peer: PyBullet on the same URDF and
+  boxes and the same states (performCollisionDetection + getContactPoints).
 - plan_arm on blocked start/goal pairs (straight segment in collision):
-  time per query, RRT-Connect share, path lengths.
+  time per query, validity checks, path lengths. Peer: OMPL's own Python
+  bindings (pip `ompl`) running RRT-Connect on the same pairs with the same
+  time limit, every state checked by our `Scene.is_valid` called from Python,
+  then up to the same number of shortcut attempts (PathSimplifier's
+  reduceVertices). OMPL's stock motion validator steps by the L2 distance,
+  so its longest valid segment is set to our resolution (0.02 rad): the
+  smallest stock setting that still keeps every joint's step within it, as
+  ours does by stepping on the largest joint change.
 """
 
 from __future__ import annotations
@@ -21,6 +29,12 @@ import numpy as np
 
 import tetherplan as tp
 
+RESOLUTION = 0.02
+TIME_LIMIT = 2.0
+SHORTCUT_ROUNDS = 100
+TABLE = ([0.49, 0, 0.882], [0.6, 0.9, 0.03])
+BOX = ([0.45, -0.15, 1.0], [0.1, 0.1, 0.2])
+
 
 def random_states(robot, count, seed):
     rng = np.random.default_rng(seed)
@@ -33,7 +47,7 @@ def random_states(robot, count, seed):
 
 def build_scene(robot):
     scene = tp.Scene(robot)
-    scene.add_box("box", [0.45, -0.15, 1.0], [0.1, 0.1, 0.2])
+    scene.add_box("box", *BOX)
     # The tool lies across the jaws: its axis along the TCP x axis.
     grasp = np.array([[0.0, 0, 1, 0], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1]])
     tcp = robot.fk("right", robot.home("right"))
@@ -48,7 +62,7 @@ def bullet_rate(robot, qr, ql):
     client = p.connect(p.DIRECT)
     body = p.loadURDF(robot.urdf_path, useFixedBase=True, flags=p.URDF_USE_SELF_COLLISION,
                       physicsClientId=client)
-    for center, size in (([0.49, 0, 0.882], [0.6, 0.9, 0.03]), ([0.45, -0.15, 1.0], [0.1, 0.1, 0.2])):
+    for center, size in (TABLE, BOX):
         shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=np.array(size) / 2, physicsClientId=client)
         p.createMultiBody(0, shape, basePosition=center, physicsClientId=client)
     index = {p.getJointInfo(body, i, physicsClientId=client)[1].decode(): i
@@ -65,73 +79,170 @@ def bullet_rate(robot, qr, ql):
     return rate
 
 
+def state_checks(robot, count):
+    scene = build_scene(robot)
+    qr, ql = random_states(robot, count, seed=1)
+    cable = np.array([[0.40, -0.10, 1.10], [0.43, -0.05, 1.40], [0.45, 0.0, 1.80]])
+    cables = np.repeat(cable[None], count, axis=0)
+    started = time.perf_counter()
+    ok, _ = scene.check_path(qr, ql, cables)
+    batch = count / (time.perf_counter() - started)
+    n_single = min(count, 5000)
+    started = time.perf_counter()
+    for a, b in zip(qr[:n_single], ql[:n_single]):
+        scene.is_valid(a, b, cable=cable)
+    single = n_single / (time.perf_counter() - started)
+    bullet = bullet_rate(robot, qr[:2000], ql[:2000])
+    return dict(valid_fraction=float(ok.mean()), checks_per_second_batch=batch,
+                checks_per_second_python_loop=single, pybullet_checks_per_second=bullet,
+                batch_over_pybullet=batch / bullet)
+
+
+def blocked_pairs(robot, scene, count):
+    """Start/goal pairs of the right arm, both valid, whose straight segment collides."""
+    rng = np.random.default_rng(5)
+    lo, hi = robot.limits("right")
+    pairs = []
+    for _ in range(50 * count):
+        if len(pairs) == count:
+            break
+        qa, qb = np.clip(robot.home("right") + rng.uniform(-1, 1, (2, len(lo))), lo, hi)
+        line = np.linspace(qa, qb, 60)
+        other = np.repeat(robot.home("left")[None], 60, axis=0)
+        valid_line, _ = scene.check_path(line, other)
+        if valid_line[0] and valid_line[-1] and not valid_line.all():
+            pairs.append((qa, qb))
+    return pairs
+
+
+class OmplPeer:
+    """RRT-Connect of OMPL's Python bindings on the right arm, the left arm
+    at home, every state checked by Scene.is_valid from Python."""
+
+    def __init__(self, robot, scene):
+        from ompl import base as ob, geometric as og, util as ou
+
+        ou.setLogLevel(ou.LOG_NONE)
+        self.ob, self.og, self.ou = ob, og, ou
+        lo, hi = robot.limits("right")
+        self.n = n = len(lo)
+        self.space = ob.RealVectorStateSpace(n)
+        bounds = ob.RealVectorBounds(n)
+        for j in range(n):
+            bounds.setLow(j, float(lo[j]))
+            bounds.setHigh(j, float(hi[j]))
+        self.space.setBounds(bounds)
+        left = robot.home("left")
+        self.calls = 0
+
+        def valid(state):
+            self.calls += 1
+            return scene.is_valid(np.array([state[j] for j in range(n)]), left)
+
+        self.valid = valid
+
+    def plan(self, qa, qb, seed):
+        ob, og = self.ob, self.og
+        self.ou.RNG.setSeed(seed + 1)  # OMPL refuses seed 0
+        setup = og.SimpleSetup(self.space)
+        setup.setStateValidityChecker(self.valid)
+        si = setup.getSpaceInformation()
+        si.setStateValidityCheckingResolution(RESOLUTION / self.space.getMaximumExtent())
+        setup.setPlanner(og.RRTConnect(si))
+        start, goal = self.space.allocState(), self.space.allocState()
+        for j in range(self.n):
+            start[j], goal[j] = float(qa[j]), float(qb[j])
+        setup.setStartAndGoalStates(start, goal)
+        self.calls = 0
+        started = time.perf_counter()
+        solved = setup.solve(TIME_LIMIT)
+        exact = solved.getStatus() == ob.PlannerStatus.EXACT_SOLUTION
+        if exact:
+            path = setup.getSolutionPath()
+            og.PathSimplifier(si).reduceVertices(path, SHORTCUT_ROUNDS, SHORTCUT_ROUNDS)
+        return exact, time.perf_counter() - started, self.calls
+
+
+def summary(times, checks, failures):
+    if not times:
+        return dict(plans=0, plan_failures=failures)
+    ms = 1e3 * np.asarray(times)
+    return dict(plans=len(times), plan_failures=failures, plan_mean_ms=float(ms.mean()),
+                plan_median_ms=float(np.median(ms)), plan_p95_ms=float(np.percentile(ms, 95)),
+                validity_checks_mean=float(np.mean(checks)))
+
+
+def planning(robot, count, peer):
+    scene = tp.Scene(robot)
+    pairs = blocked_pairs(robot, scene, count)
+    ours_t, ours_checks, lengths, ours_fail = [], [], [], 0
+    for seed, (qa, qb) in enumerate(pairs):
+        before = scene.check_count
+        started = time.perf_counter()
+        try:
+            path = scene.plan_arm("right", qa, qb, robot.home("left"), seed=seed, time_limit=TIME_LIMIT,
+                                  resolution=RESOLUTION, shortcut_rounds=SHORTCUT_ROUNDS)
+            ours_t.append(time.perf_counter() - started)
+            ours_checks.append(scene.check_count - before)
+            lengths.append(len(path))
+        except tp.PlanningError:
+            ours_fail += 1
+    out = dict(pairs=len(pairs), ours=summary(ours_t, ours_checks, ours_fail),
+               path_states_mean=float(np.mean(lengths)) if lengths else None)
+    if peer:
+        ompl = OmplPeer(robot, scene)
+        peer_t, peer_checks, peer_fail = [], [], 0
+        for seed, (qa, qb) in enumerate(pairs):
+            exact, seconds, calls = ompl.plan(qa, qb, seed)
+            if exact:
+                peer_t.append(seconds)
+                peer_checks.append(calls)
+            else:
+                peer_fail += 1
+        out["ompl_python"] = summary(peer_t, peer_checks, peer_fail)
+        if ours_t and peer_t:
+            out["ompl_median_over_ours"] = out["ompl_python"]["plan_median_ms"] / out["ours"]["plan_median_ms"]
+    return out
+
+
+def print_tables(report):
+    print("Full dual-arm state checks per second (arms, tool, box, table, 3-point cable)")
+    print(f"{'robot':<12}{'valid %':>9}{'batch':>12}{'py loop':>12}{'pybullet':>12}{'batch/pybullet':>16}")
+    for name, r in report.items():
+        c = r["checks"]
+        print(f"{name:<12}{100 * c['valid_fraction']:>9.1f}{c['checks_per_second_batch']:>12,.0f}"
+              f"{c['checks_per_second_python_loop']:>12,.0f}{c['pybullet_checks_per_second']:>12,.0f}"
+              f"{c['batch_over_pybullet']:>15.1f}x")
+    print(f"\nRight-arm plans on blocked pairs (straight segment collides), {TIME_LIMIT:g} s limit, "
+          f"{RESOLUTION} rad resolution")
+    print(f"{'robot':<12}{'planner':<14}{'plans':>6}{'failed':>7}{'mean ms':>9}{'median ms':>10}"
+          f"{'p95 ms':>8}{'checks':>8}{'OMPL-Py/ours':>14}")
+    for name, r in report.items():
+        p = r["planning"]
+        for label, key in (("plan_arm", "ours"), ("OMPL-Python", "ompl_python")):
+            s = p.get(key)
+            if not s or not s["plans"]:
+                continue
+            ratio = f"{p['ompl_median_over_ours']:.1f}x" if key == "ours" and "ompl_median_over_ours" in p else ""
+            print(f"{name:<12}{label:<14}{s['plans']:>6}{s['plan_failures']:>7}{s['plan_mean_ms']:>9.1f}"
+                  f"{s['plan_median_ms']:>10.1f}{s['plan_p95_ms']:>8.1f}{s['validity_checks_mean']:>8.0f}"
+                  f"{ratio:>14}")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--states", type=int, default=20000)
     parser.add_argument("--plans", type=int, default=20)
+    parser.add_argument("--robots", nargs="+", default=["nextage", "dual_panda"])
+    parser.add_argument("--no-peer", action="store_true", help="skip OMPL's Python bindings")
     parser.add_argument("--out", default="out/bench")
     args = parser.parse_args(argv)
     report = {}
-    for name in ("nextage", "dual_panda"):
+    for name in args.robots:
         robot = tp.Robot.load(name)
-        scene = build_scene(robot)
-        qr, ql = random_states(robot, args.states, seed=1)
-        cable = np.array([[0.40, -0.10, 1.10], [0.43, -0.05, 1.40], [0.45, 0.0, 1.80]])
-        cables = np.repeat(cable[None], args.states, axis=0)
-        started = time.perf_counter()
-        ok, _ = scene.check_path(qr, ql, cables)
-        batch = args.states / (time.perf_counter() - started)
-        n_single = min(args.states, 5000)
-        started = time.perf_counter()
-        for a, b in zip(qr[:n_single], ql[:n_single]):
-            scene.is_valid(a, b, cable=cable)
-        single = n_single / (time.perf_counter() - started)
-        bullet = bullet_rate(robot, qr[:2000], ql[:2000]) if name == "nextage" else None
-
-        plan_scene = tp.Scene(robot)
-        rng = np.random.default_rng(5)
-        times, lengths, failures = [], [], 0
-        lo, hi = robot.limits("right")
-        attempts = 0
-        while len(times) + failures < args.plans and attempts < 50 * args.plans:
-            attempts += 1
-            qa, qb = (np.clip(robot.home("right") + rng.uniform(-1, 1, (2, len(lo))), lo, hi))
-            line = np.linspace(qa, qb, 60)
-            other = np.repeat(robot.home("left")[None], 60, axis=0)
-            valid_line, _ = plan_scene.check_path(line, other)
-            if not (valid_line[0] and valid_line[-1]) or valid_line.all():
-                continue
-            started = time.perf_counter()
-            try:
-                path = plan_scene.plan_arm("right", qa, qb, robot.home("left"), seed=len(times), time_limit=2.0)
-                times.append(time.perf_counter() - started)
-                lengths.append(len(path))
-            except tp.PlanningError:
-                failures += 1
-        report[name] = dict(
-            valid_fraction=float(ok.mean()), checks_per_second_batch=batch,
-            checks_per_second_python_loop=single, pybullet_checks_per_second=bullet,
-            plans=len(times), plan_failures=failures,
-            plan_mean_ms=1e3 * float(np.mean(times)) if times else None,
-            plan_median_ms=1e3 * float(np.median(times)) if times else None,
-            plan_p95_ms=1e3 * float(np.percentile(times, 95)) if times else None,
-            path_states_mean=float(np.mean(lengths)) if lengths else None)
-
-    print("Full dual-arm state checks per second (arms, tool, box, table, 3-point cable)")
-    print(f"{'robot':<12}{'valid %':>9}{'batch':>12}{'py loop':>12}{'pybullet':>12}{'batch/pybullet':>16}")
-    for name, r in report.items():
-        pb = r["pybullet_checks_per_second"]
-        batch = r["checks_per_second_batch"]
-        pb_text = f"{pb:,.0f}" if pb else "-"
-        ratio = f"{batch / pb:.1f}x" if pb else "-"
-        print(f"{name:<12}{100 * r['valid_fraction']:>9.1f}{batch:>12,.0f}"
-              f"{r['checks_per_second_python_loop']:>12,.0f}{pb_text:>12}{ratio:>16}")
-    print("\nplan_arm on blocked pairs (straight segment collides), right arm, 2 s limit")
-    print(f"{'robot':<12}{'plans':>7}{'failed':>8}{'mean ms':>10}{'median ms':>11}{'p95 ms':>9}{'states':>8}")
-    for name, r in report.items():
-        if r["plans"]:
-            print(f"{name:<12}{r['plans']:>7}{r['plan_failures']:>8}{r['plan_mean_ms']:>10.1f}"
-                  f"{r['plan_median_ms']:>11.1f}{r['plan_p95_ms']:>9.1f}{r['path_states_mean']:>8.0f}")
+        report[name] = dict(checks=state_checks(robot, args.states),
+                            planning=planning(robot, args.plans, not args.no_peer))
+    print_tables(report)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "collision.json").write_text(json.dumps(report, indent=2))

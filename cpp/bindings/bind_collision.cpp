@@ -130,7 +130,18 @@ PathCheck checkPath(CollisionScene& self, const Array& qs, const py::object& cab
       ok[i] = pairs[i].empty();
     }
   }
-  for (const auto& p : pairs) out.collisions.append(pairList(p));
+  // One Python string per name, shared by every state's pairs.
+  std::map<std::string, py::str> names;
+  auto name = [&](const std::string& n) {
+    auto it = names.find(n);
+    if (it == names.end()) it = names.emplace(n, py::str(n)).first;
+    return it->second;
+  };
+  for (const auto& state : pairs) {
+    py::list list;
+    for (const NamePair& p : state) list.append(py::make_tuple(name(p.first), name(p.second)));
+    out.collisions.append(std::move(list));
+  }
   return out;
 }
 

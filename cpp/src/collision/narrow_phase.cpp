@@ -81,6 +81,23 @@ std::shared_ptr<Geometry> makeGeometry(const Shape& shape, Eigen::Vector3d& cent
   throw std::invalid_argument("unknown shape kind");
 }
 
+bool pairCollides(const Geometry* ga, const Volumes& volumes_a, const Eigen::Isometry3d& ta, const Geometry* gb,
+                  const Volumes& volumes_b, const Eigen::Isometry3d& tb, std::uint64_t& exact_calls) {
+  switch (decidePair(volumes_a, volumes_b)) {
+    case PairVerdict::Apart:
+      return false;
+    case PairVerdict::Touching:
+      return true;
+    case PairVerdict::Undecided:
+      break;
+  }
+  ++exact_calls;
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  fcl::collide(ga, ta, gb, tb, request, result);
+  return result.isCollision();
+}
+
 DistanceAnswer pairDistance(const Geometry* ga, const Eigen::Isometry3d& ta, const Geometry* gb,
                             const Eigen::Isometry3d& tb) {
   DistanceAnswer out;

@@ -1,14 +1,17 @@
-// FCL behind the collision code (private to cpp/src/collision): shapes
-// turned into FCL geometry with a bounding sphere, and the narrow phase of
-// one posed pair.
+// The narrow phase behind the collision code (private to cpp/src/collision):
+// shapes turned into FCL geometry with a bounding sphere, one posed pair's
+// contact (the conservative volumes first, FCL where they leave it open)
+// and distance (FCL).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 
 #include <Eigen/Geometry>
 #include <fcl/geometry/collision_geometry.h>
 
 #include "tetherplan/collision/shape.hpp"
+#include "tetherplan/collision/volumes.hpp"
 
 namespace tetherplan {
 
@@ -19,6 +22,12 @@ using Geometry = fcl::CollisionGeometry<double>;
 // positive and finite, or a mesh without vertices, triangles or with bad
 // indices.
 std::shared_ptr<Geometry> makeGeometry(const Shape& shape, Eigen::Vector3d& center, double& radius);
+
+// Contact of one posed pair: `volumes_*` are the shapes' volumes already
+// posed; FCL's collide decides only what they leave open (counted in
+// `exact_calls`).
+bool pairCollides(const Geometry* ga, const Volumes& volumes_a, const Eigen::Isometry3d& ta, const Geometry* gb,
+                  const Volumes& volumes_b, const Eigen::Isometry3d& tb, std::uint64_t& exact_calls);
 
 // Narrow phase of one pair: collision first (exact boolean), then the
 // distance only when apart.

@@ -1,6 +1,7 @@
 #include "tetherplan/collision/scene.hpp"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <stdexcept>
 
@@ -25,6 +26,11 @@ struct CollisionScene::Body {
   Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();   // owner pose: world, or in TCP if attached
   std::set<std::string> touch;  // attached objects: never checked against these
   std::shared_ptr<Geometry> geometry;
+  Volumes volumes;                        // in the shape frame
+  mutable Volumes world_volumes;          // posed, when posed_at is the scene's query (or kAlways)
+  mutable std::uint64_t posed_at = 0;
+  int owner_id = -1;                      // this owner's index into excluded_
+  bool cable_skip = false;                // never checked against the cable
   Eigen::Vector3d bound_center = Eigen::Vector3d::Zero();  // in the shape frame
   double bound_radius = 0.0;
   Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
@@ -40,6 +46,9 @@ NamePair ordered(const std::string& a, const std::string& b) {
 // Static bodies moved after the tree was built are checked one by one until
 // this many have been, then the tree is rebuilt.
 constexpr size_t kMaxLoose = 64;
+
+// posed_at of a static body: its volumes are posed where it is placed.
+constexpr std::uint64_t kAlways = ~std::uint64_t{0};
 
 }  // namespace
 
@@ -78,6 +87,7 @@ void CollisionScene::addLinkShape(const std::string& link, const Shape& shape,
   body->link = index;
   body->offset = offset;
   body->geometry = makeGeometry(shape, body->bound_center, body->bound_radius);
+  body->volumes = shapeVolumes(shape);
   bodies_.push_back(std::move(body));
   pairs_dirty_ = true;
   tree_dirty_ = true;
@@ -148,6 +158,7 @@ void CollisionScene::addObject(const std::string& name, const std::vector<Shape>
     body->offset = offsets[i];
     body->frame = pose;
     body->geometry = makeGeometry(shapes[i], body->bound_center, body->bound_radius);
+    body->volumes = shapeVolumes(shapes[i]);
     made.push_back(std::move(body));
   }
   std::lock_guard<std::mutex> lock(mutex_);
@@ -176,6 +187,8 @@ void CollisionScene::setObjectPose(const std::string& name, const Eigen::Isometr
     if (body.kind != Body::Kind::Object || body.owner != name) continue;
     body.world = body.frame * body.offset;
     body.world_center = body.world * body.bound_center;
+    body.world_volumes = body.volumes.posed(body.world);
+    body.posed_at = kAlways;
     if (in_tree_[i]) {
       in_tree_[i] = 0;
       loose_.push_back(static_cast<int>(i));
@@ -246,44 +259,78 @@ void CollisionScene::setCableOptions(double radius, double tail_trim,
   cable_radius_ = radius;
   cable_tail_trim_ = tail_trim;
   cable_ignore_ = std::set<std::string>(ignore.begin(), ignore.end());
+  pairs_dirty_ = true;
 }
 
 namespace {
 bool isStatic(int kind_object, int attached_arm) { return kind_object && attached_arm < 0; }
 }  // namespace
 
+// Every owner (link, object, "cable") an integer, and for each the owners
+// it is never checked against (the allowed pairs and the touch links of
+// attached objects, both ways), so that queries compare integers.
+void CollisionScene::rebuildOwners() {
+  std::map<std::string, int> ids{{"cable", 0}};
+  for (auto& body : bodies_) {
+    body->owner_id = ids.emplace(body->owner, static_cast<int>(ids.size())).first->second;
+  }
+  excluded_.assign(ids.size(), {});
+  auto exclude = [&](const std::string& a, const std::string& b) {
+    const auto ia = ids.find(a), ib = ids.find(b);
+    if (ia == ids.end() || ib == ids.end()) return;
+    excluded_[ia->second].push_back(ib->second);
+    excluded_[ib->second].push_back(ia->second);
+  };
+  for (const NamePair& p : allowed_) exclude(p.first, p.second);
+  for (const std::string& name : cable_ignore_) exclude("cable", name);
+  for (auto& body : bodies_) {
+    for (const std::string& link : body->touch) exclude(body->owner, link);
+  }
+  for (auto& list : excluded_) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
+  for (auto& body : bodies_) {
+    body->cable_skip = std::binary_search(excluded_[0].begin(), excluded_[0].end(), body->owner_id);
+  }
+}
+
 void CollisionScene::rebuildPairs() {
+  rebuildOwners();
+  last_hit_a_ = last_hit_b_ = nullptr;
   moving_.clear();
   static_.clear();
   for (size_t i = 0; i < bodies_.size(); ++i) {
     const Body& b = *bodies_[i];
     (isStatic(b.kind == Body::Kind::Object, b.attached_arm) ? static_ : moving_).push_back(static_cast<int>(i));
   }
+  // A body that has just started to move is posed per query from now on;
+  // one that has stopped was marked for the tree, which poses it.
+  for (int i : moving_) bodies_[i]->posed_at = 0;
   // Moving pairs in index order; the world does not move against itself,
   // and moving-static pairs are found through the tree at query time.
   pairs_.clear();
   for (size_t x = 0; x < moving_.size(); ++x) {
     for (size_t y = x + 1; y < moving_.size(); ++y) {
       const int i = moving_[x], j = moving_[y];
-      const Body& a = *bodies_[i];
-      const Body& b = *bodies_[j];
-      if (a.owner == b.owner) continue;
-      if (a.touch.count(b.owner) || b.touch.count(a.owner)) continue;
-      if (isAllowed(a.owner, b.owner)) continue;
-      pairs_.emplace_back(i, j);
+      if (keepStaticPair(*bodies_[i], *bodies_[j])) pairs_.emplace_back(i, j);
     }
   }
   pairs_dirty_ = false;
 }
 
 bool CollisionScene::keepStaticPair(const Body& a, const Body& b) const {
-  if (a.owner == b.owner) return false;
-  if (a.touch.count(b.owner) || b.touch.count(a.owner)) return false;
-  return !isAllowed(a.owner, b.owner);
+  if (a.owner_id == b.owner_id) return false;
+  const std::vector<int>& list = excluded_[a.owner_id];
+  return list.empty() || !std::binary_search(list.begin(), list.end(), b.owner_id);
 }
 
-bool CollisionScene::cableSkips(const Body& body) const {
-  return cable_ignore_.count(body.owner) > 0 || isAllowed("cable", body.owner);
+const Volumes& CollisionScene::posedVolumes(const Body& body) {
+  if (body.posed_at != query_ && body.posed_at != kAlways) {
+    body.volumes.poseInto(body.world, body.world_volumes);
+    body.posed_at = query_;
+  }
+  return body.world_volumes;
 }
 
 void CollisionScene::rebuildTree() {
@@ -297,6 +344,8 @@ void CollisionScene::rebuildTree() {
     Body& body = *bodies_[i];
     body.world = body.frame * body.offset;
     body.world_center = body.world * body.bound_center;
+    body.world_volumes = body.volumes.posed(body.world);
+    body.posed_at = kAlways;
     if (body.world_center.allFinite() && std::isfinite(body.bound_radius)) {
       centers.push_back(body.world_center);
       radii.push_back(body.bound_radius);
@@ -311,6 +360,9 @@ void CollisionScene::rebuildTree() {
 }
 
 void CollisionScene::poseBodies(const double* arm_q) {
+  // Static bodies keep stamp 0 with volumes posed when placed; moving ones
+  // are posed lazily, only if some pair gets past the bounding spheres.
+  ++query_;
   int offset = 0;
   for (size_t a = 0; a < arm_slots_.size(); ++a) {
     for (size_t j = 0; j < arm_slots_[a].size(); ++j) {
@@ -351,6 +403,7 @@ void CollisionScene::poseCable(const CablePolyline& cable) {
     auto body = std::make_unique<Body>();
     body->kind = Body::Kind::Cable;
     body->owner = "cable";
+    body->owner_id = 0;
     body->geometry = std::make_shared<fcl::Capsuled>(cable_radius_, 0.0);
     cable_bodies_.push_back(std::move(body));
   }
@@ -376,17 +429,43 @@ void CollisionScene::poseCable(const CablePolyline& cable) {
     body.world = segmentPose(a, b);
     body.bound_radius = cable_radius_ + 0.5 * length;
     body.world_center = body.world.translation();
+    Volumes& v = body.world_volumes;
+    v.outer_count = v.inner_count = 1;
+    v.outer[0] = v.inner[0] = Volume::capsule(a, b, cable_radius_);
+    v.exact = true;
+    body.posed_at = query_;
   }
 }
+
+namespace {
+
+// A static box is often far flatter than its bounding sphere (the table):
+// the other body's sphere is held against the box itself.
+bool sphereClearOfStaticBox(const Eigen::Vector3d& center, double radius, const Volumes& box) {
+  const Volume& v = box.outer[0];
+  const Eigen::Vector3d p = (v.axes.transpose() * (center - v.a)).cwiseAbs() - v.half;
+  return p.cwiseMax(0.0).squaredNorm() > radius * radius;
+}
+
+bool isStaticBox(const Volumes& v, std::uint64_t posed_at) {
+  return posed_at == kAlways && v.exact && v.outer[0].kind == Volume::Kind::Box;
+}
+
+}  // namespace
 
 bool CollisionScene::bodiesCollide(const Body& a, const Body& b) {
   const double reach = a.bound_radius + b.bound_radius;
   if ((a.world_center - b.world_center).squaredNorm() > reach * reach) return false;
-  ++narrow_count_;
-  fcl::CollisionRequestd request;
-  fcl::CollisionResultd result;
-  fcl::collide(a.geometry.get(), a.world, b.geometry.get(), b.world, request, result);
-  return result.isCollision();
+  if (isStaticBox(b.world_volumes, b.posed_at) &&
+      sphereClearOfStaticBox(a.world_center, a.bound_radius, b.world_volumes)) {
+    return false;
+  }
+  if (isStaticBox(a.world_volumes, a.posed_at) &&
+      sphereClearOfStaticBox(b.world_center, b.bound_radius, a.world_volumes)) {
+    return false;
+  }
+  return pairCollides(a.geometry.get(), posedVolumes(a), a.world, b.geometry.get(), posedVolumes(b), b.world,
+                      narrow_count_);
 }
 
 template <typename Visit>
@@ -439,12 +518,12 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit) {
     const Body& segment = *cable_bodies_[k];
     for (int m : moving_) {
       const Body& body = *bodies_[m];
-      if (cableSkips(body)) continue;
+      if (body.cable_skip) continue;
       if (!visit(segment, body)) return;
     }
     auto with_cable = [&](int s) {
       const Body& body = *bodies_[s];
-      if (cableSkips(body)) return true;
+      if (body.cable_skip) return true;
       return static_cast<bool>(visit(segment, body));
     };
     if (filter == Filter::Every) {
@@ -467,10 +546,17 @@ bool CollisionScene::isValid(const double* arm_q, const CablePolyline& cable) {
   ++check_count_;
   poseBodies(arm_q);
   poseCable(cable);
+  if (last_hit_a_ != nullptr && bodiesCollide(*last_hit_a_, *last_hit_b_)) return false;
   bool valid = true;
   forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
-    if (bodiesCollide(a, b)) valid = false;
-    return valid;
+    if (!bodiesCollide(a, b)) return true;
+    valid = false;
+    // A cable segment's body is reused for whatever segment it carries next.
+    if (a.kind != Body::Kind::Cable && b.kind != Body::Kind::Cable) {
+      last_hit_a_ = &a;
+      last_hit_b_ = &b;
+    }
+    return false;
   });
   return valid;
 }
@@ -480,12 +566,19 @@ std::vector<NamePair> CollisionScene::collisions(const double* arm_q, const Cabl
   ++check_count_;
   poseBodies(arm_q);
   poseCable(cable);
-  std::set<NamePair> found;
+  // Owner ids, not names, while checking (an owner pair already found is
+  // not checked again); each pair named once at the end.
+  std::vector<std::pair<int, int>> ids;
+  std::vector<NamePair> found;
   forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
-    if (bodiesCollide(a, b)) found.insert(ordered(a.owner, b.owner));
+    const std::pair<int, int> id = std::minmax(a.owner_id, b.owner_id);
+    if (std::find(ids.begin(), ids.end(), id) != ids.end() || !bodiesCollide(a, b)) return true;
+    ids.push_back(id);
+    found.push_back(ordered(a.owner, b.owner));
     return true;
   });
-  return std::vector<NamePair>(found.begin(), found.end());
+  std::sort(found.begin(), found.end());
+  return found;
 }
 
 std::vector<NamePair> CollisionScene::allRobotContacts(const double* arm_q) {

@@ -35,6 +35,7 @@ std::vector<bool> groupsCollide(const std::vector<Shape>& shapes_a,
     Eigen::Vector3d center;
     double radius;
     Eigen::Isometry3d offset;
+    Volumes volumes;
   };
   auto build = [](const std::vector<Shape>& shapes, const std::vector<Eigen::Isometry3d>& offsets) {
     std::vector<Part> parts;
@@ -42,26 +43,25 @@ std::vector<bool> groupsCollide(const std::vector<Shape>& shapes_a,
       Part p;
       p.geometry = makeGeometry(shapes[i], p.center, p.radius);
       p.offset = offsets[i];
+      p.volumes = shapeVolumes(shapes[i]);
       parts.push_back(p);
     }
     return parts;
   };
   const std::vector<Part> a = build(shapes_a, offsets_a), b = build(shapes_b, offsets_b);
+  std::vector<Volumes> b_volumes;
+  for (const Part& pb : b) b_volumes.push_back(pb.volumes.posed(pb.offset));
   std::vector<bool> out(poses.size(), false);
-  fcl::CollisionRequestd request;
+  std::uint64_t exact_calls = 0;
   for (size_t k = 0; k < poses.size(); ++k) {
     for (const Part& pa : a) {
       const Eigen::Isometry3d wa = poses[k] * pa.offset;
-      for (const Part& pb : b) {
-        const Eigen::Isometry3d wb = pb.offset;
+      const Volumes va = pa.volumes.posed(wa);
+      for (size_t j = 0; j < b.size() && !out[k]; ++j) {
+        const Part& pb = b[j];
         const double reach = pa.radius + pb.radius;
-        if ((wa * pa.center - wb * pb.center).squaredNorm() > reach * reach) continue;
-        fcl::CollisionResultd result;
-        fcl::collide(pa.geometry.get(), wa, pb.geometry.get(), wb, request, result);
-        if (result.isCollision()) {
-          out[k] = true;
-          break;
-        }
+        if ((wa * pa.center - pb.offset * pb.center).squaredNorm() > reach * reach) continue;
+        out[k] = pairCollides(pa.geometry.get(), va, wa, pb.geometry.get(), b_volumes[j], pb.offset, exact_calls);
       }
       if (out[k]) break;
     }

@@ -221,7 +221,7 @@ class Scene:
             if not np.all(np.isfinite(cables)):
                 raise ValueError("cables: contains NaN or inf")
         checked = self._scene.check_path(q_all, cables)
-        return checked.valid, [[tuple(p) for p in ps] for ps in checked.collisions]
+        return checked.valid, checked.collisions  # lists of (a, b) name tuples already
 
     def is_valid(self, *q, cable=None) -> bool:
         """`state_valid` with one joint vector per arm, in robot.arms order."""

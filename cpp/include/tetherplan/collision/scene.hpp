@@ -4,7 +4,11 @@
 // A query takes the configurations of all arms (concatenated in the model's
 // arm order) and optionally a cable polyline; it poses every moving body,
 // then runs the narrow phase only on pairs that the allowed-collision matrix
-// keeps and whose bounding spheres overlap. Static bodies (obstacles, free
+// keeps and whose bounding spheres overlap. The narrow phase decides a pair
+// from conservative capsules and boxes around and inside each shape where
+// they are clear of each other, in closed form, and asks FCL only about
+// the pairs left in between; names are resolved to integers once per change
+// of the geometry, so no query compares strings. Static bodies (obstacles, free
 // objects) sit in a bounding-volume tree, so a moving body or a cable
 // segment meets only those near it: the cost of a query grows with the
 // obstacles near the robot, not with all of them.
@@ -21,6 +25,7 @@
 #include <Eigen/Geometry>
 
 #include "tetherplan/collision/shape.hpp"
+#include "tetherplan/collision/volumes.hpp"
 #include "tetherplan/model/robot_model.hpp"
 
 namespace tetherplan {
@@ -92,8 +97,9 @@ class CollisionScene {
   void poseCable(const CablePolyline& cable);
   void rebuildPairs();
   void rebuildTree();
+  void rebuildOwners();
   bool keepStaticPair(const Body& moving, const Body& fixed) const;
-  bool cableSkips(const Body& body) const;
+  const Volumes& posedVolumes(const Body& body);
   template <typename Visit>
   void forEachCandidatePair(Filter filter, Visit&& visit);
   bool bodiesCollide(const Body& a, const Body& b);
@@ -111,6 +117,7 @@ class CollisionScene {
   double cable_tail_trim_ = 0.03;
   std::set<std::string> cable_ignore_;
   std::set<NamePair> allowed_;
+  std::vector<std::vector<int>> excluded_;   // owner id -> owner ids never checked with it, sorted
   std::vector<std::pair<int, int>> pairs_;   // moving x moving, kept by the matrix
   bool pairs_dirty_ = true;
   std::vector<int> moving_;                  // bodies that move with the arms
@@ -119,6 +126,11 @@ class CollisionScene {
   std::vector<char> in_tree_;                // per body: reachable through tree_
   std::vector<int> loose_;                   // static bodies checked without the tree
   bool tree_dirty_ = true;
+  // isValid tries the pair that collided last first: along a motion the
+  // same pair tends to keep colliding. Cleared whenever the pairs change.
+  const Body* last_hit_a_ = nullptr;
+  const Body* last_hit_b_ = nullptr;
+  std::uint64_t query_ = 0;                  // stamps the bodies' posed volumes
   std::vector<Eigen::Isometry3d> link_poses_;
   Eigen::VectorXd q_full_;
   std::mutex mutex_;

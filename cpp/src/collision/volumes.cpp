@@ -1,0 +1,197 @@
+#include "tetherplan/collision/volumes.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "closed_form.hpp"
+
+namespace tetherplan {
+
+namespace {
+
+// Margins within which the volumes do not decide: FCL's own tolerances are
+// far coarser, so a pair this close is left to it rather than answered by a
+// rounding of ours.
+constexpr double kHair = 1e-9;
+
+double capsuleBox(const Volume& c, const Volume& box) {
+  const Eigen::Matrix3d to_box = box.axes.transpose();
+  const Eigen::Vector3d a = to_box * (c.a - box.a), b = to_box * (c.b - box.a);
+  // Most pairs are clear along one of the box's axes: that gap is already
+  // a positive lower bound, with no need for the exact distance.
+  double gap = -INFINITY;
+  for (int i = 0; i < 3; ++i) {
+    gap = std::max(gap, std::min(a[i], b[i]) - box.half[i]);
+    gap = std::max(gap, -std::max(a[i], b[i]) - box.half[i]);
+  }
+  if (gap > c.radius) return gap - c.radius;
+  return std::sqrt(segmentBoxDistance2(a, b, box.half)) - c.radius;
+}
+
+// A capsule around points: along `axis` through `center`, the radius the
+// largest distance from the axis, each end pulled in as far as every point
+// stays within the radius of the segment.
+Volume capsuleAround(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& center,
+                     const Eigen::Vector3d& axis) {
+  double radius = 0.0;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d v = p - center;
+    radius = std::max(radius, (v - v.dot(axis) * axis).norm());
+  }
+  radius = radius * (1.0 + 1e-12) + 1e-12;
+  double top = -INFINITY, bottom = INFINITY;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d v = p - center;
+    const double t = v.dot(axis);
+    const double slack = std::sqrt(std::max(0.0, radius * radius - (v - t * axis).squaredNorm()));
+    top = std::max(top, t - slack);
+    bottom = std::min(bottom, t + slack);
+  }
+  if (bottom > top) bottom = top = 0.5 * (bottom + top);
+  return Volume::capsule(center + bottom * axis, center + top * axis, radius);
+}
+
+Volumes meshVolumes(const Shape& shape) {
+  Volumes v;
+  Eigen::Vector3d lo = shape.vertices[0], hi = shape.vertices[0];
+  for (const Eigen::Vector3d& p : shape.vertices) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3d center = 0.5 * (lo + hi);
+  int longest = 0;
+  (hi - lo).maxCoeff(&longest);
+  v.outer[v.outer_count++] = capsuleAround(shape.vertices, center, Eigen::Vector3d::Unit(longest));
+  v.outer[v.outer_count++] = Volume::box(center, Eigen::Matrix3d::Identity(), 0.5 * (hi - lo));
+  return v;
+}
+
+}  // namespace
+
+Volume Volume::capsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
+  Volume v;
+  v.kind = Kind::Capsule;
+  v.a = a;
+  v.b = b;
+  v.radius = radius;
+  return v;
+}
+
+Volume Volume::box(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes, const Eigen::Vector3d& half) {
+  Volume v;
+  v.kind = Kind::Box;
+  v.a = center;
+  v.axes = axes;
+  v.half = half;
+  v.aligned = axes.isIdentity(0.0);
+  return v;
+}
+
+void Volume::poseInto(const Eigen::Isometry3d& pose, Volume& out) const {
+  out.kind = kind;
+  out.a = pose * a;
+  if (kind == Kind::Capsule) {
+    out.b = pose * b;
+    out.radius = radius;
+  } else {
+    out.axes = aligned ? Eigen::Matrix3d(pose.linear()) : Eigen::Matrix3d(pose.linear() * axes);
+    out.half = half;
+    out.aligned = false;
+  }
+}
+
+Volume Volume::posed(const Eigen::Isometry3d& pose) const {
+  Volume v;
+  poseInto(pose, v);
+  return v;
+}
+
+double separation(const Volume& x, const Volume& y) {
+  if (x.kind == Volume::Kind::Capsule && y.kind == Volume::Kind::Capsule) {
+    return std::sqrt(segmentSegmentDistance2(x.a, x.b, y.a, y.b)) - x.radius - y.radius;
+  }
+  if (x.kind == Volume::Kind::Capsule) return capsuleBox(x, y);
+  if (y.kind == Volume::Kind::Capsule) return capsuleBox(y, x);
+  return boxBoxSeparation(x.a, x.axes, x.half, y.a, y.axes, y.half);
+}
+
+void Volumes::poseInto(const Eigen::Isometry3d& pose, Volumes& out) const {
+  out.outer_count = outer_count;
+  out.inner_count = inner_count;
+  out.exact = exact;
+  for (int i = 0; i < outer_count; ++i) outer[i].poseInto(pose, out.outer[i]);
+  // An exact shape's one inner volume is its outer one.
+  for (int i = 0; i < inner_count; ++i) {
+    if (exact) {
+      out.inner[i] = out.outer[i];
+    } else {
+      inner[i].poseInto(pose, out.inner[i]);
+    }
+  }
+}
+
+Volumes Volumes::posed(const Eigen::Isometry3d& pose) const {
+  Volumes v;
+  poseInto(pose, v);
+  return v;
+}
+
+Volumes shapeVolumes(const Shape& shape) {
+  Volumes v;
+  const Eigen::Vector3d& d = shape.dims;
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
+  switch (shape.kind) {
+    case Shape::Kind::Box:
+      v.outer[v.outer_count++] = v.inner[v.inner_count++] = Volume::box(Eigen::Vector3d::Zero(), identity, 0.5 * d);
+      v.exact = true;
+      return v;
+    case Shape::Kind::Sphere:
+      v.outer[v.outer_count++] = v.inner[v.inner_count++] =
+          Volume::capsule(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), d.x());
+      v.exact = true;
+      return v;
+    case Shape::Kind::Capsule:
+      v.outer[v.outer_count++] = v.inner[v.inner_count++] = Volume::capsule(-0.5 * d.y() * z, 0.5 * d.y() * z, d.x());
+      v.exact = true;
+      return v;
+    case Shape::Kind::Cylinder: {
+      const double r = d.x(), h = 0.5 * d.y();
+      // Around: the capsule over the axis and the box over the disk;
+      // inside: the capsule that fits between the end faces and the box
+      // inscribed in the disk, both shrunk a hair so rounding keeps them in.
+      v.outer[v.outer_count++] = Volume::capsule(-h * z, h * z, r);
+      v.outer[v.outer_count++] = Volume::box(Eigen::Vector3d::Zero(), identity, Eigen::Vector3d(r, r, h));
+      const double ri = std::min(r, h) * (1.0 - 1e-9);
+      v.inner[v.inner_count++] = Volume::capsule(-(h - ri) * z, (h - ri) * z, ri);
+      const double side = r * std::sqrt(0.5) * (1.0 - 1e-9);
+      v.inner[v.inner_count++] = Volume::box(Eigen::Vector3d::Zero(), identity,
+                                             Eigen::Vector3d(side, side, h * (1.0 - 1e-9)));
+      return v;
+    }
+    case Shape::Kind::Mesh:
+    case Shape::Kind::Convex:
+      return meshVolumes(shape);
+  }
+  return v;
+}
+
+PairVerdict decidePair(const Volumes& a, const Volumes& b) {
+  if (a.exact && b.exact) {
+    const double s = separation(a.outer[0], b.outer[0]);
+    return s > kHair ? PairVerdict::Apart : s < -kHair ? PairVerdict::Touching : PairVerdict::Undecided;
+  }
+  for (int i = 0; i < a.outer_count; ++i) {
+    for (int j = 0; j < b.outer_count; ++j) {
+      if (separation(a.outer[i], b.outer[j]) > kHair) return PairVerdict::Apart;
+    }
+  }
+  for (int i = 0; i < a.inner_count; ++i) {
+    for (int j = 0; j < b.inner_count; ++j) {
+      if (separation(a.inner[i], b.inner[j]) < -kHair) return PairVerdict::Touching;
+    }
+  }
+  return PairVerdict::Undecided;
+}
+
+}  // namespace tetherplan
