@@ -27,9 +27,10 @@ struct CollisionScene::Body {
   std::set<std::string> touch;  // attached objects: never checked against these
   std::shared_ptr<Geometry> geometry;
   Volumes volumes;                        // in the shape frame
-  mutable Volumes world_volumes;          // posed, when posed_at is the scene's query (or kAlways)
-  mutable std::uint64_t posed_at = 0;
+  mutable Volumes world_volumes;          // posed at `world` when volumes_posed
+  mutable bool volumes_posed = false;
   int owner_id = -1;                      // this owner's index into excluded_
+  std::uint32_t arms = 0;                 // bit a: the body moves with arm a
   bool cable_skip = false;                // never checked against the cable
   Eigen::Vector3d bound_center = Eigen::Vector3d::Zero();  // in the shape frame
   double bound_radius = 0.0;
@@ -47,8 +48,6 @@ NamePair ordered(const std::string& a, const std::string& b) {
 // this many have been, then the tree is rebuilt.
 constexpr size_t kMaxLoose = 64;
 
-// posed_at of a static body: its volumes are posed where it is placed.
-constexpr std::uint64_t kAlways = ~std::uint64_t{0};
 
 }  // namespace
 
@@ -63,6 +62,19 @@ CollisionScene::CollisionScene(const RobotModel& model) : model_(model), tree_(s
     total_dof_ += static_cast<int>(slots.size());
     arm_slots_.push_back(slots);
     arm_tip_link_.push_back(model_.linkIndex(model_.armTipLink(arm)));
+  }
+  if (arm_names_.size() > 32) throw std::invalid_argument("the collision scene handles at most 32 arms");
+  // Per link, the arms whose joints lie between it and the root.
+  std::map<std::string, const JointInfo*> joint_above;
+  for (const JointInfo& j : model_.joints()) joint_above[j.child_link] = &j;
+  link_arms_.assign(model_.linkNames().size(), 0);
+  for (size_t l = 0; l < model_.linkNames().size(); ++l) {
+    for (std::string link = model_.linkNames()[l]; joint_above.count(link); link = joint_above[link]->parent_link) {
+      for (size_t a = 0; a < arm_names_.size(); ++a) {
+        const auto& names = model_.arm(arm_names_[a]).jointNames();
+        if (std::find(names.begin(), names.end(), joint_above[link]->name) != names.end()) link_arms_[l] |= 1u << a;
+      }
+    }
   }
   q_full_ = model_.jointPositions();
 }
@@ -188,7 +200,8 @@ void CollisionScene::setObjectPose(const std::string& name, const Eigen::Isometr
     body.world = body.frame * body.offset;
     body.world_center = body.world * body.bound_center;
     body.world_volumes = body.volumes.posed(body.world);
-    body.posed_at = kAlways;
+    body.volumes_posed = true;
+    spheres_[i] = sphereOf(body);
     if (in_tree_[i]) {
       in_tree_[i] = 0;
       loose_.push_back(static_cast<int>(i));
@@ -266,6 +279,10 @@ namespace {
 bool isStatic(int kind_object, int attached_arm) { return kind_object && attached_arm < 0; }
 }  // namespace
 
+Eigen::Vector4d CollisionScene::sphereOf(const Body& body) {
+  return Eigen::Vector4d(body.world_center.x(), body.world_center.y(), body.world_center.z(), body.bound_radius);
+}
+
 // Every owner (link, object, "cable") an integer, and for each the owners
 // it is never checked against (the allowed pairs and the touch links of
 // attached objects, both ways), so that queries compare integers.
@@ -306,7 +323,14 @@ void CollisionScene::rebuildPairs() {
   }
   // A body that has just started to move is posed per query from now on;
   // one that has stopped was marked for the tree, which poses it.
-  for (int i : moving_) bodies_[i]->posed_at = 0;
+  for (int i : moving_) bodies_[i]->volumes_posed = false;
+  poses_known_ = false;
+  spheres_.resize(bodies_.size());
+  for (auto& body : bodies_) {
+    body->arms = body->kind == Body::Kind::Link ? link_arms_[body->link]
+                 : body->attached_arm >= 0      ? 1u << body->attached_arm
+                                                : 0u;
+  }
   // Moving pairs in index order; the world does not move against itself,
   // and moving-static pairs are found through the tree at query time.
   pairs_.clear();
@@ -314,6 +338,12 @@ void CollisionScene::rebuildPairs() {
     for (size_t y = x + 1; y < moving_.size(); ++y) {
       const int i = moving_[x], j = moving_[y];
       if (keepStaticPair(*bodies_[i], *bodies_[j])) pairs_.emplace_back(i, j);
+    }
+  }
+  arm_pairs_.assign(arm_names_.size(), {});
+  for (const auto& [i, j] : pairs_) {
+    for (size_t a = 0; a < arm_names_.size(); ++a) {
+      if ((bodies_[i]->arms | bodies_[j]->arms) & (1u << a)) arm_pairs_[a].emplace_back(i, j);
     }
   }
   pairs_dirty_ = false;
@@ -326,9 +356,9 @@ bool CollisionScene::keepStaticPair(const Body& a, const Body& b) const {
 }
 
 const Volumes& CollisionScene::posedVolumes(const Body& body) {
-  if (body.posed_at != query_ && body.posed_at != kAlways) {
+  if (!body.volumes_posed) {
     body.volumes.poseInto(body.world, body.world_volumes);
-    body.posed_at = query_;
+    body.volumes_posed = true;
   }
   return body.world_volumes;
 }
@@ -336,6 +366,7 @@ const Volumes& CollisionScene::posedVolumes(const Body& body) {
 void CollisionScene::rebuildTree() {
   if (pairs_dirty_) rebuildPairs();
   in_tree_.assign(bodies_.size(), 0);
+  spheres_.resize(bodies_.size());
   loose_.clear();
   std::vector<Eigen::Vector3d> centers;
   std::vector<double> radii;
@@ -345,7 +376,8 @@ void CollisionScene::rebuildTree() {
     body.world = body.frame * body.offset;
     body.world_center = body.world * body.bound_center;
     body.world_volumes = body.volumes.posed(body.world);
-    body.posed_at = kAlways;
+    body.volumes_posed = true;
+    spheres_[i] = sphereOf(body);
     if (body.world_center.allFinite() && std::isfinite(body.bound_radius)) {
       centers.push_back(body.world_center);
       radii.push_back(body.bound_radius);
@@ -360,37 +392,35 @@ void CollisionScene::rebuildTree() {
 }
 
 void CollisionScene::poseBodies(const double* arm_q) {
-  // Static bodies keep stamp 0 with volumes posed when placed; moving ones
-  // are posed lazily, only if some pair gets past the bounding spheres.
-  ++query_;
+  for (int j = 0; j < total_dof_; ++j) {
+    if (!std::isfinite(arm_q[j])) throw std::invalid_argument("arm configuration contains NaN or inf");
+  }
   int offset = 0;
   for (size_t a = 0; a < arm_slots_.size(); ++a) {
-    for (size_t j = 0; j < arm_slots_[a].size(); ++j) {
-      const double q = arm_q[offset + j];
-      if (!std::isfinite(q)) throw std::invalid_argument("arm configuration contains NaN or inf");
-      q_full_[arm_slots_[a][j]] = q;
-    }
+    for (size_t j = 0; j < arm_slots_[a].size(); ++j) q_full_[arm_slots_[a][j]] = arm_q[offset + j];
     offset += static_cast<int>(arm_slots_[a].size());
   }
-  model_.linkPoses(q_full_, link_poses_);
   if (pairs_dirty_) rebuildPairs();
   if (tree_dirty_) rebuildTree();  // static bodies are posed there and in setObjectPose
+  // Only the links below a joint that moved since the last query, and the
+  // bodies on them: a planner moving one arm leaves the rest in place.
+  if (poses_known_) {
+    model_.updateLinkPoses(q_full_, posed_q_, link_poses_, link_moved_);
+  } else {
+    model_.linkPoses(q_full_, link_poses_);
+    link_moved_.assign(link_poses_.size(), 1);
+    poses_known_ = true;
+  }
+  posed_q_ = q_full_;
   for (int index : moving_) {
     Body* body = bodies_[index].get();
-    switch (body->kind) {
-      case Body::Kind::Link:
-        body->world = link_poses_[body->link] * body->offset;
-        break;
-      case Body::Kind::Object:
-        body->world = (body->attached_arm >= 0
-                           ? link_poses_[arm_tip_link_[body->attached_arm]] * body->frame
-                           : body->frame) *
-                      body->offset;
-        break;
-      case Body::Kind::Cable:
-        break;
-    }
+    const bool attached = body->kind == Body::Kind::Object && body->attached_arm >= 0;
+    const int link = attached ? arm_tip_link_[body->attached_arm] : body->link;
+    if (link < 0 || !link_moved_[link]) continue;
+    body->world = link_poses_[link] * (attached ? body->frame * body->offset : body->offset);
     body->world_center = body->world * body->bound_center;
+    body->volumes_posed = false;
+    spheres_[index] = sphereOf(*body);
   }
 }
 
@@ -433,7 +463,7 @@ void CollisionScene::poseCable(const CablePolyline& cable) {
     v.outer_count = v.inner_count = 1;
     v.outer[0] = v.inner[0] = Volume::capsule(a, b, cable_radius_);
     v.exact = true;
-    body.posed_at = query_;
+    body.volumes_posed = true;
   }
 }
 
@@ -447,8 +477,8 @@ bool sphereClearOfStaticBox(const Eigen::Vector3d& center, double radius, const 
   return p.cwiseMax(0.0).squaredNorm() > radius * radius;
 }
 
-bool isStaticBox(const Volumes& v, std::uint64_t posed_at) {
-  return posed_at == kAlways && v.exact && v.outer[0].kind == Volume::Kind::Box;
+bool isStaticBox(const Volumes& v, bool is_static) {
+  return is_static && v.exact && v.outer[0].kind == Volume::Kind::Box;
 }
 
 }  // namespace
@@ -456,11 +486,11 @@ bool isStaticBox(const Volumes& v, std::uint64_t posed_at) {
 bool CollisionScene::bodiesCollide(const Body& a, const Body& b) {
   const double reach = a.bound_radius + b.bound_radius;
   if ((a.world_center - b.world_center).squaredNorm() > reach * reach) return false;
-  if (isStaticBox(b.world_volumes, b.posed_at) &&
+  if (isStaticBox(b.world_volumes, b.kind == Body::Kind::Object && b.attached_arm < 0) &&
       sphereClearOfStaticBox(a.world_center, a.bound_radius, b.world_volumes)) {
     return false;
   }
-  if (isStaticBox(a.world_volumes, a.posed_at) &&
+  if (isStaticBox(a.world_volumes, a.kind == Body::Kind::Object && a.attached_arm < 0) &&
       sphereClearOfStaticBox(b.world_center, b.bound_radius, a.world_volumes)) {
     return false;
   }
@@ -469,7 +499,7 @@ bool CollisionScene::bodiesCollide(const Body& a, const Body& b) {
 }
 
 template <typename Visit>
-void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit) {
+void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit, std::uint32_t arms) {
   if (filter == Filter::SelfOnly) {
     std::vector<int> links;
     for (size_t i = 0; i < bodies_.size(); ++i) {
@@ -487,7 +517,18 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit) {
   }
   if (pairs_dirty_) rebuildPairs();
   if (tree_dirty_) rebuildTree();
-  for (const auto& [i, j] : pairs_) {
+  const bool one_arm = arms != kAllArms && (arms & (arms - 1)) == 0;
+  // Contacts only: the bounding spheres, packed side by side, sort out the
+  // far pairs before any body is touched.
+  const bool contacts = filter == Filter::Matrix;
+  for (const auto& [i, j] : one_arm ? arm_pairs_[__builtin_ctz(arms)] : pairs_) {
+    if (contacts) {
+      const Eigen::Vector4d& a = spheres_[i];
+      const Eigen::Vector4d& b = spheres_[j];
+      const double reach = a[3] + b[3];
+      if ((a.head<3>() - b.head<3>()).squaredNorm() > reach * reach) continue;
+    }
+    if (!one_arm && arms != kAllArms && !((bodies_[i]->arms | bodies_[j]->arms) & arms)) continue;
     if (!visit(*bodies_[i], *bodies_[j])) return;
   }
   // A moving and a static body, in index order (as the narrow phase has
@@ -500,6 +541,7 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit) {
   };
   for (int m : moving_) {
     const Body& body = *bodies_[m];
+    if (arms != kAllArms && !(body.arms & arms)) continue;
     if (filter == Filter::Every) {
       for (int s : static_) {
         if (!with_static(m, s)) return;
@@ -542,11 +584,22 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit) {
 }
 
 bool CollisionScene::isValid(const double* arm_q, const CablePolyline& cable) {
+  return isValidPairs(arm_q, cable, kAllArms);
+}
+
+bool CollisionScene::isValidMoving(const double* arm_q, const CablePolyline& cable, const std::string& arm) {
+  return isValidPairs(arm_q, cable, 1u << armIndexOf(arm));
+}
+
+bool CollisionScene::isValidPairs(const double* arm_q, const CablePolyline& cable, std::uint32_t arms) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++check_count_;
   poseBodies(arm_q);
   poseCable(cable);
-  if (last_hit_a_ != nullptr && bodiesCollide(*last_hit_a_, *last_hit_b_)) return false;
+  if (last_hit_a_ != nullptr && (arms == kAllArms || ((last_hit_a_->arms | last_hit_b_->arms) & arms)) &&
+      bodiesCollide(*last_hit_a_, *last_hit_b_)) {
+    return false;
+  }
   bool valid = true;
   forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
     if (!bodiesCollide(a, b)) return true;
@@ -557,7 +610,7 @@ bool CollisionScene::isValid(const double* arm_q, const CablePolyline& cable) {
       last_hit_b_ = &b;
     }
     return false;
-  });
+  }, arms);
   return valid;
 }
 

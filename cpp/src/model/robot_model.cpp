@@ -284,10 +284,35 @@ void RobotModel::linkPoses(const Eigen::VectorXd& q_full,
   }
   out.resize(link_names_.size());
   out[0] = Eigen::Isometry3d::Identity();
+  for (size_t i = 1; i < steps_.size(); ++i) stepPose(steps_[i], q_full, out);
+}
+
+// A link's pose from its parent's through the chain's compiled joint step,
+// the one formula both linkPoses and updateLinkPoses use, so that they
+// agree to the last bit.
+void RobotModel::stepPose(const TreeStep& step, const Eigen::VectorXd& q_full, std::vector<Eigen::Isometry3d>& out) {
+  Eigen::Matrix3d rotation = out[step.parent].linear();
+  Eigen::Vector3d position = out[step.parent].translation();
+  step.joint.apply(step.joint_slot >= 0 ? q_full[step.joint_slot] : 0.0, rotation, position);
+  Eigen::Isometry3d& pose = out[step.link];
+  pose.linear() = rotation;
+  pose.translation() = position;
+  pose.makeAffine();
+}
+
+void RobotModel::updateLinkPoses(const Eigen::VectorXd& q_full, const Eigen::VectorXd& previous,
+                                 std::vector<Eigen::Isometry3d>& out, std::vector<char>& moved) const {
+  if (q_full.size() != q_full_.size() || previous.size() != q_full_.size() || out.size() != link_names_.size()) {
+    throw std::invalid_argument("updateLinkPoses: configurations or poses of the wrong size");
+  }
+  moved.assign(link_names_.size(), 0);
+  // Parents come before children, so a link's parent is settled first.
   for (size_t i = 1; i < steps_.size(); ++i) {
     const TreeStep& step = steps_[i];
-    const double q = step.joint_slot >= 0 ? q_full[step.joint_slot] : 0.0;
-    out[step.link] = out[step.parent] * step.joint.motion(q);
+    const int slot = step.joint_slot;
+    if (!moved[step.parent] && (slot < 0 || q_full[slot] == previous[slot])) continue;
+    moved[step.link] = 1;
+    stepPose(step, q_full, out);
   }
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -93,21 +94,54 @@ class ResolutionMotionValidator : public ob::MotionValidator {
     return ok;
   }
 
+  // The states a + k/steps (b - a), k = 1..steps. Asked for the last valid
+  // one, in order from a; otherwise the far end first, then by bisection,
+  // so that a motion that collides anywhere is found out after a few
+  // checks: the same states either way, so the same answer.
   bool check(const double* a, const double* b, double* last_valid_fraction) const {
     const int steps = stepsBetween(a, b, dof_, resolution_);
     Config q(dof_);
-    for (int k = 1; k <= steps; ++k) {
+    auto valid_at = [&](int k) {
       const double t = static_cast<double>(k) / steps;
       for (int j = 0; j < dof_; ++j) q[j] = a[j] + t * (b[j] - a[j]);
-      if (!valid_(q.data())) {
-        if (last_valid_fraction) *last_valid_fraction = static_cast<double>(k - 1) / steps;
-        return false;
+      return valid_(q.data());
+    };
+    if (last_valid_fraction) {
+      for (int k = 1; k <= steps; ++k) {
+        if (!valid_at(k)) {
+          *last_valid_fraction = static_cast<double>(k - 1) / steps;
+          return false;
+        }
       }
+      return true;
+    }
+    for (int k : bisectionOrder(steps)) {
+      if (!valid_at(k)) return false;
     }
     return true;
   }
 
  private:
+  // steps, then the midpoints of ever finer halves of [0, steps], each of
+  // 1..steps - 1 once; cached per step count.
+  const std::vector<int>& bisectionOrder(int steps) const {
+    if (static_cast<int>(orders_.size()) <= steps) orders_.resize(steps + 1);
+    std::vector<int>& order = orders_[steps];
+    if (!order.empty()) return order;
+    order.push_back(steps);
+    std::vector<std::pair<int, int>> spans{{0, steps}};
+    for (size_t i = 0; i < spans.size(); ++i) {
+      const auto [lo, hi] = spans[i];
+      if (hi - lo < 2) continue;
+      const int mid = lo + (hi - lo) / 2;
+      order.push_back(mid);
+      spans.emplace_back(lo, mid);
+      spans.emplace_back(mid, hi);
+    }
+    return order;
+  }
+
+  mutable std::vector<std::vector<int>> orders_;
   int dof_;
   double resolution_;
   Validity valid_;
@@ -131,15 +165,26 @@ std::string describePairs(const std::vector<NamePair>& pairs) {
   return out;
 }
 
-void shortcut(std::vector<Config>& path, int rounds, Rng& rng, const ResolutionMotionValidator& motion) {
+// Random pairs of waypoints joined where the straight motion between them
+// is free. A pair found blocked stays blocked until the path changes, so it
+// is not checked again (the same draws, the same path, fewer checks); the
+// first and last waypoints never change, and `ends_blocked` says their
+// motion is known to collide.
+void shortcut(std::vector<Config>& path, int rounds, Rng& rng, const ResolutionMotionValidator& motion,
+              bool ends_blocked) {
+  std::set<std::pair<int, int>> blocked;
   for (int r = 0; r < rounds && path.size() > 2; ++r) {
     const int n = static_cast<int>(path.size());
     int i = static_cast<int>(rng.uniform() * n);
     int j = static_cast<int>(rng.uniform() * n);
     if (i > j) std::swap(i, j);
     if (j - i < 2) continue;
+    if ((ends_blocked && i == 0 && j == n - 1) || blocked.count({i, j})) continue;
     if (motion.check(path[i].data(), path[j].data(), nullptr)) {
       path.erase(path.begin() + i + 1, path.begin() + j);
+      blocked.clear();
+    } else {
+      blocked.insert({i, j});
     }
   }
 }
@@ -170,15 +215,12 @@ class ArmStates {
         offset_(scene.model().armOffset(request.arm)),
         contexts_(request.other_path.empty() ? std::vector<Config>{request.all_arms} : request.other_path) {}
 
-  bool valid(const double* q) {
-    const CablePolyline cable = cableFor(q);
-    for (const Config& context : contexts_) {
-      buffer_ = context;
-      std::copy(q, q + dof_, buffer_.begin() + offset_);
-      if (!scene_.isValid(buffer_.data(), cable)) return false;
-    }
-    return true;
-  }
+  // Every pair, in every context: for the start and the goal.
+  bool valid(const double* q) { return check(q, false); }
+  // Only the pairs that move with the planned arm: valid once the start
+  // has passed valid(), since every other pair is then known free in each
+  // context.
+  bool validMoving(const double* q) { return check(q, true); }
 
   // The colliding pairs at q, for the reason a person reads.
   std::string explain(const Config& q) {
@@ -193,6 +235,18 @@ class ArmStates {
   }
 
  private:
+  bool check(const double* q, bool moving_only) {
+    const CablePolyline cable = cableFor(q);
+    for (const Config& context : contexts_) {
+      buffer_ = context;
+      std::copy(q, q + dof_, buffer_.begin() + offset_);
+      const bool ok = moving_only ? scene_.isValidMoving(buffer_.data(), cable, request_.arm)
+                                  : scene_.isValid(buffer_.data(), cable);
+      if (!ok) return false;
+    }
+    return true;
+  }
+
   // The cable behind the held tool for arm joints q (none unless asked for).
   CablePolyline cableFor(const double* q) {
     if (!(request_.cable_length > 0.0)) return CablePolyline{};
@@ -271,7 +325,8 @@ bool rrtConnect(const ob::SpaceInformationPtr& si, const ResolutionMotionValidat
   auto* path = problem->getSolutionPath()->as<og::PathGeometric>();
   for (const ob::State* s : path->getStates()) waypoints.emplace_back(values(s), values(s) + dof);
   Rng rng(Rng::derive(request.seed, 1));
-  shortcut(waypoints, request.shortcut_rounds, rng, motion);
+  // Planning started because the straight motion from start to goal collides.
+  shortcut(waypoints, request.shortcut_rounds, rng, motion, true);
   return true;
 }
 
@@ -299,7 +354,6 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
     return result;
   };
   ArmStates states(scene, request);
-  const Validity valid = [&states](const double* q) { return states.valid(q); };
 
   struct End {
     const Config* q;
@@ -310,11 +364,14 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
                          End{&request.goal, "goal", PlanStatus::GoalOutOfLimits, PlanStatus::GoalInCollision}}) {
     const std::string limits = describeLimits(arm, *end.q, end.what);
     if (!limits.empty()) return finish(end.out_of_limits, limits);
-    if (!valid(end.q->data())) {
+    if (!states.valid(end.q->data())) {
       return finish(end.in_collision, std::string(end.what) + " is in collision: " + states.explain(*end.q));
     }
   }
 
+  // Start and goal have passed every pair: from here on only the planned
+  // arm's pairs change.
+  const Validity valid = [&states](const double* q) { return states.validMoving(q); };
   std::shared_ptr<ResolutionMotionValidator> motion;
   const ob::SpaceInformationPtr si = makeSpace(arm, request, valid, motion);
   std::vector<Config> waypoints;

@@ -78,6 +78,12 @@ class CollisionScene {
 
   // --- queries (thread-safe; one query at a time per scene) ----------------
   bool isValid(const double* arm_q, const CablePolyline& cable);
+  // isValid over only the pairs in which something moves with `arm` (its
+  // links downstream of its joints, the objects it holds, the cable): the
+  // same answer when every other pair is known free at this configuration
+  // of the other arms, as a planner of that arm knows once its start passed
+  // isValid with them there.
+  bool isValidMoving(const double* arm_q, const CablePolyline& cable, const std::string& arm);
   std::vector<NamePair> collisions(const double* arm_q, const CablePolyline& cable);
   DistanceAnswer distance(const double* arm_q, const CablePolyline& cable);
   // Every colliding pair of robot links, with no allowed-collision filter
@@ -100,8 +106,12 @@ class CollisionScene {
   void rebuildOwners();
   bool keepStaticPair(const Body& moving, const Body& fixed) const;
   const Volumes& posedVolumes(const Body& body);
+  static constexpr std::uint32_t kAllArms = ~std::uint32_t{0};
+  // Pairs for `filter`; with `arms` other than kAllArms, only those in which
+  // a body moving with one of those arms (or the cable) takes part.
   template <typename Visit>
-  void forEachCandidatePair(Filter filter, Visit&& visit);
+  void forEachCandidatePair(Filter filter, Visit&& visit, std::uint32_t arms = kAllArms);
+  bool isValidPairs(const double* arm_q, const CablePolyline& cable, std::uint32_t arms);
   bool bodiesCollide(const Body& a, const Body& b);
   int armIndexOf(const std::string& arm) const;
 
@@ -109,6 +119,7 @@ class CollisionScene {
   std::vector<std::string> arm_names_;
   std::vector<std::vector<int>> arm_slots_;   // arm -> full-configuration slots
   std::vector<int> arm_tip_link_;             // arm -> link index of its TCP
+  std::vector<std::uint32_t> link_arms_;      // link -> bit a set when it moves with arm a
   int total_dof_ = 0;
   std::vector<std::unique_ptr<Body>> bodies_;
   std::vector<std::unique_ptr<Body>> cable_bodies_;
@@ -119,6 +130,7 @@ class CollisionScene {
   std::set<NamePair> allowed_;
   std::vector<std::vector<int>> excluded_;   // owner id -> owner ids never checked with it, sorted
   std::vector<std::pair<int, int>> pairs_;   // moving x moving, kept by the matrix
+  std::vector<std::vector<std::pair<int, int>>> arm_pairs_;  // per arm, the pairs_ moving with it
   bool pairs_dirty_ = true;
   std::vector<int> moving_;                  // bodies that move with the arms
   std::vector<int> static_;                  // the others, in index order
@@ -130,8 +142,14 @@ class CollisionScene {
   // same pair tends to keep colliding. Cleared whenever the pairs change.
   const Body* last_hit_a_ = nullptr;
   const Body* last_hit_b_ = nullptr;
-  std::uint64_t query_ = 0;                  // stamps the bodies' posed volumes
-  std::vector<Eigen::Isometry3d> link_poses_;
+  std::vector<Eigen::Isometry3d> link_poses_;  // for posed_q_ when poses_known_
+  Eigen::VectorXd posed_q_;
+  bool poses_known_ = false;
+  std::vector<char> link_moved_;             // per link: moved in the last poseBodies
+  // Per body, its bounding sphere (centre, radius) as posed: packed for the
+  // pair loop, which reads nothing else for the pairs it drops.
+  std::vector<Eigen::Vector4d, Eigen::aligned_allocator<Eigen::Vector4d>> spheres_;
+  static Eigen::Vector4d sphereOf(const Body& body);
   Eigen::VectorXd q_full_;
   std::mutex mutex_;
   std::uint64_t check_count_ = 0;

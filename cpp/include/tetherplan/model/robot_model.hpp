@@ -87,6 +87,11 @@ class RobotModel {
   // World pose (root-link frame) of every link for a full configuration
   // vector (size = movableJointNames().size()), in linkNames() order.
   void linkPoses(const Eigen::VectorXd& q_full, std::vector<Eigen::Isometry3d>& out) const;
+  // linkPoses where `out` already holds the poses for `previous`: only the
+  // links below a joint whose value differs are recomputed, and `moved`
+  // (per link) says which.
+  void updateLinkPoses(const Eigen::VectorXd& q_full, const Eigen::VectorXd& previous,
+                       std::vector<Eigen::Isometry3d>& out, std::vector<char>& moved) const;
   // World pose of one link with the stored joint positions.
   Eigen::Isometry3d linkPose(const std::string& link) const;
 
@@ -94,6 +99,8 @@ class RobotModel {
   RobotModel() = default;
   void build(const std::string& xml, const std::string& source);
   void refreshArmBases();
+  struct TreeStep;
+  static void stepPose(const TreeStep& step, const Eigen::VectorXd& q_full, std::vector<Eigen::Isometry3d>& out);
 
   struct TreeStep {  // one link in a parent-before-child order
     int link = -1;
