@@ -70,6 +70,7 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/model/test_robot_model.cpp
     cpp/tests/model/test_ik.cpp
     cpp/tests/collision/test_scene.cpp
+    cpp/tests/collision/test_volumes.cpp
     cpp/tests/planning/test_plan_arm.cpp
     cpp/tests/cable/test_angle_accumulation.cpp
     cpp/tests/cable/test_cable_shape.cpp
@@ -77,7 +78,9 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/util/test_checks.cpp
     cpp/tests/util/test_status.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)
-  target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests)
+  # The volume tests also reach the collision folder's private narrow phase.
+  target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests
+    ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/collision)
   target_compile_definitions(tetherplan_tests PRIVATE
     TETHERPLAN_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python/tetherplan/models")
   include(GoogleTest)

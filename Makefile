@@ -40,7 +40,7 @@ deps: .stamp-apt
 # Non-isolated so that the build reuses build/py incrementally and never
 # fetches a PyPI cmake; the C++ unit tests are built in the same tree.
 .stamp-install: .stamp-apt .stamp-venv $(CORE_SOURCES)
-	$(VPY) -m pip install -q --no-build-isolation -e ".[test]" \
+	$(VPY) -m pip install -q --no-build-isolation -e ".[test,bench]" \
 	  -C build-dir=$(BUILD_DIR) -C cmake.define.TETHERPLAN_BUILD_TESTS=ON
 	@touch $@
 

@@ -130,16 +130,16 @@ PathCheck checkPath(CollisionScene& self, const Array& qs, const py::object& cab
       ok[i] = pairs[i].empty();
     }
   }
-  // One Python string per name, shared by every state's pairs.
-  std::map<std::string, py::str> names;
-  auto name = [&](const std::string& n) {
-    auto it = names.find(n);
-    if (it == names.end()) it = names.emplace(n, py::str(n)).first;
-    return it->second;
-  };
+  // One (a, b) tuple per pair, shared by every state it appears in: a
+  // long path then costs one list per state, not a tuple per contact.
+  std::map<NamePair, py::tuple> tuples;
   for (const auto& state : pairs) {
     py::list list;
-    for (const NamePair& p : state) list.append(py::make_tuple(name(p.first), name(p.second)));
+    for (const NamePair& p : state) {
+      auto it = tuples.find(p);
+      if (it == tuples.end()) it = tuples.emplace(p, pairTuple(p)).first;
+      list.append(it->second);
+    }
     out.collisions.append(std::move(list));
   }
   return out;

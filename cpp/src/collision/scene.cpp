@@ -279,6 +279,19 @@ namespace {
 bool isStatic(int kind_object, int attached_arm) { return kind_object && attached_arm < 0; }
 }  // namespace
 
+namespace {
+
+// The bounding-sphere test of bodiesCollide, on packed spheres.
+bool spheresApart(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
+  const double reach = a[3] + b[3];
+  return (a.head<3>() - b.head<3>()).squaredNorm() > reach * reach;
+}
+
+// Up to this many static bodies are run through one by one, not through the tree.
+constexpr size_t kFewStatics = 16;
+
+}  // namespace
+
 Eigen::Vector4d CollisionScene::sphereOf(const Body& body) {
   return Eigen::Vector4d(body.world_center.x(), body.world_center.y(), body.world_center.z(), body.bound_radius);
 }
@@ -522,12 +535,7 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit, std::uin
   // far pairs before any body is touched.
   const bool contacts = filter == Filter::Matrix;
   for (const auto& [i, j] : one_arm ? arm_pairs_[__builtin_ctz(arms)] : pairs_) {
-    if (contacts) {
-      const Eigen::Vector4d& a = spheres_[i];
-      const Eigen::Vector4d& b = spheres_[j];
-      const double reach = a[3] + b[3];
-      if ((a.head<3>() - b.head<3>()).squaredNorm() > reach * reach) continue;
-    }
+    if (contacts && spheresApart(spheres_[i], spheres_[j])) continue;
     if (!one_arm && arms != kAllArms && !((bodies_[i]->arms | bodies_[j]->arms) & arms)) continue;
     if (!visit(*bodies_[i], *bodies_[j])) return;
   }
@@ -539,28 +547,20 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit, std::uin
     if (!keepStaticPair(a, b)) return true;
     return static_cast<bool>(visit(a, b));
   };
+  const bool every = filter == Filter::Every;
   for (int m : moving_) {
     const Body& body = *bodies_[m];
     if (arms != kAllArms && !(body.arms & arms)) continue;
-    if (filter == Filter::Every) {
-      for (int s : static_) {
-        if (!with_static(m, s)) return;
-      }
-      continue;
-    }
-    const bool go = tree_->query(body.world_center, body.bound_radius, [&](int s) {
-      return !in_tree_[s] || with_static(m, s);
-    });
-    if (!go) return;
-    for (int s : loose_) {
-      if (!with_static(m, s)) return;
+    if (!forStaticNear(body.world_center, body.bound_radius, every, [&](int s) { return with_static(m, s); })) {
+      return;
     }
   }
   for (int k = 0; k < active_cable_segments_; ++k) {
     const Body& segment = *cable_bodies_[k];
+    const Eigen::Vector4d sphere = sphereOf(segment);
     for (int m : moving_) {
       const Body& body = *bodies_[m];
-      if (body.cable_skip) continue;
+      if (body.cable_skip || (contacts && spheresApart(sphere, spheres_[m]))) continue;
       if (!visit(segment, body)) return;
     }
     auto with_cable = [&](int s) {
@@ -568,19 +568,27 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit, std::uin
       if (body.cable_skip) return true;
       return static_cast<bool>(visit(segment, body));
     };
-    if (filter == Filter::Every) {
-      for (int s : static_) {
-        if (!with_cable(s)) return;
-      }
-      continue;
-    }
-    const bool go = tree_->query(segment.world_center, segment.bound_radius,
-                                 [&](int s) { return !in_tree_[s] || with_cable(s); });
-    if (!go) return;
-    for (int s : loose_) {
-      if (!with_cable(s)) return;
-    }
+    if (!forStaticNear(segment.world_center, segment.bound_radius, every, with_cable)) return;
   }
+}
+
+template <typename Visit>
+bool CollisionScene::forStaticNear(const Eigen::Vector3d& center, double radius, bool every, Visit&& visit) {
+  if (every || static_.size() <= kFewStatics) {
+    // A handful of static bodies (a table, a box or two): their packed
+    // spheres are quicker to run through than the tree.
+    const Eigen::Vector4d sphere(center.x(), center.y(), center.z(), radius);
+    for (int s : static_) {
+      if (!every && spheresApart(sphere, spheres_[s])) continue;
+      if (!visit(s)) return false;
+    }
+    return true;
+  }
+  if (!tree_->query(center, radius, [&](int s) { return !in_tree_[s] || visit(s); })) return false;
+  for (int s : loose_) {
+    if (!visit(s)) return false;
+  }
+  return true;
 }
 
 bool CollisionScene::isValid(const double* arm_q, const CablePolyline& cable) {

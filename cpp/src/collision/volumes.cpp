@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <vector>
 
 #include "closed_form.hpp"
 
@@ -51,6 +53,66 @@ Volume capsuleAround(const std::vector<Eigen::Vector3d>& points, const Eigen::Ve
   return Volume::capsule(center + bottom * axis, center + top * axis, radius);
 }
 
+// A capsule inside a convex hull given as a closed surface of triangles:
+// along the longest spread through the vertices' centroid, as thick as
+// keeps the most volume; inside because both ends keep the radius from
+// every face plane. None (radius 0) unless every edge joins exactly two
+// triangles and no vertex lies outside any face plane, so that the planes
+// bound exactly the hull FCL decides.
+bool capsuleInsideHull(const Shape& shape, const Eigen::Vector3d& axis, Volume& out) {
+  const auto& v = shape.vertices;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : v) centroid += p;
+  centroid /= static_cast<double>(v.size());
+  std::map<std::pair<int, int>, int> edges;
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<double> offsets;
+  double scale = 0.0;
+  for (const Eigen::Vector3d& p : v) scale = std::max(scale, (p - centroid).norm());
+  for (const Eigen::Vector3i& t : shape.triangles) {
+    for (int k = 0; k < 3; ++k) ++edges[std::minmax(t[k], t[(k + 1) % 3])];
+    Eigen::Vector3d n = (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]);
+    if (n.norm() < 1e-12 * scale * scale) continue;
+    n.normalize();
+    double d = n.dot(v[t[0]]);
+    if (n.dot(centroid) > d) {
+      n = -n;
+      d = -d;
+    }
+    normals.push_back(n);
+    offsets.push_back(d);
+  }
+  for (const auto& [edge, count] : edges) {
+    if (count != 2) return false;
+  }
+  const double tolerance = 1e-9 * scale;
+  for (size_t f = 0; f < normals.size(); ++f) {
+    for (const Eigen::Vector3d& p : v) {
+      if (normals[f].dot(p) > offsets[f] + tolerance) return false;
+    }
+  }
+  double room = INFINITY;  // distance from the centroid to the nearest face plane
+  for (size_t f = 0; f < normals.size(); ++f) room = std::min(room, offsets[f] - normals[f].dot(centroid));
+  if (!(room > 0.0)) return false;
+  double best = 0.0;
+  for (double fraction : {0.4, 0.55, 0.7, 0.85}) {
+    const double r = fraction * room;
+    double lo = -INFINITY, hi = INFINITY;
+    for (size_t f = 0; f < normals.size(); ++f) {
+      const double along = normals[f].dot(axis), slack = offsets[f] - normals[f].dot(centroid) - r - tolerance;
+      if (along > 1e-12) hi = std::min(hi, slack / along);
+      if (along < -1e-12) lo = std::max(lo, slack / along);
+    }
+    if (!(hi >= lo)) continue;
+    const double volume = r * r * (hi - lo) + 4.0 / 3.0 * r * r * r;
+    if (volume > best) {
+      best = volume;
+      out = Volume::capsule(centroid + lo * axis, centroid + hi * axis, r);
+    }
+  }
+  return best > 0.0;
+}
+
 Volumes meshVolumes(const Shape& shape) {
   Volumes v;
   Eigen::Vector3d lo = shape.vertices[0], hi = shape.vertices[0];
@@ -63,6 +125,15 @@ Volumes meshVolumes(const Shape& shape) {
   (hi - lo).maxCoeff(&longest);
   v.outer[v.outer_count++] = capsuleAround(shape.vertices, center, Eigen::Vector3d::Unit(longest));
   v.outer[v.outer_count++] = Volume::box(center, Eigen::Matrix3d::Identity(), 0.5 * (hi - lo));
+  // A mesh is a surface (a body inside it is no contact): nothing inside.
+  // A hull gets a capsule along its longest spread and one along the next.
+  if (shape.kind == Shape::Kind::Convex) {
+    const Eigen::Vector3d spread = hi - lo;
+    const int next = spread[(longest + 1) % 3] >= spread[(longest + 2) % 3] ? (longest + 1) % 3 : (longest + 2) % 3;
+    for (int axis : {longest, next}) {
+      if (capsuleInsideHull(shape, Eigen::Vector3d::Unit(axis), v.inner[v.inner_count])) ++v.inner_count;
+    }
+  }
   return v;
 }
 

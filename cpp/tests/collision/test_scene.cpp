@@ -99,3 +99,30 @@ TEST(Collision, BadInputIsRejected) {
   EXPECT_THROW(scene.isValid(q.data(), CablePolyline{}), std::invalid_argument);
   EXPECT_THROW(scene.setCableOptions(-1.0, 0.0, {}), std::invalid_argument);
 }
+
+// With the left arm at home (where nothing else touches it), checking only
+// the pairs that move with the right arm gives isValid's answer, whatever
+// order the states come in (link poses are then updated, not recomputed).
+TEST(Collision, MovingArmPairsGiveTheFullAnswerOnceTheRestIsFree) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  scene.addObject("box", {Shape::box(Eigen::Vector3d(0.1, 0.16, 0.3))}, {Eigen::Isometry3d::Identity()},
+                  Eigen::Isometry3d(Eigen::Translation3d(0.4, -0.2, 1.05)));
+  const ArmChain& right = scene.model().arm("right");
+  Rng rng(21);
+  int invalid = 0;
+  for (int k = 0; k < 200; ++k) {
+    std::vector<double> q = home();
+    for (int j = 0; j < right.dof(); ++j) q[j] = rng.uniform(right.lower()[j], right.upper()[j]);
+    const bool moving = scene.isValidMoving(q.data(), CablePolyline{}, "right");
+    CollisionScene fresh(nextageModel());  // no history: every pose computed from scratch
+    addRobotGeometry(fresh);
+    fresh.addObject("box", {Shape::box(Eigen::Vector3d(0.1, 0.16, 0.3))}, {Eigen::Isometry3d::Identity()},
+                    Eigen::Isometry3d(Eigen::Translation3d(0.4, -0.2, 1.05)));
+    ASSERT_EQ(moving, fresh.isValid(q.data(), CablePolyline{})) << "state " << k;
+    ASSERT_EQ(moving, scene.isValid(q.data(), CablePolyline{})) << "state " << k;
+    invalid += !moving;
+  }
+  EXPECT_GT(invalid, 20);
+  EXPECT_LT(invalid, 180);
+}

@@ -175,3 +175,34 @@ TEST(RobotModel, ErrorsNameTheProblem) {
   EXPECT_THROW(model.arm("middle"), std::invalid_argument);
   EXPECT_THROW(model.setJointPosition("HEAD_JOINT0", 5.0), std::invalid_argument);
 }
+
+// Updating the link poses after some joints moved gives every link, to the
+// last bit, the pose a full recomputation gives, and names the links that moved.
+TEST(RobotModel, UpdatedLinkPosesEqualRecomputedOnes) {
+  const RobotModel model = nextageWithArms();
+  Rng rng(31);
+  Eigen::VectorXd previous = model.jointPositions(), q = previous;
+  std::vector<Eigen::Isometry3d> updated, full;
+  model.linkPoses(previous, updated);
+  std::vector<char> moved;
+  std::vector<Eigen::Isometry3d> before = updated;
+  int unmoved = 0;
+  for (int k = 0; k < 200; ++k) {
+    // Move one to three random joints.
+    const int count = 1 + static_cast<int>(rng.uniform() * 3);
+    for (int c = 0; c < count; ++c) q[static_cast<int>(rng.uniform() * q.size()) % q.size()] = rng.uniform(-2.0, 2.0);
+    model.updateLinkPoses(q, previous, updated, moved);
+    model.linkPoses(q, full);
+    for (size_t l = 0; l < full.size(); ++l) {
+      ASSERT_TRUE(updated[l].matrix() == full[l].matrix()) << model.linkNames()[l];
+    }
+    // A link that did not move keeps its pose from before.
+    for (size_t l = 0; l < full.size(); ++l) {
+      if (!moved[l]) ASSERT_TRUE(before[l].matrix() == full[l].matrix()) << model.linkNames()[l];
+    }
+    before = full;
+    for (char m : moved) unmoved += !m;
+    previous = q;
+  }
+  EXPECT_GT(unmoved, 1000);  // most steps leave most links where they were
+}

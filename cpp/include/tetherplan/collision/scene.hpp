@@ -112,6 +112,10 @@ class CollisionScene {
   template <typename Visit>
   void forEachCandidatePair(Filter filter, Visit&& visit, std::uint32_t arms = kAllArms);
   bool isValidPairs(const double* arm_q, const CablePolyline& cable, std::uint32_t arms);
+  // visit(s) for the static bodies near a sphere (all of them with `every`);
+  // false if visit stopped.
+  template <typename Visit>
+  bool forStaticNear(const Eigen::Vector3d& center, double radius, bool every, Visit&& visit);
   bool bodiesCollide(const Body& a, const Body& b);
   int armIndexOf(const std::string& arm) const;
 

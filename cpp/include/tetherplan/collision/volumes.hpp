@@ -50,7 +50,9 @@ struct Volumes {
 // The volumes of `shape` in its own frame. Cylinders: the capsule and the
 // box around them, the capsule and the box inside. Meshes and convex hulls:
 // a capsule around the vertices (along their longest spread) and their box;
-// none inside (a mesh is a surface, and a hull's inside is not worth it).
+// inside a convex hull given as a closed convex surface, a capsule along
+// each of its two longest spreads; inside a
+// mesh nothing (it is a surface: a body within it is no contact).
 Volumes shapeVolumes(const Shape& shape);
 
 enum class PairVerdict { Apart, Touching, Undecided };
