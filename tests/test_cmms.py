@@ -78,6 +78,38 @@ def test_variants_chosen_make_the_motion_no_longer_than_any_one_variant(planned)
     assert travel(chosen) <= min(complete) + 1e-9
 
 
+def test_skipping_runs_of_failures_keeps_what_it_finds_valid_and_costs_fewer_ik_calls(planned):
+    """A turn that cannot hold the slider over a stretch of states is looked
+    ahead over in strides instead of being tried at every state there: the
+    states it does keep are real solutions (FK and the scene agree), a turn
+    that never fails gives the same track, and the blocked stretch is still
+    reported discarded."""
+    task, cell, plan, held, sg = planned
+    grasp = plan.grasps[0]
+    chosen = slider_candidates(cell, held, grasp, "left", slider_grasp=sg)
+    turn = [int(np.bincount(chosen.grasp[chosen.kept]).argmax())]
+    whole = slider_candidates(cell, held, grasp, "left", slider_grasp=sg, turns=turn, max_skip=1)
+    skipped = slider_candidates(cell, held, grasp, "left", slider_grasp=sg, turns=turn, max_skip=16)
+    assert whole.kept.all(), whole.reasons()
+    np.testing.assert_array_equal(whole.q, skipped.q)
+    k = len(held) // 2
+    cell.scene.add_box("block", whole.positions[k], [0.10, 0.10, 0.10])
+    try:
+        whole = slider_candidates(cell, held, grasp, "left", slider_grasp=sg, turns=turn, max_skip=1)
+        skipped = slider_candidates(cell, held, grasp, "left", slider_grasp=sg, turns=turn, max_skip=16)
+        assert not whole.kept[k] and not skipped.kept[k]
+        assert skipped.ik_calls < whole.ik_calls
+        kept = np.flatnonzero(skipped.kept)
+        assert len(kept) > 0, (whole.reasons(), skipped.reasons(), len(held), k)
+        for i in kept[:: max(1, len(kept) // 15)]:
+            np.testing.assert_allclose(cell.robot.fk("left", skipped.q[i]),
+                                       skipped.slider_poses[i] @ skipped.tcp_in_slider[skipped.grasp[i]], atol=1e-4)
+    finally:
+        cell.scene.remove("block")
+    with pytest.raises(ValueError, match="max_skip"):
+        slider_candidates(cell, held[:3], grasp, "left", slider_grasp=sg, max_skip=0)
+
+
 def test_out_of_reach_is_discarded_for_no_ik(planned):
     task, cell, plan, held, sg = planned
     c = slider_candidates(cell, held[:10], plan.grasps[0], "left", slider_grasp=sg, alpha_s=1.5)

@@ -114,13 +114,17 @@ SliderCandidateArrays sliderCandidatesArg(CollisionScene& scene, const std::stri
                                           const Array& all_arms, const Array& tail, const Array& tail_normal,
                                           const Array& anchor, const Array& placements, const Array& lifts,
                                           double z_min, const Array& tcp_in_slider, const Array& slider_in_tcp,
-                                          const Array& seed, const CableShapeOptions& cable, int max_attempts) {
+                                          const Array& seed, const CableShapeOptions& cable, int max_attempts,
+                                          int max_skip) {
+  if (max_attempts < 1) throw py::value_error("max_attempts: at least 1, got " + std::to_string(max_attempts));
+  if (max_skip < 1) throw py::value_error("max_skip: at least 1 (1 tries every state), got " + std::to_string(max_skip));
   SliderCandidateRequest request =
       candidateRequest(scene, slider_arm, slider_object, touch_links, tool_poses, all_arms, tail, tail_normal,
                        anchor, placements, lifts, tcp_in_slider, slider_in_tcp, seed);
   request.z_min = z_min;
   request.cable = cable;
   request.ik.max_attempts = max_attempts;
+  request.max_skip = max_skip;
   SliderCandidates c;
   {
     py::gil_scoped_release release;
@@ -240,7 +244,8 @@ void bindCable(py::module_& m) {
   m.def("slider_candidates", &sliderCandidatesArg, py::arg("scene"), py::arg("slider_arm"), py::arg("slider_object"),
         py::arg("touch_links"), py::arg("tool_poses"), py::arg("all_arms"), py::arg("tail"), py::arg("tail_normal"),
         py::arg("anchor"), py::arg("placements"), py::arg("lifts"), py::arg("z_min"), py::arg("tcp_in_slider"),
-        py::arg("slider_in_tcp"), py::arg("seed"), py::arg("cable"), py::arg("max_attempts") = 20);
+        py::arg("slider_in_tcp"), py::arg("seed"), py::arg("cable"), py::arg("max_attempts") = 20,
+        py::arg("max_skip") = 16);
 }
 
 }  // namespace tetherplan::bindings

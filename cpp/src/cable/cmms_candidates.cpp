@@ -59,51 +59,125 @@ CandidateVerdict tryPlacement(CollisionScene& scene, const ArmChain& arm, const 
   return CandidateVerdict::Kept;
 }
 
-// The slider held in variant g along the whole path: at every state the
-// placements in turn (the previous state's right after Eq. 5) until one is
-// kept, IK seeded from the track's last kept solution, so that a track
-// stays on one branch of the arm's solutions as long as it can. The IK's
-// random restarts do not depend on g: a variant's track is the same
-// whichever other variants are followed beside it.
+// The placement order at a state: Eq. 5 first, then the placement the
+// neighbour used (the motion stays smooth), then the rest.
+std::vector<int> placementOrder(int placements, int neighbour_placement) {
+  std::vector<int> order{0};
+  if (neighbour_placement != 0) order.push_back(neighbour_placement);
+  for (int k = 1; k < placements; ++k) {
+    if (k != neighbour_placement) order.push_back(k);
+  }
+  return order;
+}
+
+// One variant's attempt at one state: the placements in turn until one is
+// kept, IK seeded from `seed`. The IK's random restarts depend on the state
+// and placement only, not on the variant or the order states are visited in.
+TrackState evaluateState(CollisionScene& scene, const ArmChain& arm, const SliderCandidateRequest& request,
+                         size_t g, int offset, size_t i, const std::vector<double>& seed, int neighbour_placement,
+                         SliderCandidates& out) {
+  IkOptions relaxed_ik = request.ik;
+  relaxed_ik.max_attempts = std::min(request.ik.max_attempts, request.relaxed_ik_attempts);
+  const Eigen::Vector3d tail_world = request.tool_poses[i] * request.tail;
+  const std::vector<int> order = placementOrder(static_cast<int>(request.placements.size()), neighbour_placement);
+  TrackState state;
+  for (size_t attempt = 0; attempt < order.size(); ++attempt) {
+    const int k = order[attempt];
+    const Eigen::Vector3d p = sliderPosition(request.tool_poses[i], request.tail, request.placements[k],
+                                             request.z_min);
+    std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail_world, p, request.anchor, request.cable);
+    const Eigen::Isometry3d slider = sliderPose(p, cable[2]);  // the hole along the cable leaving S
+    Eigen::VectorXd q;
+    const CandidateVerdict verdict =
+        !cableReaches(tail_world, p, request.anchor, request.cable)
+            ? CandidateVerdict::CableTooShort
+            : tryPlacement(scene, arm, slider * request.tcp_in_slider[g], cable, request.all_arms[i], offset, seed,
+                           Rng::derive(i, static_cast<uint64_t>(k)), k == 0 ? request.ik : relaxed_ik, out, q);
+    if (attempt == 0 || verdict == CandidateVerdict::Kept) {
+      state = TrackState{verdict, -1, p, slider, std::move(cable), {}};
+    }
+    if (verdict != CandidateVerdict::Kept) continue;
+    state.placement = k;
+    state.q = q;
+    break;
+  }
+  return state;
+}
+
+// A state a variant is not tried at, inside a run it cannot hold: Eq. 5's
+// slider and cable, and the verdict of the run's last state tried.
+TrackState skippedState(const SliderCandidateRequest& request, size_t i, CandidateVerdict verdict) {
+  const Eigen::Vector3d tail_world = request.tool_poses[i] * request.tail;
+  const Eigen::Vector3d p = sliderPosition(request.tool_poses[i], request.tail, request.placements[0], request.z_min);
+  std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail_world, p, request.anchor, request.cable);
+  const Eigen::Isometry3d slider = sliderPose(p, cable[2]);
+  return TrackState{verdict, -1, p, slider, std::move(cable), {}};
+}
+
+// From a state the track failed at, the strides ahead (see followTrack);
+// fills the states it settles and returns the next state to try in order.
+size_t skipFailingRun(CollisionScene& scene, const ArmChain& arm, const SliderCandidateRequest& request, size_t g,
+                      int offset, size_t failed, size_t& stride, const std::vector<double>& previous,
+                      int previous_placement, std::vector<TrackState>& track, SliderCandidates& out) {
+  const size_t n = track.size();
+  const size_t max_skip = static_cast<size_t>(std::max(1, request.max_skip));
+  while (true) {
+    if (max_skip == 1 || failed + 1 >= n) return failed + 1;
+    const size_t j = std::min(failed + stride, n - 1);
+    stride = std::min(2 * stride, max_skip);
+    if (j == failed + 1) return j;
+    TrackState ahead = evaluateState(scene, arm, request, g, offset, j, previous, previous_placement, out);
+    if (ahead.verdict != CandidateVerdict::Kept) {
+      for (size_t m = failed + 1; m < j; ++m) track[m] = skippedState(request, m, ahead.verdict);
+      track[j] = std::move(ahead);
+      failed = j;
+      continue;
+    }
+    std::vector<double> later(ahead.q.data(), ahead.q.data() + ahead.q.size());
+    int later_placement = ahead.placement;
+    size_t m = j - 1;
+    for (; m > failed; --m) {
+      track[m] = evaluateState(scene, arm, request, g, offset, m, later, later_placement, out);
+      if (track[m].verdict != CandidateVerdict::Kept) break;
+      later.assign(track[m].q.data(), track[m].q.data() + track[m].q.size());
+      later_placement = track[m].placement;
+    }
+    for (size_t s = failed + 1; s < m; ++s) track[s] = skippedState(request, s, track[m].verdict);
+    track[j] = std::move(ahead);
+    return j + 1;
+  }
+}
+
+// The slider held in variant g along the whole path, IK seeded from the
+// track's last kept solution so that a track stays on one branch of the
+// arm's solutions as long as it can. A state the variant cannot hold costs
+// every placement's IK with its restarts, and such states come in runs (a
+// wrist at its limit stays there while the tool moves on), so after a
+// failure the track looks ahead in doubling strides (up to max_skip): when
+// the state ahead fails too, the states between are taken to fail; when it
+// is held, the track walks back from it, seeded by each later solution,
+// to the first state it cannot hold. With max_skip 1 every state is tried.
 std::vector<TrackState> followTrack(CollisionScene& scene, const ArmChain& arm, const SliderCandidateRequest& request,
                                     size_t g, int offset, SliderCandidates& out) {
   const size_t n = request.tool_poses.size();
-  const int placements = static_cast<int>(request.placements.size());
-  IkOptions relaxed_ik = request.ik;
-  relaxed_ik.max_attempts = std::min(request.ik.max_attempts, request.relaxed_ik_attempts);
   std::vector<TrackState> track(n);
   std::vector<double> previous = request.seed;
   int previous_placement = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d tail_world = request.tool_poses[i] * request.tail;
-    std::vector<int> order{0};
-    if (previous_placement != 0) order.push_back(previous_placement);
-    for (int k = 1; k < placements; ++k) {
-      if (k != previous_placement) order.push_back(k);
+  size_t i = 0, stride = 1;
+  auto keep = [&](const TrackState& t) {
+    previous.assign(t.q.data(), t.q.data() + t.q.size());
+    previous_placement = t.placement;
+  };
+  while (i < n) {
+    track[i] = evaluateState(scene, arm, request, g, offset, i, previous, previous_placement, out);
+    if (track[i].verdict == CandidateVerdict::Kept) {
+      keep(track[i]);
+      stride = 1;
+      ++i;
+      continue;
     }
-    for (size_t attempt = 0; attempt < order.size(); ++attempt) {
-      const int k = order[attempt];
-      const Eigen::Vector3d p = sliderPosition(request.tool_poses[i], request.tail, request.placements[k],
-                                               request.z_min);
-      std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail_world, p, request.anchor, request.cable);
-      const Eigen::Isometry3d slider = sliderPose(p, cable[2]);  // the hole along the cable leaving S
-      Eigen::VectorXd q;
-      const CandidateVerdict verdict =
-          !cableReaches(tail_world, p, request.anchor, request.cable)
-              ? CandidateVerdict::CableTooShort
-              : tryPlacement(scene, arm, slider * request.tcp_in_slider[g], cable, request.all_arms[i], offset,
-                             previous, Rng::derive(i, static_cast<uint64_t>(k)),
-                             k == 0 ? request.ik : relaxed_ik, out, q);
-      if (attempt == 0 || verdict == CandidateVerdict::Kept) {
-        track[i] = TrackState{verdict, -1, p, slider, std::move(cable), {}};
-      }
-      if (verdict != CandidateVerdict::Kept) continue;
-      track[i].placement = k;
-      track[i].q = q;
-      previous.assign(q.data(), q.data() + q.size());
-      previous_placement = k;
-      break;
-    }
+    i = skipFailingRun(scene, arm, request, g, offset, i, stride, previous, previous_placement, track, out);
+    if (i > 0 && track[i - 1].verdict == CandidateVerdict::Kept) keep(track[i - 1]), stride = 1;
   }
   return track;
 }

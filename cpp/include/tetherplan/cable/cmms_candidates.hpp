@@ -51,6 +51,9 @@ struct SliderCandidateRequest {
   // find what the seeded descent missed, and they cost most where nothing
   // can be held.
   int relaxed_ik_attempts = 2;
+  // Longest stride a variant's track looks ahead over states it cannot
+  // hold (1: every state tried).
+  int max_skip = 16;
 };
 
 struct SliderCandidates {

@@ -40,6 +40,7 @@ KEPT = int(Verdict.kept)  # verdict arrays hold int(Verdict.x), so numpy masks c
 TILTS_DEG = (12.0, 20.0, 28.0)
 AZIMUTHS = 8
 SCALES = (0.75, 1.3, 1.8)
+MAX_SKIP = 16  # states; an orientation's runs of states it cannot hold are mostly wrist limits, tens of states long
 
 
 @dataclass
@@ -103,7 +104,7 @@ def slider_placements(tail_normal: np.ndarray, alpha_s: float, relaxed: bool = F
 def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
                       slider_grasp: int = 0, alpha_s: float = 0.12, threshold: float = acc_metric.ACC_THRESHOLD,
                       clearance: float = 0.05, relaxed: bool = False, lifts=(),
-                      seed: np.ndarray | None = None, turns=None) -> SliderCandidateSet:
+                      seed: np.ndarray | None = None, turns=None, max_skip: int = MAX_SKIP) -> SliderCandidateSet:
     """Candidates for `states` (all held by `grasp`), the slider held by
     `slider_arm` with grasp `slider_grasp` of its database throughout (the
     hand does not regrasp; it may turn the slider about the cable), the
@@ -138,7 +139,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
         out = _core.slider_candidates(
             scene.core, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
             cell.tool.tail_normal, cell.anchor, placements, lift_z, TABLE_TOP + float(clearance), tcp_in_slider,
-            slider_in_tcp, robot.home(slider_arm) if seed is None else np.asarray(seed, float), cell.cable_shape)
+            slider_in_tcp, robot.home(slider_arm) if seed is None else np.asarray(seed, float), cell.cable_shape,
+            max_skip=int(max_skip))
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.detach(SLIDER_OBJECT)
@@ -159,11 +161,14 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
 
 
 def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
-                       samples: int = 5, grasps: int = 64, clock: StageClock | None = None,
+                       samples: int = 5, grasps: int = 64, clock: StageClock | None = None, wanted: int | None = None,
                        **options) -> list[tuple[int, int]]:
     """(kept count, slider grasp) over an even subsample of the slider's
-    grasps, judged at `samples` evenly spaced states, best first: a cheap
-    first cut before running the candidates over the whole path."""
+    grasps, judged at `samples` evenly spaced states, best first (ties by
+    index): a cheap first cut before running the candidates over the whole
+    path. With `wanted`, the subsample is judged in index order only until
+    that many grasps keep every probe state: no later grasp can rank above
+    them, so the first `wanted` entries are the same as the whole ranking's."""
     database = grasp_database(cell.slider, cell.robot, slider_arm)
     tried = np.unique(np.linspace(0, len(database) - 1, min(grasps, len(database))).astype(int))
     probe = [states[i] for i in np.unique(np.linspace(0, len(states) - 1, samples).astype(int))]
@@ -171,7 +176,9 @@ def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse,
     for g in tried:
         if clock is not None:
             clock.require("ranking the slider grasps")
-        c = slider_candidates(cell, probe, grasp, slider_arm, slider_grasp=int(g), **options)
+        c = slider_candidates(cell, probe, grasp, slider_arm, slider_grasp=int(g), max_skip=1, **options)
         ranked.append((int(c.kept.sum()), int(g)))
+        if wanted is not None and sum(kept == len(probe) for kept, _ in ranked) >= wanted:
+            break
     ranked.sort(key=lambda item: (-item[0], item[1]))
     return ranked

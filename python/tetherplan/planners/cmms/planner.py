@@ -155,7 +155,8 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
     lifts = FIXED_END_LIFTS if cell.cable_mode == "fixed" else ()
     with clock.stage("slider_grasp_ranking"):
         ranked = rank_slider_grasps(cell, held, grasp, slider_arm, alpha_s=alpha_s, threshold=threshold,
-                                    clearance=clearance, relaxed=True, lifts=lifts, clock=clock)
+                                    clearance=clearance, relaxed=True, lifts=lifts, clock=clock,
+                                    wanted=SLIDER_GRASPS_TRIED)
     scene.move_object(SLIDER_OBJECT, rest)
     failures = []
     for kept, g in ranked[:SLIDER_GRASPS_TRIED]:
