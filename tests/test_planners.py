@@ -282,3 +282,13 @@ def test_without_a_budget_the_clock_changes_nothing():
     assert spent.limit(2.0) == pytest.approx(1e-3)
     with pytest.raises(TimeBudgetSpent, match=r"the time budget of 0 s was spent before the next step"):
         spent.require("the next step")
+
+
+def test_every_plan_has_a_time_budget_by_default(tmp_path):
+    """A task that names no budget gets 60 s for the whole plan, passed to the clock."""
+    from tetherplan.io.task import load_task
+
+    task = load_task(task_file(tmp_path, SMALL))
+    assert task.planner["time_budget"] == 60.0
+    text = SMALL.replace("seed: 3", "seed: 3\nplanner: {time_budget: 300}")
+    assert load_task(task_file(tmp_path, text)).planner["time_budget"] == 300.0

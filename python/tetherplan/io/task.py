@@ -71,6 +71,7 @@ PLANNER_DEFAULTS = {
     "threshold_deg": 30.0,      # SPEC §4.7: bound on A_cc
     "resolution": 0.02,         # rad, max joint step of discretised paths
     "time_limit": 2.0,          # s per RRT-Connect query
+    "time_budget": 60.0,        # s for the whole plan, every planner: a failure after minutes helps nobody
     "holding_arm": "right",     # the arm handling the tool in OMMS / CMMS
     "approach_distance": 0.08,  # SPEC §5: pre-grasp offset along the approach axis
     "slider_clearance": 0.05,   # SPEC §6.1: z_min = table top + this

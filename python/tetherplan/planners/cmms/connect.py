@@ -28,6 +28,12 @@ from ..types import GraspUse, PlanState, StageClock
 from .candidates import SliderCandidateSet
 
 BRIDGE_BEND = np.radians(35.0)  # rad at T that a timed bridge keeps to when it can
+# Shares of the task's time_limit a bridge gets, within BRIDGE_BEND and
+# then within the grasp bound. The bridges that are found take at most a
+# quarter of a second on the paper's benchmarks; one that is not found
+# would spend the whole limit, and a gap that cannot be bridged is better
+# left to the next slider grasp, alpha_s or tool grasp.
+BRIDGE_TIME_SHARES = (0.25, 0.5)
 
 
 @dataclass
@@ -123,7 +129,7 @@ def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.nda
     return out.index, out.q, int(out.validity_checks)
 
 
-def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend):
+def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend, time_share):
     """A gap the straight motion cannot cross: a timed bridge from the last
     kept state to the next, planned against the tool arm's states one by
     one, the tool arm waiting where the slider arm needs more steps; laid
@@ -135,7 +141,7 @@ def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend
         with c.clock.stage("rrt"):
             index, cable_q, checks = timed_bridge(c.cell, c.arm, prev_q, q_to, c.tool_q_all[gap], c.tool_poses[gap],
                                                c.slider_in_tcp, max_bend, c.resolution,
-                                               c.clock.limit(c.task.planner["time_limit"]), seed)
+                                               c.clock.limit(time_share * c.task.planner["time_limit"]), seed)
         c.clock.count("collision_checks", checks)
     except PlanningError as exc:
         reason = str(exc)
@@ -192,10 +198,10 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
             q_to = candidates.q[index]
             tool_q, cable_q, source = _lay([prev_q, q_to], c.tool_q_all[indices], indices, c.resolution)
             ok, _ = c.valid(tool_q, cable_q, source)
-            for k, bend in enumerate(bends if not ok.all() else []):
+            for k, (bend, share) in enumerate(zip(bends, BRIDGE_TIME_SHARES[-len(bends):]) if not ok.all() else []):
                 try:
                     tool_q, cable_q, source = _bridge_gap(c, prev_index, prev_q, q_to, indices,
-                                                          derive_seed(seed, n_gap), bend)
+                                                          derive_seed(seed, n_gap), bend, share)
                     break
                 except PlanningError:
                     if k == len(bends) - 1:
