@@ -4,6 +4,7 @@ re-validated by the independent checker."""
 import json
 
 import numpy as np
+import tetherplan as tp
 import pytest
 
 from tetherplan.verify.check import check_result
@@ -292,3 +293,43 @@ def test_every_plan_has_a_time_budget_by_default(tmp_path):
     assert task.planner["time_budget"] == 60.0
     text = SMALL.replace("seed: 3", "seed: 3\nplanner: {time_budget: 300}")
     assert load_task(task_file(tmp_path, text)).planner["time_budget"] == 300.0
+
+
+
+# A random task (random_tasks(12, seed=0)[11]) whose goals put the tool where
+# the slider rests on the cable at the start.
+GOAL_AT_THE_RESTING_SLIDER = """format: tetherplan.task/1
+name: goal_at_the_resting_slider
+goals:
+  - {name: r1, position: [0.37190120482405, -0.016731399952463366, 1.3607429494422454],
+     quaternion: [0.6475841971373019, -0.29424960126433847, 0.274342716612326, 0.6471382801346116]}
+  - {name: r2, position: [0.546035707394658, -0.025658230505470087, 1.3548785395614185],
+     quaternion: [0.6163040559388316, 0.2235286882715571, -0.09264038221354497, 0.7494144352334501]}
+  - {name: r3, position: [0.36572993408408316, 0.154624144941716, 1.099858005352475],
+     quaternion: [0.08722115816424947, 0.4902602427719973, -0.3492093119879572, 0.7937822247610026]}
+seed: 0
+"""
+
+
+def test_oc_plans_a_goal_where_the_slider_rested(tmp_path, planned):
+    """The slider rests on the cable above the tool only until the cable arm
+    takes it: goals that meet its rest pose are no obstacle to O+C. With
+    the slider left at rest, every grasp common to the poses collides."""
+    from tetherplan.errors import PlanningError
+    from tetherplan.planners.cell import SLIDER_OBJECT, build_cell
+    from tetherplan.planners.cmms.planner import slider_rest_pose
+    from tetherplan.planners.omms import common_grasps
+    from tetherplan.planners.types import StageClock
+
+    path = task_file(tmp_path, GOAL_AT_THE_RESTING_SLIDER)
+    task = tp.load_task(path)
+    cell = build_cell(task)
+    cell.scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
+    poses = [("start", task.initial_tool_pose)] + list(task.goals)
+    with pytest.raises(PlanningError, match="collide with the robot or the environment"):
+        common_grasps(cell, "right", poses, StageClock())
+    result = planned(path, "omms+cmms")
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    assert s["max_acc_deg"] <= 30.0
+    assert check_result(result).ok

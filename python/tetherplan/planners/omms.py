@@ -60,20 +60,36 @@ def common_grasps(cell: WorkCell, arm: str, poses: list[tuple[str, np.ndarray]],
     feasible = alive
     kept = []
     with clock.stage("grasp_selection"):
-        for k in feasible:
-            scene.attach(TOOL_OBJECT, arm, grasps.object_in_tcp[k])
-            ok, _ = scene.check_states(arms_at(robot, arm, q[:, k], np.repeat(q_other[None], len(poses), axis=0)))
-            clock.count("collision_checks", len(poses))
-            if ok.all():
+        clear = clear_at_poses(cell, arm, [(k, q[:, k]) for k in feasible], poses[0][1], clock)
+        for k, ok in zip(feasible, clear):
+            if ok:
                 path = np.vstack([robot.home(arm)[None], q[:, k]])
                 kept.append((float(np.abs(np.diff(path, axis=0)).sum()), int(k), q[:, k]))
-        scene.detach(TOOL_OBJECT)
-        scene.move_object(TOOL_OBJECT, poses[0][1])
     if not kept:
         raise PlanningError(f"all {len(feasible)} grasps that reach every pose collide with the robot or the "
                             f"environment at some pose (tool in the {arm} hand)")
     kept.sort(key=lambda item: (item[0], item[1]))
     return [(k, qs) for _, k, qs in kept]
+
+
+def clear_at_poses(cell: WorkCell, arm: str, candidates, tool_at_rest: np.ndarray, clock: StageClock) -> list[bool]:
+    """Per (grasp, (P, dof) joints) candidate: is the `arm` holding the tool
+    with that grasp collision-free at every one of its P configurations, the
+    other arm at home? The tool is left free at `tool_at_rest`."""
+    robot, scene = cell.robot, cell.scene
+    q_other = robot.home(other_arm(robot, arm))
+    out = []
+    try:
+        for k, q_poses in candidates:
+            scene.attach(TOOL_OBJECT, arm, cell.grasps[arm].object_in_tcp[k])  # replaces the previous attachment
+            ok, _ = scene.check_states(arms_at(robot, arm, q_poses, np.repeat(q_other[None], len(q_poses), axis=0)))
+            clock.count("collision_checks", len(q_poses))
+            out.append(bool(np.all(ok)))
+    finally:
+        if candidates:
+            scene.detach(TOOL_OBJECT)
+            scene.move_object(TOOL_OBJECT, tool_at_rest)
+    return out
 
 
 def plan_motion(cell, arm, start, goal, q_other, seed, task, clock, stage=None, tool_cable=None):

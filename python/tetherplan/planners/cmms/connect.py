@@ -100,6 +100,17 @@ class _Connector:
         return ok, pairs
 
 
+class UnbridgedStretch(PlanningError):
+    """No slider motion crosses held states first..last (inclusive)."""
+
+    def __init__(self, first: int, last: int, reason: str):
+        super().__init__(f"no valid slider motion over states {first}-{last}: {reason}")
+        self.first, self.last = first, last
+
+    def overlaps(self, other: "UnbridgedStretch") -> bool:
+        return self.first <= other.last and other.first <= self.last
+
+
 class BridgeError(PlanningError):
     """A timed bridge that was not found; `status` (a core PlanStatus) says
     which way it failed, the message says why for a person."""
@@ -151,7 +162,7 @@ def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend
             at, q = ends[status]
             _, pairs = c.valid(c.tool_q_all[[at]], q[None], np.array([at]))
             reason += f" ({', '.join('-'.join(p) for p in pairs[0]) or 'the cable bends more than the threshold at T'})"
-        raise PlanningError(f"no valid slider motion over states {indices[0]}-{indices[-1]}: {reason}") from None
+        raise UnbridgedStretch(int(indices[0]), int(indices[-1]), reason) from None
     finally:
         c.clock.count("rrt_queries")
     source = gap[index]

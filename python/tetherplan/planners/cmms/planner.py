@@ -20,6 +20,8 @@ held (nothing pulls the cable straight)."""
 
 from __future__ import annotations
 
+from contextlib import contextmanager, nullcontext
+
 import numpy as np
 
 from ...errors import PlanningError
@@ -31,6 +33,7 @@ from ..measure import measure_acc, record_collisions
 from ..omms import (
     PRE_GRASP_DISTANCE,
     back_off,
+    clear_at_poses,
     common_grasps,
     plan_motion,
     plan_pick,
@@ -41,13 +44,18 @@ from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool
 from ..types import Plan, StageClock
 from .assemble import CmmsMotion, assemble
 from .candidates import rank_slider_grasps, slider_candidates, turned_grasp
-from .connect import connect
+from .connect import UnbridgedStretch, connect
 from .release import plan_release
 
-MAX_OMMS_TRIES = 4       # common tool grasps tried
+MAX_OMMS_TRIES = 4       # common tool grasps whose OMMS is planned and the CMMS tried on it
+MAX_TOOL_GRASPS_SEEN = 16  # common tool grasps looked at (most fail at once, at the pick or a goal)
 SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
 FIXED_END_LIFTS = (0.05, 0.10, 0.20)  # m, slider raises tried with a fixed cable end
 CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps tried first
+
+
+class OmmsNotPlanned(PlanningError):
+    """The tool arm's own motion for a tool grasp could not be planned."""
 
 
 def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
@@ -119,31 +127,53 @@ def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alp
     υ behind the tail travelling with the tool (WorkCell.tail_stub): the
     path then keeps room for the straight cable and the slider there, which
     the CMMS needs (a tail swinging into the robot's own arm leaves the
-    slider nowhere to go). When that cannot be planned (a goal itself
-    leaves no such room), the plain OMMS."""
+    slider nowhere to go). The resting slider stays in the scene, the stub
+    and the cable allowed through it, which keeps the tool's first moves
+    clear of where the cable hand takes the slider; where that cannot be
+    planned (a goal that meets the slider's rest pose), without the
+    resting slider, which is in the cable hand by then (the pick that the
+    plan keeps is planned again with the slider held at rest, _try_omms).
+    When neither can be planned (a goal itself leaves no room behind the
+    tail), the plain OMMS."""
+    for resting_slider in (True, False):
+        try:
+            with _tail_room(cell, alpha_s, resting_slider), \
+                 (nullcontext() if resting_slider else _without_resting_slider(cell, task)):
+                return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
+        except PlanningError:
+            clock.count("omms_without_tail_room" if not resting_slider else "omms_tail_room_retries")
+    with _without_resting_slider(cell, task):
+        return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
+
+
+@contextmanager
+def _tail_room(cell: WorkCell, alpha_s: float, resting_slider: bool):
+    """The tail stub on (WorkCell.tail_stub) and the cable checked along it;
+    the resting slider, if it is there, is the cable arm's to take, and the
+    cable runs along the stub and through it."""
     cell.tail_stub = alpha_s
     cell.ensure_tail_stub()
-    # The slider resting on the cable there is the cable arm's to take; the
-    # cable runs along the stub and through the slider.
-    cell.scene.allow_collision(TAIL_STUB_OBJECT, SLIDER_OBJECT)
     cell.scene.allow_collision(TAIL_STUB_OBJECT, TOOL_OBJECT)
-    cell.scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT, TAIL_STUB_OBJECT])
+    if resting_slider:
+        cell.scene.allow_collision(TAIL_STUB_OBJECT, SLIDER_OBJECT)
+    cell.scene.set_cable(radius=cell.cable_radius,
+                         ignore=[TAIL_STUB_OBJECT] + ([SLIDER_OBJECT] if resting_slider else []))
     try:
-        return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
-    except PlanningError:
-        clock.count("omms_without_tail_room")
+        yield
     finally:
         cell.tail_stub = None
         cell.scene.set_cable(radius=cell.cable_radius)
-    return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
 
 
 def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
     """One OMMS (tool grasp k) with the CMMS on top; PlanningError if not."""
     robot, scene = cell.robot, cell.scene
     rest = slider_rest_pose(cell, task)
-    segments = _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s,
-                                                    derive_seed(seed, 0))
+    try:
+        segments = _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s,
+                                                        derive_seed(seed, 0))
+    except PlanningError as exc:
+        raise OmmsNotPlanned(str(exc)) from None
     omms_states, uses = segments_to_states(cell, segments, task.initial_tool_pose)
     held = [s for s in omms_states if s.grasp is not None]
     grasp = uses[0]
@@ -158,7 +188,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
                                     clearance=clearance, relaxed=True, lifts=lifts, clock=clock,
                                     wanted=SLIDER_GRASPS_TRIED)
     scene.move_object(SLIDER_OBJECT, rest)
-    failures = []
+    failures, stretches = [], []
     for kept, g in ranked[:SLIDER_GRASPS_TRIED]:
         if kept == 0:
             break
@@ -186,6 +216,15 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
                 scene.detach(SLIDER_OBJECT, arms_at(robot, slider_arm, q_rest, robot.home(arm)))
                 scene.move_object(SLIDER_OBJECT, rest)
             release = plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock)
+        except UnbridgedStretch as exc:
+            failures.append(f"slider grasp {g}: {exc}")
+            scene.move_object(SLIDER_OBJECT, rest)
+            # A stretch that defeats two slider grasps is the tool's path,
+            # not the grasp: the next OMMS is likelier to get past it.
+            if any(exc.overlaps(s) for s in stretches):
+                break
+            stretches.append(exc)
+            continue
         except PlanningError as exc:
             failures.append(f"slider grasp {g}: {exc}")
             scene.move_object(SLIDER_OBJECT, rest)
@@ -210,22 +249,39 @@ def _rest_cable_blocked(cell: WorkCell, task) -> list[str]:
     return sorted({name for pair in pairs if "cable" in pair for name in pair if name != "cable" and name not in links})
 
 
-def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
-    clock = clock or StageClock()
-    robot, scene = cell.robot, cell.scene
-    arm = holding_arm(robot, task)
-    slider_arm = other_arm(robot, arm)
-    if SLIDER_OBJECT not in scene.objects:
-        scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
-    blocked = _rest_cable_blocked(cell, task)
-    if blocked:
-        return Plan("omms+cmms", False, f"the cable through the resting slider already touches {', '.join(blocked)} "
-                    "at the start; no slider motion can start from there", [], [], clock.seconds, clock.counts)
-    poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
+@contextmanager
+def _without_resting_slider(cell: WorkCell, task):
+    """The scene without the slider resting on the cable (put back at rest
+    after): for the tool arm's own motions away from the start pose, where
+    the slider is in the cable hand."""
+    cell.scene.remove(SLIDER_OBJECT)
     try:
+        yield
+    finally:
+        cell.scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task),
+                              offsets=cell.slider.offsets)
+
+
+def _common_grasps_beside_the_resting_slider(cell: WorkCell, task, arm: str, poses, clock: StageClock):
+    """The common tool grasps (omms.common_grasps) selected without the
+    slider resting on the cable: it rests there only until the cable arm
+    takes it, so at the goals it is in the cable hand, not above the start
+    pose. Returns them with the set of those also clear of the resting
+    slider at every pose (the ones a selection with it in place keeps); the
+    tool arm's pick at the start is checked against the resting slider
+    later."""
+    with _without_resting_slider(cell, task):
         candidates = common_grasps(cell, arm, poses, clock)
-    except PlanningError as exc:
-        return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
+    with clock.stage("grasp_selection"):
+        clear = clear_at_poses(cell, arm, candidates, task.initial_tool_pose, clock)
+    return candidates, {k for (k, _), ok in zip(candidates, clear) if ok}
+
+
+def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candidates, clear_of_rest: set,
+                         clock: StageClock):
+    """The common tool grasps that can start beside the resting slider, in
+    the order O+C tries them."""
+    robot, scene = cell.robot, cell.scene
     # The slider holds the cable straight out of the tail for alpha_s: a
     # hand that grips the tool close to the tail sits on that stretch, so
     # grasps at least CLEAR_OF_TAIL from it go first (then by OMMS order).
@@ -239,8 +295,8 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         clear = [c for c in candidates if scene.state_valid(arms_at(robot, arm, c[1][0], home_slider_arm))]
     clock.count("collision_checks", len(candidates))
     if not clear:
-        return Plan("omms+cmms", False, f"all {len(candidates)} common tool grasps put the {arm} arm into the "
-                    "slider resting on the cable above the tool", [], [], clock.seconds, clock.counts)
+        raise PlanningError(f"all {len(candidates)} common tool grasps put the {arm} arm into the "
+                            "slider resting on the cable above the tool")
     candidates = clear
     # Grasps whose goal configurations leave the cable room behind the tail
     # (T -> T + alpha_s υ -> balancer clear of the robot) go first: the
@@ -249,16 +305,53 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     if cell.cable_mode == "balancer":
         room = _cable_room_at_goals(cell, arm, slider_arm, candidates, task.planner["alpha_s"], clock)
         candidates = [c for c, ok in zip(candidates, room) if ok] + [c for c, ok in zip(candidates, room) if not ok]
+    # Grasps that would touch the resting slider at a goal are fine (it is
+    # in the cable hand there) but go last, behind the rest in the same order.
+    candidates = [c for c in candidates if c[0] in clear_of_rest] + \
+                 [c for c in candidates if c[0] not in clear_of_rest]
+    return candidates
+
+
+def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
+    clock = clock or StageClock()
+    robot, scene = cell.robot, cell.scene
+    arm = holding_arm(robot, task)
+    slider_arm = other_arm(robot, arm)
+    if SLIDER_OBJECT not in scene.objects:
+        scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
+    blocked = _rest_cable_blocked(cell, task)
+    if blocked:
+        return Plan("omms+cmms", False, f"the cable through the resting slider already touches {', '.join(blocked)} "
+                    "at the start; no slider motion can start from there", [], [], clock.seconds, clock.counts)
+    poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
+    try:
+        candidates, clear_of_rest = _common_grasps_beside_the_resting_slider(cell, task, arm, poses, clock)
+    except PlanningError as exc:
+        return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
+    try:
+        candidates = _ordered_tool_grasps(cell, task, arm, slider_arm, candidates, clear_of_rest, clock)
+    except PlanningError as exc:
+        return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
     failures = []
     alpha = task.planner["alpha_s"]
-    for attempt, (k, q_goals) in enumerate(candidates[:MAX_OMMS_TRIES]):
+    tried = seen = 0
+    for attempt, (k, q_goals) in enumerate(candidates[:MAX_TOOL_GRASPS_SEEN]):
+        if tried == MAX_OMMS_TRIES or clock.remaining() <= 0:
+            break
+        seen += 1
         for alpha_s in (alpha, 0.8 * alpha):
             try:
                 states, uses = _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock,
                                          derive_seed(task.seed, 300 + 10 * attempt + (alpha_s != alpha)))
+            except OmmsNotPlanned as exc:
+                # Neither alpha_s helps a tool motion that cannot be planned
+                # (the tail room falls back to the plain OMMS): next grasp.
+                failures.append(f"tool grasp {k}: {exc}")
+                break
             except PlanningError as exc:
                 failures.append(f"tool grasp {k}, alpha_s {alpha_s:.3f}: {exc}")
                 clock.count("cmms_retries")
+                tried += alpha_s == alpha
                 continue
             grasps = uses[:1]
             measure_acc(cell, states, grasps, clock)
@@ -268,6 +361,6 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     # Each attempt's own reason says what stopped it (an IK, a motion, a
     # slider placement, A_cc); the summary line claims none of them.
     reason = (f"no O+C plan (A_cc within {task.planner['threshold_deg']} deg, the cable clear) with the first "
-              f"{min(len(candidates), MAX_OMMS_TRIES)} of {len(candidates)} common tool grasps: "
-              + " | ".join(failures[:6]))
+              f"{seen} of {len(candidates)} common tool grasps: "
+              + " | ".join(failures[:8]))
     return Plan("omms+cmms", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
