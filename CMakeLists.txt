@@ -30,6 +30,7 @@ add_library(tetherplan_core STATIC
   cpp/src/collision/narrow_phase.cpp
   cpp/src/collision/shape.cpp
   cpp/src/collision/scene.cpp
+  cpp/src/collision/scene_pairs.cpp
   cpp/src/collision/static_tree.cpp
   cpp/src/cable/angle_accumulation.cpp
   cpp/src/cable/cable_shape.cpp

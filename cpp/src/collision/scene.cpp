@@ -9,34 +9,12 @@
 #include <fcl/narrowphase/collision.h>
 
 #include "narrow_phase.hpp"
+#include "scene_body.hpp"
 #include "static_tree.hpp"
 #include "tetherplan/util/checks.hpp"
 
 namespace tetherplan {
 
-using Geometry = fcl::CollisionGeometry<double>;
-
-struct CollisionScene::Body {
-  enum class Kind { Link, Object, Cable };
-  Kind kind = Kind::Link;
-  std::string owner;
-  int link = -1;          // Link: index into the model's links
-  int attached_arm = -1;  // Object: arm index while attached, else -1
-  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();  // shape in its owner's frame
-  Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();   // owner pose: world, or in TCP if attached
-  std::set<std::string> touch;  // attached objects: never checked against these
-  std::shared_ptr<Geometry> geometry;
-  Volumes volumes;                        // in the shape frame
-  mutable Volumes world_volumes;          // posed at `world` when volumes_posed
-  mutable bool volumes_posed = false;
-  int owner_id = -1;                      // this owner's index into excluded_
-  std::uint32_t arms = 0;                 // bit a: the body moves with arm a
-  bool cable_skip = false;                // never checked against the cable
-  Eigen::Vector3d bound_center = Eigen::Vector3d::Zero();  // in the shape frame
-  double bound_radius = 0.0;
-  Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d world_center = Eigen::Vector3d::Zero();
-};
 
 namespace {
 
@@ -103,26 +81,6 @@ void CollisionScene::addLinkShape(const std::string& link, const Shape& shape,
   bodies_.push_back(std::move(body));
   pairs_dirty_ = true;
   tree_dirty_ = true;
-}
-
-void CollisionScene::allowCollision(const std::string& a, const std::string& b) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  allowed_.insert(ordered(a, b));
-  pairs_dirty_ = true;
-}
-
-void CollisionScene::disallowCollision(const std::string& a, const std::string& b) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  allowed_.erase(ordered(a, b));
-  pairs_dirty_ = true;
-}
-
-bool CollisionScene::isAllowed(const std::string& a, const std::string& b) const {
-  return allowed_.count(ordered(a, b)) > 0;
-}
-
-std::vector<NamePair> CollisionScene::allowedPairs() const {
-  return std::vector<NamePair>(allowed_.begin(), allowed_.end());
 }
 
 bool CollisionScene::hasObject(const std::string& name) const {
@@ -276,10 +234,6 @@ void CollisionScene::setCableOptions(double radius, double tail_trim,
 }
 
 namespace {
-bool isStatic(int kind_object, int attached_arm) { return kind_object && attached_arm < 0; }
-}  // namespace
-
-namespace {
 
 // The bounding-sphere test of bodiesCollide, on packed spheres.
 bool spheresApart(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
@@ -294,78 +248,6 @@ constexpr size_t kFewStatics = 16;
 
 Eigen::Vector4d CollisionScene::sphereOf(const Body& body) {
   return Eigen::Vector4d(body.world_center.x(), body.world_center.y(), body.world_center.z(), body.bound_radius);
-}
-
-// Every owner (link, object, "cable") an integer, and for each the owners
-// it is never checked against (the allowed pairs and the touch links of
-// attached objects, both ways), so that queries compare integers.
-void CollisionScene::rebuildOwners() {
-  std::map<std::string, int> ids{{"cable", 0}};
-  for (auto& body : bodies_) {
-    body->owner_id = ids.emplace(body->owner, static_cast<int>(ids.size())).first->second;
-  }
-  excluded_.assign(ids.size(), {});
-  auto exclude = [&](const std::string& a, const std::string& b) {
-    const auto ia = ids.find(a), ib = ids.find(b);
-    if (ia == ids.end() || ib == ids.end()) return;
-    excluded_[ia->second].push_back(ib->second);
-    excluded_[ib->second].push_back(ia->second);
-  };
-  for (const NamePair& p : allowed_) exclude(p.first, p.second);
-  for (const std::string& name : cable_ignore_) exclude("cable", name);
-  for (auto& body : bodies_) {
-    for (const std::string& link : body->touch) exclude(body->owner, link);
-  }
-  for (auto& list : excluded_) {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-  }
-  for (auto& body : bodies_) {
-    body->cable_skip = std::binary_search(excluded_[0].begin(), excluded_[0].end(), body->owner_id);
-  }
-}
-
-void CollisionScene::rebuildPairs() {
-  rebuildOwners();
-  last_hit_a_ = last_hit_b_ = nullptr;
-  moving_.clear();
-  static_.clear();
-  for (size_t i = 0; i < bodies_.size(); ++i) {
-    const Body& b = *bodies_[i];
-    (isStatic(b.kind == Body::Kind::Object, b.attached_arm) ? static_ : moving_).push_back(static_cast<int>(i));
-  }
-  // A body that has just started to move is posed per query from now on;
-  // one that has stopped was marked for the tree, which poses it.
-  for (int i : moving_) bodies_[i]->volumes_posed = false;
-  poses_known_ = false;
-  spheres_.resize(bodies_.size());
-  for (auto& body : bodies_) {
-    body->arms = body->kind == Body::Kind::Link ? link_arms_[body->link]
-                 : body->attached_arm >= 0      ? 1u << body->attached_arm
-                                                : 0u;
-  }
-  // Moving pairs in index order; the world does not move against itself,
-  // and moving-static pairs are found through the tree at query time.
-  pairs_.clear();
-  for (size_t x = 0; x < moving_.size(); ++x) {
-    for (size_t y = x + 1; y < moving_.size(); ++y) {
-      const int i = moving_[x], j = moving_[y];
-      if (keepStaticPair(*bodies_[i], *bodies_[j])) pairs_.emplace_back(i, j);
-    }
-  }
-  arm_pairs_.assign(arm_names_.size(), {});
-  for (const auto& [i, j] : pairs_) {
-    for (size_t a = 0; a < arm_names_.size(); ++a) {
-      if ((bodies_[i]->arms | bodies_[j]->arms) & (1u << a)) arm_pairs_[a].emplace_back(i, j);
-    }
-  }
-  pairs_dirty_ = false;
-}
-
-bool CollisionScene::keepStaticPair(const Body& a, const Body& b) const {
-  if (a.owner_id == b.owner_id) return false;
-  const std::vector<int>& list = excluded_[a.owner_id];
-  return list.empty() || !std::binary_search(list.begin(), list.end(), b.owner_id);
 }
 
 const Volumes& CollisionScene::posedVolumes(const Body& body) {
@@ -544,7 +426,7 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit, std::uin
   auto with_static = [&](int m, int s) {
     const Body& a = *bodies_[std::min(m, s)];
     const Body& b = *bodies_[std::max(m, s)];
-    if (!keepStaticPair(a, b)) return true;
+    if (!keepPair(a, b)) return true;
     return static_cast<bool>(visit(a, b));
   };
   const bool every = filter == Filter::Every;

@@ -104,7 +104,7 @@ class CollisionScene {
   void rebuildPairs();
   void rebuildTree();
   void rebuildOwners();
-  bool keepStaticPair(const Body& moving, const Body& fixed) const;
+  bool keepPair(const Body& a, const Body& b) const;  // the matrix, touch links and same-owner rule
   const Volumes& posedVolumes(const Body& body);
   static constexpr std::uint32_t kAllArms = ~std::uint32_t{0};
   // Pairs for `filter`; with `arms` other than kAllArms, only those in which
