@@ -27,6 +27,38 @@ double capsuleBox(const Volume& c, const Volume& box) {
     gap = std::max(gap, -std::max(a[i], b[i]) - box.half[i]);
   }
   if (gap > c.radius) return gap - c.radius;
+  // Clipped to the box grown by the radius (and a micrometre) on every side:
+  // a segment that misses it is that much further than the radius from the
+  // box; one that crosses the box itself meets it. Only the rest needs the
+  // exact distance.
+  constexpr double kMargin = 1e-6;
+  const Eigen::Vector3d d = b - a;
+  double lo = 0.0, hi = 1.0;
+  bool crosses_box = true;
+  for (int i = 0; i < 3 && lo <= hi; ++i) {
+    const double grown = box.half[i] + c.radius + kMargin;
+    if (d[i] == 0.0) {
+      crosses_box = crosses_box && std::abs(a[i]) <= box.half[i];
+      if (std::abs(a[i]) > grown) return kMargin;
+      continue;
+    }
+    double t0 = (-grown - a[i]) / d[i], t1 = (grown - a[i]) / d[i];
+    if (t0 > t1) std::swap(t0, t1);
+    lo = std::max(lo, t0);
+    hi = std::min(hi, t1);
+  }
+  if (lo > hi) return kMargin;
+  if (crosses_box) {
+    double in_lo = 0.0, in_hi = 1.0;
+    for (int i = 0; i < 3; ++i) {
+      if (d[i] == 0.0) continue;
+      double t0 = (-box.half[i] - a[i]) / d[i], t1 = (box.half[i] - a[i]) / d[i];
+      if (t0 > t1) std::swap(t0, t1);
+      in_lo = std::max(in_lo, t0);
+      in_hi = std::min(in_hi, t1);
+    }
+    if (in_lo < in_hi) return -c.radius;  // the axis runs through the box
+  }
   return std::sqrt(segmentBoxDistance2(a, b, box.half)) - c.radius;
 }
 
