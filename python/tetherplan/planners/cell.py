@@ -40,10 +40,17 @@ class WorkCell:
     # While set, a capsule this long along υ behind the tail travels with the
     # held tool (tool_held): the room the cable and the slider need there.
     tail_stub: float | None = None
+    # The stub's direction in the tool frame, υ unless set: a cable tilted
+    # off υ (a relaxed slider placement) needs its room along the tilt.
+    tail_stub_direction: np.ndarray | None = None
+
+    def stub_direction(self) -> np.ndarray:
+        d = self.tool.tail_normal if self.tail_stub_direction is None else self.tail_stub_direction
+        return np.asarray(d, float) / np.linalg.norm(d)
 
     def tail_stub_in_tool(self) -> np.ndarray:
-        """Pose of the tail stub capsule (z along υ) in the tool frame."""
-        v = self.tool.tail_normal / np.linalg.norm(self.tool.tail_normal)
+        """Pose of the tail stub capsule (z along its direction) in the tool frame."""
+        v = self.stub_direction()
         return frame_along(self.tool.tail + (TAIL_STUB_START + 0.5 * self.tail_stub) * v, v)
 
     def ensure_tail_stub(self) -> None:

@@ -153,7 +153,7 @@ def plan_transfer(cell: WorkCell, task, holder: Holder, q_from, q_to, q_other, s
         # The straight stretch behind the tail and on up to the balancer.
         object_in_tcp = cell.grasps[holder.arm].object_in_tcp[holder.grasp]
         tool_cable = (object_in_tcp[:3, :3] @ cell.tool.tail + object_in_tcp[:3, 3],
-                      object_in_tcp[:3, :3] @ cell.tool.tail_normal, cell.tail_stub, cell.anchor)
+                      object_in_tcp[:3, :3] @ cell.stub_direction(), cell.tail_stub, cell.anchor)
     with tool_held(cell, holder, False, task.initial_tool_pose):
         path = plan_motion(cell, holder.arm, q_from, q_to, q_other, seed, task, clock, stage=stage, tool_cable=tool_cable)
     return Segment("transfer", holder.arm, path, q_other, holder)

@@ -43,7 +43,7 @@ from ..seeds import derive_seed
 from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool_held
 from ..types import Plan, StageClock
 from .assemble import CmmsMotion, assemble
-from .candidates import rank_slider_grasps, slider_candidates, turned_grasp
+from .candidates import rank_slider_grasps, slider_candidates, slider_placements, turned_grasp
 from .connect import UnbridgedStretch, connect
 from .release import plan_release
 
@@ -92,37 +92,53 @@ def _slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
     raise PlanningError("the cable arm cannot reach the resting slider with this slider grasp")
 
 
-def _cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> list[bool]:
-    """Per (grasp, goal joints) candidate: is the cable T -> T + alpha_s υ ->
-    anchor clear of the robot and the environment at every goal (the tool
-    in the hand, the other arm at home)?"""
+def _room_directions(cell: WorkCell, alpha_s: float) -> np.ndarray:
+    """(D, 3) unit directions in the tool frame the cable may leave the tail
+    in: υ (Eq. 5) first, then the tilts of the relaxed placements."""
+    offsets, _ = slider_placements(cell.tool.tail_normal, alpha_s, relaxed=True)
+    directions = offsets / np.linalg.norm(offsets, axis=1, keepdims=True)
+    keep = [0] + [i for i in range(1, len(directions)) if np.linalg.norm(directions[i] - directions[0]) > 1e-9]
+    return directions[keep]
+
+
+def _cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> list[int | None]:
+    """Per (grasp, goal joints) candidate: the first of _room_directions d
+    for which the cable T -> T + alpha_s d -> anchor is clear of the robot
+    and the environment at every goal (the tool in the hand, the other arm
+    at home), or None."""
     robot, scene = cell.robot, cell.scene
-    v = cell.tool.tail_normal / np.linalg.norm(cell.tool.tail_normal)
+    directions = _room_directions(cell, alpha_s)
     home = robot.home(slider_arm)
     out = []
     scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
     try:
         for k, q_goals in candidates:
             object_in_tcp = cell.grasps[arm].object_in_tcp[k]
-            tools = robot.fk_batch(arm, q_goals[1:]) @ object_in_tcp
+            goals = q_goals[1:]
+            tools = robot.fk_batch(arm, goals) @ object_in_tcp
             tails = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail) + tools[:, :3, 3]
-            stretch = tails + alpha_s * np.einsum("nij,j->ni", tools[:, :3, :3], v)
-            cables = np.stack([tails, stretch, np.repeat(cell.anchor[None], len(tails), axis=0)], axis=1)
+            anchors = np.repeat(cell.anchor[None], len(tails), axis=0)
+            others = np.repeat(home[None], len(goals), axis=0)
             scene.attach(TOOL_OBJECT, arm, object_in_tcp)
+            found = None
             try:
-                goals = q_goals[1:]
-                ok, _ = scene.check_states(arms_at(robot, arm, goals, np.repeat(home[None], len(goals), axis=0)),
-                                           cables)
+                for index, d in enumerate(directions):
+                    stretch = tails + alpha_s * np.einsum("nij,j->ni", tools[:, :3, :3], d)
+                    ok, _ = scene.check_states(arms_at(robot, arm, goals, others),
+                                               np.stack([tails, stretch, anchors], axis=1))
+                    clock.count("collision_checks", len(goals))
+                    if np.all(ok):
+                        found = index
+                        break
             finally:
                 scene.detach(TOOL_OBJECT)
-            clock.count("collision_checks", len(goals))
-            out.append(bool(ok.all()))
+            out.append(found)
     finally:
         scene.set_cable(radius=cell.cable_radius)
     return out
 
 
-def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s, seed):
+def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s, seed, direction=None):
     """The OMMS for tool grasp k, planned with a capsule alpha_s long along
     υ behind the tail travelling with the tool (WorkCell.tail_stub): the
     path then keeps room for the straight cable and the slider there, which
@@ -134,10 +150,11 @@ def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alp
     resting slider, which is in the cable hand by then (the pick that the
     plan keeps is planned again with the slider held at rest, _try_omms).
     When neither can be planned (a goal itself leaves no room behind the
-    tail), the plain OMMS."""
+    tail), the plain OMMS. `direction` (tool frame): where the room is kept,
+    υ by default."""
     for resting_slider in (True, False):
         try:
-            with _tail_room(cell, alpha_s, resting_slider), \
+            with _tail_room(cell, alpha_s, direction, resting_slider), \
                  (nullcontext() if resting_slider else _without_resting_slider(cell, task)):
                 return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
         except PlanningError:
@@ -147,11 +164,11 @@ def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alp
 
 
 @contextmanager
-def _tail_room(cell: WorkCell, alpha_s: float, resting_slider: bool):
+def _tail_room(cell: WorkCell, alpha_s: float, direction, resting_slider: bool):
     """The tail stub on (WorkCell.tail_stub) and the cable checked along it;
     the resting slider, if it is there, is the cable arm's to take, and the
     cable runs along the stub and through it."""
-    cell.tail_stub = alpha_s
+    cell.tail_stub, cell.tail_stub_direction = alpha_s, direction
     cell.ensure_tail_stub()
     cell.scene.allow_collision(TAIL_STUB_OBJECT, TOOL_OBJECT)
     if resting_slider:
@@ -161,17 +178,17 @@ def _tail_room(cell: WorkCell, alpha_s: float, resting_slider: bool):
     try:
         yield
     finally:
-        cell.tail_stub = None
+        cell.tail_stub = cell.tail_stub_direction = None
         cell.scene.set_cable(radius=cell.cable_radius)
 
 
-def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
+def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
     """One OMMS (tool grasp k) with the CMMS on top; PlanningError if not."""
     robot, scene = cell.robot, cell.scene
     rest = slider_rest_pose(cell, task)
     try:
         segments = _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s,
-                                                        derive_seed(seed, 0))
+                                                        derive_seed(seed, 0), room)
     except PlanningError as exc:
         raise OmmsNotPlanned(str(exc)) from None
     omms_states, uses = segments_to_states(cell, segments, task.initial_tool_pose)
@@ -280,7 +297,8 @@ def _common_grasps_beside_the_resting_slider(cell: WorkCell, task, arm: str, pos
 def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candidates, clear_of_rest: set,
                          clock: StageClock):
     """The common tool grasps that can start beside the resting slider, in
-    the order O+C tries them."""
+    the order O+C tries them, and per grasp the tool-frame direction the
+    cable has room in at every goal (None where it has none)."""
     robot, scene = cell.robot, cell.scene
     # The slider holds the cable straight out of the tail for alpha_s: a
     # hand that grips the tool close to the tail sits on that stretch, so
@@ -301,15 +319,21 @@ def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candid
     # Grasps whose goal configurations leave the cable room behind the tail
     # (T -> T + alpha_s υ -> balancer clear of the robot) go first: the
     # OMMS is planned with that room, which it cannot have at a goal
-    # without it.
+    # without it. Then those with room for the cable tilted off υ (a
+    # relaxed placement), planned with the room along the tilt.
+    rooms = {}
     if cell.cable_mode == "balancer":
-        room = _cable_room_at_goals(cell, arm, slider_arm, candidates, task.planner["alpha_s"], clock)
-        candidates = [c for c, ok in zip(candidates, room) if ok] + [c for c, ok in zip(candidates, room) if not ok]
+        alpha_s = task.planner["alpha_s"]
+        found = _cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock)
+        directions = _room_directions(cell, alpha_s)
+        rooms = {c[0]: (None if i is None else directions[i]) for c, i in zip(candidates, found)}
+        rank = {c[0]: 0 if i == 0 else (1 if i is not None else 2) for c, i in zip(candidates, found)}
+        candidates = sorted(candidates, key=lambda c: rank[c[0]])
     # Grasps that would touch the resting slider at a goal are fine (it is
     # in the cable hand there) but go last, behind the rest in the same order.
     candidates = [c for c in candidates if c[0] in clear_of_rest] + \
                  [c for c in candidates if c[0] not in clear_of_rest]
-    return candidates
+    return candidates, rooms
 
 
 def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
@@ -329,7 +353,7 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     except PlanningError as exc:
         return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
     try:
-        candidates = _ordered_tool_grasps(cell, task, arm, slider_arm, candidates, clear_of_rest, clock)
+        candidates, rooms = _ordered_tool_grasps(cell, task, arm, slider_arm, candidates, clear_of_rest, clock)
     except PlanningError as exc:
         return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
     failures = []
@@ -342,7 +366,8 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         for alpha_s in (alpha, 0.8 * alpha):
             try:
                 states, uses = _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock,
-                                         derive_seed(task.seed, 300 + 10 * attempt + (alpha_s != alpha)))
+                                         derive_seed(task.seed, 300 + 10 * attempt + (alpha_s != alpha)),
+                                         room=rooms.get(k))
             except OmmsNotPlanned as exc:
                 # Neither alpha_s helps a tool motion that cannot be planned
                 # (the tail room falls back to the plain OMMS): next grasp.
