@@ -231,7 +231,7 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     real = cmms._try_omms
     calls = []
 
-    def failing(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
+    def failing(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
         calls.append((k, round(alpha_s, 6)))
         raise PlanningError("injected")
 
@@ -245,11 +245,11 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
 
     calls.clear()
 
-    def first_alpha_fails(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
+    def first_alpha_fails(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
         calls.append((k, round(alpha_s, 6)))
         if alpha_s == task.planner["alpha_s"]:
             raise PlanningError("injected")
-        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed)
+        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room)
 
     monkeypatch.setattr(cmms, "_try_omms", first_alpha_fails)
     result = plan_task(task_file(tmp_path, SMALL, "again.yaml"), "omms+cmms")
@@ -257,6 +257,24 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     assert [a for _, a in calls][:2] == [0.12, 0.096]
     assert result["summary"]["counts"]["cmms_retries"] >= 1
     assert check_result(result).ok
+
+    # A tool grasp whose own motion cannot be planned is not retried with
+    # the shorter alpha_s and does not use up one of the CMMS tries.
+    calls.clear()
+
+    def odd_omms_fail(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
+        calls.append((k, round(alpha_s, 6)))
+        if len({g for g, _ in calls}) % 2:
+            raise cmms.OmmsNotPlanned("injected OMMS")
+        raise PlanningError("injected")
+
+    monkeypatch.setattr(cmms, "_try_omms", odd_omms_fail)
+    result = plan_task(task_file(tmp_path, SMALL, "third.yaml"), "omms+cmms")
+    grasps = list(dict.fromkeys(k for k, _ in calls))
+    assert len(grasps) == 2 * cmms.MAX_OMMS_TRIES
+    assert [a for k, a in calls if k in grasps[0::2]] == [0.12] * cmms.MAX_OMMS_TRIES
+    assert [a for k, a in calls if k in grasps[1::2]] == [0.12, 0.096] * cmms.MAX_OMMS_TRIES
+    assert "injected OMMS" in result["summary"]["failure_reason"]
 
 
 @pytest.mark.parametrize("planner", ["omms", "omms+cmms", "handover"])
