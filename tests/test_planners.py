@@ -351,3 +351,17 @@ def test_oc_plans_a_goal_where_the_slider_rested(tmp_path, planned):
     assert s["success"], s["failure_reason"]
     assert s["max_acc_deg"] <= 30.0
     assert check_result(result).ok
+
+
+def test_an_oc_plan_whose_release_winds_the_cable_past_the_threshold_is_not_kept():
+    """O+C bounds A_cc over the whole plan, release included: the attempt's
+    failure names the first state over the threshold and its phase."""
+    from types import SimpleNamespace
+
+    from tetherplan.planners.cmms.planner import _acc_over_threshold
+
+    states = [SimpleNamespace(acc=np.radians(a), phase=p)
+              for a, p in [(0, "transfer"), (12, "transfer"), (29.9, "release"), (31, "release"), (35, "release")]]
+    assert _acc_over_threshold(states[:3], np.radians(30)) is None
+    reason = _acc_over_threshold(states, np.radians(30))
+    assert reason == "A_cc passes 30 deg at state 3 (phase release) and reaches 35.0 deg at state 4"

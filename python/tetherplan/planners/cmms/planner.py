@@ -336,6 +336,17 @@ def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candid
     return candidates, rooms
 
 
+def _acc_over_threshold(states, threshold: float) -> str | None:
+    """Where the plan's A_cc first passes the threshold, for a person, or
+    None when it never does."""
+    acc = np.array([s.acc for s in states])
+    if acc.size == 0 or acc.max() <= threshold + 1e-9:
+        return None
+    i = int(np.argmax(acc > threshold + 1e-9))
+    return (f"A_cc passes {np.degrees(threshold):.0f} deg at state {i} (phase {states[i].phase}) and reaches "
+            f"{np.degrees(acc.max()):.1f} deg at state {int(np.argmax(acc))}")
+
+
 def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     clock = clock or StageClock()
     robot, scene = cell.robot, cell.scene
@@ -380,8 +391,16 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
                 continue
             grasps = uses[:1]
             measure_acc(cell, states, grasps, clock)
-            record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
             scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
+            over = _acc_over_threshold(states, np.radians(task.planner["threshold_deg"]))
+            if over:
+                # The CMMS bounds A_cc while the slider is held; the release
+                # and the cable arm's way home can still wind the cable.
+                failures.append(f"tool grasp {k}, alpha_s {alpha_s:.3f}: {over}")
+                clock.count("cmms_retries")
+                tried += alpha_s == alpha
+                continue
+            record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
             return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts))
     # Each attempt's own reason says what stopped it (an IK, a motion, a
     # slider placement, A_cc); the summary line claims none of them.
