@@ -59,10 +59,15 @@ def summary(rows: list[dict], planners: list[str]) -> dict:
             "max_acc_deg_median": float(np.median([r["max_acc_deg"] for r in planned])) if planned else None,
             "seconds_median": float(np.median([r["seconds"] for r in mine])) if mine else None,
             "seconds_max": float(max(r["seconds"] for r in mine)) if mine else None,
+            # A stage a plan never entered counts as 0 s for it.
+            "stage_seconds_median": {k: float(np.median([r.get("stages", {}).get(k, 0.0) for r in mine]))
+                                     for k in sorted({k for r in mine for k in r.get("stages", {})})},
         }
     if "omms" in planners and "omms+cmms" in planners:
         o_only = [t for t, p in by_task.items() if p["omms"]["success"] and not p["omms+cmms"]["success"]]
         out["omms+cmms"]["tasks_o_plans_but_not_oc"] = o_only
+        if out["omms"]["seconds_median"]:
+            out["omms+cmms"]["seconds_median_over_o"] = out["omms+cmms"]["seconds_median"] / out["omms"]["seconds_median"]
     return out
 
 
@@ -74,6 +79,13 @@ def markdown(summ: dict, planners: list[str]) -> str:
         acc = "-" if e["max_acc_deg_median"] is None else f"{e['max_acc_deg_median']:.1f}"
         lines.append(f"| {LABELS[p]} | {e['planned']}/{e['tasks']} | {e['check_ok']} | {e['within_30_deg']} | "
                      f"{acc} | {e['seconds_median']:.1f} | {e['seconds_max']:.1f} |")
+    lines.append("")
+    lines.append("Median seconds per stage: " + "; ".join(
+        f"{LABELS[p]}: " + ", ".join(f"{k} {v:.2f}" for k, v in summ[p]["stage_seconds_median"].items() if v >= 0.005)
+        for p in planners))
+    if "seconds_median_over_o" in summ.get("omms+cmms", {}):
+        lines.append("")
+        lines.append(f"O+C's median time over O's: {summ['omms+cmms']['seconds_median_over_o']:.1f}x")
     if "tasks_o_plans_but_not_oc" in summ.get("omms+cmms", {}):
         lines.append("")
         lines.append("Tasks O plans and O+C does not: " + (", ".join(summ["omms+cmms"]["tasks_o_plans_but_not_oc"])

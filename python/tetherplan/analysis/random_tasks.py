@@ -111,5 +111,6 @@ def plan_and_check(task_data: dict, name: str, planner: str) -> dict:
     return {"success": s["success"], "failure_reason": s["failure_reason"], "max_acc_deg": s["max_acc_deg"],
             "mean_acc_deg": s["mean_acc_deg"], "max_acc_deg_before_release": s.get("max_acc_deg_before_release"),
             "states": s["states"], "seconds": round(seconds, 3),
+            "stages": {k: round(v, 3) for k, v in s["planning_time"].items()},
             "check_ok": None if report is None else report.ok,
             "check_problems": None if report is None else report.problems[:5]}
