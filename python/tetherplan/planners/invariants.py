@@ -82,6 +82,22 @@ def _cable(cell: WorkCell, plan: Plan) -> list[str]:
     return out
 
 
+def cable_robot_contacts(cell: WorkCell, states) -> str:
+    """The states whose modelled cable touches the robot (as recorded in
+    their cable contacts), named with the first state and link; empty when
+    none does."""
+    links = set(cell.robot.link_names)
+    touching = [(i, sorted({n for pair in s.cable_contacts for n in pair if n in links}))
+                for i, s in enumerate(states)]
+    touching = [(i, names) for i, names in touching if names]
+    if not touching:
+        return ""
+    first, names = touching[0]
+    every = sorted({n for _, ns in touching for n in ns})
+    return (f"the modelled cable touches the robot in {len(touching)} of {len(states)} states, first at state "
+            f"{first} ({states[first].phase}: {', '.join(names)}; in all: {', '.join(every)})")
+
+
 def structural_problems(cell: WorkCell, task, plan: Plan) -> list[str]:
     """Every broken invariant of `plan`, empty when it has none."""
     if not plan.states:
@@ -93,12 +109,16 @@ def structural_problems(cell: WorkCell, task, plan: Plan) -> list[str]:
             + _goals_in_order(plan, task.goals) + _cable(cell, plan))
 
 
-def checked(cell: WorkCell, task, plan: Plan) -> Plan:
+def checked(cell: WorkCell, task, plan: Plan, cable_clear: bool = False) -> Plan:
     """`plan` if it keeps every invariant, else the same plan as a failure
-    whose reason lists what broke."""
+    whose reason lists what broke. With `cable_clear` (a planner that
+    manages the cable) a modelled cable touching the robot in any state
+    breaks one too."""
     if not plan.success:
         return plan
     problems = structural_problems(cell, task, plan)
+    touching = cable_robot_contacts(cell, plan.states) if cable_clear else ""
+    problems += [touching] if touching else []
     if not problems:
         return plan
     return replace(plan, success=False,

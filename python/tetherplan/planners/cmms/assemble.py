@@ -8,11 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
-from ..omms import plan_motion
-from ..seeds import derive_seed
+from ..cell import WorkCell
 from ..sequence import Segment, arms_at
-from ..types import GraspUse, PlanState, StageClock
+from ..types import GraspUse, PlanState
 from .connect import SyncedPath
 from .release import Release, released_slider_pose, straightening
 
@@ -88,32 +86,20 @@ def _synced_states(cell: WorkCell, m: CmmsMotion) -> list[PlanState]:
             for i in range(len(synced.source))]
 
 
-def _release_states(cell: WorkCell, task, m: CmmsMotion, final_pose, held_pose) -> list[PlanState]:
+def _release_states(cell: WorkCell, m: CmmsMotion, final_pose, held_pose) -> list[PlanState]:
     """The hand opens and backs off, the slider staying where it was held;
     then the cable straightens (the slider clamps it and slides onto
-    T -> anchor), and the hand goes home."""
-    robot, scene = cell.robot, cell.scene
+    T -> anchor), and the hand goes home (both motions planned by the
+    release, around the cable)."""
     r = m.release
     released = released_slider_pose(cell, final_pose, held_pose)
-    scene.attach(TOOL_OBJECT, m.tool_arm, m.grasp.tool_in_tcp)
-    try:
-        scene.move_object(SLIDER_OBJECT, held_pose)
-        back = plan_motion(cell, m.slider_arm, r.q_held, r.q_back, r.q_tool, derive_seed(task.seed, 900), task,
-                           StageClock())
-        scene.move_object(SLIDER_OBJECT, released)
-        home = plan_motion(cell, m.slider_arm, r.q_back, robot.home(m.slider_arm), r.q_tool,
-                           derive_seed(task.seed, 901), task, StageClock())
-    finally:
-        scene.detach(TOOL_OBJECT)
-        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-        scene.move_object(SLIDER_OBJECT, m.slider_rest)
     held = dict(holder=m.tool_arm, grasp_id=0)
-    states = states_for_arm_path(cell, m.slider_arm, back[1:], r.q_tool, final_pose, "release",
+    states = states_for_arm_path(cell, m.slider_arm, r.back[1:], r.q_tool, final_pose, "release",
                                  slider=held_pose[:3, 3], slider_pose=held_pose, **held)
     for pose in straightening(cell, final_pose, held_pose):
         states += states_for_arm_path(cell, m.slider_arm, [r.q_back], r.q_tool, final_pose, "release",
                                       slider=pose[:3, 3], slider_pose=pose, **held)
-    states += states_for_arm_path(cell, m.slider_arm, home[1:], r.q_tool, final_pose, "release",
+    states += states_for_arm_path(cell, m.slider_arm, r.home[1:], r.q_tool, final_pose, "release",
                                   slider_pose=released, **held)
     return states
 
@@ -122,4 +108,4 @@ def assemble(cell: WorkCell, task, motion: CmmsMotion) -> list[PlanState]:
     """The plan's synchronised states, in order."""
     synced = _synced_states(cell, motion)
     return (_pick_states(cell, task, motion) + synced
-            + _release_states(cell, task, motion, synced[-1].tool_pose, synced[-1].slider_pose))
+            + _release_states(cell, motion, synced[-1].tool_pose, synced[-1].slider_pose))

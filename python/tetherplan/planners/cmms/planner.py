@@ -26,7 +26,7 @@ from ...errors import PlanningError
 from ...geometry.transforms import frame_along
 from ...grasps.database import grasp_database
 from ..cell import SLIDER_OBJECT, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
-from ..invariants import checked
+from ..invariants import cable_robot_contacts, checked
 from ..measure import measure_acc, record_collisions
 from ..omms import (
     PRE_GRASP_DISTANCE,
@@ -42,7 +42,7 @@ from ..types import Plan, StageClock
 from .assemble import CmmsMotion, assemble
 from .candidates import rank_slider_grasps, slider_candidates, turned_grasp
 from .connect import connect
-from .release import plan_release
+from .release import clear_last_goal, plan_release
 
 MAX_OMMS_TRIES = 4       # common tool grasps tried
 SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
@@ -191,8 +191,33 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
             continue
         motion = CmmsMotion(arm, slider_arm, grasp, rest, slider_in_tcp, [to_pre, in_], q_rest, pick, synced,
                             release)
-        return assemble(cell, task, motion), uses
+        states = assemble(cell, task, motion)
+        record_collisions(cell, states, uses[:1], task.initial_tool_pose, clock)
+        touching = cable_robot_contacts(cell, states)
+        if touching:
+            failures.append(f"slider grasp {g}: {touching}")
+            scene.move_object(SLIDER_OBJECT, rest)
+            continue
+        return states, uses
     raise PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the path")
+
+
+def _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock):
+    """Tool grasps whose cable, once the slider is let go at the last goal,
+    lies clear of the robot go first: the configuration at the last goal
+    (another IK branch of it where that one leaves the cable on the arm)
+    decides where the straightened cable runs."""
+    clear, blocked, unjudged = [], [], []
+    for k, q_goals in candidates:
+        # Only as many as can be tried are judged (each may search IK branches).
+        if len(clear) >= MAX_OMMS_TRIES:
+            unjudged.append((k, q_goals))
+            continue
+        q, touched = clear_last_goal(cell, task, arm, slider_arm, cell.grasps[arm].object_in_tcp[k], q_goals,
+                                     task.planner["alpha_s"], clock)
+        (blocked if touched else clear).append((k, q))
+    clock.count("tool_grasps_with_the_released_cable_on_the_robot", len(blocked))
+    return clear + unjudged + blocked
 
 
 def _rest_cable_blocked(cell: WorkCell, task) -> list[str]:
@@ -248,6 +273,7 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     if cell.cable_mode == "balancer":
         room = _cable_room_at_goals(cell, arm, slider_arm, candidates, task.planner["alpha_s"], clock)
         candidates = [c for c, ok in zip(candidates, room) if ok] + [c for c, ok in zip(candidates, room) if not ok]
+    candidates = _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock)
     failures = []
     alpha = task.planner["alpha_s"]
     for attempt, (k, q_goals) in enumerate(candidates[:MAX_OMMS_TRIES]):
@@ -261,9 +287,9 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
                 continue
             grasps = uses[:1]
             measure_acc(cell, states, grasps, clock)
-            record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
             scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
-            return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts))
+            return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts),
+                           cable_clear=True)
     # Each attempt's own reason says what stopped it (an IK, a motion, a
     # slider placement, A_cc); the summary line claims none of them.
     reason = (f"no O+C plan (A_cc within {task.planner['threshold_deg']} deg, the cable clear) with the first "

@@ -1,6 +1,15 @@
 """The end of O+C: the cable arm lets the slider go where the path ends
 and backs off; the slider clamps the cable, and with a balancer the cable
-straightens and carries the slider onto T -> anchor."""
+straightens and carries the slider onto T -> anchor.
+
+The release is judged by the cable's final shape: the cable left behind
+(straight T -> S' -> B with a balancer, T -> S -> F with a fixed end) must
+be clear of the robot with the tool arm at the last goal and the cable arm
+at home, and the cable arm's ways off the slider and home are planned
+around the cable as it lies meanwhile (laid_cable.py). Before any of that,
+the tool arm's configuration at the last goal is chosen so that the
+released cable has room (`clear_last_goal`, other IK branches of the same
+goal pose)."""
 
 from __future__ import annotations
 
@@ -12,14 +21,17 @@ import numpy as np
 from ...errors import PlanningError
 from ...geometry.transforms import frame_along
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
-from ..omms import PRE_GRASP_DISTANCE
+from ..omms import PRE_GRASP_DISTANCE, plan_motion
+from ..seeds import derive_seed
 from ..sequence import arms_at
+from .laid_cable import RELEASE_MARGIN, cable_as_obstacle, robot_links_touched
 
 # Ways off the released slider, from the approach's own line (tried first)
 # to sliding the open jaws off sideways, in their own plane (TCP x): the
 # slider slides and turns onto the straightening cable, and the hand must be
 # out of its way.
 RETREAT_ANGLES = tuple(np.radians([0.0, 45.0, -45.0, 90.0, -90.0]))
+BRANCH_SEEDS = 24   # IK restarts from random seeds when looking for other branches of the last goal
 
 
 @dataclass
@@ -27,6 +39,8 @@ class Release:
     q_held: np.ndarray   # the cable arm where it lets the slider go
     q_back: np.ndarray   # ... and where it has backed off to
     q_tool: np.ndarray   # the tool arm meanwhile, at the last goal
+    back: np.ndarray | None = None   # (N, dof) q_held -> q_back, planned around the held cable
+    home: np.ndarray | None = None   # (N, dof) q_back -> home, planned around the released cable
 
 
 def slider_on_cable(cell: WorkCell, tool_pose: np.ndarray, length: float) -> np.ndarray:
@@ -46,6 +60,12 @@ def released_slider_pose(cell: WorkCell, tool_pose: np.ndarray, held_pose: np.nd
     if cell.cable_mode == "fixed":
         return held_pose
     return slider_on_cable(cell, tool_pose, np.linalg.norm(held_pose[:3, 3] - cell.tail_world(tool_pose)))
+
+
+def released_cable(cell: WorkCell, tool_pose: np.ndarray, slider_position: np.ndarray) -> np.ndarray:
+    """(K, 3) the cable T -> S -> anchor with the slider clamped at
+    `slider_position` (with a balancer that lies on T -> B)."""
+    return cell.cables_through(cell.tail_world(tool_pose), slider_position)[0]
 
 
 def straightening(cell, final_pose, held_pose) -> list[np.ndarray]:
@@ -77,38 +97,135 @@ def retreat(tcp, distance, sideways):
     return tcp @ step
 
 
+def _final_cable_links(cell, arm, slider_arm, tool_in_tcp, q_tool, slider_position, alpha_s=None) -> list[str]:
+    """Robot links the cable left at the last goal touches (cable arm at
+    home, the tool in the scene held as `tool_in_tcp`), with RELEASE_MARGIN
+    of room: the straightened cable T -> B with a balancer; with a fixed end
+    T -> S -> F from `slider_position`, or, before the slider's place is
+    known, from `alpha_s` along υ (where the CMMS puts it first)."""
+    robot = cell.robot
+    tool_pose = robot.fk(arm, q_tool) @ tool_in_tcp
+    if cell.cable_mode == "fixed":
+        if slider_position is None:
+            slider_position = cell.tail_world(tool_pose) + alpha_s * (tool_pose[:3, :3] @ cell.tool.tail_normal)
+        cable = released_cable(cell, tool_pose, slider_position)
+    else:
+        cable = cell.straight_cable(tool_pose[None])[0]
+    q = arms_at(robot, arm, q_tool, robot.home(slider_arm))
+    return robot_links_touched(cell, q, cable, margin=RELEASE_MARGIN)
+
+
+def clear_last_goal(cell, task, arm, slider_arm, tool_in_tcp, q_goals, alpha_s, clock) -> tuple[np.ndarray, list[str]]:
+    """The goal configurations with the last one replaced, where needed, by
+    another IK solution of the same goal pose whose released cable is clear
+    of the robot (the tool arm then ends the OMMS in that branch, the goal
+    pose kept). Returns (q_goals, []) when one is clear, else (q_goals
+    unchanged, the links the released cable meets)."""
+    robot, scene = cell.robot, cell.scene
+    q_last = q_goals[-1]
+    scene.attach(TOOL_OBJECT, arm, tool_in_tcp)
+    try:
+        touched = _final_cable_links(cell, arm, slider_arm, tool_in_tcp, q_last, None, alpha_s)
+        if not touched:
+            return q_goals, []
+        tcp = robot.fk(arm, q_last)
+        lo, hi = robot.limits(arm)
+        rng = np.random.default_rng(0)
+        seen = [q_last]
+        for k in range(BRANCH_SEEDS):
+            q = robot.ik(arm, tcp, seed=rng.uniform(lo, hi), rng_seed=k)
+            clock.count("ik_calls")
+            if q is None or any(np.abs(q - s).max() < 1e-2 for s in seen):
+                continue
+            seen.append(q)
+            if not scene.state_valid(arms_at(robot, arm, q, robot.home(slider_arm))):
+                continue
+            if not _final_cable_links(cell, arm, slider_arm, tool_in_tcp, q, None, alpha_s):
+                out = np.array(q_goals, copy=True)
+                out[-1] = q
+                return out, []
+        return q_goals, touched
+    finally:
+        scene.detach(TOOL_OBJECT)
+        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+
+
+def _sliding_clear(cell, arm, q_tool, q_back, final_pose, sliding) -> list[str]:
+    """What the hand at q_back meets while the slider slides onto the
+    straightening cable: the slider, or the cable itself."""
+    robot, scene = cell.robot, cell.scene
+    q = arms_at(robot, arm, q_tool, q_back)
+    tail = cell.tail_world(final_pose)
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
+    try:
+        for pose in sliding:
+            scene.move_object(SLIDER_OBJECT, pose)
+            pairs = scene.state_collisions(q, cell.cables_through(tail, pose[:3, 3])[0])
+            if pairs:
+                return ["-".join(p) for p in pairs]
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+    return []
+
+
+def _plan_around(cell, task, slider_arm, q_from, q_to, q_tool, cable, slider_pose, seed, clock, what):
+    scene = cell.scene
+    scene.move_object(SLIDER_OBJECT, slider_pose)
+    with cable_as_obstacle(cell, cable, slider_arm, slider_pose):
+        try:
+            return plan_motion(cell, slider_arm, q_from, q_to, q_tool, seed, task, clock)
+        except PlanningError as exc:
+            raise PlanningError(f"{what}: {exc}") from None
+
+
 def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock) -> Release:
     """Open and back off from the slider where the path ends (then home);
-    the slider stays clamped on the cable. With a balancer the cable then
-    straightens and the slider slides with it: the hand backs off far
-    enough (1, 2 or 3 approach distances) to stay clear of it, along its
-    approach or, where that line meets the sliding slider, turned 45 or 90
-    degrees sideways (RETREAT_ANGLES)."""
+    the slider stays clamped on the cable. The cable left behind must be
+    clear of the robot. With a balancer the cable then straightens and the
+    slider slides with it: the hand backs off far enough (1, 2 or 3
+    approach distances) to stay clear of both, along its approach or, where
+    that line meets the sliding slider or the cable, turned 45 or 90
+    degrees sideways (RETREAT_ANGLES). Both motions of the cable arm are
+    planned around the cable as it lies then."""
     robot, scene = cell.robot, cell.scene
     q_last = synced.q[slider_arm][-1]
     q_tool = synced.q[arm][-1]
     final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
     held_pose = robot.fk(slider_arm, q_last) @ slider_in_tcp
+    released = released_slider_pose(cell, final_pose, held_pose)
     sliding = straightening(cell, final_pose, held_pose)
+    held_cable = released_cable(cell, final_pose, held_pose[:3, 3])
+    final_cable = released_cable(cell, final_pose, released[:3, 3])
     distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
-    reason = "no IK solution to back off from the slider at the end"
+    reasons = []
     scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
     held_tcp = robot.fk(slider_arm, q_last)
     try:
-        for sideways, factor in itertools.product(RETREAT_ANGLES, (1, 2, 3)):
+        touched = _final_cable_links(cell, arm, slider_arm, grasp.tool_in_tcp, q_tool, held_pose[:3, 3])
+        if touched:
+            raise PlanningError(f"the cable released at the last goal lies on the robot ({', '.join(touched)})")
+        for n, (sideways, factor) in enumerate(itertools.product(RETREAT_ANGLES, (1, 2, 3))):
             q_back = robot.ik(slider_arm, retreat(held_tcp, factor * distance, sideways), seed=q_last)
             clock.count("ik_calls")
             if q_back is None:
                 continue
-            clear = True
-            for pose in sliding:
-                scene.move_object(SLIDER_OBJECT, pose)
-                clear = clear and scene.state_valid(arms_at(robot, arm, q_tool, q_back))
+            met = _sliding_clear(cell, arm, q_tool, q_back, final_pose, sliding)
             clock.count("collision_checks", len(sliding))
-            if clear:
-                return Release(q_last, q_back, q_tool)
-            reason = "the slider sliding along the straightening cable hits the hand that released it"
+            if met:
+                reasons.append(f"backed off {np.degrees(sideways):.0f} deg sideways the hand meets {met[0]}")
+                continue
+            try:
+                back = _plan_around(cell, task, slider_arm, q_last, q_back, q_tool, held_cable, held_pose,
+                                    derive_seed(task.seed, 900 + 2 * n), clock, "backing off from the slider")
+                home = _plan_around(cell, task, slider_arm, q_back, robot.home(slider_arm), q_tool, final_cable,
+                                    released, derive_seed(task.seed, 901 + 2 * n), clock,
+                                    "going home past the released cable")
+            except PlanningError as exc:
+                reasons.append(str(exc))
+                continue
+            return Release(q_last, q_back, q_tool, back, home)
     finally:
         scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-    raise PlanningError(reason)
+    raise PlanningError("no way off the released slider: " + ("; ".join(list(dict.fromkeys(reasons))[:3]) if reasons else
+                                                              "no IK solution to back off from the slider at the end"))
