@@ -9,7 +9,7 @@ import pytest
 
 from tetherplan.verify.check import check_result
 
-from tetherplan.paper import TASKS
+from tetherplan.paper import TASKS, replays
 MAX_ACC = {}  # (planner, bench) -> max A_cc in degrees, filled by the tests below
 
 
@@ -31,6 +31,8 @@ def test_benchmark_plans_and_checks(planned, number, planner):
         # outside the ignore zones (the tool's tail, the fingers on the slider).
         held = [s for s in result["states"] if s["slider_arm"] is not None]
         assert held and not any(s["cable_contacts"] for s in held)
+        # In no state, the release included, does the modelled cable touch the robot.
+        assert replays.model_contact_states(result) == 0
 
 
 def test_cmms_at_least_halves_omms_maximum_on_average():

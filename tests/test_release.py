@@ -1,0 +1,109 @@
+"""The O+C release: the cable as it lies is an obstacle the leaving arm is
+planned around; a plan whose modelled cable touches the robot is no O+C
+success (the failure names the state and the link); `tetherplan bench sim`
+replays the benchmarks and counts the states in which the simulated cable
+touches the robot."""
+
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import tetherplan as tp
+from tetherplan.cli.main import main
+from tetherplan.paper import replays, task_path
+from tetherplan.planners.cell import build_cell
+from tetherplan.planners.cmms.laid_cable import arm_links, cable_as_obstacle
+from tetherplan.planners.invariants import cable_robot_contacts
+from tetherplan.planners.omms import plan_motion
+from tetherplan.planners.types import StageClock
+
+from conftest import SMALL_TASK
+
+
+@pytest.fixture(scope="module")
+def cell_and_task(tmp_path_factory):
+    path = tmp_path_factory.mktemp("release") / "task.yaml"
+    path.write_text(SMALL_TASK)
+    task = tp.load_task(path)
+    return build_cell(task), task
+
+
+def _cable_contacts(cell, q_left, q_right, cable):
+    scene = cell.scene
+    n = len(q_left)
+    scene.set_cable(radius=cell.cable_radius)
+    _, pairs = scene.check_states({"left": q_left, "right": np.repeat(q_right[None], n, axis=0)},
+                                  np.repeat(cable[None], n, axis=0))
+    left = set(arm_links(cell.robot, "left"))
+    return [i for i, ps in enumerate(pairs) if any("cable" in p and (set(p) & left) for p in ps)]
+
+
+def test_the_leaving_arm_is_planned_around_the_laid_cable(cell_and_task):
+    """A cable laid across the left arm's straight way home -> goal: the
+    straight motion runs into it, the motion planned with the cable as an
+    obstacle does not touch it in any state."""
+    cell, task = cell_and_task
+    robot = cell.robot
+    home, right = robot.home("left"), robot.home("right")
+    goal = home + np.array([0.6, -0.2, 0.4, 0.0, 0.3, 0.0])
+    straight = np.linspace(home, goal, 60)
+    mid = robot.fk("left", straight[30])[:3, 3]
+    cable = np.array([mid + [0.0, 0.0, -0.2], mid, mid + [0.0, 0.0, 0.25]])
+    assert _cable_contacts(cell, straight, right, cable), "the test cable must lie across the straight motion"
+    far = np.eye(4)
+    far[:3, 3] = cable[-1]   # the slider at the cable's far end, away from the motion
+    with cable_as_obstacle(cell, cable, "left", far):
+        path = plan_motion(cell, "left", home, goal, right, 3, task, StageClock())
+    assert np.abs(path[-1] - goal).max() < 1e-9
+    assert not _cable_contacts(cell, np.asarray(path), right, cable)
+    assert "laid_cable" not in cell.scene.objects
+
+
+def test_a_cable_on_the_robot_is_named_by_state_and_link():
+    robot = SimpleNamespace(link_names=["RARM_JOINT4_Link", "RARM_JOINT5_Link", "CHEST_JOINT0_Link"])
+    cell = SimpleNamespace(robot=robot)
+    states = [SimpleNamespace(cable_contacts=[], phase="transfer"),
+              SimpleNamespace(cable_contacts=[["box", "cable"]], phase="transfer"),
+              SimpleNamespace(cable_contacts=[["RARM_JOINT4_Link", "cable"]], phase="release"),
+              SimpleNamespace(cable_contacts=[["RARM_JOINT5_Link", "cable"], ["RARM_JOINT4_Link", "cable"]],
+                              phase="release")]
+    message = cable_robot_contacts(cell, states)
+    assert "2 of 4 states" in message and "first at state 2 (release: RARM_JOINT4_Link;" in message
+    assert "in all: RARM_JOINT4_Link, RARM_JOINT5_Link" in message
+    assert cable_robot_contacts(cell, states[:2]) == ""   # an obstacle is not the robot
+
+
+def test_robot_contact_states_counts_links_only():
+    result = {"robot": {"name": "nextage"},
+              "states": [{"phase": p} for p in ("transfer", "transfer", "release", "release")]}
+    report = {"states": [{"index": 0, "contacts": ["table"]}, {"index": 1, "contacts": ["RARM_JOINT5_Link"]},
+                         {"index": 2, "contacts": ["tool", "RARM_JOINT5_Link", "RARM_JOINT4_Link"]},
+                         {"index": 3, "contacts": []}]}
+    out = replays.robot_contact_states(result, report)
+    assert out == {"cable_contact_states": 2, "release_cable_contact_states": 1, "first_cable_contact_state": 1,
+                   "cable_contact_links": {"RARM_JOINT4_Link": 1, "RARM_JOINT5_Link": 2}}
+
+
+def test_bench_sim_quick_writes_the_table(planned, tmp_path, monkeypatch, capsys):
+    """`bench sim --quick`: benchmark 4's O+C and O plans (the session's
+    cached plans) replayed for their first states; sim.json's rows and
+    sim.md."""
+    monkeypatch.setattr(replays, "plan_task", lambda path, planner, quiet=True: planned(path, planner))
+    monkeypatch.setattr(replays, "QUICK_REPLAY_STATES", 60)
+    assert main(["bench", "sim", "--quick", "--out", str(tmp_path), "--quiet"]) == 0
+    data = json.loads((tmp_path / "sim.json").read_text())
+    assert data["quick"] and data["replay_states"] == 60
+    rows = data["rows"]
+    assert [(r["bench"], r["planner"]) for r in rows] == [(4, "omms+cmms"), (4, "omms")]
+    for r, planner in zip(rows, ("omms+cmms", "omms")):
+        result = planned(task_path(4), planner)
+        assert r["planned"] and r["states"] == len(result["states"]) and r["states_simulated"] == 60
+        assert not r["replayed_whole"]           # 60 of its states only
+        assert {"max_deviation_held_m", "max_deviation_m", "cable_contact_states", "release_cable_contact_states",
+                "model_cable_contact_states", "cable_contact_links"} <= set(r)
+        assert r["model_cable_contact_states"] == replays.model_contact_states(result)
+    table = (tmp_path / "sim.md").read_text()
+    assert "| 4 | O+C |" in table and "| 4 | O |" in table
+    assert "sim.json" in capsys.readouterr().out
