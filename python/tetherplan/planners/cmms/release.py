@@ -178,6 +178,27 @@ def _plan_around(cell, task, slider_arm, q_from, q_to, q_tool, cable, slider_pos
             raise PlanningError(f"{what}: {exc}") from None
 
 
+def _back_off(cell, task, slider_arm, q_held, q_back, q_tool, cable, held_pose, seed, clock):
+    """The open hand's way off the slider. It starts on the cable it guided
+    (the palm may rest on it), so it is planned without the cable and every
+    state after the first is then checked against it."""
+    robot, scene = cell.robot, cell.scene
+    scene.move_object(SLIDER_OBJECT, held_pose)
+    path = plan_motion(cell, slider_arm, q_held, q_back, q_tool, seed, task, clock)
+    rows = np.asarray(path)[1:]
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
+    try:
+        _, pairs = scene.check_states(arms_at(robot, slider_arm, rows, np.repeat(q_tool[None], len(rows), axis=0)),
+                                      np.repeat(cable[None], len(rows), axis=0))
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+    clock.count("collision_checks", len(rows))
+    for i, ps in enumerate(pairs):
+        if ps:
+            raise PlanningError(f"backing off from the slider, step {i + 1} meets {'-'.join(ps[0])}")
+    return path
+
+
 def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock) -> Release:
     """Open and back off from the slider where the path ends (then home);
     the slider stays clamped on the cable. The cable left behind must be
@@ -215,8 +236,8 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
                 reasons.append(f"backed off {np.degrees(sideways):.0f} deg sideways the hand meets {met[0]}")
                 continue
             try:
-                back = _plan_around(cell, task, slider_arm, q_last, q_back, q_tool, held_cable, held_pose,
-                                    derive_seed(task.seed, 900 + 2 * n), clock, "backing off from the slider")
+                back = _back_off(cell, task, slider_arm, q_last, q_back, q_tool, held_cable, held_pose,
+                                 derive_seed(task.seed, 900 + 2 * n), clock)
                 home = _plan_around(cell, task, slider_arm, q_back, robot.home(slider_arm), q_tool, final_cable,
                                     released, derive_seed(task.seed, 901 + 2 * n), clock,
                                     "going home past the released cable")
