@@ -107,3 +107,22 @@ def test_bench_sim_quick_writes_the_table(planned, tmp_path, monkeypatch, capsys
     table = (tmp_path / "sim.md").read_text()
     assert "| 4 | O+C |" in table and "| 4 | O |" in table
     assert "sim.json" in capsys.readouterr().out
+
+
+def test_clamp_positions_turn_stretch_and_raise_the_held_one():
+    from tetherplan.planners.cmms.clamp import CLAMP_LIFTS, CLAMP_STRETCH, CLAMP_TURNS, clamp_positions
+
+    tail, held = np.array([0.4, -0.1, 1.1]), np.array([0.5, -0.05, 1.15])
+    r = np.linalg.norm(held - tail)
+    out = np.array(clamp_positions(tail, held))
+    assert len(out) == len(CLAMP_LIFTS) * len(CLAMP_STRETCH) * (1 + 4 * (len(CLAMP_TURNS) - 1)) - 1
+    assert np.linalg.norm(out - held, axis=1).min() > 1e-6          # the held place itself is not a candidate
+    assert len(np.unique(out.round(9), axis=0)) == len(out)
+    unraised = out[:len(CLAMP_STRETCH) * (1 + 4 * (len(CLAMP_TURNS) - 1)) - 1]
+    d = unraised - tail
+    lengths = np.linalg.norm(d, axis=1)
+    assert set(np.round(lengths / r, 9)) == set(np.round(CLAMP_STRETCH, 9))
+    turns = np.arccos(np.clip(d @ (held - tail) / (lengths * r), -1, 1))
+    assert set(np.round(turns, 6)) == set(np.round(CLAMP_TURNS, 6))
+    # The least changed first: the unturned, unraised stretches lead.
+    np.testing.assert_allclose(out[0], tail + CLAMP_STRETCH[1] * (held - tail))

@@ -86,15 +86,22 @@ def _synced_states(cell: WorkCell, m: CmmsMotion) -> list[PlanState]:
             for i in range(len(synced.source))]
 
 
-def _release_states(cell: WorkCell, m: CmmsMotion, final_pose, held_pose) -> list[PlanState]:
-    """The hand opens and backs off, the slider staying where it was held;
-    then the cable straightens (the slider clamps it and slides onto
-    T -> anchor), and the hand goes home (both motions planned by the
+def _release_states(cell: WorkCell, m: CmmsMotion, final_pose) -> list[PlanState]:
+    """With a fixed end, the hand may first carry the slider to where its
+    cable lies clear; it opens and backs off, the slider staying where it
+    was held; then the cable straightens (the slider clamps it and slides
+    onto T -> anchor), and the hand goes home (both motions planned by the
     release, around the cable)."""
     r = m.release
+    held_pose = r.held_pose
     released = released_slider_pose(cell, final_pose, held_pose)
     held = dict(holder=m.tool_arm, grasp_id=0)
-    states = states_for_arm_path(cell, m.slider_arm, r.back[1:], r.q_tool, final_pose, "release",
+    robot = cell.robot
+    states = []
+    for q, pose in zip(r.carry, robot.fk_batch(m.slider_arm, r.carry) @ m.slider_in_tcp if len(r.carry) else []):
+        states += states_for_arm_path(cell, m.slider_arm, [q], r.q_tool, final_pose, "release", slider=pose[:3, 3],
+                                      slider_pose=pose, slider_arm=m.slider_arm, **held)
+    states += states_for_arm_path(cell, m.slider_arm, r.back[1:], r.q_tool, final_pose, "release",
                                  slider=held_pose[:3, 3], slider_pose=held_pose, **held)
     for pose in straightening(cell, final_pose, held_pose):
         states += states_for_arm_path(cell, m.slider_arm, [r.q_back], r.q_tool, final_pose, "release",
@@ -108,4 +115,4 @@ def assemble(cell: WorkCell, task, motion: CmmsMotion) -> list[PlanState]:
     """The plan's synchronised states, in order."""
     synced = _synced_states(cell, motion)
     return (_pick_states(cell, task, motion) + synced
-            + _release_states(cell, motion, synced[-1].tool_pose, synced[-1].slider_pose))
+            + _release_states(cell, motion, synced[-1].tool_pose))

@@ -24,6 +24,7 @@ from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..omms import PRE_GRASP_DISTANCE, plan_motion
 from ..seeds import derive_seed
 from ..sequence import arms_at
+from .clamp import carry_to_clear_clamp
 from .laid_cable import RELEASE_MARGIN, cable_as_obstacle, robot_links_touched
 
 # Ways off the released slider, from the approach's own line (tried first)
@@ -41,6 +42,8 @@ class Release:
     q_tool: np.ndarray   # the tool arm meanwhile, at the last goal
     back: np.ndarray | None = None   # (N, dof) q_held -> q_back, planned around the held cable
     home: np.ndarray | None = None   # (N, dof) q_back -> home, planned around the released cable
+    held_pose: np.ndarray | None = None   # 4x4, the slider where it is let go
+    carry: np.ndarray | None = None  # (M, dof) the cable arm carrying the slider there first (fixed end), start excluded
 
 
 def slider_on_cable(cell: WorkCell, tool_pose: np.ndarray, length: float) -> np.ndarray:
@@ -213,6 +216,19 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
     q_tool = synced.q[arm][-1]
     final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
     held_pose = robot.fk(slider_arm, q_last) @ slider_in_tcp
+    scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
+    try:
+        touched = _final_cable_links(cell, arm, slider_arm, grasp.tool_in_tcp, q_tool, held_pose[:3, 3])
+    finally:
+        scene.detach(TOOL_OBJECT)
+        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+    carry = np.zeros((0, robot.dof(slider_arm)))
+    if touched and cell.cable_mode != "fixed":
+        raise PlanningError(f"the cable released at the last goal lies on the robot ({', '.join(touched)})")
+    if touched:
+        # A fixed end's cable stays where it is let go: let it go elsewhere.
+        carry, held_pose = carry_to_clear_clamp(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock)
+        q_last = carry[-1]
     released = released_slider_pose(cell, final_pose, held_pose)
     sliding = straightening(cell, final_pose, held_pose)
     held_cable = released_cable(cell, final_pose, held_pose[:3, 3])
@@ -222,9 +238,6 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
     scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
     held_tcp = robot.fk(slider_arm, q_last)
     try:
-        touched = _final_cable_links(cell, arm, slider_arm, grasp.tool_in_tcp, q_tool, held_pose[:3, 3])
-        if touched:
-            raise PlanningError(f"the cable released at the last goal lies on the robot ({', '.join(touched)})")
         for n, (sideways, factor) in enumerate(itertools.product(RETREAT_ANGLES, (1, 2, 3))):
             q_back = robot.ik(slider_arm, retreat(held_tcp, factor * distance, sideways), seed=q_last)
             clock.count("ik_calls")
@@ -244,7 +257,7 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
             except PlanningError as exc:
                 reasons.append(str(exc))
                 continue
-            return Release(q_last, q_back, q_tool, back, home)
+            return Release(q_last, q_back, q_tool, back, home, held_pose, carry)
     finally:
         scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
