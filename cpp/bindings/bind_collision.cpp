@@ -130,7 +130,18 @@ PathCheck checkPath(CollisionScene& self, const Array& qs, const py::object& cab
       ok[i] = pairs[i].empty();
     }
   }
-  for (const auto& p : pairs) out.collisions.append(pairList(p));
+  // One (a, b) tuple per pair, shared by every state it appears in: a
+  // long path then costs one list per state, not a tuple per contact.
+  std::map<NamePair, py::tuple> tuples;
+  for (const auto& state : pairs) {
+    py::list list;
+    for (const NamePair& p : state) {
+      auto it = tuples.find(p);
+      if (it == tuples.end()) it = tuples.emplace(p, pairTuple(p)).first;
+      list.append(it->second);
+    }
+    out.collisions.append(std::move(list));
+  }
   return out;
 }
 

@@ -1,6 +1,7 @@
 #include "tetherplan/collision/scene.hpp"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <stdexcept>
 
@@ -8,28 +9,12 @@
 #include <fcl/narrowphase/collision.h>
 
 #include "narrow_phase.hpp"
+#include "scene_body.hpp"
 #include "static_tree.hpp"
 #include "tetherplan/util/checks.hpp"
 
 namespace tetherplan {
 
-using Geometry = fcl::CollisionGeometry<double>;
-
-struct CollisionScene::Body {
-  enum class Kind { Link, Object, Cable };
-  Kind kind = Kind::Link;
-  std::string owner;
-  int link = -1;          // Link: index into the model's links
-  int attached_arm = -1;  // Object: arm index while attached, else -1
-  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();  // shape in its owner's frame
-  Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();   // owner pose: world, or in TCP if attached
-  std::set<std::string> touch;  // attached objects: never checked against these
-  std::shared_ptr<Geometry> geometry;
-  Eigen::Vector3d bound_center = Eigen::Vector3d::Zero();  // in the shape frame
-  double bound_radius = 0.0;
-  Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d world_center = Eigen::Vector3d::Zero();
-};
 
 namespace {
 
@@ -40,6 +25,7 @@ NamePair ordered(const std::string& a, const std::string& b) {
 // Static bodies moved after the tree was built are checked one by one until
 // this many have been, then the tree is rebuilt.
 constexpr size_t kMaxLoose = 64;
+
 
 }  // namespace
 
@@ -54,6 +40,19 @@ CollisionScene::CollisionScene(const RobotModel& model) : model_(model), tree_(s
     total_dof_ += static_cast<int>(slots.size());
     arm_slots_.push_back(slots);
     arm_tip_link_.push_back(model_.linkIndex(model_.armTipLink(arm)));
+  }
+  if (arm_names_.size() > 32) throw std::invalid_argument("the collision scene handles at most 32 arms");
+  // Per link, the arms whose joints lie between it and the root.
+  std::map<std::string, const JointInfo*> joint_above;
+  for (const JointInfo& j : model_.joints()) joint_above[j.child_link] = &j;
+  link_arms_.assign(model_.linkNames().size(), 0);
+  for (size_t l = 0; l < model_.linkNames().size(); ++l) {
+    for (std::string link = model_.linkNames()[l]; joint_above.count(link); link = joint_above[link]->parent_link) {
+      for (size_t a = 0; a < arm_names_.size(); ++a) {
+        const auto& names = model_.arm(arm_names_[a]).jointNames();
+        if (std::find(names.begin(), names.end(), joint_above[link]->name) != names.end()) link_arms_[l] |= 1u << a;
+      }
+    }
   }
   q_full_ = model_.jointPositions();
 }
@@ -78,29 +77,10 @@ void CollisionScene::addLinkShape(const std::string& link, const Shape& shape,
   body->link = index;
   body->offset = offset;
   body->geometry = makeGeometry(shape, body->bound_center, body->bound_radius);
+  body->volumes = shapeVolumes(shape);
   bodies_.push_back(std::move(body));
   pairs_dirty_ = true;
   tree_dirty_ = true;
-}
-
-void CollisionScene::allowCollision(const std::string& a, const std::string& b) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  allowed_.insert(ordered(a, b));
-  pairs_dirty_ = true;
-}
-
-void CollisionScene::disallowCollision(const std::string& a, const std::string& b) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  allowed_.erase(ordered(a, b));
-  pairs_dirty_ = true;
-}
-
-bool CollisionScene::isAllowed(const std::string& a, const std::string& b) const {
-  return allowed_.count(ordered(a, b)) > 0;
-}
-
-std::vector<NamePair> CollisionScene::allowedPairs() const {
-  return std::vector<NamePair>(allowed_.begin(), allowed_.end());
 }
 
 bool CollisionScene::hasObject(const std::string& name) const {
@@ -148,6 +128,7 @@ void CollisionScene::addObject(const std::string& name, const std::vector<Shape>
     body->offset = offsets[i];
     body->frame = pose;
     body->geometry = makeGeometry(shapes[i], body->bound_center, body->bound_radius);
+    body->volumes = shapeVolumes(shapes[i]);
     made.push_back(std::move(body));
   }
   std::lock_guard<std::mutex> lock(mutex_);
@@ -176,6 +157,9 @@ void CollisionScene::setObjectPose(const std::string& name, const Eigen::Isometr
     if (body.kind != Body::Kind::Object || body.owner != name) continue;
     body.world = body.frame * body.offset;
     body.world_center = body.world * body.bound_center;
+    body.world_volumes = body.volumes.posed(body.world);
+    body.volumes_posed = true;
+    spheres_[i] = sphereOf(body);
     if (in_tree_[i]) {
       in_tree_[i] = 0;
       loose_.push_back(static_cast<int>(i));
@@ -246,49 +230,38 @@ void CollisionScene::setCableOptions(double radius, double tail_trim,
   cable_radius_ = radius;
   cable_tail_trim_ = tail_trim;
   cable_ignore_ = std::set<std::string>(ignore.begin(), ignore.end());
+  pairs_dirty_ = true;
 }
 
 namespace {
-bool isStatic(int kind_object, int attached_arm) { return kind_object && attached_arm < 0; }
+
+// The bounding-sphere test of bodiesCollide, on packed spheres.
+bool spheresApart(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
+  const double reach = a[3] + b[3];
+  return (a.head<3>() - b.head<3>()).squaredNorm() > reach * reach;
+}
+
+// Up to this many static bodies are run through one by one, not through the tree.
+constexpr size_t kFewStatics = 16;
+
 }  // namespace
 
-void CollisionScene::rebuildPairs() {
-  moving_.clear();
-  static_.clear();
-  for (size_t i = 0; i < bodies_.size(); ++i) {
-    const Body& b = *bodies_[i];
-    (isStatic(b.kind == Body::Kind::Object, b.attached_arm) ? static_ : moving_).push_back(static_cast<int>(i));
-  }
-  // Moving pairs in index order; the world does not move against itself,
-  // and moving-static pairs are found through the tree at query time.
-  pairs_.clear();
-  for (size_t x = 0; x < moving_.size(); ++x) {
-    for (size_t y = x + 1; y < moving_.size(); ++y) {
-      const int i = moving_[x], j = moving_[y];
-      const Body& a = *bodies_[i];
-      const Body& b = *bodies_[j];
-      if (a.owner == b.owner) continue;
-      if (a.touch.count(b.owner) || b.touch.count(a.owner)) continue;
-      if (isAllowed(a.owner, b.owner)) continue;
-      pairs_.emplace_back(i, j);
-    }
-  }
-  pairs_dirty_ = false;
+Eigen::Vector4d CollisionScene::sphereOf(const Body& body) {
+  return Eigen::Vector4d(body.world_center.x(), body.world_center.y(), body.world_center.z(), body.bound_radius);
 }
 
-bool CollisionScene::keepStaticPair(const Body& a, const Body& b) const {
-  if (a.owner == b.owner) return false;
-  if (a.touch.count(b.owner) || b.touch.count(a.owner)) return false;
-  return !isAllowed(a.owner, b.owner);
-}
-
-bool CollisionScene::cableSkips(const Body& body) const {
-  return cable_ignore_.count(body.owner) > 0 || isAllowed("cable", body.owner);
+const Volumes& CollisionScene::posedVolumes(const Body& body) {
+  if (!body.volumes_posed) {
+    body.volumes.poseInto(body.world, body.world_volumes);
+    body.volumes_posed = true;
+  }
+  return body.world_volumes;
 }
 
 void CollisionScene::rebuildTree() {
   if (pairs_dirty_) rebuildPairs();
   in_tree_.assign(bodies_.size(), 0);
+  spheres_.resize(bodies_.size());
   loose_.clear();
   std::vector<Eigen::Vector3d> centers;
   std::vector<double> radii;
@@ -297,6 +270,9 @@ void CollisionScene::rebuildTree() {
     Body& body = *bodies_[i];
     body.world = body.frame * body.offset;
     body.world_center = body.world * body.bound_center;
+    body.world_volumes = body.volumes.posed(body.world);
+    body.volumes_posed = true;
+    spheres_[i] = sphereOf(body);
     if (body.world_center.allFinite() && std::isfinite(body.bound_radius)) {
       centers.push_back(body.world_center);
       radii.push_back(body.bound_radius);
@@ -311,34 +287,35 @@ void CollisionScene::rebuildTree() {
 }
 
 void CollisionScene::poseBodies(const double* arm_q) {
+  for (int j = 0; j < total_dof_; ++j) {
+    if (!std::isfinite(arm_q[j])) throw std::invalid_argument("arm configuration contains NaN or inf");
+  }
   int offset = 0;
   for (size_t a = 0; a < arm_slots_.size(); ++a) {
-    for (size_t j = 0; j < arm_slots_[a].size(); ++j) {
-      const double q = arm_q[offset + j];
-      if (!std::isfinite(q)) throw std::invalid_argument("arm configuration contains NaN or inf");
-      q_full_[arm_slots_[a][j]] = q;
-    }
+    for (size_t j = 0; j < arm_slots_[a].size(); ++j) q_full_[arm_slots_[a][j]] = arm_q[offset + j];
     offset += static_cast<int>(arm_slots_[a].size());
   }
-  model_.linkPoses(q_full_, link_poses_);
   if (pairs_dirty_) rebuildPairs();
   if (tree_dirty_) rebuildTree();  // static bodies are posed there and in setObjectPose
+  // Only the links below a joint that moved since the last query, and the
+  // bodies on them: a planner moving one arm leaves the rest in place.
+  if (poses_known_) {
+    model_.updateLinkPoses(q_full_, posed_q_, link_poses_, link_moved_);
+  } else {
+    model_.linkPoses(q_full_, link_poses_);
+    link_moved_.assign(link_poses_.size(), 1);
+    poses_known_ = true;
+  }
+  posed_q_ = q_full_;
   for (int index : moving_) {
     Body* body = bodies_[index].get();
-    switch (body->kind) {
-      case Body::Kind::Link:
-        body->world = link_poses_[body->link] * body->offset;
-        break;
-      case Body::Kind::Object:
-        body->world = (body->attached_arm >= 0
-                           ? link_poses_[arm_tip_link_[body->attached_arm]] * body->frame
-                           : body->frame) *
-                      body->offset;
-        break;
-      case Body::Kind::Cable:
-        break;
-    }
+    const bool attached = body->kind == Body::Kind::Object && body->attached_arm >= 0;
+    const int link = attached ? arm_tip_link_[body->attached_arm] : body->link;
+    if (link < 0 || !link_moved_[link]) continue;
+    body->world = link_poses_[link] * (attached ? body->frame * body->offset : body->offset);
     body->world_center = body->world * body->bound_center;
+    body->volumes_posed = false;
+    spheres_[index] = sphereOf(*body);
   }
 }
 
@@ -351,6 +328,7 @@ void CollisionScene::poseCable(const CablePolyline& cable) {
     auto body = std::make_unique<Body>();
     body->kind = Body::Kind::Cable;
     body->owner = "cable";
+    body->owner_id = 0;
     body->geometry = std::make_shared<fcl::Capsuled>(cable_radius_, 0.0);
     cable_bodies_.push_back(std::move(body));
   }
@@ -376,21 +354,47 @@ void CollisionScene::poseCable(const CablePolyline& cable) {
     body.world = segmentPose(a, b);
     body.bound_radius = cable_radius_ + 0.5 * length;
     body.world_center = body.world.translation();
+    Volumes& v = body.world_volumes;
+    v.outer_count = v.inner_count = 1;
+    v.outer[0] = v.inner[0] = Volume::capsule(a, b, cable_radius_);
+    v.exact = true;
+    body.volumes_posed = true;
   }
 }
+
+namespace {
+
+// A static box is often far flatter than its bounding sphere (the table):
+// the other body's sphere is held against the box itself.
+bool sphereClearOfStaticBox(const Eigen::Vector3d& center, double radius, const Volumes& box) {
+  const Volume& v = box.outer[0];
+  const Eigen::Vector3d p = (v.axes.transpose() * (center - v.a)).cwiseAbs() - v.half;
+  return p.cwiseMax(0.0).squaredNorm() > radius * radius;
+}
+
+bool isStaticBox(const Volumes& v, bool is_static) {
+  return is_static && v.exact && v.outer[0].kind == Volume::Kind::Box;
+}
+
+}  // namespace
 
 bool CollisionScene::bodiesCollide(const Body& a, const Body& b) {
   const double reach = a.bound_radius + b.bound_radius;
   if ((a.world_center - b.world_center).squaredNorm() > reach * reach) return false;
-  ++narrow_count_;
-  fcl::CollisionRequestd request;
-  fcl::CollisionResultd result;
-  fcl::collide(a.geometry.get(), a.world, b.geometry.get(), b.world, request, result);
-  return result.isCollision();
+  if (isStaticBox(b.world_volumes, b.kind == Body::Kind::Object && b.attached_arm < 0) &&
+      sphereClearOfStaticBox(a.world_center, a.bound_radius, b.world_volumes)) {
+    return false;
+  }
+  if (isStaticBox(a.world_volumes, a.kind == Body::Kind::Object && a.attached_arm < 0) &&
+      sphereClearOfStaticBox(b.world_center, b.bound_radius, a.world_volumes)) {
+    return false;
+  }
+  return pairCollides(a.geometry.get(), posedVolumes(a), a.world, b.geometry.get(), posedVolumes(b), b.world,
+                      narrow_count_);
 }
 
 template <typename Visit>
-void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit) {
+void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit, std::uint32_t arms) {
   if (filter == Filter::SelfOnly) {
     std::vector<int> links;
     for (size_t i = 0; i < bodies_.size(); ++i) {
@@ -408,7 +412,13 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit) {
   }
   if (pairs_dirty_) rebuildPairs();
   if (tree_dirty_) rebuildTree();
-  for (const auto& [i, j] : pairs_) {
+  const bool one_arm = arms != kAllArms && (arms & (arms - 1)) == 0;
+  // Contacts only: the bounding spheres, packed side by side, sort out the
+  // far pairs before any body is touched.
+  const bool contacts = filter == Filter::Matrix;
+  for (const auto& [i, j] : one_arm ? arm_pairs_[__builtin_ctz(arms)] : pairs_) {
+    if (contacts && spheresApart(spheres_[i], spheres_[j])) continue;
+    if (!one_arm && arms != kAllArms && !((bodies_[i]->arms | bodies_[j]->arms) & arms)) continue;
     if (!visit(*bodies_[i], *bodies_[j])) return;
   }
   // A moving and a static body, in index order (as the narrow phase has
@@ -416,62 +426,81 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit) {
   auto with_static = [&](int m, int s) {
     const Body& a = *bodies_[std::min(m, s)];
     const Body& b = *bodies_[std::max(m, s)];
-    if (!keepStaticPair(a, b)) return true;
+    if (!keepPair(a, b)) return true;
     return static_cast<bool>(visit(a, b));
   };
+  const bool every = filter == Filter::Every;
   for (int m : moving_) {
     const Body& body = *bodies_[m];
-    if (filter == Filter::Every) {
-      for (int s : static_) {
-        if (!with_static(m, s)) return;
-      }
-      continue;
-    }
-    const bool go = tree_->query(body.world_center, body.bound_radius, [&](int s) {
-      return !in_tree_[s] || with_static(m, s);
-    });
-    if (!go) return;
-    for (int s : loose_) {
-      if (!with_static(m, s)) return;
+    if (arms != kAllArms && !(body.arms & arms)) continue;
+    if (!forStaticNear(body.world_center, body.bound_radius, every, [&](int s) { return with_static(m, s); })) {
+      return;
     }
   }
   for (int k = 0; k < active_cable_segments_; ++k) {
     const Body& segment = *cable_bodies_[k];
+    const Eigen::Vector4d sphere = sphereOf(segment);
     for (int m : moving_) {
       const Body& body = *bodies_[m];
-      if (cableSkips(body)) continue;
+      if (body.cable_skip || (contacts && spheresApart(sphere, spheres_[m]))) continue;
       if (!visit(segment, body)) return;
     }
     auto with_cable = [&](int s) {
       const Body& body = *bodies_[s];
-      if (cableSkips(body)) return true;
+      if (body.cable_skip) return true;
       return static_cast<bool>(visit(segment, body));
     };
-    if (filter == Filter::Every) {
-      for (int s : static_) {
-        if (!with_cable(s)) return;
-      }
-      continue;
-    }
-    const bool go = tree_->query(segment.world_center, segment.bound_radius,
-                                 [&](int s) { return !in_tree_[s] || with_cable(s); });
-    if (!go) return;
-    for (int s : loose_) {
-      if (!with_cable(s)) return;
-    }
+    if (!forStaticNear(segment.world_center, segment.bound_radius, every, with_cable)) return;
   }
 }
 
+template <typename Visit>
+bool CollisionScene::forStaticNear(const Eigen::Vector3d& center, double radius, bool every, Visit&& visit) {
+  if (every || static_.size() <= kFewStatics) {
+    // A handful of static bodies (a table, a box or two): their packed
+    // spheres are quicker to run through than the tree.
+    const Eigen::Vector4d sphere(center.x(), center.y(), center.z(), radius);
+    for (int s : static_) {
+      if (!every && spheresApart(sphere, spheres_[s])) continue;
+      if (!visit(s)) return false;
+    }
+    return true;
+  }
+  if (!tree_->query(center, radius, [&](int s) { return !in_tree_[s] || visit(s); })) return false;
+  for (int s : loose_) {
+    if (!visit(s)) return false;
+  }
+  return true;
+}
+
 bool CollisionScene::isValid(const double* arm_q, const CablePolyline& cable) {
+  return isValidPairs(arm_q, cable, kAllArms);
+}
+
+bool CollisionScene::isValidMoving(const double* arm_q, const CablePolyline& cable, const std::string& arm) {
+  return isValidPairs(arm_q, cable, 1u << armIndexOf(arm));
+}
+
+bool CollisionScene::isValidPairs(const double* arm_q, const CablePolyline& cable, std::uint32_t arms) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++check_count_;
   poseBodies(arm_q);
   poseCable(cable);
+  if (last_hit_a_ != nullptr && (arms == kAllArms || ((last_hit_a_->arms | last_hit_b_->arms) & arms)) &&
+      bodiesCollide(*last_hit_a_, *last_hit_b_)) {
+    return false;
+  }
   bool valid = true;
   forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
-    if (bodiesCollide(a, b)) valid = false;
-    return valid;
-  });
+    if (!bodiesCollide(a, b)) return true;
+    valid = false;
+    // A cable segment's body is reused for whatever segment it carries next.
+    if (a.kind != Body::Kind::Cable && b.kind != Body::Kind::Cable) {
+      last_hit_a_ = &a;
+      last_hit_b_ = &b;
+    }
+    return false;
+  }, arms);
   return valid;
 }
 
@@ -480,12 +509,19 @@ std::vector<NamePair> CollisionScene::collisions(const double* arm_q, const Cabl
   ++check_count_;
   poseBodies(arm_q);
   poseCable(cable);
-  std::set<NamePair> found;
+  // Owner ids, not names, while checking (an owner pair already found is
+  // not checked again); each pair named once at the end.
+  std::vector<std::pair<int, int>> ids;
+  std::vector<NamePair> found;
   forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
-    if (bodiesCollide(a, b)) found.insert(ordered(a.owner, b.owner));
+    const std::pair<int, int> id = std::minmax(a.owner_id, b.owner_id);
+    if (std::find(ids.begin(), ids.end(), id) != ids.end() || !bodiesCollide(a, b)) return true;
+    ids.push_back(id);
+    found.push_back(ordered(a.owner, b.owner));
     return true;
   });
-  return std::vector<NamePair>(found.begin(), found.end());
+  std::sort(found.begin(), found.end());
+  return found;
 }
 
 std::vector<NamePair> CollisionScene::allRobotContacts(const double* arm_q) {
