@@ -63,7 +63,7 @@ def result_dict(plan: Plan, task, cell) -> dict:
             "cable": _list(s.cable),
             "bending": s.bending, "phi_unwrapped": s.phi_unwrapped,
             "acc": s.acc, "acc_ee": s.acc_ee, "acc_tool": s.acc_tool,
-            "phase": s.phase, "both_hands": s.both_hands,
+            "phase": s.phase, "both_hands": s.both_hands, "placement": s.placement,
             "collisions": s.collisions, "cable_contacts": s.cable_contacts,
         })
     return {
@@ -87,12 +87,16 @@ def result_dict(plan: Plan, task, cell) -> dict:
         },
         "slider": {"name": cell.slider.name, "mass": cell.slider.mass, "shapes": [_shape(s) for s in cell.slider.shapes],
                    "offsets": [_list(o) for o in cell.slider.offsets]},
-        "tool": {"name": cell.tool.name, "mass": cell.tool.mass, "tail": _list(cell.tool.tail), "tail_normal": _list(cell.tool.tail_normal),
+        "tool": {"name": cell.tool.name, "mass": cell.tool.mass, "center_of_mass": _list(cell.tool.center_of_mass),
+                 "tail": _list(cell.tool.tail), "tail_normal": _list(cell.tool.tail_normal),
                  "shapes": [_shape(s) for s in cell.tool.shapes], "offsets": [_list(o) for o in cell.tool.offsets]},
         "cable": {"mode": cell.cable_mode, "anchor": _list(cell.anchor), "radius": cell.cable_radius,
                   "length": cell.cable_length},
         "grasps": [{"arm": g.arm, "tool_in_tcp": _list(g.tool_in_tcp), "beta": g.beta, "u": _list(g.u)}
                    for g in plan.grasps],
+        # Where the tool is put down on the table (states name them by index).
+        "placements": [{"pose": _list(p.pose), "face": p.face, "yaw": p.yaw, "margin": p.margin}
+                       for p in plan.placements],
         "states": states,
         "summary": {
             "success": plan.success,
@@ -283,6 +287,8 @@ def validate_result(data: dict, display: str = "<result>") -> None:
     _object_fields(f, tool, ("tool",))
     f.array(f.get(tool, ("tool",), "tail", list), ("tool", "tail"), (3,))
     f.array(f.get(tool, ("tool",), "tail_normal", list), ("tool", "tail_normal"), (3,))
+    if tool.get("center_of_mass") is not None:
+        f.array(tool["center_of_mass"], ("tool", "center_of_mass"), (3,))
     slider = f.get(data, (), "slider", dict, optional=True)
     if slider is not None:
         _object_fields(f, slider, ("slider",))
@@ -330,6 +336,13 @@ def validate_result(data: dict, display: str = "<result>") -> None:
         f.number(f.get(g, gp, "beta", None), gp + ("beta",))
         f.array(f.get(g, gp, "u", list), gp + ("u",), (3,))
 
+    placements = f.get(data, (), "placements", list, optional=True) or []
+    for i, pl in enumerate(placements):
+        pp = ("placements", i)
+        f.array(f.get(pl, pp, "pose", list), pp + ("pose",), (4, 4))
+        f.number(f.get(pl, pp, "margin", None), pp + ("margin",))
+    if placements and tool.get("center_of_mass") is None:
+        f.fail(("tool", "center_of_mass"), "missing: a plan that puts the tool down must say where its mass is")
     summary = f.get(data, (), "summary", dict)
     f.get(summary, ("summary",), "success", bool)
     for key in ("max_acc_deg", "mean_acc_deg"):
@@ -361,6 +374,13 @@ def validate_result(data: dict, display: str = "<result>") -> None:
             f.array(s["slider"], sp + ("slider",), (3,))
         if s.get("slider_pose") is not None:
             f.array(s["slider_pose"], sp + ("slider_pose",), (4, 4))
+        placement = s.get("placement")
+        if placement is not None and (isinstance(placement, bool) or not isinstance(placement, int)
+                                      or not 0 <= placement < len(placements)):
+            f.fail(sp + ("placement",), f"expected null or an index into placements (0 to {len(placements) - 1}), "
+                                        f"got {placement!r}")
+        if placement is not None and s.get("holding_arm") is not None:
+            f.fail(sp + ("placement",), "expected null while a hand holds the tool")
         f.get(s, sp, "collisions", list)
         f.get(s, sp, "phase", str, optional=True)
 

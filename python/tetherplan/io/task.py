@@ -74,6 +74,9 @@ PLANNER_DEFAULTS = {
     "holding_arm": "right",     # the arm handling the tool in OMMS / CMMS
     "approach_distance": 0.08,  # SPEC §5: pre-grasp offset along the approach axis
     "slider_clearance": 0.05,   # SPEC §6.1: z_min = table top + this
+    # Regrasps through table placements (fixed cable end only): "auto" where
+    # no single grasp plans, true always, false never.
+    "regrasp": "auto",
 }
 SLIDER_REST = 0.15
 RESERVED_OBJECT_NAMES = {"table", "tool", "slider", "cable"}
@@ -530,6 +533,9 @@ def _build(src: Source, default_name: str, source: str | None, allow_large: bool
                 description=data.get("description"), tool_tail=np.asarray(tool.tail, float),
                 tool_tail_normal=np.asarray(tool.tail_normal, float), goal_set=goal_set, goal_refs=refs)
     _check_cable(src, data, task)
+    if planner["regrasp"] is True and cable.mode != "fixed":
+        src.fail(("planner", "regrasp"), "true needs cable.mode: fixed (a balancer's pull would lift a tool "
+                                          f"placed on the table off it), got cable.mode: {cable.mode}")
     return task
 
 

@@ -38,16 +38,19 @@ def _continuity(cell: WorkCell, plan: Plan, resolution: float) -> list[str]:
 
 def _tool_in_hand(cell: WorkCell, plan: Plan, start_pose: np.ndarray) -> list[str]:
     """Held, the tool is where the holding hand's grasp puts it; free, it
-    rests at its start pose."""
+    rests at its start pose or at the table placement the state names."""
     out = []
     for i, s in enumerate(plan.states):
-        if s.holding_arm is None:
+        if s.holding_arm is None and s.placement is not None:
+            expected = plan.placements[s.placement].pose
+        elif s.holding_arm is None:
             expected = start_pose
         else:
             expected = cell.robot.fk(s.holding_arm, s.q[s.holding_arm]) @ plan.grasps[s.grasp].tool_in_tcp
         err = np.abs(expected - s.tool_pose).max()
         if err > POSE_TOLERANCE:
-            where = f"the {s.holding_arm} hand's grasp" if s.holding_arm else "its start pose"
+            where = (f"the {s.holding_arm} hand's grasp" if s.holding_arm else
+                     f"placement {s.placement}" if s.placement is not None else "its start pose")
             out.append(f"state {i}: the tool is {err:.2e} away from {where}")
             if len(out) == MAX_LISTED:
                 break

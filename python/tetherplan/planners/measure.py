@@ -70,8 +70,9 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
     for i, s in enumerate(states):
         # A slider resting on the cable (not held) is placed per group.
         free_slider = None if s.slider_pose is None or s.slider_arm is not None else tuple(np.round(s.slider_pose, 9).ravel())
-        groups.setdefault((s.grasp, s.both_hands, s.slider_arm, free_slider, len(s.cable)), []).append(i)
-    for (grasp_id, both, slider_arm, free_slider, _), idx in groups.items():
+        # A free tool rests where its state puts it: at the start, or on a table placement.
+        groups.setdefault((s.grasp, s.both_hands, s.slider_arm, free_slider, len(s.cable), s.placement), []).append(i)
+    for (grasp_id, both, slider_arm, free_slider, *_), idx in groups.items():
         allowed = []
         if free_slider is not None:
             # Resting or clamped, the slider sits on the cable: the cable

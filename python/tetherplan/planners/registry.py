@@ -10,11 +10,11 @@ from ..io.task import load_task
 from .cell import build_cell
 from .cmms.planner import plan_cmms
 from .handover import plan_handover
-from .omms import plan_omms
+from .regrasp.planner import plan_omms_or_regrasp
 from .types import StageClock
 
 # The planners by the names task files, results and the command line use.
-PLANNERS = {"omms": plan_omms, "handover": plan_handover, "omms+cmms": plan_cmms}
+PLANNERS = {"omms": plan_omms_or_regrasp, "handover": plan_handover, "omms+cmms": plan_cmms}
 
 
 def _progress_bar(quiet: bool, name: str, planner: str):

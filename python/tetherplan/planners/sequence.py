@@ -30,6 +30,8 @@ class Segment:
     q_other: np.ndarray        # the other arm, still
     holder: Holder | None      # who holds the tool meanwhile
     both_hands: bool = False   # the non-holding gripper may touch the tool
+    free_pose: np.ndarray | None = None   # where the unheld tool rests (None: its start pose)
+    placement: int | None = None          # ... when that is a table placement (index into the plan's)
 
 
 def other_arm(robot, arm):
@@ -84,16 +86,21 @@ def tool_held(cell: WorkCell, holder: Holder | None, both_hands: bool, free_pose
 
 def segments_to_states(cell: WorkCell, segments: list[Segment], free_pose: np.ndarray):
     """Synchronised states (each segment's first state dropped after the
-    first segment: it repeats the previous last state) and the grasps used."""
+    first segment: it repeats the previous last state) and the grasps used:
+    one per stretch held by one holder, so that a holder that takes the
+    tool again (after a handover or a regrasp) starts a stretch of its own,
+    its A_cc afresh."""
     robot = cell.robot
     uses: list[GraspUse] = []
     index: dict[Holder, int] = {}
     states = []
+    last_holder = None
     for n, seg in enumerate(segments):
         rows = seg.path if n == 0 else seg.path[1:]
-        if seg.holder is not None and seg.holder not in index:
+        if seg.holder is not None and seg.holder != last_holder:
             index[seg.holder] = len(uses)
             uses.append(grasp_use(cell, seg.holder.arm, seg.holder.grasp))
+        last_holder = seg.holder   # a tool let go and taken again is a new stretch
         if seg.holder is not None:
             grasp = cell.grasps[seg.holder.arm].object_in_tcp[seg.holder.grasp]
             if seg.holder.arm == seg.arm:
@@ -102,11 +109,13 @@ def segments_to_states(cell: WorkCell, segments: list[Segment], free_pose: np.nd
                 tcps = np.repeat(robot.fk(seg.holder.arm, seg.q_other)[None], len(rows), axis=0)
             tool_poses = tcps @ grasp
         else:
-            tool_poses = np.repeat(free_pose[None], len(rows), axis=0)
+            rest = free_pose if seg.free_pose is None else seg.free_pose
+            tool_poses = np.repeat(rest[None], len(rows), axis=0)
         cables = cell.straight_cable(tool_poses) if len(rows) else []
         for q, pose, cable in zip(rows, tool_poses, cables):
             states.append(PlanState(q=arms_at(robot, seg.arm, np.array(q), np.array(seg.q_other)), tool_pose=pose,
                                     holding_arm=None if seg.holder is None else seg.holder.arm,
                                     grasp=None if seg.holder is None else index[seg.holder],
-                                    slider=None, cable=cable, phase=seg.phase, both_hands=seg.both_hands))
+                                    slider=None, cable=cable, phase=seg.phase, both_hands=seg.both_hands,
+                                    placement=None if seg.holder is not None else seg.placement))
     return states, uses

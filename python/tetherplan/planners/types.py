@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import TimeBudgetSpent
 
-PHASES = ("approach", "grasp", "transfer", "handover", "release")
+PHASES = ("approach", "grasp", "transfer", "handover", "release", "place", "regrasp")
 
 
 @dataclass
@@ -34,6 +34,7 @@ class PlanState:
     both_hands: bool = False  # during a handover both grippers touch the tool
     slider_pose: np.ndarray | None = None   # 4x4 while a hand holds the slider
     slider_arm: str | None = None
+    placement: int | None = None      # index into Plan.placements while the tool rests on the table
     bending: float = 0.0
     phi_unwrapped: float = 0.0
     acc: float = 0.0
@@ -52,6 +53,7 @@ class Plan:
     grasps: list[GraspUse]
     stage_seconds: dict[str, float] = field(default_factory=dict)
     counts: dict[str, int] = field(default_factory=dict)
+    placements: list = field(default_factory=list)   # grasps.placements.Placement the tool is put down at
 
     @property
     def acc(self) -> np.ndarray:

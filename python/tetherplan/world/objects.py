@@ -5,7 +5,9 @@ a triangle mesh of the same body for grasp sampling.
 Objects are YAML files (models/tools/NAME.yaml, or any path) listing
 primitives (`cylinder`: radius, length, axis x|y|z; `box`: size; `sphere`:
 radius; each with a centre) or naming a mesh file (STL/OBJ, read by trimesh)
-with an optional scale. A tool also has `tail` and `tail_normal`.
+with an optional scale. A tool also has `tail` and `tail_normal`, and may
+give its `center_of_mass` (tool frame; by default the centroid of its body
+at uniform density), which its table placements rest on.
 """
 
 from __future__ import annotations
@@ -85,10 +87,24 @@ class RigidObject:
 class Tool(RigidObject):
     tail: np.ndarray = None         # T in the tool frame
     tail_normal: np.ndarray = None  # unit υ in the tool frame
+    center_of_mass: np.ndarray = None  # in the tool frame
+
+    def __post_init__(self):
+        if self.center_of_mass is None:
+            self.center_of_mass = body_centroid(self.mesh())
 
     def describe(self) -> dict:
         return {"name": self.name, "source": self.source, "tail": self.tail.tolist(),
-                "tail_normal": self.tail_normal.tolist(), "mass": self.mass}
+                "tail_normal": self.tail_normal.tolist(), "mass": self.mass,
+                "center_of_mass": self.center_of_mass.tolist()}
+
+
+def body_centroid(mesh) -> np.ndarray:
+    """The centre of mass at uniform density: of the mesh where it encloses
+    a volume, else of its convex hull (an open or inconsistent mesh has no
+    inside to weigh)."""
+    body = mesh if mesh.is_watertight and mesh.volume > 0 else mesh.convex_hull
+    return np.asarray(body.center_mass, dtype=float)
 
 
 def _fail(path, key, message):
@@ -227,8 +243,13 @@ def load_tool(name_or_path="screwdriver") -> Tool:
     normal = _numbers(path, doc["tail_normal"], "tail_normal", 3)
     if np.linalg.norm(normal) < 1e-9:
         _fail(path, "tail_normal", "must not be zero")
-    return Tool(str(doc.get("name", path.stem)), shapes, offsets, _positive(path, doc.get("mass", 0.5), "mass"),
-                str(path), tail=tail, tail_normal=normal / np.linalg.norm(normal))
+    com = _point(path, doc["center_of_mass"], "center_of_mass") if doc.get("center_of_mass") is not None else None
+    tool = Tool(str(doc.get("name", path.stem)), shapes, offsets, _positive(path, doc.get("mass", 0.5), "mass"),
+                str(path), tail=tail, tail_normal=normal / np.linalg.norm(normal), center_of_mass=com)
+    hull = tool.mesh().convex_hull
+    if com is not None and hull.volume > 0 and not hull.contains([com])[0]:
+        _fail(path, "center_of_mass", f"{com.tolist()} lies outside the tool's body (its convex hull)")
+    return tool
 
 
 def tool_from_mesh(mesh_path, tail, tail_normal, name=None, scale=1.0, mass=0.5) -> Tool:

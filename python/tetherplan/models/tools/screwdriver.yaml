@@ -2,6 +2,8 @@
 # Tool frame: origin at the body centre, +x from tail to tip.
 name: screwdriver
 mass: 0.6
+# Where it rests on the table from (tool frame): the middle of its body.
+center_of_mass: [0.0, 0.0, 0.0]
 # The cable leaves the tail point straight backwards.
 tail: [-0.11, 0.0, 0.0]
 tail_normal: [-1.0, 0.0, 0.0]

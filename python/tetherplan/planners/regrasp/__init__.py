@@ -1,0 +1,1 @@
+"""OMMS with regrasps through table placements (fixed cable end)."""

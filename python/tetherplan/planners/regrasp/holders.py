@@ -1,0 +1,74 @@
+"""Which grasps of the tool-handling arm work where: at the task's poses
+(the tool in the hand) and at the table placements (the hand closed on the
+resting tool, and its pre-grasp clear of it), each pose's grasps solved in
+one IK batch and checked in batched scene calls, the other arm at home."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..cell import TOOL_OBJECT, WorkCell
+from ..omms import back_off
+from ..sequence import Holder, arms_at, other_arm, tool_held
+from ..types import StageClock
+
+GRASPS_TRIED = 200            # an even subsample of the arm's grasp database, at the task's poses
+PLACEMENT_GRASPS_TRIED = 60   # a coarser one at the placements, whose regrasp edges are all pairs
+
+
+@dataclass
+class PoseHolders:
+    q: dict[int, np.ndarray]      # grasp -> the arm holding the tool there
+    pre: dict[int, np.ndarray]    # grasp -> the pre-grasp behind it (where one was asked for)
+
+
+def even_subset(n: int, count: int) -> np.ndarray:
+    """`count` grasp indices spread evenly over 0..n-1; a smaller subset is
+    part of a larger one only by accident, so callers take the coarse one
+    from the fine one (`coarser`)."""
+    return np.unique(np.linspace(0, n - 1, min(count, n)).astype(int))
+
+
+def coarser(ids: np.ndarray, count: int) -> np.ndarray:
+    if count >= len(ids):
+        return ids
+    return ids[np.unique(np.linspace(0, len(ids) - 1, count).astype(int))]
+
+
+def holders_at(cell: WorkCell, task, arm: str, pose: np.ndarray, ids: np.ndarray, clock: StageClock,
+               approachable: bool, resting: bool) -> PoseHolders:
+    """Grasps `ids` that hold the tool at `pose` (IK, the tool in the hand
+    clear of everything); with `approachable`, only those whose pre-grasp
+    has an IK solution, and, with `resting` (the tool lying there free),
+    whose pre-grasp is clear of it."""
+    robot, scene = cell.robot, cell.scene
+    frames = pose @ cell.grasps[arm].tcp_in_object[ids]
+    home = robot.home(arm)
+    with clock.stage("ik"):
+        q = robot.ik_batch(arm, frames, seeds=home)
+        ok = ~np.isnan(q).any(axis=1)
+        pre = np.full_like(q, np.nan)
+        if approachable and ok.any():
+            distance = task.planner.get("approach_distance")
+            pre[ok] = robot.ik_batch(arm, np.array([back_off(f, distance) for f in frames[ok]]), seeds=q[ok])
+            ok &= ~np.isnan(pre).any(axis=1)
+    clock.count("ik_calls", len(ids) * (2 if approachable else 1))
+    q_other = robot.home(other_arm(robot, arm))
+    with clock.stage("grasp_selection"):
+        if resting and ok.any():
+            # The open hand behind the tool where it lies: one batch.
+            with tool_held(cell, None, False, pose):
+                clear, _ = scene.check_states(arms_at(robot, arm, pre[ok], np.repeat(q_other[None], ok.sum(), 0)))
+            clock.count("collision_checks", int(ok.sum()))
+            ok[np.flatnonzero(ok)[~clear]] = False
+        for i in np.flatnonzero(ok):
+            # Held, the tool moves with the hand and meets the table and the
+            # obstacles (a free object is static, and static pairs go unchecked).
+            with tool_held(cell, Holder(arm, int(ids[i])), False, task.initial_tool_pose):
+                ok[i] = scene.state_valid(arms_at(robot, arm, q[i], q_other))
+            clock.count("collision_checks")
+    scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+    return PoseHolders({int(ids[i]): q[i] for i in np.flatnonzero(ok)},
+                       {int(ids[i]): pre[i] for i in np.flatnonzero(ok)} if approachable else {})

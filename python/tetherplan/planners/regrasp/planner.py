@@ -1,0 +1,195 @@
+"""OMMS with table placements (planner "omms" where one grasp cannot do the
+task): the tool-handling arm carries the tool through the goals and, where
+its grasp cannot go on, puts the tool down on the table in a stable
+placement and takes it up again in another grasp (a regrasp, without a
+second hand: Wan et al.'s single-arm regrasp). The other arm stays at home.
+
+The sequence is the cheapest one through the regrasp graph (graph.py);
+its motions are planned with RRT-Connect, and a step that cannot be planned
+is banned and the graph searched again, a bounded number of times. A_cc is
+measured for each stretch of one grasp, afresh after every regrasp, as
+after a handover. Only without a balancer: a balancer's pull would lift a
+placed tool off the table."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ...errors import PlanningError
+from ...grasps.placements import table_placements
+from ..cell import WorkCell
+from ..invariants import checked
+from ..measure import measure_acc, record_collisions
+from ..omms import plan_motion, plan_omms, plan_pick, plan_transfer
+from ..seeds import derive_seed
+from ..sequence import Holder, Segment, holding_arm, other_arm, segments_to_states, tool_held
+from ..types import Plan, StageClock
+from .graph import RegraspGraph
+from .holders import GRASPS_TRIED, PLACEMENT_GRASPS_TRIED, coarser, even_subset, holders_at
+
+MAX_REPLANS = 8
+
+
+class RegraspSearch:
+    """The regrasp graph of a task, and the motions of a sequence through it."""
+
+    def __init__(self, cell: WorkCell, task, clock: StageClock, arm: str):
+        self.cell, self.task, self.clock, self.arm = cell, task, clock, arm
+        robot = cell.robot
+        self.q_other = robot.home(other_arm(robot, arm))
+        ids = even_subset(len(cell.grasps[arm]), GRASPS_TRIED)
+        poses = [task.initial_tool_pose] + [pose for _, pose in task.goals]
+        # The start pose is where the tool stands: its grasps must be approachable there.
+        layers = [holders_at(cell, task, arm, pose, ids, clock, approachable=j == 0, resting=j == 0)
+                  for j, pose in enumerate(poses)]
+        self.placements = table_placements(cell.tool)
+        coarse = coarser(ids, PLACEMENT_GRASPS_TRIED)
+        held = [holders_at(cell, task, arm, p.pose, coarse, clock, approachable=True, resting=True)
+                for p in self.placements]
+        self.graph = RegraspGraph(robot.home(arm), layers, held)
+        self.used: dict[int, int] = {}   # graph placement -> index in the plan's placements
+
+    def _lifted(self, k, p, q_placed):
+        """The arm holding the tool in grasp k approach_distance above
+        placement p, the height it is lowered from and lifted to."""
+        frame = self.placements[p].pose @ self.cell.grasps[self.arm].tcp_in_object[k]
+        frame[2, 3] += self.task.planner["approach_distance"]
+        q = self.cell.robot.ik(self.arm, frame, seed=q_placed)
+        self.clock.count("ik_calls")
+        if q is None:
+            raise PlanningError(f"no IK solution above placement {p} in grasp {k}")
+        return q
+
+    def _transfer(self, k, q_from, q_to, seed, stage, phase="transfer"):
+        seg = plan_transfer(self.cell, self.task, Holder(self.arm, k), q_from, q_to, self.q_other, seed,
+                            self.clock, stage=stage)
+        seg.phase = phase
+        return seg
+
+    def _take_up(self, k, p, seed):
+        """Lift the tool from placement p in grasp k; returns (segment, q)."""
+        q_placed = self.graph.placements[p].q[k]
+        q_up = self._lifted(k, p, q_placed)
+        return self._transfer(k, q_placed, q_up, seed, f"lifting the tool off placement {p}"), q_up
+
+    def _put_down(self, k, p, q_from, seed):
+        q_placed = self.graph.placements[p].q[k]
+        q_up = self._lifted(k, p, q_placed)
+        return [self._transfer(k, q_from, q_up, derive_seed(seed, 0), f"carrying the tool to placement {p}"),
+                self._transfer(k, q_up, q_placed, derive_seed(seed, 1), f"lowering the tool onto placement {p}",
+                               phase="place")]
+
+    def _regrasp(self, p, k, k2, seed):
+        """Let go of the resting tool, go round to grasp k2 and close."""
+        holders, pose = self.graph.placements[p], self.placements[p].pose
+        index = self.used.setdefault(p, len(self.used))
+        arm, cell, task, clock = self.arm, self.cell, self.task, self.clock
+        with tool_held(cell, None, False, pose):
+            back = plan_motion(cell, arm, holders.q[k], holders.pre[k], self.q_other, derive_seed(seed, 0), task,
+                               clock, stage=f"letting go of the tool at placement {p}")
+            transit = plan_motion(cell, arm, holders.pre[k], holders.pre[k2], self.q_other, derive_seed(seed, 1),
+                                  task, clock, stage=f"going round the tool at placement {p}")
+            into = plan_motion(cell, arm, holders.pre[k2], holders.q[k2], self.q_other, derive_seed(seed, 2), task,
+                               clock, stage=f"taking the tool at placement {p} in grasp {k2}")
+        free = dict(free_pose=pose, placement=index)
+        q2 = holders.q[k2]
+        return [Segment("place", arm, back, self.q_other, None, **free),
+                Segment("regrasp", arm, transit, self.q_other, None, **free),
+                Segment("regrasp", arm, into, self.q_other, None, **free),
+                Segment("regrasp", arm, np.vstack([q2, q2]), self.q_other, Holder(arm, k2))]
+
+    def _step(self, previous, node, key, seed) -> list[Segment]:
+        kind = key[0]
+        k = node[3]
+        q_prev = self.graph.q_of(previous)
+        q_next = self.graph.q_of(node)
+        if kind == "stay":
+            name = self.task.goals[node[1] - 1][0]
+            return [self._transfer(k, q_prev, q_next, seed, f"transfer to goal {name}")]
+        if kind == "regrasp":
+            return self._regrasp(node[2], previous[3], k, seed)
+        segments = []
+        if previous[0] == "place":
+            lift, q_prev = self._take_up(k, previous[2], derive_seed(seed, 5))
+            segments.append(lift)
+        if kind == "put":
+            return segments + self._put_down(k, node[2], q_prev, seed)
+        name = self.task.goals[node[1] - 1][0]
+        return segments + [self._transfer(k, q_prev, q_next, seed, f"transfer to goal {name}")]
+
+    def motions(self, nodes, keys, seed) -> list[Segment]:
+        """The segments of a searched sequence; a PlanningError carries the
+        step that failed as its `step`."""
+        self.used = {}
+        segments = []
+        for i, (node, key) in enumerate(zip(nodes, keys)):
+            try:
+                if key[0] == "pick":
+                    segments += plan_pick(self.cell, self.task, self.arm, node[3], self.graph.q_of(node),
+                                          self.q_other, derive_seed(seed, i), self.clock)
+                else:
+                    segments += self._step(nodes[i - 1], node, key, derive_seed(seed, i))
+            except PlanningError as exc:
+                exc.step = key
+                raise
+        return segments
+
+
+def plan_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
+    """The OMMS with regrasps through table placements, or a failure saying why."""
+    clock = clock or StageClock()
+    if cell.cable_mode != "fixed":
+        return Plan("omms", False, "regrasps through table placements need a fixed cable end (cable.mode: "
+                    "fixed): a balancer would pull the placed tool off the table", [], [], clock.seconds,
+                    clock.counts)
+    arm = holding_arm(cell.robot, task)
+    with clock.stage("regrasp_graph"):
+        search = RegraspSearch(cell, task, clock, arm)
+    if not search.placements:
+        return Plan("omms", False, f"the tool {cell.tool.name} has no stable placement on the table",
+                    [], [], clock.seconds, clock.counts)
+    banned, failures = set(), []
+    for attempt in range(MAX_REPLANS):
+        with clock.stage("graph_search"):
+            found = search.graph.search(banned)
+        if found is None:
+            break
+        nodes, keys = found
+        try:
+            segments = search.motions(nodes, keys, derive_seed(task.seed, 500 + attempt))
+        except PlanningError as exc:
+            banned.add(getattr(exc, "step", None))
+            failures.append(str(exc))
+            continue
+        states, grasps = segments_to_states(cell, segments, task.initial_tool_pose)
+        measure_acc(cell, states, grasps, clock)
+        record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
+        clock.count("regrasps", sum(1 for key in keys if key[0] == "regrasp"))
+        used = [search.placements[p] for p, _ in sorted(search.used.items(), key=lambda item: item[1])]
+        plan = Plan("omms", True, None, states, grasps, clock.seconds, clock.counts, placements=used)
+        return checked(cell, task, plan)
+    reason = "no sequence of grasps and table placements reaches every goal in order"
+    if failures:
+        reason += f"; motions that could not be planned: {'; '.join(failures[:3])}"
+    return Plan("omms", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
+
+
+def plan_omms_or_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
+    """Planner "omms": one common grasp; with a fixed cable end, regrasps
+    through table placements where no single grasp plans (or always, with
+    planner.regrasp: true; never with false)."""
+    clock = clock or StageClock()
+    mode = task.planner.get("regrasp", "auto")
+    if mode is True:
+        return plan_regrasp(cell, task, clock)
+    plan = plan_omms(cell, task, clock)
+    if plan.success or mode is False or cell.cable_mode != "fixed":
+        return plan
+    clock.count("single_grasp_failed")
+    regrasped = plan_regrasp(cell, task, clock)
+    if regrasped.success:
+        return regrasped
+    return replace(regrasped, failure_reason=f"with one grasp: {plan.failure_reason}; with regrasps: "
+                                             f"{regrasped.failure_reason}")
