@@ -27,7 +27,7 @@ TAIL_DOWN = -0.5         # υ's z above this: the cable does not leave the tail 
 YAW_TURNS = 6            # turns about the vertical per face (60 degrees apart)
 # Where the centre of mass is put, (x, y) on the table: in front of the
 # chest, the region both of NEXTAGE's arms reach at table height.
-SPOTS = ((0.38, -0.10), (0.38, 0.04), (0.46, -0.16), (0.46, -0.03))
+SPOTS = tuple((x, y) for x in (0.36, 0.44) for y in (-0.16, -0.06, 0.04, 0.14))
 
 
 @dataclass(frozen=True)

@@ -34,3 +34,7 @@ class Driver:
                                                physicsClientId=self.client)
         self.p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
         self.drive(pose)
+
+    def let_go(self) -> None:
+        """No more force: the body is left to gravity and its contacts."""
+        self.p.changeConstraint(self.constraint, maxForce=0.0, physicsClientId=self.client)

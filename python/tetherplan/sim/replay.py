@@ -24,9 +24,11 @@ import numpy as np
 from .. import _core
 from ..geometry.transforms import frame_along
 from ..verify.bullet_world import DEFAULT_MASS, PARKED, TABLE_TOP, bullet_world, quat
+from ..verify.placement_check import tool_points
 from .balancer import Balancer
 from .cable import SimCable
 from .driver import Driver
+from .placed import PLACED_DRIFT, PlacedTool
 from .guide import Guide
 from .measure import bending, deviation, length, point_to_polyline
 from .timed import TrajectoryClock
@@ -35,8 +37,9 @@ from .timed import TrajectoryClock
 # ring; nothing else collides (the checker has already judged the rigid bodies), so the
 # arms follow their targets undisturbed.
 CABLE, ROBOT, TOOL, OBSTACLE, SLIDER, GUIDE = 1, 2, 4, 8, 16, 32
-MASKS = {CABLE: ROBOT | TOOL | OBSTACLE | GUIDE, ROBOT: CABLE, TOOL: CABLE, OBSTACLE: CABLE, SLIDER: 0,
+MASKS = {CABLE: ROBOT | TOOL | OBSTACLE | GUIDE, ROBOT: CABLE, TOOL: CABLE, OBSTACLE: CABLE | TOOL, SLIDER: 0,
          GUIDE: CABLE}
+RESTING_TOOL_MASK = CABLE | OBSTACLE   # a tool put down on the table stands on it
 BORE_ESCAPE = 0.03         # m: a cable this far from the bore's centre has left it
 STRAIN_RELIEF_MASS = 0.03  # kg, the cable's first segment at T (the tool weighs 0.6 kg, a segment 2 g)
 BORE_EXIT = 0.03           # m the starting cable runs on past the resting slider before it turns
@@ -123,6 +126,8 @@ class Replay:
         self._set_groups()
         self._set_robot(0)
         self.tool_driver = Driver(p, c, self.tool, np.asarray(result["states"][0]["tool_pose"], float))
+        self.placed = PlacedTool(p, c, self.tool, self.tool_driver, (TOOL, MASKS[TOOL], RESTING_TOOL_MASK),
+                                 np.linalg.norm(tool_points(result["tool"]), axis=1).max())
         self.holding, self.tool_in_hand = None, None
         self._build_cable(visuals)
         self.slider_arm, self.clamp, self.slider_in_hand = None, None, None
@@ -277,6 +282,8 @@ class Replay:
         """Let go before the motion into a state that no longer holds."""
         if self.holding is not None and s["holding_arm"] is None:
             self.holding, self.tool_in_hand = None, None
+        if s["holding_arm"] is None and s.get("placement") is not None and self.placed.placement is None:
+            self.placed.put_down(self.result["placements"][s["placement"]]["pose"])
         if self.slider_arm is not None and not s.get("slider_arm"):
             self._hand_touches_cable(self.slider_arm, True)
             self.bore.park(PARKED)
@@ -287,6 +294,7 @@ class Replay:
         """Take hold once the hand has arrived at the state that holds."""
         arm = s["holding_arm"]
         if arm is not None and arm != self.holding:
+            self.placed.taken()
             self.tool_in_hand = np.linalg.inv(self._tcp_frame(arm)) @ _pose(self.p, self.client, self.tool)
             self.holding = arm
         arm = s.get("slider_arm") if self.uses_slider else None
@@ -414,6 +422,8 @@ class Replay:
             "max_link_speed": self._speed(active, self.state_seconds(i) if i else self.settings.state_duration),
             "tracking_error_rad": self.joint_error(i),
         }
+        if self.result.get("placements"):
+            row["placed_drift_m"] = self.placed.drift(tool)
         if self.balancer:
             row["balancer_pull_n"] = self.outlet.pull
             row["outlet_gap_m"] = self.outlet.gap()
@@ -444,6 +454,9 @@ class Replay:
                            f"targets (bound {self.settings.max_tracking_error})")
         if self.outlet is not None and self.outlet.ran_out:
             raise SimFault(f"state {i}: the balancer has paid out all of the {self.result['cable']['length']} m cable")
+        if (row.get("placed_drift_m") or 0.0) > PLACED_DRIFT:
+            raise SimFault(f"state {i}: the tool put down on the table is {row['placed_drift_m']:.4f} m from its "
+                           f"placement (bound {PLACED_DRIFT})")
         if row.get("bore_gap_m", 0.0) > BORE_ESCAPE:
             raise SimFault(f"state {i}: the cable has left the slider's bore ({row['bore_gap_m']:.3f} m away)")
 
@@ -499,6 +512,9 @@ class Replay:
             "max_link_speed": max((r["max_link_speed"] for r in rows), default=None),
             "max_tracking_error_rad": max((r["tracking_error_rad"] for r in rows), default=None),
         }
+        if self.result.get("placements"):
+            totals["max_placed_drift_m"] = max((r["placed_drift_m"] for r in rows
+                                                if r.get("placed_drift_m") is not None), default=None)
         if self.balancer:
             totals["max_outlet_gap_m"] = max((r["outlet_gap_m"] for r in rows), default=None)
         else:

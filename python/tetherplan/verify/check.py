@@ -14,6 +14,7 @@ from ..geometry.bounds import coordinate_problem, size_problem
 from ..io.result import validate_result
 from .acc_reference import reference_acc
 from .bullet_world import PARKED, TABLE_TOP, bullet_world, quat
+from .placement_check import check_placements
 from .urdf_fk import UrdfReference
 
 POSE_TOLERANCE = 1e-6
@@ -132,8 +133,10 @@ def check_task(result, report):
             report.add(f"state 0: the {arm} arm does not start at home")
     start = _pose_of(task["initial_tool_pose"])
     for i, s in enumerate(states):
-        if s["holding_arm"] is None and np.abs(np.asarray(s["tool_pose"]) - start).max() > POSE_TOLERANCE:
-            report.add(f"state {i}: the tool is not held but not at its start pose either")
+        # A tool put down on the table rests at its placement (check_placements).
+        if s["holding_arm"] is None and s.get("placement") is None and \
+                np.abs(np.asarray(s["tool_pose"]) - start).max() > POSE_TOLERANCE:
+            report.add(f"state {i}: the tool is not held but not at its start pose or a table placement either")
             break
     i = 0
     for goal in task["goals"]:
@@ -349,6 +352,7 @@ def check_result(result: dict, collisions: bool = True) -> CheckReport:
         check_task(result, report)
         check_limits_and_continuity(result, report)
         check_tool_and_cable(result, report)
+        check_placements(result, report)
         if collisions:
             check_collisions(result, report)
         check_acc(result, report)

@@ -19,6 +19,7 @@ import numpy as np
 
 from ...errors import PlanningError
 from ...grasps.placements import table_placements
+from ...world.scene import TABLE_TOP
 from ..cell import WorkCell
 from ..invariants import checked
 from ..measure import measure_acc, record_collisions
@@ -30,6 +31,32 @@ from .graph import RegraspGraph
 from .holders import GRASPS_TRIED, PLACEMENT_GRASPS_TRIED, coarser, even_subset, holders_at
 
 MAX_REPLANS = 8
+CABLE_CLEARANCE = 0.04   # m on the table between a placed tool and the cable lying there
+LYING = 0.01             # m over the table top: cable this low lies on it
+
+
+def _segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(P, S) distances in the plane from points to segments a -> b."""
+    d = b - a
+    t = np.clip(np.einsum("psk,sk->ps", points[:, None] - a[None], d) / np.maximum((d * d).sum(1), 1e-18), 0, 1)
+    return np.linalg.norm(points[:, None] - (a[None] + t[..., None] * d[None]), axis=2)
+
+
+def clear_of_lying_cable(cell: WorkCell, task, placement) -> bool:
+    """Is the tool at `placement` clear of the cable where it lies on the
+    table at the start (its modelled rest shape, hanging from T and lying
+    on to F)? A tool put down on its own cable stands on it and topples.
+    The part of the cable the tool drags along is off the table."""
+    cable = cell.hanging_cable(cell.tail_world(task.initial_tool_pose), task.cable.length)
+    low = cable[:, 2] < TABLE_TOP + LYING
+    pairs = np.flatnonzero(low[:-1] & low[1:])
+    if not len(pairs):
+        return True
+    body = cell.tool.mesh().convex_hull.vertices @ placement.pose[:3, :3].T + placement.pose[:3, 3]
+    foot = body[body[:, 2] < TABLE_TOP + 0.05, :2]
+    if not len(foot):
+        return True
+    return bool(_segment_distances(foot, cable[pairs, :2], cable[pairs + 1, :2]).min() >= CABLE_CLEARANCE)
 
 
 class RegraspSearch:
@@ -44,7 +71,7 @@ class RegraspSearch:
         # The start pose is where the tool stands: its grasps must be approachable there.
         layers = [holders_at(cell, task, arm, pose, ids, clock, approachable=j == 0, resting=j == 0)
                   for j, pose in enumerate(poses)]
-        self.placements = table_placements(cell.tool)
+        self.placements = [p for p in table_placements(cell.tool) if clear_of_lying_cable(cell, task, p)]
         coarse = coarser(ids, PLACEMENT_GRASPS_TRIED)
         held = [holders_at(cell, task, arm, p.pose, coarse, clock, approachable=True, resting=True)
                 for p in self.placements]
