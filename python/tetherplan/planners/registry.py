@@ -8,13 +8,13 @@ from ..errors import TaskError
 from ..io.result import result_dict
 from ..io.task import load_task
 from .cell import build_cell
-from .cmms.planner import plan_cmms
 from .handover import plan_handover
+from .regrasp.cmms import plan_cmms_or_regrasp
 from .regrasp.planner import plan_omms_or_regrasp
 from .types import StageClock
 
 # The planners by the names task files, results and the command line use.
-PLANNERS = {"omms": plan_omms_or_regrasp, "handover": plan_handover, "omms+cmms": plan_cmms}
+PLANNERS = {"omms": plan_omms_or_regrasp, "handover": plan_handover, "omms+cmms": plan_cmms_or_regrasp}
 
 
 def _progress_bar(quiet: bool, name: str, planner: str):

@@ -54,7 +54,7 @@ def states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None,
     return states
 
 
-def _pick_states(cell: WorkCell, task, m: CmmsMotion) -> list[PlanState]:
+def pick_states(cell: WorkCell, task, m: CmmsMotion) -> list[PlanState]:
     """The cable arm takes the resting slider, then the tool arm picks the
     tool with the slider held at rest."""
     robot = cell.robot
@@ -78,7 +78,7 @@ def _pick_states(cell: WorkCell, task, m: CmmsMotion) -> list[PlanState]:
     return states
 
 
-def _synced_states(cell: WorkCell, m: CmmsMotion) -> list[PlanState]:
+def synced_states(cell: WorkCell, m: CmmsMotion) -> list[PlanState]:
     robot, synced = cell.robot, m.synced
     tool_poses = robot.fk_batch(m.tool_arm, synced.q[m.tool_arm]) @ m.grasp.tool_in_tcp
     slider_poses = robot.fk_batch(m.slider_arm, synced.q[m.slider_arm]) @ m.slider_in_tcp
@@ -88,7 +88,7 @@ def _synced_states(cell: WorkCell, m: CmmsMotion) -> list[PlanState]:
             for i in range(len(synced.source))]
 
 
-def _release_states(cell: WorkCell, task, m: CmmsMotion, final_pose, held_pose) -> list[PlanState]:
+def release_states(cell: WorkCell, task, m: CmmsMotion, final_pose, held_pose) -> list[PlanState]:
     """The hand opens and backs off, the slider staying where it was held;
     then the cable straightens (the slider clamps it and slides onto
     T -> anchor), and the hand goes home."""
@@ -120,6 +120,6 @@ def _release_states(cell: WorkCell, task, m: CmmsMotion, final_pose, held_pose) 
 
 def assemble(cell: WorkCell, task, motion: CmmsMotion) -> list[PlanState]:
     """The plan's synchronised states, in order."""
-    synced = _synced_states(cell, motion)
-    return (_pick_states(cell, task, motion) + synced
-            + _release_states(cell, task, motion, synced[-1].tool_pose, synced[-1].slider_pose))
+    synced = synced_states(cell, motion)
+    return (pick_states(cell, task, motion) + synced
+            + release_states(cell, task, motion, synced[-1].tool_pose, synced[-1].slider_pose))

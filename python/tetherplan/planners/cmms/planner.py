@@ -56,7 +56,7 @@ def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
     return frame_along(task.slider_rest_position(), task.slider_rest_direction())
 
 
-def _slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
+def slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
     """Home -> pre-grasp -> grasp of the resting slider with one slider grasp
     (any turn about the cable); the other arm at home. Returns (segments in
     (arm, path) form, q at the grasp, the grasp variant used)."""
@@ -162,7 +162,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
         if kept == 0:
             break
         try:
-            to_pre, in_, q_rest, q_pre = _slider_pick(cell, task, slider_arm, database.tcp_in_object[g], rest,
+            to_pre, in_, q_rest, q_pre = slider_pick(cell, task, slider_arm, database.tcp_in_object[g], rest,
                                                       clock, derive_seed(seed, 10 + g))
             slider_in_tcp = np.linalg.inv(robot.fk(slider_arm, q_rest)) @ rest
             clock.require(f"the slider candidates of slider grasp {g}")
@@ -195,7 +195,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
     raise PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the path")
 
 
-def _rest_cable_blocked(cell: WorkCell, task) -> list[str]:
+def rest_cable_blocked(cell: WorkCell, task) -> list[str]:
     """Obstacles (and the table) the modelled cable touches at the start,
     through the resting slider, both arms at home."""
     robot, scene = cell.robot, cell.scene
@@ -216,7 +216,7 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     slider_arm = other_arm(robot, arm)
     if SLIDER_OBJECT not in scene.objects:
         scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
-    blocked = _rest_cable_blocked(cell, task)
+    blocked = rest_cable_blocked(cell, task)
     if blocked:
         return Plan("omms+cmms", False, f"the cable through the resting slider already touches {', '.join(blocked)} "
                     "at the start; no slider motion can start from there", [], [], clock.seconds, clock.counts)

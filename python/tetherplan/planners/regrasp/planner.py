@@ -20,7 +20,7 @@ import numpy as np
 from ...errors import PlanningError
 from ...grasps.placements import table_placements
 from ...world.scene import TABLE_TOP
-from ..cell import WorkCell
+from ..cell import PARKED, SLIDER_OBJECT, WorkCell
 from ..invariants import checked
 from ..measure import measure_acc, record_collisions
 from ..omms import plan_motion, plan_omms, plan_pick, plan_transfer
@@ -62,15 +62,29 @@ def clear_of_lying_cable(cell: WorkCell, task, placement) -> bool:
 class RegraspSearch:
     """The regrasp graph of a task, and the motions of a sequence through it."""
 
-    def __init__(self, cell: WorkCell, task, clock: StageClock, arm: str):
+    def __init__(self, cell: WorkCell, task, clock: StageClock, arm: str, clear_of_tail: float = 0.0,
+                 slider_rest: np.ndarray | None = None):
+        """`clear_of_tail`: only grasps at least this far from the tail
+        point along the tool (O+C: the cable and the slider hand need the
+        room behind the tail); `slider_rest`: the slider's pose where it
+        rests on the cable at the start (O+C), which the start's grasps
+        must keep clear of."""
         self.cell, self.task, self.clock, self.arm = cell, task, clock, arm
         robot = cell.robot
+        # The other arm, still while this one moves (home; the cable arm's
+        # joints while it holds the slider, in O+C).
         self.q_other = robot.home(other_arm(robot, arm))
-        ids = even_subset(len(cell.grasps[arm]), GRASPS_TRIED)
+        frames = cell.grasps[arm].tcp_in_object
+        from_tail = (frames[:, :3, 3] - cell.tool.tail) @ -cell.tool.tail_normal
+        ids = even_subset(len(frames), GRASPS_TRIED)
+        ids = ids[from_tail[ids] >= clear_of_tail]
         poses = [task.initial_tool_pose] + [pose for _, pose in task.goals]
         # The start pose is where the tool stands: its grasps must be approachable there.
-        layers = [holders_at(cell, task, arm, pose, ids, clock, approachable=j == 0, resting=j == 0)
-                  for j, pose in enumerate(poses)]
+        layers = []
+        for j, pose in enumerate(poses):
+            if slider_rest is not None:
+                cell.scene.move_object(SLIDER_OBJECT, slider_rest if j == 0 else PARKED)
+            layers.append(holders_at(cell, task, arm, pose, ids, clock, approachable=j == 0, resting=j == 0))
         self.placements = [p for p in table_placements(cell.tool) if clear_of_lying_cable(cell, task, p)]
         coarse = coarser(ids, PLACEMENT_GRASPS_TRIED)
         held = [holders_at(cell, task, arm, p.pose, coarse, clock, approachable=True, resting=True)
@@ -108,7 +122,7 @@ class RegraspSearch:
                 self._transfer(k, q_up, q_placed, derive_seed(seed, 1), f"lowering the tool onto placement {p}",
                                phase="place")]
 
-    def _regrasp(self, p, k, k2, seed):
+    def regrasp_motions(self, p, k, k2, seed):
         """Let go of the resting tool, go round to grasp k2 and close."""
         holders, pose = self.graph.placements[p], self.placements[p].pose
         index = self.used.setdefault(p, len(self.used))
@@ -136,7 +150,7 @@ class RegraspSearch:
             name = self.task.goals[node[1] - 1][0]
             return [self._transfer(k, q_prev, q_next, seed, f"transfer to goal {name}")]
         if kind == "regrasp":
-            return self._regrasp(node[2], previous[3], k, seed)
+            return self.regrasp_motions(node[2], previous[3], k, seed)
         segments = []
         if previous[0] == "place":
             lift, q_prev = self._take_up(k, previous[2], derive_seed(seed, 5))

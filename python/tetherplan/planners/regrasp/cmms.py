@@ -1,0 +1,389 @@
+"""O+C with regrasps (planner "omms+cmms" with a fixed cable end where no
+single grasp plans, or always with planner.regrasp: true): the regrasp
+OMMS (planner.py) for the tool arm, the CMMS for the cable arm on every
+stretch the tool is held in one grasp.
+
+The cable arm takes the slider at rest and holds it throughout: while the
+tool arm puts the tool down, lets go, goes round and takes it again, the
+slider stays where the last stretch's CMMS left it, and the tool arm's
+motions there are planned around that arm and the slider, the modelled
+cable T -> S -> F checked against the robot, the obstacles and the placed
+tool. The next stretch's CMMS starts from there. Its A_cc restarts at each
+regrasp; each stretch keeps within the threshold (connect.py). At the end
+the slider is released (release.py) as in the single-grasp O+C."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ...errors import PlanningError
+from ...grasps.database import grasp_database
+from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
+from ..cmms.assemble import CmmsMotion, pick_states, release_states, synced_states
+from ..cmms.candidates import rank_slider_grasps, slider_candidates, turned_grasp
+from ..cmms.connect import connect
+from ..cmms.release import plan_release, retreat
+from ..cmms.planner import (
+    CLEAR_OF_TAIL,
+    FIXED_END_LIFTS,
+    SLIDER_GRASPS_TRIED,
+    plan_cmms,
+    rest_cable_blocked,
+    slider_pick,
+    slider_rest_pose,
+)
+from ..invariants import checked
+from ..measure import measure_acc, record_collisions
+from ..omms import plan_motion, plan_pick
+from ..seeds import derive_seed
+from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool_held
+from ..types import Plan, PlanState, StageClock
+from .planner import MAX_REPLANS, RegraspSearch
+
+PLANNER = "omms+cmms"
+RANKED = 32   # slider grasps ranked on the first stretch (an even subsample)
+SLIDE_BACK = (0.0, 0.08, 0.16)   # m the slider may be slid along the cable, away from T, to clear a regrasp
+CLEARING_TRIED = 3                # of those holds, nearest first
+
+
+class _Stretches:
+    """An OMMS with regrasps cut where the grasp changes: the held states of
+    each grasp, and the regrasp step between consecutive ones."""
+
+    def __init__(self, states, uses, keys):
+        self.held = [[s for s in states if s.grasp == g] for g in range(len(uses))]
+        self.uses = uses
+        self.regrasps = [key for key in keys if key[0] == "regrasp"]
+        if len(self.regrasps) != len(uses) - 1:
+            raise PlanningError("the regrasp OMMS changes grasps other than at its regrasps")
+
+
+class RegraspCmms:
+    def __init__(self, cell: WorkCell, task, clock: StageClock, search: RegraspSearch):
+        self.cell, self.task, self.clock, self.search = cell, task, clock, search
+        self.arm = search.arm
+        self.slider_arm = other_arm(cell.robot, self.arm)
+        self.rest = slider_rest_pose(cell, task)
+        self.threshold = np.radians(task.planner["threshold_deg"])
+        self.options = dict(alpha_s=task.planner["alpha_s"], threshold=self.threshold,
+                            clearance=task.planner.get("slider_clearance", 0.05), relaxed=True,
+                            lifts=FIXED_END_LIFTS)
+
+    def _touch(self):
+        g = self.cell.robot.gripper(self.slider_arm)
+        return list(g.finger_links + g.body_links)
+
+    def _free_states(self, moving, path, q_still, pose, placement, slider_in_tcp, resting=None) -> list[PlanState]:
+        """States of one arm moving (path, start excluded) while the tool
+        rests at `pose` and the cable arm holds the slider (or it rests on
+        the cable at `resting`), each with its cable T -> S -> F, checked
+        against the robot, the obstacles and the placed tool; PlanningError
+        naming what the first bad one touches."""
+        cell, scene, robot = self.cell, self.cell.scene, self.cell.robot
+        path = np.asarray(path)[1:]
+        qs = arms_at(robot, moving, path, np.repeat(np.asarray(q_still)[None], len(path), 0))
+        if resting is None:
+            slider_poses = robot.fk_batch(self.slider_arm, qs[self.slider_arm]) @ slider_in_tcp
+            touch = self._touch()
+            scene.attach(SLIDER_OBJECT, self.slider_arm, slider_in_tcp, touch)
+        else:
+            slider_poses = np.repeat(np.asarray(resting)[None], len(path), 0)
+            touch = []
+            scene.move_object(SLIDER_OBJECT, resting)
+        cables = cell.cables_through(np.repeat(cell.tail_world(pose)[None], len(path), 0), slider_poses[:, :3, 3])
+        scene.move_object(TOOL_OBJECT, pose)
+        scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
+        try:
+            ok, pairs = scene.check_states(qs, cables)
+        finally:
+            scene.set_cable(radius=cell.cable_radius)
+            if resting is None:
+                scene.detach(SLIDER_OBJECT, {a: qs[a][-1] for a in robot.arms})
+            scene.move_object(TOOL_OBJECT, self.task.initial_tool_pose)
+        self.clock.count("collision_checks", len(path))
+        ok = np.asarray(ok) & cell.cables_reach(cables[:, 0], cables[:, 1])
+        if not ok.all():
+            bad = int(np.argmax(~ok))
+            raise PlanningError(f"the regrasp at placement {placement}: "
+                                f"{', '.join('-'.join(x) for x in pairs[bad]) or 'the cable does not reach F'}")
+        held = resting is None
+        return [PlanState({a: qs[a][i].copy() for a in robot.arms}, pose, None, None,
+                          slider_poses[i][:3, 3] if held else None, cables[i], "regrasp", slider_pose=slider_poses[i],
+                          slider_arm=self.slider_arm if held else None, placement=placement)
+                for i in range(len(path))]
+
+    def _cable_arm_motion(self, q_from, q_to, q_tool, pose, slider, slider_in_tcp, seed):
+        """The cable arm from q_from to q_to, the tool resting at `pose` and
+        the tool arm at q_tool; holding the slider (slider None) or round it
+        resting at `slider`."""
+        cell, scene, robot = self.cell, self.cell.scene, self.cell.robot
+        if slider is None:
+            scene.attach(SLIDER_OBJECT, self.slider_arm, slider_in_tcp, self._touch())
+        else:
+            scene.move_object(SLIDER_OBJECT, slider)
+        try:
+            with tool_held(cell, None, False, pose):
+                return plan_motion(cell, self.slider_arm, q_from, q_to, q_tool, seed, self.task, self.clock,
+                                   stage="the cable arm's motion at a regrasp")
+        finally:
+            if slider is None:
+                scene.detach(SLIDER_OBJECT, arms_at(robot, self.slider_arm, q_to, q_tool))
+
+    def _tool_arm_regrasp(self, key, q_slider, slider_in_tcp, resting, seed):
+        """The tool arm's regrasp motions (let go, round, in: the close is
+        the next stretch's first state) around the cable arm at q_slider."""
+        cell, scene, robot, search = self.cell, self.cell.scene, self.cell.robot, self.search
+        _, _, p, k, k2 = key
+        if resting is None:
+            scene.attach(SLIDER_OBJECT, self.slider_arm, slider_in_tcp, self._touch())
+        else:
+            scene.move_object(SLIDER_OBJECT, resting)
+        search.q_other = q_slider
+        try:
+            segments = search.regrasp_motions(p, k, k2, seed)
+        finally:
+            search.q_other = robot.home(self.slider_arm)
+            if resting is None:
+                scene.detach(SLIDER_OBJECT, arms_at(robot, self.slider_arm, q_slider, robot.home(self.arm)))
+        pose, index = search.placements[p].pose, search.used[p]
+        states = []
+        for seg in segments[:-1]:
+            states += self._free_states(self.arm, seg.path, q_slider, pose, index, slider_in_tcp, resting)
+        return states
+
+    def _clearing_holds(self, key, pose, q_slider, slider_in_tcp):
+        """Cable-arm joints that hold the slider out of the tool arm's way
+        for this regrasp: the slider turned about the cable and slid along
+        its straight stretch from T (SLIDE_BACK), its direction at T kept
+        (the placed tool feels no turn); each checked, in one batch, with
+        the tool arm at the four ends of its regrasp motions and the cable
+        T -> S -> F. Nearest to q_slider first."""
+        cell, robot, scene = self.cell, self.cell.robot, self.cell.scene
+        _, _, p, k, k2 = key
+        h = self.search.graph.placements[p]
+        ends = np.array([h.q[k], h.pre[k], h.pre[k2], h.q[k2]])
+        held = robot.fk(self.slider_arm, q_slider) @ slider_in_tcp
+        tail = cell.tail_world(pose)
+        along = (held[:3, 3] - tail) / np.linalg.norm(held[:3, 3] - tail)
+        targets = []
+        for distance in SLIDE_BACK:
+            for turn in turned_grasp(np.eye(4)):
+                slider = held @ turn
+                slider[:3, 3] = held[:3, 3] + distance * along
+                targets.append(slider @ np.linalg.inv(slider_in_tcp))
+        q = robot.ik_batch(self.slider_arm, np.array(targets), seeds=q_slider)
+        self.clock.count("ik_calls", len(targets))
+        q = q[~np.isnan(q).any(axis=1)]
+        if not len(q):
+            return q
+        rows = np.repeat(q, len(ends), axis=0)
+        tools = np.tile(ends, (len(q), 1))
+        sliders = (robot.fk_batch(self.slider_arm, rows) @ slider_in_tcp)[:, :3, 3]
+        cables = cell.cables_through(np.repeat(tail[None], len(rows), 0), sliders)
+        touch = self._touch()
+        scene.attach(SLIDER_OBJECT, self.slider_arm, slider_in_tcp, touch)
+        scene.move_object(TOOL_OBJECT, pose)
+        scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
+        try:
+            ok, _ = scene.check_states(arms_at(robot, self.slider_arm, rows, tools), cables)
+        finally:
+            scene.set_cable(radius=cell.cable_radius)
+            scene.detach(SLIDER_OBJECT, arms_at(robot, self.slider_arm, q_slider, robot.home(self.arm)))
+            scene.move_object(TOOL_OBJECT, self.task.initial_tool_pose)
+        self.clock.count("collision_checks", len(rows))
+        ok = (np.asarray(ok) & cell.cables_reach(cables[:, 0], cables[:, 1])).reshape(len(q), len(ends)).all(axis=1)
+        q = q[ok]
+        return q[np.argsort(np.abs(q - q_slider).sum(axis=1), kind="stable")]
+
+    def _interval(self, key, q_slider, slider_in_tcp, seed):
+        """The regrasp with the cable arm holding the slider where it is;
+        else first moved to hold it out of the way (_clearing_holds); else
+        with the slider let go on the cable, the cable arm out of the way
+        (home) and back to take it again. Returns (states, the cable arm's
+        joints after)."""
+        search = self.search
+        _, _, p, k, k2 = key
+        pose = search.placements[p].pose
+        search.used.setdefault(p, len(search.used))
+        q_placed, q_taken = search.graph.placements[p].q[k], search.graph.placements[p].q[k2]
+        failures = []
+        try:
+            return self._tool_arm_regrasp(key, q_slider, slider_in_tcp, None, derive_seed(seed, 0)), q_slider
+        except PlanningError as exc:
+            failures.append(str(exc))
+        for n, q_s in enumerate(self._clearing_holds(key, pose, q_slider, slider_in_tcp)[:CLEARING_TRIED]):
+            try:
+                move = self._cable_arm_motion(q_slider, q_s, q_placed, pose, None, slider_in_tcp,
+                                              derive_seed(seed, 1 + n))
+                states = self._free_states(self.slider_arm, move, q_placed, pose, search.used[p], slider_in_tcp)
+                states += self._tool_arm_regrasp(key, q_s, slider_in_tcp, None, derive_seed(seed, 10 + n))
+                return states, q_s
+            except PlanningError as exc:
+                failures.append(f"with the slider held out of the way: {exc}")
+        try:
+            return self._let_go_and_retake(key, q_slider, slider_in_tcp, q_placed, q_taken, seed), q_slider
+        except PlanningError as exc:
+            failures.append(f"with the slider let go: {exc}")
+        raise PlanningError(f"regrasp at placement {p}: " + "; ".join(failures))
+
+    def _let_go_and_retake(self, key, q_slider, slider_in_tcp, q_placed, q_taken, seed) -> list[PlanState]:
+        cell, robot, task = self.cell, self.cell.robot, self.task
+        pose = self.search.placements[key[2]].pose
+        index = self.search.used[key[2]]
+        resting = robot.fk(self.slider_arm, q_slider) @ slider_in_tcp
+        tcp = robot.fk(self.slider_arm, q_slider)
+        q_back = robot.ik(self.slider_arm, retreat(tcp, task.planner["approach_distance"], 0.0), seed=q_slider)
+        self.clock.count("ik_calls")
+        if q_back is None:
+            raise PlanningError("no IK solution to back off from the slider")
+        home = robot.home(self.slider_arm)
+        off = self._cable_arm_motion(q_slider, q_back, q_placed, pose, resting, slider_in_tcp, derive_seed(seed, 30))
+        away = self._cable_arm_motion(q_back, home, q_placed, pose, resting, slider_in_tcp, derive_seed(seed, 31))
+        states = self._free_states(self.slider_arm, off, q_placed, pose, index, slider_in_tcp, resting)
+        states += self._free_states(self.slider_arm, away, q_placed, pose, index, slider_in_tcp, resting)
+        states += self._tool_arm_regrasp(key, home, slider_in_tcp, resting, derive_seed(seed, 32))
+        to = self._cable_arm_motion(home, q_back, q_taken, pose, resting, slider_in_tcp, derive_seed(seed, 33))
+        into = self._cable_arm_motion(q_back, q_slider, q_taken, pose, resting, slider_in_tcp, derive_seed(seed, 34))
+        states += self._free_states(self.slider_arm, to, q_taken, pose, index, slider_in_tcp, resting)
+        states += self._free_states(self.slider_arm, into, q_taken, pose, index, slider_in_tcp, resting)
+        # The hand closes on the slider again: the next stretch starts holding it there.
+        return states
+
+    def _with_slider_grasp(self, parts: _Stretches, g: int, k0: int, q_grasp0, seed) -> list[PlanState]:
+        cell, task, robot, clock, scene = self.cell, self.task, self.cell.robot, self.clock, self.cell.scene
+        database = grasp_database(cell.slider, robot, self.slider_arm)
+        to_pre, in_, q_rest, _ = slider_pick(cell, task, self.slider_arm, database.tcp_in_object[g], self.rest,
+                                             clock, derive_seed(seed, 1))
+        slider_in_tcp = np.linalg.inv(robot.fk(self.slider_arm, q_rest)) @ self.rest
+        q_s, synced, intervals = q_rest, [], []
+        for i, (held, use) in enumerate(zip(parts.held, parts.uses)):
+            clock.require(f"the slider candidates of stretch {i}")
+            with clock.stage("cmms_candidates"):
+                candidates = slider_candidates(cell, held, use, self.slider_arm, slider_grasp=g, seed=q_s,
+                                               **self.options)
+            scene.move_object(SLIDER_OBJECT, self.rest)
+            clock.count("ik_calls", candidates.ik_calls)
+            clock.count("collision_checks", candidates.collision_checks)
+            with clock.stage("cmms_connect"):
+                path = connect(cell, task, held, use, candidates, self.slider_arm, slider_in_tcp, q_s, clock,
+                               seed=derive_seed(seed, 10 + i), threshold=self.threshold)
+            synced.append(path)
+            q_s = path.q[self.slider_arm][-1]
+            if i < len(parts.regrasps):
+                states, q_s = self._interval(parts.regrasps[i], q_s, slider_in_tcp, derive_seed(seed, 20 + i))
+                intervals.append(states)
+        scene.attach(SLIDER_OBJECT, self.slider_arm, slider_in_tcp, self._touch())
+        try:
+            pick = plan_pick(cell, task, self.arm, k0, q_grasp0, q_rest, derive_seed(seed, 2), clock)
+        finally:
+            scene.detach(SLIDER_OBJECT, arms_at(robot, self.slider_arm, q_rest, robot.home(self.arm)))
+            scene.move_object(SLIDER_OBJECT, self.rest)
+        release = plan_release(cell, task, self.arm, self.slider_arm, parts.uses[-1], synced[-1], slider_in_tcp,
+                               clock)
+        return self._assemble(parts, synced, intervals, [to_pre, in_], q_rest, pick, release, slider_in_tcp)
+
+    def _assemble(self, parts, synced, intervals, approach, q_rest, pick, release, slider_in_tcp):
+        def motion(i):
+            return CmmsMotion(self.arm, self.slider_arm, parts.uses[i], self.rest, slider_in_tcp, approach, q_rest,
+                              pick, synced[i], release)
+
+        states = pick_states(self.cell, self.task, motion(0))
+        for i in range(len(synced)):
+            part = synced_states(self.cell, motion(i))
+            for s in part:
+                s.grasp = i
+            states += part + (intervals[i] if i < len(intervals) else [])
+        last = motion(len(synced) - 1)
+        ending = release_states(self.cell, self.task, last, states[-1].tool_pose, states[-1].slider_pose)
+        for s in ending:
+            s.grasp = len(synced) - 1
+        return states + ending
+
+    def attempt(self, nodes, keys, seed) -> tuple[list[PlanState], list]:
+        """An O+C plan along one searched sequence; PlanningError (with the
+        failing step as `step` where one is to blame) if none."""
+        cell, clock = self.cell, self.clock
+        segments = self.search.motions(nodes, keys, derive_seed(seed, 0))
+        states, uses = segments_to_states(cell, segments, self.task.initial_tool_pose)
+        parts = _Stretches(states, uses, keys)
+        with clock.stage("slider_grasp_ranking"):
+            ranked = rank_slider_grasps(cell, parts.held[0], parts.uses[0], self.slider_arm, clock=clock, grasps=RANKED,
+                                        **self.options)
+        cell.scene.move_object(SLIDER_OBJECT, self.rest)
+        failures = []
+        k0, q0 = nodes[0][3], self.search.graph.q_of(nodes[0])
+        for kept, g in ranked[:SLIDER_GRASPS_TRIED]:
+            if kept == 0:
+                break
+            try:
+                return self._with_slider_grasp(parts, g, k0, q0, derive_seed(seed, 100 + g)), uses
+            except PlanningError as exc:
+                failures.append(f"slider grasp {g}: {exc}")
+                cell.scene.move_object(SLIDER_OBJECT, self.rest)
+        raise PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the first stretch")
+
+
+def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
+    clock = clock or StageClock()
+    robot, scene = cell.robot, cell.scene
+    if cell.cable_mode != "fixed":
+        return Plan(PLANNER, False, "regrasps through table placements need a fixed cable end (cable.mode: fixed)",
+                    [], [], clock.seconds, clock.counts)
+    if SLIDER_OBJECT not in scene.objects:
+        scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
+    blocked = rest_cable_blocked(cell, task)
+    if blocked:
+        return Plan(PLANNER, False, f"the cable through the resting slider already touches {', '.join(blocked)} "
+                    "at the start", [], [], clock.seconds, clock.counts)
+    with clock.stage("regrasp_graph"):
+        search = RegraspSearch(cell, task, clock, holding_arm(robot, task), clear_of_tail=CLEAR_OF_TAIL,
+                               slider_rest=slider_rest_pose(cell, task))
+    scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
+    planner = RegraspCmms(cell, task, clock, search)
+    banned, failures = set(), []
+    for attempt in range(MAX_REPLANS):
+        with clock.stage("graph_search"):
+            found = search.graph.search(banned)
+        if found is None:
+            break
+        nodes, keys = found
+        try:
+            states, uses = planner.attempt(nodes, keys, derive_seed(task.seed, 700 + attempt))
+        except PlanningError as exc:
+            # A motion the OMMS could not plan bans its step; a CMMS failure
+            # bans the sequence's first regrasp (or its pick when it has none).
+            step = getattr(exc, "step", None)
+            banned.add(step or next((k for k in keys if k[0] == "regrasp"), keys[0]))
+            failures.append(str(exc))
+            continue
+        measure_acc(cell, states, uses, clock)
+        record_collisions(cell, states, uses, task.initial_tool_pose, clock)
+        scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
+        clock.count("regrasps", sum(1 for key in keys if key[0] == "regrasp"))
+        used = [search.placements[p] for p, _ in sorted(search.used.items(), key=lambda item: item[1])]
+        return checked(cell, task, Plan(PLANNER, True, None, states, uses, clock.seconds, clock.counts,
+                                        placements=used))
+    reason = (f"no O+C plan with regrasps (A_cc within {task.planner['threshold_deg']} deg, the cable clear): "
+              + (" | ".join(failures[:4]) or "no sequence of grasps and table placements reaches every goal"))
+    return Plan(PLANNER, False, clock.explain(reason), [], [], clock.seconds, clock.counts)
+
+
+def plan_cmms_or_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
+    """Planner "omms+cmms": one common tool grasp; with a fixed cable end,
+    regrasps through table placements where that does not plan (or always,
+    with planner.regrasp: true; never with false)."""
+    clock = clock or StageClock()
+    mode = task.planner.get("regrasp", "auto")
+    if mode is True:
+        return plan_cmms_regrasp(cell, task, clock)
+    plan = plan_cmms(cell, task, clock)
+    if plan.success or mode is False or cell.cable_mode != "fixed":
+        return plan
+    clock.count("single_grasp_failed")
+    regrasped = plan_cmms_regrasp(cell, task, clock)
+    if regrasped.success:
+        return regrasped
+    return replace(regrasped, failure_reason=f"with one grasp: {plan.failure_reason}; with regrasps: "
+                                             f"{regrasped.failure_reason}")
