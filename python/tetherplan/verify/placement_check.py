@@ -14,8 +14,8 @@ from .bullet_world import TABLE, TABLE_TOP
 
 ON_TABLE = 0.005          # m: the lowest point of a placed tool at most this above the table top
 INTO_TABLE = 1e-4         # m: ... and at most this below it
-SUPPORT_BAND = 1e-3       # m above the lowest point: the points the tool stands on
-MIN_MARGIN = 0.002        # m the centre of mass must project inside the support polygon
+SUPPORT_BAND = 2e-5       # m above the lowest point: the points the tool stands on (a face is flat to rounding)
+MIN_MARGIN = 0.003        # m the centre of mass must project inside the support polygon
 RIM_POINTS = 128          # points per cylinder rim
 POSE_TOLERANCE = 1e-6
 

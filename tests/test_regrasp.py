@@ -1,0 +1,163 @@
+"""Regrasping through table placements with a fixed cable end: the stable
+placements (against a hand-computed box), the planner on a task no single
+grasp can do, the checker on corrupted placements, the replay of a put-down."""
+
+import copy
+
+import numpy as np
+import pytest
+
+import tetherplan as tp
+from tetherplan.errors import TaskError
+from tetherplan.grasps.placements import PLACE_GAP, resting_faces, support_margin, table_placements
+from tetherplan.verify.check import check_result
+from tetherplan.verify.placement_check import check_placements, placement_problems
+from tetherplan.world.objects import Tool, load_tool
+from tetherplan.world.scene import TABLE_TOP
+
+REGRASP_TASK = """format: tetherplan.task/1
+name: regrasp_small
+description: three goals no single grasp of the right hand reaches (random fixed-end task 3 of seed 0)
+cable: {mode: fixed, anchor: [0.79, -0.45, 0.907]}
+goals:
+  - {name: r1, position: [0.3335, -0.0590, 1.0801], quaternion: [-0.72205, -0.19622, 0.66342, 0.00245]}
+  - {name: r2, position: [0.4130, -0.1085, 1.0563], quaternion: [-0.27137, -0.43940, 0.74752, 0.41773]}
+  - {name: r3, position: [0.5367, -0.0486, 1.0622], quaternion: [-0.28979, 0.19224, -0.15110, 0.92533]}
+seed: 0
+"""
+
+
+def _box_tool(com):
+    # 0.2 x 0.1 x 0.04 m, the cable leaving the -x end along -x.
+    return Tool("box", [{"kind": "box", "dims": [0.2, 0.1, 0.04]}], [np.eye(4)], 1.0, "test",
+                tail=np.array([-0.1, 0.0, 0.0]), tail_normal=np.array([-1.0, 0.0, 0.0]),
+                center_of_mass=np.asarray(com, float))
+
+
+def test_stable_faces_of_a_box_match_the_hand_computed_margins():
+    # Centre of mass 0.06 towards +x. Resting on a big face (+-z): it projects
+    # 0.04 from the +x edge, 0.05 from the sides. On a long side (+-y): 0.04
+    # from the end, 0.02 from the 0.04 m edge. On the +x end: 0.02 (half the
+    # 0.04 m side). On the -x end the tail faces the table: refused.
+    faces = resting_faces(_box_tool([0.06, 0.0, 0.0]), min_margin=0.01)
+    got = sorted((round(f.margin, 6), round(f.height, 6)) for f in faces)
+    assert got == [(0.02, 0.05), (0.02, 0.05), (0.02, 0.1), (0.04, 0.02), (0.04, 0.02)]
+    for f in faces:
+        assert np.allclose(f.rotation @ f.rotation.T, np.eye(3))
+        # The tail points sideways or up, never into the table.
+        assert (f.rotation @ np.array([-1.0, 0, 0]))[2] > -0.5
+    assert sorted(round(f.margin, 6) for f in resting_faces(_box_tool([0.06, 0, 0]), min_margin=0.03)) == [0.04, 0.04]
+
+
+def test_support_margin_signs():
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    assert support_margin(square, [0.5, 0.5]) == pytest.approx(0.5)
+    assert support_margin(square, [0.9, 0.5]) == pytest.approx(0.1)
+    assert support_margin(square, [1.2, 0.5]) == pytest.approx(-0.2)
+    assert support_margin(square[:2], [0.5, 0.0]) == -np.inf   # a line holds nothing up
+
+
+def test_screwdriver_stands_on_its_tip_and_its_placements_touch_the_table():
+    tool = load_tool("screwdriver")
+    assert np.allclose(tool.center_of_mass, [0, 0, 0])   # from its YAML
+    faces = resting_faces(tool)
+    # Its sides are a 64-facet cylinder (each 2 mm wide: it would roll), and on
+    # its tail the cable would go into the table: only the tip end is left.
+    assert len(faces) == 1
+    assert faces[0].margin == pytest.approx(0.022, abs=1e-4)
+    assert np.allclose(faces[0].rotation @ [1.0, 0, 0], [0, 0, -1])
+    for p in table_placements(tool):
+        assert placement_problems({"shapes": [{"kind": "cylinder", "dims": [0.022, 0.22, 0.0]}],
+                                   "offsets": [tool.offsets[0]], "center_of_mass": [0, 0, 0]}, p.pose) == []
+        low = (tool.mesh().vertices @ p.pose[:3, :3].T + p.pose[:3, 3])[:, 2].min()
+        assert low == pytest.approx(TABLE_TOP + PLACE_GAP, abs=1e-9)
+
+
+def test_centre_of_mass_outside_the_tool_is_refused(tmp_path):
+    path = tmp_path / "tool.yaml"
+    path.write_text("tail: [-0.11, 0, 0]\ntail_normal: [-1, 0, 0]\ncenter_of_mass: [0.3, 0, 0]\n"
+                    "shapes:\n  - {kind: cylinder, radius: 0.022, length: 0.22, axis: x}\n")
+    with pytest.raises(TaskError, match="center_of_mass"):
+        load_tool(path)
+
+
+def test_regrasp_true_needs_a_fixed_end(tmp_path):
+    path = tmp_path / "task.yaml"
+    path.write_text(REGRASP_TASK.replace("cable: {mode: fixed, anchor: [0.79, -0.45, 0.907]}\n", "")
+                    + "planner: {regrasp: true}\n")
+    with pytest.raises(TaskError, match="planner.regrasp"):
+        tp.load_task(path)
+
+
+@pytest.fixture(scope="module")
+def regrasp_task(tmp_path_factory):
+    path = tmp_path_factory.mktemp("regrasp") / "regrasp_small.yaml"
+    path.write_text(REGRASP_TASK)
+    return tp.load_task(path)
+
+
+@pytest.fixture(scope="module")
+def regrasped(regrasp_task, planned):
+    return planned(regrasp_task, "omms")
+
+
+def test_one_grasp_cannot_but_a_regrasp_can(regrasp_task, regrasped, planned):
+    task = copy.deepcopy(regrasp_task)
+    task.planner["regrasp"] = False
+    single = planned(task, "omms")
+    assert not single["summary"]["success"]
+    s = regrasped["summary"]
+    assert s["success"], s["failure_reason"]
+    assert s["counts"]["regrasps"] >= 1
+    assert len(regrasped["placements"]) >= 1
+    phases = {st["phase"] for st in regrasped["states"]}
+    assert {"place", "regrasp"} <= phases
+    # One grasp per stretch: the checker recomputes A_cc afresh on each and
+    # finds the recorded values.
+    assert len(regrasped["grasps"]) == s["counts"]["regrasps"] + 1
+    report = check_result(regrasped)
+    assert report.ok, report.problems[:5]
+    assert report.checked["acc_segments"] == len(regrasped["grasps"])
+    assert report.checked["placements"] == len(regrasped["placements"])
+
+
+def test_checker_finds_corrupted_placements(regrasped):
+    def problems(result):
+        from tetherplan.verify.check import CheckReport
+
+        report = CheckReport()
+        check_placements(result, report)
+        return report.problems
+
+    assert problems(regrasped) == []
+    lifted = copy.deepcopy(regrasped)
+    lifted["placements"][0]["pose"][2][3] += 0.02
+    assert any("does not rest on it" in p for p in problems(lifted))
+    assert any("away from placement 0" in p for p in problems(lifted))   # the states still put it lower
+    tipped = copy.deepcopy(regrasped)
+    pose = np.asarray(tipped["placements"][0]["pose"])
+    turn = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], float)   # onto its side: a line contact
+    pose[:3, :3] = turn @ pose[:3, :3]
+    tipped["placements"][0]["pose"] = pose.tolist()
+    assert any("not stable" in p for p in problems(tipped))
+    moving = copy.deepcopy(regrasped)
+    i = next(k for k, st in enumerate(moving["states"]) if st["placement"] is not None)
+    moving["states"][i + 1]["tool_pose"][0][3] += 0.002
+    report = check_result(moving, collisions=False)
+    assert any("moves while no hand holds it" in p for p in report.problems)
+    assert any(f"state {i + 1}: the tool is" in p and "placement" in p for p in report.problems)
+
+
+def test_replay_keeps_the_placed_tool_in_place(regrasped):
+    pytest.importorskip("pybullet")
+    from tetherplan.sim import simulate
+
+    # The put-down and a while at rest, not the whole plan (a replay runs ~10 states a second).
+    states = regrasped["states"]
+    placed = [k for k, st in enumerate(states) if st["placement"] is not None]
+    window = copy.deepcopy(regrasped)
+    window["states"] = states[placed[0] - 5: placed[0] + 25]
+    report = simulate(window)
+    assert report["ok"], report["fault"]
+    assert report["totals"]["max_placed_drift_m"] is not None
+    assert report["totals"]["max_placed_drift_m"] < 0.005
