@@ -14,11 +14,13 @@ the slider is released (release.py) as in the single-grasp O+C."""
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import replace
 
 import numpy as np
 
 from ...errors import PlanningError
+from ...geometry.transforms import segment_pose
 from ...grasps.database import grasp_database
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..cmms.assemble import CmmsMotion, pick_states, release_states, synced_states
@@ -46,6 +48,65 @@ PLANNER = "omms+cmms"
 RANKED = 32   # slider grasps ranked on the first stretch (an even subsample)
 SLIDE_BACK = (0.0, 0.08, 0.16)   # m the slider may be slid along the cable, away from T, to clear a regrasp
 CLEARING_TRIED = 3                # of those holds, nearest first
+RETAKE_GRASPS = 64                # slider grasps (an even subsample) tried to take a let-go slider again
+RETAKES = 4                       # of those, nearest home first, planned
+
+
+RESTING_CABLE = "resting_cable"
+TAIL_TRIM = 0.03   # m of cable from T the obstacle leaves out (it touches the tool there), as the scene's cable checks
+
+
+@contextmanager
+def cable_obstacle(cell: WorkCell, polyline: np.ndarray, touch=()):
+    """The cable while the tool rests (T -> S -> F, still) as capsules in the
+    scene, so that motions planned meanwhile keep clear of it; the slider it
+    runs through and the fingers holding that may touch it."""
+    scene = cell.scene
+    points = np.asarray(polyline, float)
+    first = points[1] - points[0]
+    trim = min(TAIL_TRIM, 0.5 * np.linalg.norm(first))
+    points = np.vstack([points[0] + trim * first / np.linalg.norm(first), points[1:]])
+    shapes, offsets = [], []
+    for a, b in zip(points[:-1], points[1:]):
+        if np.linalg.norm(b - a) > 1e-6:
+            shapes.append({"kind": "capsule", "dims": [cell.cable_radius, float(np.linalg.norm(b - a)), 0.0]})
+            offsets.append(segment_pose(a, b))
+    scene.add_object(RESTING_CABLE, shapes, np.eye(4), offsets=offsets)
+    allowed = [SLIDER_OBJECT, TOOL_OBJECT] + list(touch)
+    for name in allowed:
+        scene.allow_collision(RESTING_CABLE, name)
+    try:
+        yield
+    finally:
+        for name in allowed:
+            scene.disallow_collision(RESTING_CABLE, name)
+        scene.remove(RESTING_CABLE)
+
+
+def prune_for_the_cable(cell: WorkCell, task, search: RegraspSearch, clock: StageClock) -> None:
+    """Drop the placement grasps whose hand or pre-grasp would meet the
+    cable as it leaves the placed tool (T -> T + alpha_s υ -> F, the
+    slider's nominal place): with the slider held there, the hand could
+    neither let go nor take the tool again."""
+    robot, scene = cell.robot, cell.scene
+    v = cell.tool.tail_normal
+    for placement, holders in zip(search.placements, search.graph.placements):
+        if not holders.q:
+            continue
+        pose = placement.pose
+        tail = cell.tail_world(pose)
+        cable = cell.cables_through(tail, tail + task.planner["alpha_s"] * (pose[:3, :3] @ v))[0]
+        ks = sorted(holders.q)
+        rows = np.array([holders.q[k] for k in ks] + [holders.pre[k] for k in ks])
+        home = robot.home(other_arm(robot, search.arm))
+        with cable_obstacle(cell, cable), tool_held(cell, None, False, pose):
+            ok, _ = scene.check_states(arms_at(robot, search.arm, rows, np.repeat(home[None], len(rows), 0)))
+        clock.count("collision_checks", len(rows))
+        ok = np.asarray(ok).reshape(2, len(ks)).all(axis=0)
+        for k, good in zip(ks, ok):
+            if not good:
+                del holders.q[k], holders.pre[k]
+    scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
 
 
 class _Stretches:
@@ -141,13 +202,16 @@ class RegraspCmms:
         else:
             scene.move_object(SLIDER_OBJECT, resting)
         search.q_other = q_slider
+        pose, index = search.placements[p].pose, search.used[p]
+        slider = (robot.fk(self.slider_arm, q_slider) @ slider_in_tcp if resting is None else resting)[:3, 3]
+        cable = cell.cables_through(cell.tail_world(pose), slider)[0]
         try:
-            segments = search.regrasp_motions(p, k, k2, seed)
+            with cable_obstacle(cell, cable, self._touch() if resting is None else ()):
+                segments = search.regrasp_motions(p, k, k2, seed)
         finally:
             search.q_other = robot.home(self.slider_arm)
             if resting is None:
                 scene.detach(SLIDER_OBJECT, arms_at(robot, self.slider_arm, q_slider, robot.home(self.arm)))
-        pose, index = search.placements[p].pose, search.used[p]
         states = []
         for seg in segments[:-1]:
             states += self._free_states(self.arm, seg.path, q_slider, pose, index, slider_in_tcp, resting)
@@ -197,12 +261,12 @@ class RegraspCmms:
         q = q[ok]
         return q[np.argsort(np.abs(q - q_slider).sum(axis=1), kind="stable")]
 
-    def _interval(self, key, q_slider, slider_in_tcp, seed):
+    def _interval(self, key, q_slider, g, slider_in_tcp, seed):
         """The regrasp with the cable arm holding the slider where it is;
         else first moved to hold it out of the way (_clearing_holds); else
         with the slider let go on the cable, the cable arm out of the way
         (home) and back to take it again. Returns (states, the cable arm's
-        joints after)."""
+        joints, the slider grasp and the slider in the TCP after)."""
         search = self.search
         _, _, p, k, k2 = key
         pose = search.placements[p].pose
@@ -210,7 +274,8 @@ class RegraspCmms:
         q_placed, q_taken = search.graph.placements[p].q[k], search.graph.placements[p].q[k2]
         failures = []
         try:
-            return self._tool_arm_regrasp(key, q_slider, slider_in_tcp, None, derive_seed(seed, 0)), q_slider
+            return self._tool_arm_regrasp(key, q_slider, slider_in_tcp, None, derive_seed(seed, 0)), q_slider, g, \
+                slider_in_tcp
         except PlanningError as exc:
             failures.append(str(exc))
         for n, q_s in enumerate(self._clearing_holds(key, pose, q_slider, slider_in_tcp)[:CLEARING_TRIED]):
@@ -219,16 +284,21 @@ class RegraspCmms:
                                               derive_seed(seed, 1 + n))
                 states = self._free_states(self.slider_arm, move, q_placed, pose, search.used[p], slider_in_tcp)
                 states += self._tool_arm_regrasp(key, q_s, slider_in_tcp, None, derive_seed(seed, 10 + n))
-                return states, q_s
+                return states, q_s, g, slider_in_tcp
             except PlanningError as exc:
                 failures.append(f"with the slider held out of the way: {exc}")
         try:
-            return self._let_go_and_retake(key, q_slider, slider_in_tcp, q_placed, q_taken, seed), q_slider
+            return self._let_go_and_retake(key, q_slider, slider_in_tcp, q_placed, q_taken, seed)
         except PlanningError as exc:
             failures.append(f"with the slider let go: {exc}")
         raise PlanningError(f"regrasp at placement {p}: " + "; ".join(failures))
 
-    def _let_go_and_retake(self, key, q_slider, slider_in_tcp, q_placed, q_taken, seed) -> list[PlanState]:
+    def _let_go_and_retake(self, key, q_slider, slider_in_tcp, q_placed, q_taken, seed):
+        """The cable arm lets the slider go where it is (it stays on the
+        cable: nothing pulls a fixed-end cable), backs off and goes home;
+        the tool arm regrasps; the cable arm takes the slider again, in
+        whichever of its grasps is clear of the tool arm now. Returns
+        (states, cable-arm joints, slider grasp, slider in its TCP)."""
         cell, robot, task = self.cell, self.cell.robot, self.task
         pose = self.search.placements[key[2]].pose
         index = self.search.used[key[2]]
@@ -244,12 +314,52 @@ class RegraspCmms:
         states = self._free_states(self.slider_arm, off, q_placed, pose, index, slider_in_tcp, resting)
         states += self._free_states(self.slider_arm, away, q_placed, pose, index, slider_in_tcp, resting)
         states += self._tool_arm_regrasp(key, home, slider_in_tcp, resting, derive_seed(seed, 32))
-        to = self._cable_arm_motion(home, q_back, q_taken, pose, resting, slider_in_tcp, derive_seed(seed, 33))
-        into = self._cable_arm_motion(q_back, q_slider, q_taken, pose, resting, slider_in_tcp, derive_seed(seed, 34))
-        states += self._free_states(self.slider_arm, to, q_taken, pose, index, slider_in_tcp, resting)
-        states += self._free_states(self.slider_arm, into, q_taken, pose, index, slider_in_tcp, resting)
-        # The hand closes on the slider again: the next stretch starts holding it there.
-        return states
+        failures = []
+        for g, q_hold in self._retakes(resting, q_taken, pose):
+            tcp = robot.fk(self.slider_arm, q_hold)
+            q_pre = robot.ik(self.slider_arm, retreat(tcp, task.planner["approach_distance"], 0.0), seed=q_hold)
+            self.clock.count("ik_calls")
+            if q_pre is None:
+                continue
+            held_in_tcp = np.linalg.inv(tcp) @ resting
+            try:
+                to = self._cable_arm_motion(home, q_pre, q_taken, pose, resting, held_in_tcp, derive_seed(seed, 33))
+                into = self._cable_arm_motion(q_pre, q_hold, q_taken, pose, resting, held_in_tcp,
+                                              derive_seed(seed, 34))
+                retake = self._free_states(self.slider_arm, to, q_taken, pose, index, held_in_tcp, resting)
+                retake += self._free_states(self.slider_arm, into, q_taken, pose, index, held_in_tcp, resting)
+            except PlanningError as exc:
+                failures.append(f"slider grasp {g}: {exc}")
+                continue
+            # The hand closes on the slider: the next stretch starts holding it there.
+            return states + retake, q_hold, g, held_in_tcp
+        raise PlanningError("the cable arm cannot take the resting slider again"
+                            + (f" ({'; '.join(failures[:2])})" if failures else ": no grasp of it is clear"))
+
+    def _retakes(self, resting, q_tool, pose):
+        """(slider grasp, joints) that take the slider where it rests, turned
+        about the cable as the hand likes, clear of the tool arm at q_tool
+        and of the placed tool; nearest home first, RETAKES of them."""
+        cell, robot, scene = self.cell, self.cell.robot, self.cell.scene
+        database = grasp_database(cell.slider, robot, self.slider_arm)
+        ids = np.unique(np.linspace(0, len(database) - 1, min(RETAKE_GRASPS, len(database))).astype(int))
+        variants = [(int(g), t) for g in ids for t in turned_grasp(database.tcp_in_object[g])]
+        q = robot.ik_batch(self.slider_arm, np.array([resting @ t for _, t in variants]),
+                           seeds=robot.home(self.slider_arm))
+        self.clock.count("ik_calls", len(variants))
+        found = np.flatnonzero(~np.isnan(q).any(axis=1))
+        if not len(found):
+            return []
+        scene.move_object(SLIDER_OBJECT, resting)
+        with tool_held(cell, None, False, pose):
+            ok, _ = scene.check_states(arms_at(robot, self.slider_arm, q[found],
+                                               np.repeat(np.asarray(q_tool)[None], len(found), 0)))
+        self.clock.count("collision_checks", len(found))
+        scene.move_object(TOOL_OBJECT, self.task.initial_tool_pose)
+        good = found[np.asarray(ok, bool)]
+        home = robot.home(self.slider_arm)
+        good = good[np.argsort(np.abs(q[good] - home).sum(axis=1), kind="stable")][:RETAKES]
+        return [(variants[i][0], q[i]) for i in good]
 
     def _with_slider_grasp(self, parts: _Stretches, g: int, k0: int, q_grasp0, seed) -> list[PlanState]:
         cell, task, robot, clock, scene = self.cell, self.task, self.cell.robot, self.clock, self.cell.scene
@@ -257,8 +367,10 @@ class RegraspCmms:
         to_pre, in_, q_rest, _ = slider_pick(cell, task, self.slider_arm, database.tcp_in_object[g], self.rest,
                                              clock, derive_seed(seed, 1))
         slider_in_tcp = np.linalg.inv(robot.fk(self.slider_arm, q_rest)) @ self.rest
-        q_s, synced, intervals = q_rest, [], []
+        q_s, synced, intervals, holds = q_rest, [], [], []
+        first_hold = slider_in_tcp
         for i, (held, use) in enumerate(zip(parts.held, parts.uses)):
+            holds.append(slider_in_tcp)
             clock.require(f"the slider candidates of stretch {i}")
             with clock.stage("cmms_candidates"):
                 candidates = slider_candidates(cell, held, use, self.slider_arm, slider_grasp=g, seed=q_s,
@@ -272,9 +384,11 @@ class RegraspCmms:
             synced.append(path)
             q_s = path.q[self.slider_arm][-1]
             if i < len(parts.regrasps):
-                states, q_s = self._interval(parts.regrasps[i], q_s, slider_in_tcp, derive_seed(seed, 20 + i))
+                states, q_s, g, slider_in_tcp = self._interval(parts.regrasps[i], q_s, g, slider_in_tcp,
+                                                               derive_seed(seed, 20 + i))
                 intervals.append(states)
-        scene.attach(SLIDER_OBJECT, self.slider_arm, slider_in_tcp, self._touch())
+                clock.count("slider_retakes", int(not np.allclose(slider_in_tcp, holds[-1])))
+        scene.attach(SLIDER_OBJECT, self.slider_arm, first_hold, self._touch())
         try:
             pick = plan_pick(cell, task, self.arm, k0, q_grasp0, q_rest, derive_seed(seed, 2), clock)
         finally:
@@ -282,11 +396,11 @@ class RegraspCmms:
             scene.move_object(SLIDER_OBJECT, self.rest)
         release = plan_release(cell, task, self.arm, self.slider_arm, parts.uses[-1], synced[-1], slider_in_tcp,
                                clock)
-        return self._assemble(parts, synced, intervals, [to_pre, in_], q_rest, pick, release, slider_in_tcp)
+        return self._assemble(parts, synced, intervals, [to_pre, in_], q_rest, pick, release, holds)
 
-    def _assemble(self, parts, synced, intervals, approach, q_rest, pick, release, slider_in_tcp):
+    def _assemble(self, parts, synced, intervals, approach, q_rest, pick, release, holds):
         def motion(i):
-            return CmmsMotion(self.arm, self.slider_arm, parts.uses[i], self.rest, slider_in_tcp, approach, q_rest,
+            return CmmsMotion(self.arm, self.slider_arm, parts.uses[i], self.rest, holds[i], approach, q_rest,
                               pick, synced[i], release)
 
         states = pick_states(self.cell, self.task, motion(0))
@@ -340,6 +454,7 @@ def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> 
     with clock.stage("regrasp_graph"):
         search = RegraspSearch(cell, task, clock, holding_arm(robot, task), clear_of_tail=CLEAR_OF_TAIL,
                                slider_rest=slider_rest_pose(cell, task))
+        prune_for_the_cable(cell, task, search, clock)
     scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
     planner = RegraspCmms(cell, task, clock, search)
     banned, failures = set(), []
