@@ -4,6 +4,7 @@ re-validated by the independent checker."""
 import json
 
 import numpy as np
+import tetherplan as tp
 import pytest
 
 from tetherplan.verify.check import check_result
@@ -230,7 +231,7 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     real = cmms._try_omms
     calls = []
 
-    def failing(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
+    def failing(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
         calls.append((k, round(alpha_s, 6)))
         raise PlanningError("injected")
 
@@ -244,11 +245,11 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
 
     calls.clear()
 
-    def first_alpha_fails(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed):
+    def first_alpha_fails(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
         calls.append((k, round(alpha_s, 6)))
         if alpha_s == task.planner["alpha_s"]:
             raise PlanningError("injected")
-        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed)
+        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room)
 
     monkeypatch.setattr(cmms, "_try_omms", first_alpha_fails)
     result = plan_task(task_file(tmp_path, SMALL, "again.yaml"), "omms+cmms")
@@ -256,6 +257,24 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     assert [a for _, a in calls][:2] == [0.12, 0.096]
     assert result["summary"]["counts"]["cmms_retries"] >= 1
     assert check_result(result).ok
+
+    # A tool grasp whose own motion cannot be planned is not retried with
+    # the shorter alpha_s and does not use up one of the CMMS tries.
+    calls.clear()
+
+    def odd_omms_fail(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
+        calls.append((k, round(alpha_s, 6)))
+        if len({g for g, _ in calls}) % 2:
+            raise cmms.OmmsNotPlanned("injected OMMS")
+        raise PlanningError("injected")
+
+    monkeypatch.setattr(cmms, "_try_omms", odd_omms_fail)
+    result = plan_task(task_file(tmp_path, SMALL, "third.yaml"), "omms+cmms")
+    grasps = list(dict.fromkeys(k for k, _ in calls))
+    assert len(grasps) == 2 * cmms.MAX_OMMS_TRIES
+    assert [a for k, a in calls if k in grasps[0::2]] == [0.12] * cmms.MAX_OMMS_TRIES
+    assert [a for k, a in calls if k in grasps[1::2]] == [0.12, 0.096] * cmms.MAX_OMMS_TRIES
+    assert "injected OMMS" in result["summary"]["failure_reason"]
 
 
 @pytest.mark.parametrize("planner", ["omms", "omms+cmms", "handover"])
@@ -282,3 +301,53 @@ def test_without_a_budget_the_clock_changes_nothing():
     assert spent.limit(2.0) == pytest.approx(1e-3)
     with pytest.raises(TimeBudgetSpent, match=r"the time budget of 0 s was spent before the next step"):
         spent.require("the next step")
+
+
+def test_every_plan_has_a_time_budget_by_default(tmp_path):
+    """A task that names no budget gets 60 s for the whole plan, passed to the clock."""
+    from tetherplan.io.task import load_task
+
+    task = load_task(task_file(tmp_path, SMALL))
+    assert task.planner["time_budget"] == 60.0
+    text = SMALL.replace("seed: 3", "seed: 3\nplanner: {time_budget: 300}")
+    assert load_task(task_file(tmp_path, text)).planner["time_budget"] == 300.0
+
+
+
+# A random task (random_tasks(12, seed=0)[11]) whose goals put the tool where
+# the slider rests on the cable at the start.
+GOAL_AT_THE_RESTING_SLIDER = """format: tetherplan.task/1
+name: goal_at_the_resting_slider
+goals:
+  - {name: r1, position: [0.37190120482405, -0.016731399952463366, 1.3607429494422454],
+     quaternion: [0.6475841971373019, -0.29424960126433847, 0.274342716612326, 0.6471382801346116]}
+  - {name: r2, position: [0.546035707394658, -0.025658230505470087, 1.3548785395614185],
+     quaternion: [0.6163040559388316, 0.2235286882715571, -0.09264038221354497, 0.7494144352334501]}
+  - {name: r3, position: [0.36572993408408316, 0.154624144941716, 1.099858005352475],
+     quaternion: [0.08722115816424947, 0.4902602427719973, -0.3492093119879572, 0.7937822247610026]}
+seed: 0
+"""
+
+
+def test_oc_plans_a_goal_where_the_slider_rested(tmp_path, planned):
+    """The slider rests on the cable above the tool only until the cable arm
+    takes it: goals that meet its rest pose are no obstacle to O+C. With
+    the slider left at rest, every grasp common to the poses collides."""
+    from tetherplan.errors import PlanningError
+    from tetherplan.planners.cell import SLIDER_OBJECT, build_cell
+    from tetherplan.planners.cmms.planner import slider_rest_pose
+    from tetherplan.planners.omms import common_grasps
+    from tetherplan.planners.types import StageClock
+
+    path = task_file(tmp_path, GOAL_AT_THE_RESTING_SLIDER)
+    task = tp.load_task(path)
+    cell = build_cell(task)
+    cell.scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
+    poses = [("start", task.initial_tool_pose)] + list(task.goals)
+    with pytest.raises(PlanningError, match="collide with the robot or the environment"):
+        common_grasps(cell, "right", poses, StageClock())
+    result = planned(path, "omms+cmms")
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    assert s["max_acc_deg"] <= 30.0
+    assert check_result(result).ok
