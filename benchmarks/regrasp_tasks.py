@@ -67,10 +67,14 @@ def trial(task, planner, sim=False) -> dict:
     return row
 
 
-def run(count, seed, planners, sim=False):
+def run(count, seed, planners, sim=False, budget=None):
     rows = []
     tasks = regrasp_tasks(count, seed)
     for task, common in tqdm(tasks, desc=f"seed {seed}", unit=" task", leave=False):
+        if budget is not None:
+            data = task.to_dict()
+            data["planner"] = {**data["planner"], "time_budget": budget}
+            task = task_from_dict(data, name=task.name)
         for planner in planners:
             r = trial(task, planner, sim)
             row = {"task": task.name, "seed": seed, "common_grasps": common, "planner": planner, **r}
@@ -134,15 +138,18 @@ def main(argv=None):
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--planners", nargs="+", default=["omms", "omms+cmms", "handover"], choices=list(LABELS))
     parser.add_argument("--sim", action="store_true", help="replay every plan that puts the tool down (slow)")
+    parser.add_argument("--time-budget", type=float, default=None,
+                        help="planner.time_budget (s) for every plan (default: the task default)")
     parser.add_argument("--out", default="out/bench")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     report = {"format": "tetherplan.regrasp_tasks/1", "count": args.count, "seeds": args.seeds, "cable": CABLE,
+              "time_budget": args.time_budget,
               "by_seed": {}}
     text = []
     for seed in args.seeds:
-        rows = run(args.count, seed, args.planners, sim=args.sim)
+        rows = run(args.count, seed, args.planners, sim=args.sim, budget=args.time_budget)
         summ = summary(rows, args.planners)
         report["by_seed"][str(seed)] = {"summary": summ, "rows": rows}
         text.append(f"### seed {seed}: {len(rows) // len(args.planners)} tasks O without regrasps fails\n\n"

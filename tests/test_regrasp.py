@@ -101,13 +101,11 @@ def regrasped(regrasp_task, planned):
     return planned(regrasp_task, "omms")
 
 
-def test_one_grasp_cannot_but_a_regrasp_can(regrasp_task, regrasped, planned):
-    task = copy.deepcopy(regrasp_task)
-    task.planner["regrasp"] = False
-    single = planned(task, "omms")
-    assert not single["summary"]["success"]
+def test_one_grasp_cannot_but_a_regrasp_can(regrasped):
     s = regrasped["summary"]
     assert s["success"], s["failure_reason"]
+    # Planner "omms" tried one common grasp first (planner.regrasp: auto).
+    assert s["counts"]["single_grasp_failed"] == 1
     assert s["counts"]["regrasps"] >= 1
     assert len(regrasped["placements"]) >= 1
     phases = {st["phase"] for st in regrasped["states"]}
