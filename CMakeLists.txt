@@ -25,9 +25,12 @@ add_library(tetherplan_core STATIC
   cpp/src/model/robot_model.cpp
   cpp/src/model/kinematics.cpp
   cpp/src/model/ik_solver.cpp
+  cpp/src/collision/closed_form.cpp
+  cpp/src/collision/volumes.cpp
   cpp/src/collision/narrow_phase.cpp
   cpp/src/collision/shape.cpp
   cpp/src/collision/scene.cpp
+  cpp/src/collision/scene_pairs.cpp
   cpp/src/collision/static_tree.cpp
   cpp/src/cable/angle_accumulation.cpp
   cpp/src/cable/cable_shape.cpp
@@ -42,7 +45,9 @@ target_include_directories(tetherplan_core PUBLIC
   ${OMPL_INCLUDE_DIRS})
 target_link_libraries(tetherplan_core PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
   fcl ${OMPL_LIBRARIES})
-target_compile_options(tetherplan_core PRIVATE -Wall -Wextra)
+# Calls inside the core go straight to their targets (no PLT, inlining
+# allowed): it is linked into one module, where nothing interposes them.
+target_compile_options(tetherplan_core PRIVATE -Wall -Wextra -fno-semantic-interposition)
 
 if(TETHERPLAN_BUILD_PYTHON)
   find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
@@ -66,6 +71,7 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/model/test_robot_model.cpp
     cpp/tests/model/test_ik.cpp
     cpp/tests/collision/test_scene.cpp
+    cpp/tests/collision/test_volumes.cpp
     cpp/tests/planning/test_plan_arm.cpp
     cpp/tests/cable/test_angle_accumulation.cpp
     cpp/tests/cable/test_cable_shape.cpp
@@ -73,7 +79,9 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/util/test_checks.cpp
     cpp/tests/util/test_status.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)
-  target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests)
+  # The volume tests also reach the collision folder's private narrow phase.
+  target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests
+    ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/collision)
   target_compile_definitions(tetherplan_tests PRIVATE
     TETHERPLAN_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python/tetherplan/models")
   include(GoogleTest)

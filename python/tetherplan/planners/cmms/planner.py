@@ -28,7 +28,7 @@ from ...errors import PlanningError
 from ...geometry.transforms import frame_along
 from ...grasps.database import grasp_database
 from ..cell import SLIDER_OBJECT, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
-from ..invariants import checked
+from ..invariants import cable_robot_contacts, checked
 from ..measure import measure_acc, record_collisions
 from ..omms import (
     PRE_GRASP_DISTANCE,
@@ -45,7 +45,7 @@ from ..types import Plan, StageClock
 from .assemble import CmmsMotion, assemble
 from .candidates import rank_slider_grasps, slider_candidates, slider_placements, turned_grasp
 from .connect import UnbridgedStretch, connect
-from .release import plan_release
+from .release import clear_last_goal, plan_release
 
 MAX_OMMS_TRIES = 4       # common tool grasps whose OMMS is planned and the CMMS tried on it
 MAX_TOOL_GRASPS_SEEN = 16  # common tool grasps looked at (most fail at once, at the pick or a goal)
@@ -248,8 +248,33 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
             continue
         motion = CmmsMotion(arm, slider_arm, grasp, rest, slider_in_tcp, [to_pre, in_], q_rest, pick, synced,
                             release)
-        return assemble(cell, task, motion), uses
+        states = assemble(cell, task, motion)
+        record_collisions(cell, states, uses[:1], task.initial_tool_pose, clock)
+        touching = cable_robot_contacts(cell, states)
+        if touching:
+            failures.append(f"slider grasp {g}: {touching}")
+            scene.move_object(SLIDER_OBJECT, rest)
+            continue
+        return states, uses
     raise PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the path")
+
+
+def _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock):
+    """Tool grasps whose cable, once the slider is let go at the last goal,
+    lies clear of the robot go first: the configuration at the last goal
+    (another IK branch of it where that one leaves the cable on the arm)
+    decides where the straightened cable runs."""
+    clear, blocked, unjudged = [], [], []
+    for k, q_goals in candidates:
+        # Only as many as can be looked at are judged (each may search IK branches).
+        if len(clear) >= MAX_TOOL_GRASPS_SEEN:
+            unjudged.append((k, q_goals))
+            continue
+        q, touched = clear_last_goal(cell, task, arm, slider_arm, cell.grasps[arm].object_in_tcp[k], q_goals,
+                                     task.planner["alpha_s"], clock)
+        (blocked if touched else clear).append((k, q))
+    clock.count("tool_grasps_with_the_released_cable_on_the_robot", len(blocked))
+    return clear + unjudged + blocked
 
 
 def rest_cable_blocked(cell: WorkCell, task) -> list[str]:
@@ -333,7 +358,18 @@ def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candid
     # in the cable hand there) but go last, behind the rest in the same order.
     candidates = [c for c in candidates if c[0] in clear_of_rest] + \
                  [c for c in candidates if c[0] not in clear_of_rest]
-    return candidates, rooms
+    return _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock), rooms
+
+
+def _acc_over_threshold(states, threshold: float) -> str | None:
+    """Where the plan's A_cc first passes the threshold, for a person, or
+    None when it never does."""
+    acc = np.array([s.acc for s in states])
+    if acc.size == 0 or acc.max() <= threshold + 1e-9:
+        return None
+    i = int(np.argmax(acc > threshold + 1e-9))
+    return (f"A_cc passes {np.degrees(threshold):.0f} deg at state {i} (phase {states[i].phase}) and reaches "
+            f"{np.degrees(acc.max()):.1f} deg at state {int(np.argmax(acc))}")
 
 
 def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
@@ -380,9 +416,17 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
                 continue
             grasps = uses[:1]
             measure_acc(cell, states, grasps, clock)
-            record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
             scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
-            return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts))
+            over = _acc_over_threshold(states, np.radians(task.planner["threshold_deg"]))
+            if over:
+                # The CMMS bounds A_cc while the slider is held; the release
+                # and the cable arm's way home can still wind the cable.
+                failures.append(f"tool grasp {k}, alpha_s {alpha_s:.3f}: {over}")
+                clock.count("cmms_retries")
+                tried += alpha_s == alpha
+                continue
+            return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts),
+                           cable_clear=True)
     # Each attempt's own reason says what stopped it (an IK, a motion, a
     # slider placement, A_cc); the summary line claims none of them.
     reason = (f"no O+C plan (A_cc within {task.planner['threshold_deg']} deg, the cable clear) with the first "

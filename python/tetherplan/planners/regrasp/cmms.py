@@ -410,7 +410,7 @@ class RegraspCmms:
                 s.grasp = i
             states += part + (intervals[i] if i < len(intervals) else [])
         last = motion(len(synced) - 1)
-        ending = release_states(self.cell, self.task, last, states[-1].tool_pose, states[-1].slider_pose)
+        ending = release_states(self.cell, last, states[-1].tool_pose)
         for s in ending:
             s.grasp = len(synced) - 1
         return states + ending
