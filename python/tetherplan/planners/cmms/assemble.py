@@ -52,7 +52,7 @@ def states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None,
     return states
 
 
-def _pick_states(cell: WorkCell, task, m: CmmsMotion) -> list[PlanState]:
+def pick_states(cell: WorkCell, task, m: CmmsMotion) -> list[PlanState]:
     """The cable arm takes the resting slider, then the tool arm picks the
     tool with the slider held at rest."""
     robot = cell.robot
@@ -76,7 +76,7 @@ def _pick_states(cell: WorkCell, task, m: CmmsMotion) -> list[PlanState]:
     return states
 
 
-def _synced_states(cell: WorkCell, m: CmmsMotion) -> list[PlanState]:
+def synced_states(cell: WorkCell, m: CmmsMotion) -> list[PlanState]:
     robot, synced = cell.robot, m.synced
     tool_poses = robot.fk_batch(m.tool_arm, synced.q[m.tool_arm]) @ m.grasp.tool_in_tcp
     slider_poses = robot.fk_batch(m.slider_arm, synced.q[m.slider_arm]) @ m.slider_in_tcp
@@ -86,7 +86,7 @@ def _synced_states(cell: WorkCell, m: CmmsMotion) -> list[PlanState]:
             for i in range(len(synced.source))]
 
 
-def _release_states(cell: WorkCell, m: CmmsMotion, final_pose) -> list[PlanState]:
+def release_states(cell: WorkCell, m: CmmsMotion, final_pose) -> list[PlanState]:
     """With a fixed end, the hand may first carry the slider to where its
     cable lies clear; it opens and backs off, the slider staying where it
     was held; then the cable straightens (the slider clamps it and slides
@@ -113,6 +113,6 @@ def _release_states(cell: WorkCell, m: CmmsMotion, final_pose) -> list[PlanState
 
 def assemble(cell: WorkCell, task, motion: CmmsMotion) -> list[PlanState]:
     """The plan's synchronised states, in order."""
-    synced = _synced_states(cell, motion)
-    return (_pick_states(cell, task, motion) + synced
-            + _release_states(cell, motion, synced[-1].tool_pose))
+    synced = synced_states(cell, motion)
+    return (pick_states(cell, task, motion) + synced
+            + release_states(cell, motion, synced[-1].tool_pose))
