@@ -250,8 +250,20 @@ def validate_result(data: dict, display: str = "<result>") -> None:
     if not isinstance(data, dict):
         f.fail((), "expected a JSON object")
     f.get(data, (), "planner", str)
-    task = f.get(data, (), "task", dict)
-    robot = f.get(data, (), "robot", dict)
+    joint_names = _robot_fields(f, f.get(data, (), "robot", dict))
+    tool = _cell_fields(f, data)
+    _task_fields(f, f.get(data, (), "task", dict))
+    grasps, placements = _grasp_and_placement_fields(f, data, tool)
+    summary = f.get(data, (), "summary", dict)
+    f.get(summary, ("summary",), "success", bool)
+    for key in ("max_acc_deg", "mean_acc_deg"):
+        if summary.get(key) is not None:
+            f.number(summary[key], ("summary", key))
+    _state_fields(f, f.get(data, (), "states", list), joint_names, len(grasps), len(placements))
+
+
+def _robot_fields(f: _Fields, robot) -> dict:
+    """The result's robot section; returns its joint names per arm."""
     r = ("robot",)
     urdf = f.get(robot, r, "urdf_path", str)
     problem = _urdf_problem(urdf)
@@ -283,6 +295,11 @@ def validate_result(data: dict, display: str = "<result>") -> None:
     for arm in ("right", "left"):
         f.array(f.get(home, r + ("home",), arm, list), r + ("home", arm), (len(joint_names[arm]),))
 
+    return joint_names
+
+
+def _cell_fields(f: _Fields, data) -> dict:
+    """The tool, slider and cable sections; returns the tool's."""
     tool = f.get(data, (), "tool", dict)
     _object_fields(f, tool, ("tool",))
     f.array(f.get(tool, ("tool",), "tail", list), ("tool", "tail"), (3,))
@@ -299,6 +316,10 @@ def validate_result(data: dict, display: str = "<result>") -> None:
     for key in ("radius", "length"):
         f.number(f.get(cable, ("cable",), key, None), ("cable", key))
 
+    return tool
+
+
+def _task_fields(f: _Fields, task) -> None:
     t = ("task",)
     for key in ("initial_tool_pose",):
         _pose_fields(f, f.get(task, t, key, dict), t + (key,))
@@ -327,6 +348,9 @@ def validate_result(data: dict, display: str = "<result>") -> None:
     planner = f.get(task, t, "planner", dict)
     f.number(f.get(planner, t + ("planner",), "resolution", None), t + ("planner", "resolution"))
 
+
+
+def _grasp_and_placement_fields(f: _Fields, data, tool) -> tuple[list, list]:
     grasps = f.get(data, (), "grasps", list)
     for i, g in enumerate(grasps):
         gp = ("grasps", i)
@@ -343,12 +367,10 @@ def validate_result(data: dict, display: str = "<result>") -> None:
         f.number(f.get(pl, pp, "margin", None), pp + ("margin",))
     if placements and tool.get("center_of_mass") is None:
         f.fail(("tool", "center_of_mass"), "missing: a plan that puts the tool down must say where its mass is")
-    summary = f.get(data, (), "summary", dict)
-    f.get(summary, ("summary",), "success", bool)
-    for key in ("max_acc_deg", "mean_acc_deg"):
-        if summary.get(key) is not None:
-            f.number(summary[key], ("summary", key))
-    states = f.get(data, (), "states", list)
+    return grasps, placements
+
+
+def _state_fields(f: _Fields, states, joint_names: dict, grasp_count: int, placement_count: int) -> None:
     for i, s in enumerate(states):
         sp = ("states", i)
         if not isinstance(s, dict):
@@ -366,8 +388,8 @@ def validate_result(data: dict, display: str = "<result>") -> None:
                 f.fail(sp + (key,), f"expected right, left or null, got {s.get(key)!r}")
         grasp = s.get("grasp")
         if grasp is not None and (isinstance(grasp, bool) or not isinstance(grasp, int)
-                                  or not 0 <= grasp < len(grasps)):
-            f.fail(sp + ("grasp",), f"expected null or an index into grasps (0 to {len(grasps) - 1}), got {grasp!r}")
+                                  or not 0 <= grasp < grasp_count):
+            f.fail(sp + ("grasp",), f"expected null or an index into grasps (0 to {grasp_count - 1}), got {grasp!r}")
         if s.get("holding_arm") is not None and grasp is None:
             f.fail(sp + ("grasp",), "expected the index of the grasp of the hand holding the tool, got null")
         if s.get("slider") is not None:
@@ -376,8 +398,8 @@ def validate_result(data: dict, display: str = "<result>") -> None:
             f.array(s["slider_pose"], sp + ("slider_pose",), (4, 4))
         placement = s.get("placement")
         if placement is not None and (isinstance(placement, bool) or not isinstance(placement, int)
-                                      or not 0 <= placement < len(placements)):
-            f.fail(sp + ("placement",), f"expected null or an index into placements (0 to {len(placements) - 1}), "
+                                      or not 0 <= placement < placement_count):
+            f.fail(sp + ("placement",), f"expected null or an index into placements (0 to {placement_count - 1}), "
                                         f"got {placement!r}")
         if placement is not None and s.get("holding_arm") is not None:
             f.fail(sp + ("placement",), "expected null while a hand holds the tool")
