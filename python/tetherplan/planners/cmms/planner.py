@@ -117,22 +117,21 @@ def _cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> l
             goals = q_goals[1:]
             tools = robot.fk_batch(arm, goals) @ object_in_tcp
             tails = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail) + tools[:, :3, 3]
-            anchors = np.repeat(cell.anchor[None], len(tails), axis=0)
-            others = np.repeat(home[None], len(goals), axis=0)
+            # Every direction at every goal in one batch: (D * G) states.
+            d_count, g_count = len(directions), len(goals)
+            stretch = tails[None] + alpha_s * np.einsum("gij,dj->dgi", tools[:, :3, :3], directions)
+            cables = np.stack([np.broadcast_to(tails, stretch.shape), stretch,
+                               np.broadcast_to(cell.anchor, stretch.shape)], axis=2).reshape(-1, 3, 3)
+            joints = np.tile(goals, (d_count, 1))
             scene.attach(TOOL_OBJECT, arm, object_in_tcp)
-            found = None
             try:
-                for index, d in enumerate(directions):
-                    stretch = tails + alpha_s * np.einsum("nij,j->ni", tools[:, :3, :3], d)
-                    ok, _ = scene.check_states(arms_at(robot, arm, goals, others),
-                                               np.stack([tails, stretch, anchors], axis=1))
-                    clock.count("collision_checks", len(goals))
-                    if np.all(ok):
-                        found = index
-                        break
+                ok, _ = scene.check_states(arms_at(robot, arm, joints, np.repeat(home[None], len(joints), axis=0)),
+                                           cables)
             finally:
                 scene.detach(TOOL_OBJECT)
-            out.append(found)
+            clock.count("collision_checks", len(joints))
+            clear = np.asarray(ok).reshape(d_count, g_count).all(axis=1)
+            out.append(int(np.argmax(clear)) if clear.any() else None)
     finally:
         scene.set_cable(radius=cell.cable_radius)
     return out

@@ -15,7 +15,6 @@ the slider is released (release.py) as in the single-grasp O+C."""
 from __future__ import annotations
 
 from contextlib import contextmanager
-from dataclasses import replace
 
 import numpy as np
 
@@ -42,7 +41,7 @@ from ..omms import plan_motion, plan_pick
 from ..seeds import derive_seed
 from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool_held
 from ..types import Plan, PlanState, StageClock
-from .planner import MAX_REPLANS, RegraspSearch
+from .planner import MAX_REPLANS, RegraspSearch, with_regrasp_fallback
 
 PLANNER = "omms+cmms"
 RANKED = 32   # slider grasps ranked on the first stretch (an even subsample)
@@ -486,19 +485,5 @@ def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> 
 
 
 def plan_cmms_or_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
-    """Planner "omms+cmms": one common tool grasp; with a fixed cable end,
-    regrasps through table placements where that does not plan (or always,
-    with planner.regrasp: true; never with false)."""
-    clock = clock or StageClock()
-    mode = task.planner.get("regrasp", "auto")
-    if mode is True:
-        return plan_cmms_regrasp(cell, task, clock)
-    plan = plan_cmms(cell, task, clock)
-    if plan.success or mode is False or cell.cable_mode != "fixed":
-        return plan
-    clock.count("single_grasp_failed")
-    regrasped = plan_cmms_regrasp(cell, task, clock)
-    if regrasped.success:
-        return regrasped
-    return replace(regrasped, failure_reason=f"with one grasp: {plan.failure_reason}; with regrasps: "
-                                             f"{regrasped.failure_reason}")
+    """Planner "omms+cmms": one common tool grasp, or regrasps (with_regrasp_fallback)."""
+    return with_regrasp_fallback(cell, task, clock, plan_cmms, plan_cmms_regrasp)

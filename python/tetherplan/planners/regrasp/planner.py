@@ -217,20 +217,25 @@ def plan_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     return Plan("omms", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
 
 
-def plan_omms_or_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
-    """Planner "omms": one common grasp; with a fixed cable end, regrasps
-    through table placements where no single grasp plans (or always, with
-    planner.regrasp: true; never with false)."""
+def with_regrasp_fallback(cell: WorkCell, task, clock: StageClock | None, single, regrasp) -> Plan:
+    """`single` (one grasp throughout); with a fixed cable end, `regrasp`
+    (through table placements) where that does not plan, or always with
+    planner.regrasp: true, never with false."""
     clock = clock or StageClock()
     mode = task.planner.get("regrasp", "auto")
     if mode is True:
-        return plan_regrasp(cell, task, clock)
-    plan = plan_omms(cell, task, clock)
+        return regrasp(cell, task, clock)
+    plan = single(cell, task, clock)
     if plan.success or mode is False or cell.cable_mode != "fixed":
         return plan
     clock.count("single_grasp_failed")
-    regrasped = plan_regrasp(cell, task, clock)
+    regrasped = regrasp(cell, task, clock)
     if regrasped.success:
         return regrasped
     return replace(regrasped, failure_reason=f"with one grasp: {plan.failure_reason}; with regrasps: "
                                              f"{regrasped.failure_reason}")
+
+
+def plan_omms_or_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
+    """Planner "omms": one common grasp, or regrasps (with_regrasp_fallback)."""
+    return with_regrasp_fallback(cell, task, clock, plan_omms, plan_regrasp)
