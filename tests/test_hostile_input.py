@@ -17,7 +17,7 @@ from tetherplan.cli.main import main
 from tetherplan.cli.outputs import MANIFEST, Outputs, clear_previous, write_manifest
 from tetherplan.geometry.bounds import MAX_COORDINATE, MAX_OBSTACLES, MAX_TASK_BYTES
 from tetherplan.io.result import validate_result
-from tetherplan.paper import task_path
+from tetherplan.paper import GOALS, task_path
 
 GOALS = str(task_path(4).parent.parent / "goals.yaml")
 
@@ -193,8 +193,12 @@ def _start(args, tmp_path):
                                                (signal.SIGTERM, 143, "terminated")])
 def test_a_signal_ends_a_running_plan_cleanly(tmp_path, sig, status, word):
     out = tmp_path / "r.json"
-    proc = _start(["plan", str(task_path(1)), "--planner", "omms+cmms", "-o", str(out), "--quiet"], tmp_path)
-    time.sleep(4.0)   # imported and planning (an O+C plan of benchmark 1 takes a minute or more)
+    # Twenty-one goals keep O+C planning for 20 s or more, well past the 4 s the
+    # process needs to import and start; benchmark 1 alone can end within 4 s.
+    task = tmp_path / "long.yaml"
+    task.write_text(f"format: tetherplan.task/1\ngoal_set: {GOALS}\ngoals: {[1, 6, 3, 5, 4, 2, 7] * 3}\n")
+    proc = _start(["plan", str(task), "--planner", "omms+cmms", "-o", str(out), "--quiet"], tmp_path)
+    time.sleep(4.0)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(sig)
     stdout, stderr = proc.communicate(timeout=120)
