@@ -22,13 +22,14 @@ from tetherplan.analysis.sweep import LOCAL, run_trials
 LABELS = {"omms": "O", "omms+cmms": "O+C", "handover": "H"}
 
 
-def run(count: int, seed: int, planners: list[str], ray: str | None = None) -> list[dict]:
+def run(count: int, seed: int, planners: list[str], ray: str | None = None, replay: bool = False) -> list[dict]:
     """Every (task, planner) of the seed, serially or as Ray tasks (`ray`:
-    "local" or a cluster's address); rows in that order either way."""
+    "local" or a cluster's address); rows in that order either way. With
+    `replay`, every plan is also replayed in PyBullet."""
     tasks = random_tasks(count, seed=seed)
     cells = [(task, common, planner) for task, common in tasks for planner in planners]
     with tqdm(total=len(cells), desc=f"seed {seed}", unit=" plan", leave=False) as bar:
-        done = run_trials(plan_and_check, [(t.to_dict(), t.name, p) for t, _, p in cells], ray=ray,
+        done = run_trials(plan_and_check, [(t.to_dict(), t.name, p, replay) for t, _, p in cells], ray=ray,
                           progress=bar.update)
     rows = []
     for (task, common, planner), r in zip(cells, done):
@@ -36,8 +37,17 @@ def run(count: int, seed: int, planners: list[str], ray: str | None = None) -> l
         print(f"{task.name:<14}{LABELS[planner]:<5}{'yes' if r['success'] else 'no':<5}"
               f"{_fmt(r['max_acc_deg'])}{_fmt(r['mean_acc_deg'])}{r['seconds']:>9.1f}"
               f"{'' if r['check_ok'] is None else ('  ok' if r['check_ok'] else '  CHECK FAILS')}"
+              f"{_replay_text(r.get('replay'))}"
               f"{'' if r['success'] else '  ' + str(r['failure_reason'])[:150]}", flush=True)
     return rows
+
+
+def _replay_text(replay) -> str:
+    if not replay:
+        return ""
+    return (f"  replay {'whole' if replay['replayed_whole'] else 'CUT: ' + str(replay['fault'])}, "
+            f"{100 * replay['cable_contact_share']:.1f} % cable-robot contact, "
+            f"held within {replay['max_deviation_held_m'] or 0.0:.3f} m")
 
 
 def _fmt(value, width=9):
@@ -59,10 +69,18 @@ def summary(rows: list[dict], planners: list[str]) -> dict:
             "max_acc_deg_median": float(np.median([r["max_acc_deg"] for r in planned])) if planned else None,
             "seconds_median": float(np.median([r["seconds"] for r in mine])) if mine else None,
             "seconds_max": float(max(r["seconds"] for r in mine)) if mine else None,
+            "model_cable_contact_free": sum(r.get("model_cable_contact_states") == 0 for r in planned),
             # A stage a plan never entered counts as 0 s for it.
             "stage_seconds_median": {k: float(np.median([r.get("stages", {}).get(k, 0.0) for r in mine]))
                                      for k in sorted({k for r in mine for k in r.get("stages", {})})},
         }
+        replays = [r["replay"] for r in planned if r.get("replay")]
+        if replays:
+            out[planner]["replays"] = {
+                "replayed": len(replays), "whole": sum(r["replayed_whole"] for r in replays),
+                "contact_share_max": max(r["cable_contact_share"] for r in replays),
+                "within_2_percent": sum(r["cable_contact_share"] <= 0.02 for r in replays),
+                "held_deviation_max_m": max((r["max_deviation_held_m"] or 0.0) for r in replays)}
     if "omms" in planners and "omms+cmms" in planners:
         o_only = [t for t, p in by_task.items() if p["omms"]["success"] and not p["omms+cmms"]["success"]]
         out["omms+cmms"]["tasks_o_plans_but_not_oc"] = o_only
@@ -79,6 +97,15 @@ def markdown(summ: dict, planners: list[str]) -> str:
         acc = "-" if e["max_acc_deg_median"] is None else f"{e['max_acc_deg_median']:.1f}"
         lines.append(f"| {LABELS[p]} | {e['planned']}/{e['tasks']} | {e['check_ok']} | {e['within_30_deg']} | "
                      f"{acc} | {e['seconds_median']:.1f} | {e['seconds_max']:.1f} |")
+    for p in planners:
+        e = summ[p]
+        line = f"{LABELS[p]}: the modelled cable touches the robot in no state in {e['model_cable_contact_free']} plans"
+        if "replays" in e:
+            r = e["replays"]
+            line += (f"; replays: {r['whole']}/{r['replayed']} whole, {r['within_2_percent']} with cable-robot "
+                     f"contact in at most 2 % of states (largest {100 * r['contact_share_max']:.1f} %), "
+                     f"held cable within {r['held_deviation_max_m']:.3f} m of the plan")
+        lines += ["", line]
     lines.append("")
     lines.append("Median seconds per stage: " + "; ".join(
         f"{LABELS[p]}: " + ", ".join(f"{k} {v:.2f}" for k, v in summ[p]["stage_seconds_median"].items() if v >= 0.005)
@@ -102,13 +129,16 @@ def main(argv=None):
     parser.add_argument("--out", default="out/bench")
     parser.add_argument("--ray", nargs="?", const=LOCAL, default=None, metavar="ADDRESS",
                         help="plan as Ray tasks: on a local Ray, or on the cluster at ADDRESS (the [cluster] extra)")
+    parser.add_argument("--replay", action="store_true",
+                        help="replay every plan in PyBullet: cable-robot contact share and deviation (slow)")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    report = {"format": "tetherplan.random_tasks/1", "count": args.count, "seeds": args.seeds, "by_seed": {}}
+    report = {"format": "tetherplan.random_tasks/1", "count": args.count, "seeds": args.seeds, "replay": args.replay,
+              "by_seed": {}}
     text = []
     for seed in args.seeds:
-        rows = run(args.count, seed, args.planners, ray=args.ray)
+        rows = run(args.count, seed, args.planners, ray=args.ray, replay=args.replay)
         summ = summary(rows, args.planners)
         report["by_seed"][str(seed)] = {"summary": summ, "rows": rows}
         text.append(f"### seed {seed}, {args.count} tasks\n\n" + markdown(summ, args.planners))

@@ -9,7 +9,8 @@ import pytest
 
 from tetherplan.verify.check import check_result
 
-from tetherplan.paper import TASKS, replays
+from tetherplan.analysis import replay_summary
+from tetherplan.paper import TASKS
 MAX_ACC = {}  # (planner, bench) -> max A_cc in degrees, filled by the tests below
 
 
@@ -32,7 +33,7 @@ def test_benchmark_plans_and_checks(planned, number, planner):
         held = [s for s in result["states"] if s["slider_arm"] is not None]
         assert held and not any(s["cable_contacts"] for s in held)
         # In no state, the release included, does the modelled cable touch the robot.
-        assert replays.model_contact_states(result) == 0
+        assert replay_summary.model_contact_states(result) == 0
 
 
 def test_cmms_at_least_halves_omms_maximum_on_average():

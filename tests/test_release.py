@@ -12,6 +12,7 @@ import pytest
 
 import tetherplan as tp
 from tetherplan.cli.main import main
+from tetherplan.analysis import replay_summary
 from tetherplan.paper import replays, task_path
 from tetherplan.planners.cell import build_cell
 from tetherplan.planners.cmms.laid_cable import arm_links, cable_as_obstacle
@@ -81,7 +82,7 @@ def test_robot_contact_states_counts_links_only():
     report = {"states": [{"index": 0, "contacts": ["table"]}, {"index": 1, "contacts": ["RARM_JOINT5_Link"]},
                          {"index": 2, "contacts": ["tool", "RARM_JOINT5_Link", "RARM_JOINT4_Link"]},
                          {"index": 3, "contacts": []}]}
-    out = replays.robot_contact_states(result, report)
+    out = replay_summary.robot_contact_states(result, report)
     assert out == {"cable_contact_states": 2, "release_cable_contact_states": 1, "first_cable_contact_state": 1,
                    "cable_contact_links": {"RARM_JOINT4_Link": 1, "RARM_JOINT5_Link": 2}}
 
@@ -103,7 +104,7 @@ def test_bench_sim_quick_writes_the_table(planned, tmp_path, monkeypatch, capsys
         assert not r["replayed_whole"]           # 60 of its states only
         assert {"max_deviation_held_m", "max_deviation_m", "cable_contact_states", "release_cable_contact_states",
                 "model_cable_contact_states", "cable_contact_links"} <= set(r)
-        assert r["model_cable_contact_states"] == replays.model_contact_states(result)
+        assert r["model_cable_contact_states"] == replay_summary.model_contact_states(result)
     table = (tmp_path / "sim.md").read_text()
     assert "| 4 | O+C |" in table and "| 4 | O |" in table
     assert "sim.json" in capsys.readouterr().out
@@ -126,3 +127,23 @@ def test_clamp_positions_turn_stretch_and_raise_the_held_one():
     assert set(np.round(turns, 6)) == set(np.round(CLAMP_TURNS, 6))
     # The least changed first: the unturned, unraised stretches lead.
     np.testing.assert_allclose(out[0], tail + CLAMP_STRETCH[1] * (held - tail))
+
+
+def test_a_random_task_trial_reports_its_replay(planned, monkeypatch):
+    """benchmarks/random_tasks.py --replay: a planned trial carries its
+    modelled contacts and its replay's contact share and deviation (the
+    session's cached benchmark 4 plan, replayed for its first states)."""
+    from tetherplan.analysis import random_tasks
+
+    result = planned(task_path(4), "omms+cmms")
+    monkeypatch.setattr(random_tasks, "plan_task", lambda task, planner: result)
+    monkeypatch.setattr(random_tasks, "replay_summary", lambda r: replay_summary.replay_summary(r, 40))
+    row = random_tasks.plan_and_check(tp.load_task(task_path(4)).to_dict(), "bench4", "omms+cmms", replay=True)
+    assert row["success"] and row["check_ok"]
+    assert row["model_cable_contact_states"] == replay_summary.model_contact_states(result) == 0
+    replay = row["replay"]
+    assert set(replay) == set(random_tasks.REPLAY_KEYS)
+    assert not replay["replayed_whole"]      # 40 of its states only
+    assert replay["cable_contact_share"] == round(replay["cable_contact_states"] / 40, 4)
+    assert replay["max_deviation_held_m"] is None    # its first 40 states approach the tool: no slider held yet
+    assert "replay" not in random_tasks.plan_and_check(tp.load_task(task_path(4)).to_dict(), "bench4", "omms+cmms")

@@ -18,11 +18,16 @@ from ..errors import PlanningError
 from ..geometry.transforms import pose_to_dict
 from ..io.task import BALANCER_ANCHOR, Task, task_from_dict
 from ..planners.cell import build_cell
+from .replay_summary import model_contact_states, replay_summary
 from ..planners.omms import common_grasps
 from ..planners.registry import plan_task
 from ..planners.types import StageClock
 from ..verify.check import check_result
 from ..world.scene import TABLE_TOP
+
+# What a trial keeps of its replay's summary.
+REPLAY_KEYS = ("replayed_whole", "fault", "max_deviation_held_m", "max_deviation_m", "cable_contact_states",
+               "release_cable_contact_states", "cable_contact_share", "cable_contact_links")
 
 
 @dataclass(frozen=True)
@@ -98,19 +103,27 @@ def random_tasks(count: int, seed: int = 0, space: RandomTaskSpace = RandomTaskS
     raise ValueError(f"random tasks: only {len(tasks)} of {count} tasks kept after {max_draws} draws")
 
 
-def plan_and_check(task_data: dict, name: str, planner: str) -> dict:
+def plan_and_check(task_data: dict, name: str, planner: str, replay: bool = False) -> dict:
     """One trial of a random-task sweep (a Ray task: plain data in and
     out): the task planned and, if planned, checked; the summary's numbers,
-    the planning time and the checker's verdict."""
+    the planning time, the checker's verdict and the states whose modelled
+    cable touches the robot. With `replay`, a planned task is also replayed
+    in PyBullet: whether it ran whole, the held cable's largest deviation
+    and the share of states whose simulated cable touches the robot."""
     task = task_from_dict(task_data, name=name)
     started = time.perf_counter()
     result = plan_task(task, planner)
     seconds = time.perf_counter() - started
     s = result["summary"]
     report = check_result(result) if s["success"] else None
-    return {"success": s["success"], "failure_reason": s["failure_reason"], "max_acc_deg": s["max_acc_deg"],
-            "mean_acc_deg": s["mean_acc_deg"], "max_acc_deg_before_release": s.get("max_acc_deg_before_release"),
-            "states": s["states"], "seconds": round(seconds, 3),
-            "stages": {k: round(v, 3) for k, v in s["planning_time"].items()},
-            "check_ok": None if report is None else report.ok,
-            "check_problems": None if report is None else report.problems[:5]}
+    row = {"success": s["success"], "failure_reason": s["failure_reason"], "max_acc_deg": s["max_acc_deg"],
+           "mean_acc_deg": s["mean_acc_deg"], "max_acc_deg_before_release": s.get("max_acc_deg_before_release"),
+           "states": s["states"], "seconds": round(seconds, 3),
+           "stages": {k: round(v, 3) for k, v in s["planning_time"].items()},
+           "check_ok": None if report is None else report.ok,
+           "check_problems": None if report is None else report.problems[:5],
+           "model_cable_contact_states": model_contact_states(result) if s["success"] else None}
+    if replay and s["success"]:
+        replayed = replay_summary(result)
+        row["replay"] = {k: replayed[k] for k in REPLAY_KEYS}
+    return row
