@@ -48,7 +48,12 @@ from .connect import UnbridgedStretch, connect
 from .release import clear_last_goal, plan_release
 
 MAX_OMMS_TRIES = 4       # common tool grasps whose OMMS is planned and the CMMS tried on it
-MAX_TOOL_GRASPS_SEEN = 16  # common tool grasps looked at (most fail at once, at the pick or a goal)
+# Common tool grasps looked at. Most that fail do so at once (no IK for the
+# pre-grasp, an approach into the chest: tens of ms each), and on random
+# tasks the first 16 of a grasp ordering all failed so where a later one
+# planned; the time budget, not this, bounds a long search.
+MAX_TOOL_GRASPS_SEEN = 64
+RELEASE_JUDGED = 16  # tool grasps whose released cable is judged clear before the rest are taken unjudged
 SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
 FIXED_END_LIFTS = (0.05, 0.10, 0.20)  # m, slider raises tried with a fixed cable end
 CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps tried first
@@ -266,7 +271,7 @@ def _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock):
     clear, blocked, unjudged = [], [], []
     for k, q_goals in candidates:
         # Only as many as can be looked at are judged (each may search IK branches).
-        if len(clear) >= MAX_TOOL_GRASPS_SEEN:
+        if len(clear) >= RELEASE_JUDGED:
             unjudged.append((k, q_goals))
             continue
         q, touched = clear_last_goal(cell, task, arm, slider_arm, cell.grasps[arm].object_in_tcp[k], q_goals,
