@@ -22,14 +22,14 @@ from tetherplan.analysis.sweep import LOCAL, run_trials
 LABELS = {"omms": "O", "omms+cmms": "O+C", "handover": "H"}
 
 
-def run(count: int, seed: int, planners: list[str], ray: str | None = None, replay: bool = False) -> list[dict]:
+def run(count: int, seed: int, planners: list[str], ray: str | None = None, replay=()) -> list[dict]:
     """Every (task, planner) of the seed, serially or as Ray tasks (`ray`:
-    "local" or a cluster's address); rows in that order either way. With
-    `replay`, every plan is also replayed in PyBullet."""
+    "local" or a cluster's address); rows in that order either way. The
+    plans of the planners in `replay` are also replayed in PyBullet."""
     tasks = random_tasks(count, seed=seed)
     cells = [(task, common, planner) for task, common in tasks for planner in planners]
     with tqdm(total=len(cells), desc=f"seed {seed}", unit=" plan", leave=False) as bar:
-        done = run_trials(plan_and_check, [(t.to_dict(), t.name, p, replay) for t, _, p in cells], ray=ray,
+        done = run_trials(plan_and_check, [(t.to_dict(), t.name, p, p in replay) for t, _, p in cells], ray=ray,
                           progress=bar.update)
     rows = []
     for (task, common, planner), r in zip(cells, done):
@@ -80,7 +80,8 @@ def summary(rows: list[dict], planners: list[str]) -> dict:
                 "replayed": len(replays), "whole": sum(r["replayed_whole"] for r in replays),
                 "contact_share_max": max(r["cable_contact_share"] for r in replays),
                 "within_2_percent": sum(r["cable_contact_share"] <= 0.02 for r in replays),
-                "held_deviation_max_m": max((r["max_deviation_held_m"] or 0.0) for r in replays)}
+                "held_deviation_max_m": max((r["max_deviation_held_m"] for r in replays
+                                             if r["max_deviation_held_m"] is not None), default=None)}
     if "omms" in planners and "omms+cmms" in planners:
         o_only = [t for t, p in by_task.items() if p["omms"]["success"] and not p["omms+cmms"]["success"]]
         out["omms+cmms"]["tasks_o_plans_but_not_oc"] = o_only
@@ -103,8 +104,9 @@ def markdown(summ: dict, planners: list[str]) -> str:
         if "replays" in e:
             r = e["replays"]
             line += (f"; replays: {r['whole']}/{r['replayed']} whole, {r['within_2_percent']} with cable-robot "
-                     f"contact in at most 2 % of states (largest {100 * r['contact_share_max']:.1f} %), "
-                     f"held cable within {r['held_deviation_max_m']:.3f} m of the plan")
+                     f"contact in at most 2 % of states (largest {100 * r['contact_share_max']:.1f} %)")
+            if r["held_deviation_max_m"] is not None:
+                line += f", held cable within {r['held_deviation_max_m']:.3f} m of the plan"
         lines += ["", line]
     lines.append("")
     lines.append("Median seconds per stage: " + "; ".join(
@@ -129,8 +131,9 @@ def main(argv=None):
     parser.add_argument("--out", default="out/bench")
     parser.add_argument("--ray", nargs="?", const=LOCAL, default=None, metavar="ADDRESS",
                         help="plan as Ray tasks: on a local Ray, or on the cluster at ADDRESS (the [cluster] extra)")
-    parser.add_argument("--replay", action="store_true",
-                        help="replay every plan in PyBullet: cable-robot contact share and deviation (slow)")
+    parser.add_argument("--replay", nargs="+", default=[], choices=list(LABELS), metavar="PLANNER",
+                        help="replay these planners' plans in PyBullet: cable-robot contact share and deviation "
+                             "(slow; e.g. --replay omms+cmms)")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -314,6 +314,25 @@ def test_every_plan_has_a_time_budget_by_default(tmp_path):
 
 
 
+
+def test_the_held_cable_keeps_a_clearance_from_the_robot(tmp_path):
+    """planner.cable_robot_clearance (default 0.015 m) reaches the work cell
+    that the CMMS places and moves the slider in; out of range it is refused
+    by name."""
+    from tetherplan.io.task import load_task
+    from tetherplan.planners.cell import build_cell
+
+    task = load_task(task_file(tmp_path, SMALL))
+    assert task.planner["cable_robot_clearance"] == 0.015
+    assert build_cell(task).held_cable_robot_margin == 0.015
+    text = SMALL.replace("seed: 3", "seed: 3\nplanner: {cable_robot_clearance: 0}")
+    assert build_cell(load_task(task_file(tmp_path, text))).held_cable_robot_margin == 0.0
+    text = SMALL.replace("seed: 3", "seed: 3\nplanner: {cable_robot_clearance: 0.5}")
+    with pytest.raises(tp.TaskError, match=r"task\.yaml:7: planner\.cable_robot_clearance: "
+                                           r"expected a number of metres in \[0, 0\.1\], got 0\.5"):
+        load_task(task_file(tmp_path, text))
+
+
 # A random task (random_tasks(12, seed=0)[11]) whose goals put the tool where
 # the slider rests on the cable at the start.
 GOAL_AT_THE_RESTING_SLIDER = """format: tetherplan.task/1

@@ -238,7 +238,7 @@ void bindGeometry(py::class_<CollisionScene>& c) {
       .def("object_names", &CollisionScene::objectNames)
       .def("link_names_with_geometry", &CollisionScene::linkNamesWithGeometry)
       .def("set_cable_options", &CollisionScene::setCableOptions, py::arg("radius"), py::arg("tail_trim"),
-           py::arg("ignore"));
+           py::arg("ignore"), py::arg("robot_margin") = 0.0);
 }
 
 void bindQueries(py::class_<CollisionScene>& c) {

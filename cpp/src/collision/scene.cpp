@@ -221,14 +221,18 @@ void CollisionScene::removeObject(const std::string& name) {
 }
 
 void CollisionScene::setCableOptions(double radius, double tail_trim,
-                                     const std::vector<std::string>& ignore) {
+                                     const std::vector<std::string>& ignore, double robot_margin) {
   requirePositive(radius, "cable radius");
   if (!(tail_trim >= 0.0) || !std::isfinite(tail_trim)) {
     throw std::invalid_argument("cable tail trim must be >= 0");
   }
+  if (!(robot_margin >= 0.0) || !std::isfinite(robot_margin)) {
+    throw std::invalid_argument("cable robot margin must be >= 0");
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   cable_radius_ = radius;
   cable_tail_trim_ = tail_trim;
+  cable_robot_margin_ = robot_margin;
   cable_ignore_ = std::set<std::string>(ignore.begin(), ignore.end());
   pairs_dirty_ = true;
 }
@@ -324,13 +328,33 @@ void CollisionScene::poseCable(const CablePolyline& cable) {
   if (cable.count == 0) return;
   if (cable.count < 2) throw std::invalid_argument("a cable needs at least 2 points");
   const int segments = cable.count - 1;
-  while (static_cast<int>(cable_bodies_.size()) < segments) {
+  const auto cable_body = [](double radius) {
     auto body = std::make_unique<Body>();
     body->kind = Body::Kind::Cable;
     body->owner = "cable";
     body->owner_id = 0;
-    body->geometry = std::make_shared<fcl::Capsuled>(cable_radius_, 0.0);
-    cable_bodies_.push_back(std::move(body));
+    body->geometry = std::make_shared<fcl::Capsuled>(radius, 0.0);
+    return body;
+  };
+  // One segment's body: the capsule a -> b of `length`.
+  const auto pose_segment = [](Body& body, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double length,
+                               double radius) {
+    auto* capsule = static_cast<fcl::Capsuled*>(body.geometry.get());
+    capsule->radius = radius;
+    capsule->lz = length;
+    capsule->computeLocalAABB();
+    body.world = segmentPose(a, b);
+    body.bound_radius = radius + 0.5 * length;
+    body.world_center = body.world.translation();
+    Volumes& v = body.world_volumes;
+    v.outer_count = v.inner_count = 1;
+    v.outer[0] = v.inner[0] = Volume::capsule(a, b, radius);
+    v.exact = true;
+    body.volumes_posed = true;
+  };
+  while (static_cast<int>(cable_bodies_.size()) < segments) {
+    cable_bodies_.push_back(cable_body(cable_radius_));
+    cable_halo_bodies_.push_back(cable_body(cable_radius_ + cable_robot_margin_));
   }
   for (int s = 0; s < segments; ++s) {
     Eigen::Vector3d a(cable.points + 3 * s), b(cable.points + 3 * (s + 1));
@@ -346,19 +370,11 @@ void CollisionScene::poseCable(const CablePolyline& cable) {
       a += dir * cable_tail_trim_;
       length -= cable_tail_trim_;
     }
-    Body& body = *cable_bodies_[active_cable_segments_++];
-    auto* capsule = static_cast<fcl::Capsuled*>(body.geometry.get());
-    capsule->radius = cable_radius_;
-    capsule->lz = length;
-    capsule->computeLocalAABB();
-    body.world = segmentPose(a, b);
-    body.bound_radius = cable_radius_ + 0.5 * length;
-    body.world_center = body.world.translation();
-    Volumes& v = body.world_volumes;
-    v.outer_count = v.inner_count = 1;
-    v.outer[0] = v.inner[0] = Volume::capsule(a, b, cable_radius_);
-    v.exact = true;
-    body.volumes_posed = true;
+    const int k = active_cable_segments_++;
+    pose_segment(*cable_bodies_[k], a, b, length, cable_radius_);
+    if (cable_robot_margin_ > 0.0) {
+      pose_segment(*cable_halo_bodies_[k], a, b, length, cable_radius_ + cable_robot_margin_);
+    }
   }
 }
 
@@ -439,11 +455,14 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit, std::uin
   }
   for (int k = 0; k < active_cable_segments_; ++k) {
     const Body& segment = *cable_bodies_[k];
-    const Eigen::Vector4d sphere = sphereOf(segment);
+    // Robot links meet the segment's halo (its radius + the robot margin).
+    const Body& halo = cable_robot_margin_ > 0.0 ? *cable_halo_bodies_[k] : segment;
+    const Eigen::Vector4d sphere = sphereOf(segment), halo_sphere = sphereOf(halo);
     for (int m : moving_) {
       const Body& body = *bodies_[m];
-      if (body.cable_skip || (contacts && spheresApart(sphere, spheres_[m]))) continue;
-      if (!visit(segment, body)) return;
+      const bool link = body.kind == Body::Kind::Link;
+      if (body.cable_skip || (contacts && spheresApart(link ? halo_sphere : sphere, spheres_[m]))) continue;
+      if (!visit(link ? halo : segment, body)) return;
     }
     auto with_cable = [&](int s) {
       const Body& body = *bodies_[s];

@@ -65,6 +65,42 @@ TEST(Collision, CableTrimAndIgnores) {
   EXPECT_TRUE(scene.isValid(q.data(), CablePolyline{through, 2}));
 }
 
+// The robot margin widens the cable against robot links only: a post 1 cm
+// from the cable stays clear at a 2 cm margin, a hand 1-2 cm from it does not.
+TEST(Collision, CableRobotMarginWidensTheCableAgainstLinksOnly) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  std::vector<double> q = home();
+  scene.addObject("post", {Shape::box(Eigen::Vector3d(0.05, 0.05, 0.05))}, {Eigen::Isometry3d::Identity()},
+                  Eigen::Isometry3d(Eigen::Translation3d(0.45, 0.0, 1.5)));
+  // Vertical, 0.010 m beside the post's face (0.025 from its centre) plus the radius.
+  const double by_post[] = {0.45 + 0.025 + 0.004 + 0.010, 0, 1.40, 0.45 + 0.025 + 0.004 + 0.010, 0, 1.60};
+  scene.setCableOptions(0.004, 0.0, {}, 0.02);
+  EXPECT_TRUE(scene.isValid(q.data(), CablePolyline{by_post, 2}));
+  // Beside the right hand: find how near it passes with no margin, then
+  // straddle that distance with the margin.
+  const Eigen::Vector3d tcp = scene.model().arm("right").fk(q.data()).translation();
+  double x = tcp.x() + 0.20;
+  const auto cable_at = [&](double at, std::vector<double>& out) {
+    out = {at, tcp.y(), tcp.z() - 0.1, at, tcp.y(), tcp.z() + 0.1};
+    return CablePolyline{out.data(), 2};
+  };
+  std::vector<double> points;
+  scene.setCableOptions(0.004, 0.0, {"post"}, 0.0);
+  // Step towards the hand until the bare cable touches it, then back 15 mm.
+  while (scene.isValid(q.data(), cable_at(x, points)) && x > tcp.x() - 0.2) x -= 0.001;
+  ASSERT_FALSE(scene.isValid(q.data(), cable_at(x, points)));
+  x += 0.015;
+  EXPECT_TRUE(scene.isValid(q.data(), cable_at(x, points)));
+  scene.setCableOptions(0.004, 0.0, {"post"}, 0.010);
+  EXPECT_TRUE(scene.isValid(q.data(), cable_at(x, points)));
+  scene.setCableOptions(0.004, 0.0, {"post"}, 0.020);
+  const auto pairs = scene.collisions(q.data(), cable_at(x, points));
+  ASSERT_FALSE(pairs.empty());
+  for (const NamePair& p : pairs) EXPECT_TRUE(p.first == "cable" || p.second == "cable");
+  EXPECT_THROW(scene.setCableOptions(0.004, 0.0, {}, -0.01), std::invalid_argument);
+}
+
 TEST(Collision, CapsulePairsMatchSegmentDistance) {
   Rng rng(4);
   for (int trial = 0; trial < 200; ++trial) {

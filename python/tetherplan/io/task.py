@@ -75,6 +75,10 @@ PLANNER_DEFAULTS = {
     "holding_arm": "right",     # the arm handling the tool in OMMS / CMMS
     "approach_distance": 0.08,  # SPEC §5: pre-grasp offset along the approach axis
     "slider_clearance": 0.05,   # SPEC §6.1: z_min = table top + this
+    # O+C: m the held cable keeps from the robot beyond its radius (the
+    # cable arm's own hand excepted). A cable that bends through the slider
+    # and sags strays about a centimetre from the straight segments planned.
+    "cable_robot_clearance": 0.015,
     # Regrasps through table placements (fixed cable end only): "auto" where
     # no single grasp plans, true always, false never.
     "regrasp": "auto",
@@ -481,7 +485,8 @@ def _read_planner(src: Source, data: dict) -> dict:
 # the others' ranges: a resolution far below a milliradian makes the
 # discretised paths millions of states long.
 _PLANNER_LENGTHS = ("alpha_s", "approach_distance")
-_PLANNER_RANGES = {"resolution": (1e-3, 0.5, "rad"), "slider_clearance": (0.0, MAX_SIZE, "m")}
+_PLANNER_RANGES = {"resolution": (1e-3, 0.5, "rad"), "slider_clearance": (0.0, MAX_SIZE, "m"),
+                   "cable_robot_clearance": (0.0, 0.1, "m")}
 
 
 def _build(src: Source, default_name: str, source: str | None, allow_large: bool = False) -> Task:

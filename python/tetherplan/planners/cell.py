@@ -37,6 +37,9 @@ class WorkCell:
     cable_radius: float
     cable_length: float
     slack_model: str = "catenary"  # fixed end, S -> F: catenary | straight
+    # m the held cable keeps from robot links beyond its radius while the
+    # CMMS places and moves the slider (planner.cable_robot_clearance).
+    held_cable_robot_margin: float = 0.0
     # While set, a capsule this long along υ behind the tail travels with the
     # held tool (tool_held): the room the cable and the slider need there.
     tail_stub: float | None = None
@@ -108,4 +111,5 @@ def build_cell(task, robot: Robot | None = None) -> WorkCell:
     scene.set_cable(radius=task.cable.radius)
     grasps = {arm: grasp_database(tool, robot, arm) for arm in robot.arms}
     return WorkCell(robot, scene, tool, slider, grasps, np.asarray(task.cable.anchor, float),
-                    task.cable.mode, task.cable.radius, task.cable.length, task.cable.slack_model)
+                    task.cable.mode, task.cable.radius, task.cable.length, task.cable.slack_model,
+                    float(task.planner.get("cable_robot_clearance", 0.0)))

@@ -161,11 +161,15 @@ class Scene:
     def disallow_collision(self, a: str, b: str) -> None:
         self._scene.disallow_collision(a, b)
 
-    def set_cable(self, radius: float = 0.004, tail_trim: float = 0.03, ignore=()) -> None:
+    def set_cable(self, radius: float = 0.004, tail_trim: float = 0.03, ignore=(), robot_margin: float = 0.0) -> None:
         """Cable capsules: `radius`; the first `tail_trim` metres from the tail
         point T are not checked; names in `ignore` (e.g. the fingers holding
-        the slider, the slider) are never checked against the cable."""
-        self._scene.set_cable_options(_positive(radius, "radius"), float(tail_trim), list(ignore))
+        the slider, the slider) are never checked against the cable; robot
+        links must stay `robot_margin` clear of it too."""
+        if not (np.isfinite(robot_margin) and robot_margin >= 0.0):
+            raise ValueError(f"cable robot_margin must be a finite number >= 0, got {robot_margin}")
+        self._scene.set_cable_options(_positive(radius, "radius"), float(tail_trim), list(ignore),
+                                      float(robot_margin))
 
     # -- queries -------------------------------------------------------------
     # Planners pass joints keyed by arm name (`state_*`, `check_states`);

@@ -73,8 +73,12 @@ class CollisionScene {
 
   // Cable capsules: radius; the first `tail_trim` metres from T are not
   // checked (the cable leaves the tool there); names in `ignore` are never
-  // checked against the cable (e.g. the fingers holding the slider).
-  void setCableOptions(double radius, double tail_trim, const std::vector<std::string>& ignore);
+  // checked against the cable (e.g. the fingers holding the slider). Robot
+  // links are kept `robot_margin` further from the cable than its radius
+  // (the rest of the scene is not): a cable that bends and sags strays
+  // about a centimetre from its straight model.
+  void setCableOptions(double radius, double tail_trim, const std::vector<std::string>& ignore,
+                       double robot_margin = 0.0);
 
   // --- queries (thread-safe; one query at a time per scene) ----------------
   bool isValid(const double* arm_q, const CablePolyline& cable);
@@ -127,9 +131,11 @@ class CollisionScene {
   int total_dof_ = 0;
   std::vector<std::unique_ptr<Body>> bodies_;
   std::vector<std::unique_ptr<Body>> cable_bodies_;
+  std::vector<std::unique_ptr<Body>> cable_halo_bodies_;  // the same segments, radius + robot margin
   int active_cable_segments_ = 0;
   double cable_radius_ = 0.004;
   double cable_tail_trim_ = 0.03;
+  double cable_robot_margin_ = 0.0;
   std::set<std::string> cable_ignore_;
   std::set<NamePair> allowed_;
   std::vector<std::vector<int>> excluded_;   // owner id -> owner ids never checked with it, sorted

@@ -134,7 +134,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     all_arms = np.array([np.concatenate([s.q[a] for a in robot.arms]) for s in states])
     scene.attach(TOOL_OBJECT, grasp.arm, grasp.tool_in_tcp)
     # The cable runs through the slider and between the fingers holding it.
-    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch, robot_margin=cell.held_cable_robot_margin)
     try:
         out = _core.slider_candidates(
             scene.core, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,

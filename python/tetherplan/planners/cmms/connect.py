@@ -192,7 +192,7 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
     touch = list(gripper.finger_links + gripper.body_links)
     scene.attach(TOOL_OBJECT, grasp.arm, grasp.tool_in_tcp)
     scene.attach(SLIDER_OBJECT, slider_arm, slider_in_tcp, touch)
-    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch, robot_margin=cell.held_cable_robot_margin)
     # A bend at T up to the grasp angle beta adds nothing to A_cc (the
     # cable does not reach the hand yet), so a bridge may bend the cable up
     # to beta + threshold; A_cc over the whole sequence is checked below.
