@@ -141,12 +141,15 @@ def test_obstacle_on_the_cable_is_a_cable_collision(planned):
     assert c.verdict.tolist() == [int(Verdict.cable_collides)], c.reasons()
 
 
-def test_bending_over_the_threshold_is_discarded(planned):
+def test_bending_over_the_threshold_is_discarded(planned, monkeypatch):
     task, cell, plan, held, sg = planned
     # A clearance that lifts the sliders far above their Eq. 5 place bends
     # the cable at T (towards the tool's side for this grasp, under 90°, so
     # A_cc stays 0); judged for a hand on the other side with a small grasp
-    # angle, the same bending is accumulation, and those states go.
+    # angle, the same bending is accumulation, and those states go. The
+    # lifted cable passes within the held cable's robot margin of the arm
+    # in some of them; this is about A_cc alone, so no margin.
+    monkeypatch.setattr(cell, "held_cable_robot_margin", 0.0)
     g = plan.grasps[0]
     lifted_grasp = GraspUse(g.arm, g.tool_in_tcp, beta=np.radians(5.0), u=-g.u)
     c = slider_candidates(cell, held, lifted_grasp, "left", slider_grasp=sg, clearance=0.65)
