@@ -72,9 +72,7 @@ def test_saved_page_renders_the_scene_offline_in_headless_chromium(result, tmp_p
     assert main(["view", str(path), "--html", str(page)]) == 0
     html = page.read_text()
     assert "<script src=" not in html and "<link rel=\"stylesheet\" href=\"http" not in html
-    # The scene fades in as the page loads it; with software WebGL on a busy
-    # machine that took more than the default 6 s.
-    png = browser.screenshot(page.as_uri(), tmp_path / "viewer.png", offline=True, settle=15.0)
+    png = browser.screenshot(page.as_uri(), tmp_path / "viewer.png", offline=True)
     blank, image = _share(png, lambda r, g, b: (r > 245) & (g > 245) & (b > 245))
     assert blank < 0.97, "the page is blank"
     table, _ = _share(png, lambda r, g, b: (r - b > 30) & (r > g) & (g > b))              # wooden table
