@@ -16,6 +16,7 @@ find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(fcl REQUIRED)
 find_package(ompl REQUIRED)
+find_package(nanoflann REQUIRED)
 
 # One folder per layer; a folder includes only the folders listed before it.
 add_library(tetherplan_core STATIC
@@ -31,6 +32,7 @@ add_library(tetherplan_core STATIC
   cpp/src/collision/shape.cpp
   cpp/src/collision/scene.cpp
   cpp/src/collision/scene_pairs.cpp
+  cpp/src/collision/scene_queries.cpp
   cpp/src/collision/static_tree.cpp
   cpp/src/cable/angle_accumulation.cpp
   cpp/src/cable/cable_shape.cpp
@@ -45,9 +47,14 @@ target_include_directories(tetherplan_core PUBLIC
   ${OMPL_INCLUDE_DIRS})
 target_link_libraries(tetherplan_core PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
   fcl ${OMPL_LIBRARIES})
+# Header-only; the planner's nearest-neighbour structure.
+target_link_libraries(tetherplan_core PRIVATE nanoflann::nanoflann)
 # Calls inside the core go straight to their targets (no PLT, inlining
 # allowed): it is linked into one module, where nothing interposes them.
 target_compile_options(tetherplan_core PRIVATE -Wall -Wextra -fno-semantic-interposition)
+# Hidden symbols: the module's calls into the core bind at link time, not
+# through the PLT on every call of the per-state hot loop.
+set_target_properties(tetherplan_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
 if(TETHERPLAN_BUILD_PYTHON)
   find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)

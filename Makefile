@@ -10,7 +10,7 @@ OUT        ?= out
 APT_PACKAGES := g++ make cmake pkg-config libeigen3-dev libfcl-dev libccd-dev \
                 liborocos-kdl-dev liburdfdom-dev libompl-dev libboost-dev libgtest-dev \
                 libboost-serialization-dev libboost-filesystem-dev libboost-system-dev \
-                chromium
+                libnanoflann-dev chromium
 # chromium: the tests load the viewer's saved page in headless Chromium.
 SUDO       := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CORE_SOURCES := $(shell find cpp -type f) CMakeLists.txt pyproject.toml

@@ -117,29 +117,27 @@ PathCheck checkPath(CollisionScene& self, const Array& qs, const py::object& cab
     if (k < 2) throw std::invalid_argument("cables need at least 2 points per state");
   }
   const double* q = jointRows(qs, n, "qs");
-  PathCheck out{BoolArray(count), py::list()};
-  std::vector<std::vector<NamePair>> pairs(count);
-  bool* ok = out.valid.mutable_data();
+  std::vector<CablePolyline> polylines;
+  for (py::ssize_t i = 0; k && i < count; ++i) {
+    polylines.push_back(CablePolyline{cable_storage.data() + static_cast<py::ssize_t>(3) * k * i, k});
+  }
+  PathContacts contacts;
   {
     py::gil_scoped_release release;
-    for (py::ssize_t i = 0; i < count; ++i) {
-      CablePolyline c;
-      if (k) c = CablePolyline{cable_storage.data() + static_cast<py::ssize_t>(3) * k * i, k};
-      // One full pass gives both answers: a state is valid when no pair collides.
-      pairs[i] = self.collisions(q + n * i, c);
-      ok[i] = pairs[i].empty();
-    }
+    // One full pass per state gives both answers: valid when no pair collides.
+    contacts = self.contactsAlong(q, static_cast<int>(count), k ? polylines.data() : nullptr);
   }
-  // One (a, b) tuple per pair, shared by every state it appears in: a
-  // long path then costs one list per state, not a tuple per contact.
-  std::map<NamePair, py::tuple> tuples;
-  for (const auto& state : pairs) {
-    py::list list;
-    for (const NamePair& p : state) {
-      auto it = tuples.find(p);
-      if (it == tuples.end()) it = tuples.emplace(p, pairTuple(p)).first;
-      list.append(it->second);
-    }
+  // One (a, b) tuple per distinct pair, shared by every state it appears
+  // in: a long path then costs one list per state, not a tuple per contact.
+  std::vector<py::tuple> tuples;
+  for (const NamePair& p : contacts.pairs) tuples.push_back(pairTuple(p));
+  PathCheck out{BoolArray(count), py::list()};
+  bool* ok = out.valid.mutable_data();
+  for (py::ssize_t i = 0; i < count; ++i) {
+    const std::vector<int>& state = contacts.states[i];
+    ok[i] = state.empty();
+    py::list list(state.size());
+    for (size_t m = 0; m < state.size(); ++m) list[m] = tuples[state[m]];
     out.collisions.append(std::move(list));
   }
   return out;

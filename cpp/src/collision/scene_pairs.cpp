@@ -47,6 +47,8 @@ void CollisionScene::rebuildOwners() {
     body->owner_id = ids.emplace(body->owner, static_cast<int>(ids.size())).first->second;
   }
   excluded_.assign(ids.size(), {});
+  owner_names_.assign(ids.size(), "");
+  for (const auto& [name, id] : ids) owner_names_[id] = name;
   auto exclude = [&](const std::string& a, const std::string& b) {
     const auto ia = ids.find(a), ib = ids.find(b);
     if (ia == ids.end() || ib == ids.end()) return;
@@ -89,20 +91,37 @@ void CollisionScene::rebuildPairs() {
   // Moving pairs in index order; the world does not move against itself,
   // and moving-static pairs are found through the tree at query time.
   pairs_.clear();
+  arm_pairs_.assign(arm_names_.size(), {});
   for (size_t x = 0; x < moving_.size(); ++x) {
     for (size_t y = x + 1; y < moving_.size(); ++y) {
       const int i = moving_[x], j = moving_[y];
-      if (keepPair(*bodies_[i], *bodies_[j])) pairs_.emplace_back(i, j);
+      if (!keepPair(*bodies_[i], *bodies_[j])) continue;
+      pairs_.add(i, j);
+      for (size_t a = 0; a < arm_names_.size(); ++a) {
+        if ((bodies_[i]->arms | bodies_[j]->arms) & (1u << a)) arm_pairs_[a].add(i, j);
+      }
     }
   }
-  arm_pairs_.assign(arm_names_.size(), {});
-  for (const auto& [i, j] : pairs_) {
-    for (size_t a = 0; a < arm_names_.size(); ++a) {
-      if ((bodies_[i]->arms | bodies_[j]->arms) & (1u << a)) arm_pairs_[a].emplace_back(i, j);
-    }
-  }
+  pairs_.finish();
+  for (PairRows& rows : arm_pairs_) rows.finish();
   pairs_dirty_ = false;
 }
+
+void CollisionScene::PairRows::clear() {
+  first.clear();
+  begin.clear();
+  second.clear();
+}
+
+void CollisionScene::PairRows::add(int i, int j) {
+  if (first.empty() || first.back() != i) {
+    first.push_back(i);
+    begin.push_back(static_cast<int>(second.size()));
+  }
+  second.push_back(j);
+}
+
+void CollisionScene::PairRows::finish() { begin.push_back(static_cast<int>(second.size())); }
 
 bool CollisionScene::keepPair(const Body& a, const Body& b) const {
   if (a.owner_id == b.owner_id) return false;

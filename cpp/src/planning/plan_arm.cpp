@@ -3,22 +3,24 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_set>
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateSampler.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
-#include <ompl/datastructures/NearestNeighborsLinear.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 
+#include "nearest_neighbors.hpp"
 #include "tetherplan/util/checks.hpp"
 #include "tetherplan/util/rng.hpp"
 
@@ -69,39 +71,61 @@ class SeededSampler : public ob::StateSampler {
   ob::RealVectorBounds bounds_;
 };
 
+// States of this query already found valid, by their exact joint values:
+// the planners ask again about states they hold (a tree's nodes as the far
+// end of the next motion, a path's waypoints when shortcutting), and the
+// answer cannot have changed.
+class KnownValid {
+ public:
+  bool contains(const double* q, int dof) const { return set_.count(key(q, dof)) > 0; }
+  void insert(const double* q, int dof) { set_.insert(key(q, dof)); }
+
+ private:
+  using Key = std::array<double, kMaxArmDof>;  // zero beyond the arm's joints
+  static Key key(const double* q, int dof) {
+    Key k{};
+    std::copy(q, q + dof, k.begin());
+    return k;
+  }
+  struct Hash {
+    std::size_t operator()(const Key& key) const {
+      std::uint64_t h = 1469598103934665603ull;
+      for (double x : key) {
+        std::uint64_t bits;
+        std::memcpy(&bits, &x, sizeof bits);
+        h = (h ^ bits) * 1099511628211ull;
+      }
+      return static_cast<std::size_t>(h ^ (h >> 29));
+    }
+  };
+  std::unordered_set<Key, Hash> set_;
+};
+
 // Checks the very states that discretisation will later emit, so a path that
 // passes here is valid state by state.
-class ResolutionMotionValidator : public ob::MotionValidator {
+class MotionCheck {
  public:
-  ResolutionMotionValidator(const ob::SpaceInformationPtr& si, int dof, double resolution,
-                            Validity valid)
-      : ob::MotionValidator(si), dof_(dof), resolution_(resolution), valid_(std::move(valid)) {}
+  MotionCheck(int dof, double resolution, Validity valid)
+      : dof_(dof), resolution_(resolution), valid_(std::move(valid)) {}
 
-  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
-    return check(values(s1), values(s2), nullptr);
+  // One state, answered from the known states where it is one of them.
+  bool state(const double* q) {
+    if (known_.contains(q, dof_)) return true;
+    if (!valid_(q)) return false;
+    known_.insert(q, dof_);
+    return true;
   }
-  bool checkMotion(const ob::State* s1, const ob::State* s2,
-                   std::pair<ob::State*, double>& last_valid) const override {
-    double fraction = 0.0;
-    const bool ok = check(values(s1), values(s2), &fraction);
-    if (!ok) {
-      if (last_valid.first != nullptr) {
-        double* out = values(last_valid.first);
-        for (int j = 0; j < dof_; ++j) out[j] = values(s1)[j] + fraction * (values(s2)[j] - values(s1)[j]);
-      }
-      last_valid.second = fraction;
-    }
-    return ok;
-  }
+  void markValid(const double* q) { known_.insert(q, dof_); }
 
   // The states a + k/steps (b - a), k = 1..steps. Asked for the last valid
   // one, in order from a; otherwise the far end first, then by bisection,
   // so that a motion that collides anywhere is found out after a few
   // checks: the same states either way, so the same answer.
-  bool check(const double* a, const double* b, double* last_valid_fraction) const {
+  bool motion(const double* a, const double* b, double* last_valid_fraction) {
     const int steps = stepsBetween(a, b, dof_, resolution_);
     Config q(dof_);
     auto valid_at = [&](int k) {
+      if (k == steps) return state(b);
       const double t = static_cast<double>(k) / steps;
       for (int j = 0; j < dof_; ++j) q[j] = a[j] + t * (b[j] - a[j]);
       return valid_(q.data());
@@ -124,7 +148,7 @@ class ResolutionMotionValidator : public ob::MotionValidator {
  private:
   // steps, then the midpoints of ever finer halves of [0, steps], each of
   // 1..steps - 1 once; cached per step count.
-  const std::vector<int>& bisectionOrder(int steps) const {
+  const std::vector<int>& bisectionOrder(int steps) {
     if (static_cast<int>(orders_.size()) <= steps) orders_.resize(steps + 1);
     std::vector<int>& order = orders_[steps];
     if (!order.empty()) return order;
@@ -141,10 +165,51 @@ class ResolutionMotionValidator : public ob::MotionValidator {
     return order;
   }
 
-  mutable std::vector<std::vector<int>> orders_;
+  std::vector<std::vector<int>> orders_;
   int dof_;
   double resolution_;
   Validity valid_;
+  KnownValid known_;
+};
+
+// OMPL's view of the motion check.
+class ResolutionMotionValidator : public ob::MotionValidator {
+ public:
+  ResolutionMotionValidator(const ob::SpaceInformationPtr& si, int dof, MotionCheck& check)
+      : ob::MotionValidator(si), dof_(dof), check_(check) {}
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    return check_.motion(values(s1), values(s2), nullptr);
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2,
+                   std::pair<ob::State*, double>& last_valid) const override {
+    double fraction = 0.0;
+    const bool ok = check_.motion(values(s1), values(s2), &fraction);
+    if (!ok) {
+      if (last_valid.first != nullptr) {
+        double* out = values(last_valid.first);
+        for (int j = 0; j < dof_; ++j) out[j] = values(s1)[j] + fraction * (values(s2)[j] - values(s1)[j]);
+      }
+      last_valid.second = fraction;
+    }
+    return ok;
+  }
+
+ private:
+  int dof_;
+  MotionCheck& check_;
+};
+
+// RRT-Connect whose trees find nearest neighbours in a k-d tree (OMPL's
+// GNAT, its default, picks pivots with its own process-global RNG; its
+// linear scan grows with the tree).
+class KdRrtConnect : public og::RRTConnect {
+ public:
+  KdRrtConnect(const ob::SpaceInformationPtr& si, int dof) : og::RRTConnect(si) {
+    auto coordinates = [](Motion* const& m) -> const double* { return values(m->state); };
+    tStart_ = std::make_shared<KdNearestNeighbors<Motion*>>(dof, coordinates);
+    tGoal_ = std::make_shared<KdNearestNeighbors<Motion*>>(dof, coordinates);
+  }
 };
 
 std::string describeLimits(const ArmChain& arm, const Config& q, const char* what) {
@@ -170,8 +235,7 @@ std::string describePairs(const std::vector<NamePair>& pairs) {
 // is not checked again (the same draws, the same path, fewer checks); the
 // first and last waypoints never change, and `ends_blocked` says their
 // motion is known to collide.
-void shortcut(std::vector<Config>& path, int rounds, Rng& rng, const ResolutionMotionValidator& motion,
-              bool ends_blocked) {
+void shortcut(std::vector<Config>& path, int rounds, Rng& rng, MotionCheck& motion, bool ends_blocked) {
   std::set<std::pair<int, int>> blocked;
   for (int r = 0; r < rounds && path.size() > 2; ++r) {
     const int n = static_cast<int>(path.size());
@@ -180,7 +244,7 @@ void shortcut(std::vector<Config>& path, int rounds, Rng& rng, const ResolutionM
     if (i > j) std::swap(i, j);
     if (j - i < 2) continue;
     if ((ends_blocked && i == 0 && j == n - 1) || blocked.count({i, j})) continue;
-    if (motion.check(path[i].data(), path[j].data(), nullptr)) {
+    if (motion.motion(path[i].data(), path[j].data(), nullptr)) {
       path.erase(path.begin() + i + 1, path.begin() + j);
       blocked.clear();
     } else {
@@ -280,9 +344,8 @@ void checkRequest(const CollisionScene& scene, const PlanRequest& request, int d
 }
 
 // The arm's joint space within its planning limits, sampled from the
-// request's seed, every state and motion checked by `valid`.
-ob::SpaceInformationPtr makeSpace(const ArmChain& arm, const PlanRequest& request, const Validity& valid,
-                                  std::shared_ptr<ResolutionMotionValidator>& motion) {
+// request's seed, every state and motion checked by `check`.
+ob::SpaceInformationPtr makeSpace(const ArmChain& arm, const PlanRequest& request, MotionCheck& check) {
   const int dof = arm.dof();
   auto space = std::make_shared<ob::RealVectorStateSpace>(dof);
   ob::RealVectorBounds bounds(dof);
@@ -296,17 +359,16 @@ ob::SpaceInformationPtr makeSpace(const ArmChain& arm, const PlanRequest& reques
     return std::make_shared<SeededSampler>(s, seed);
   });
   auto si = std::make_shared<ob::SpaceInformation>(space);
-  si->setStateValidityChecker([valid](const ob::State* s) { return valid(values(s)); });
-  motion = std::make_shared<ResolutionMotionValidator>(si, dof, request.resolution, valid);
-  si->setMotionValidator(motion);
+  si->setStateValidityChecker([&check](const ob::State* s) { return check.state(values(s)); });
+  si->setMotionValidator(std::make_shared<ResolutionMotionValidator>(si, dof, check));
   si->setup();
   return si;
 }
 
 // RRT-Connect from start to goal within the time limit, then our seeded
 // shortcutting; false when it found no exact solution.
-bool rrtConnect(const ob::SpaceInformationPtr& si, const ResolutionMotionValidator& motion,
-                const PlanRequest& request, int dof, std::vector<Config>& waypoints) {
+bool rrtConnect(const ob::SpaceInformationPtr& si, MotionCheck& motion, const PlanRequest& request, int dof,
+                std::vector<Config>& waypoints) {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   ob::ScopedState<> start(si->getStateSpace()), goal(si->getStateSpace());
   for (int j = 0; j < dof; ++j) {
@@ -315,9 +377,7 @@ bool rrtConnect(const ob::SpaceInformationPtr& si, const ResolutionMotionValidat
   }
   auto problem = std::make_shared<ob::ProblemDefinition>(si);
   problem->setStartAndGoalStates(start, goal);
-  auto planner = std::make_shared<og::RRTConnect>(si);
-  // GNAT, OMPL's default, picks pivots with its own process-global RNG.
-  planner->setNearestNeighbors<ompl::NearestNeighborsLinear>();
+  auto planner = std::make_shared<KdRrtConnect>(si, dof);
   planner->setProblemDefinition(problem);
   planner->setup();
   const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(request.time_limit));
@@ -371,14 +431,14 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
 
   // Start and goal have passed every pair: from here on only the planned
   // arm's pairs change.
-  const Validity valid = [&states](const double* q) { return states.validMoving(q); };
-  std::shared_ptr<ResolutionMotionValidator> motion;
-  const ob::SpaceInformationPtr si = makeSpace(arm, request, valid, motion);
+  MotionCheck motion(dof, request.resolution, [&states](const double* q) { return states.validMoving(q); });
+  motion.markValid(request.start.data());
+  motion.markValid(request.goal.data());
   std::vector<Config> waypoints;
-  if (motion->check(request.start.data(), request.goal.data(), nullptr)) {
+  if (motion.motion(request.start.data(), request.goal.data(), nullptr)) {
     waypoints = {request.start, request.goal};
     result.direct = true;
-  } else if (!rrtConnect(si, *motion, request, dof, waypoints)) {
+  } else if (!rrtConnect(makeSpace(arm, request, motion), motion, request, dof, waypoints)) {
     std::ostringstream why;
     why << "no path found within the time limit of " << request.time_limit << " s (RRT-Connect)";
     return finish(PlanStatus::NoPath, why.str());

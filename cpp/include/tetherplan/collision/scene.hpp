@@ -38,6 +38,13 @@ struct CablePolyline {
 
 class StaticTree;
 
+// Every colliding pair of each state of a path: the distinct pairs by name,
+// sorted, and per state the indices of its pairs into them, sorted.
+struct PathContacts {
+  std::vector<NamePair> pairs;
+  std::vector<std::vector<int>> states;
+};
+
 class CollisionScene {
  public:
   explicit CollisionScene(const RobotModel& model);
@@ -85,6 +92,10 @@ class CollisionScene {
   // isValid with them there.
   bool isValidMoving(const double* arm_q, const CablePolyline& cable, const std::string& arm);
   std::vector<NamePair> collisions(const double* arm_q, const CablePolyline& cable);
+  // collisions() for `count` states (rows of totalArmDof() values; cables[s]
+  // for state s, or none when `cables` is null) in one pass under one lock,
+  // with no name compared or copied per state.
+  PathContacts contactsAlong(const double* arm_qs, int count, const CablePolyline* cables);
   DistanceAnswer distance(const double* arm_q, const CablePolyline& cable);
   // Every colliding pair of robot links, with no allowed-collision filter
   // except same-link pairs: used to build the allowed-collision matrix.
@@ -111,6 +122,9 @@ class CollisionScene {
   // a body moving with one of those arms (or the cable) takes part.
   template <typename Visit>
   void forEachCandidatePair(Filter filter, Visit&& visit, std::uint32_t arms = kAllArms);
+  // The moving-moving part of forEachCandidatePair; false if visit stopped.
+  template <typename Visit>
+  bool forMovingPairs(Filter filter, Visit&& visit, std::uint32_t arms);
   bool isValidPairs(const double* arm_q, const CablePolyline& cable, std::uint32_t arms);
   // visit(s) for the static bodies near a sphere (all of them with `every`);
   // false if visit stopped.
@@ -133,8 +147,19 @@ class CollisionScene {
   std::set<std::string> cable_ignore_;
   std::set<NamePair> allowed_;
   std::vector<std::vector<int>> excluded_;   // owner id -> owner ids never checked with it, sorted
-  std::vector<std::pair<int, int>> pairs_;   // moving x moving, kept by the matrix
-  std::vector<std::vector<std::pair<int, int>>> arm_pairs_;  // per arm, the pairs_ moving with it
+  std::vector<std::string> owner_names_;     // owner id -> name
+  // Pairs (i, j), i < j, as rows: each first body once with its partners
+  // side by side, so the sphere loop loads the first body's sphere once.
+  struct PairRows {
+    std::vector<int> first;   // per row, the first body
+    std::vector<int> begin;   // per row, where its partners start; one more at the end
+    std::vector<int> second;  // the partners, row after row
+    void clear();
+    void add(int i, int j);   // in order of i
+    void finish();
+  };
+  PairRows pairs_;                     // moving x moving, kept by the matrix
+  std::vector<PairRows> arm_pairs_;    // per arm, the pairs_ moving with it
   bool pairs_dirty_ = true;
   std::vector<int> moving_;                  // bodies that move with the arms
   std::vector<int> static_;                  // the others, in index order
@@ -150,10 +175,14 @@ class CollisionScene {
   Eigen::VectorXd posed_q_;
   bool poses_known_ = false;
   std::vector<char> link_moved_;             // per link: moved in the last poseBodies
-  // Per body, its bounding sphere (centre, radius) as posed: packed for the
-  // pair loop, which reads nothing else for the pairs it drops.
-  std::vector<Eigen::Vector4d, Eigen::aligned_allocator<Eigen::Vector4d>> spheres_;
-  static Eigen::Vector4d sphereOf(const Body& body);
+  // Per body, its bounding sphere as posed: packed for the pair loop,
+  // which reads nothing else for the pairs it drops.
+  struct Sphere {
+    double x, y, z, r;
+  };
+  std::vector<Sphere> spheres_;
+  static Sphere sphereOf(const Body& body);
+  static bool spheresMeet(const Sphere& a, const Sphere& b);
   Eigen::VectorXd q_full_;
   std::mutex mutex_;
   std::uint64_t check_count_ = 0;
