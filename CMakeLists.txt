@@ -80,15 +80,18 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/collision/test_scene.cpp
     cpp/tests/collision/test_volumes.cpp
     cpp/tests/planning/test_plan_arm.cpp
+    cpp/tests/planning/test_nearest_neighbors.cpp
     cpp/tests/cable/test_angle_accumulation.cpp
     cpp/tests/cable/test_cable_shape.cpp
     cpp/tests/cable/test_cmms_candidates.cpp
     cpp/tests/util/test_checks.cpp
     cpp/tests/util/test_status.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)
-  # The volume tests also reach the collision folder's private narrow phase.
+  # The volume tests also reach the collision folder's private narrow phase,
+  # the nearest-neighbour tests the planning folder's private structure.
   target_include_directories(tetherplan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests
-    ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/collision)
+    ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/collision ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/planning)
+  target_link_libraries(tetherplan_tests PRIVATE nanoflann::nanoflann)
   target_compile_definitions(tetherplan_tests PRIVATE
     TETHERPLAN_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python/tetherplan/models")
   include(GoogleTest)

@@ -5,6 +5,8 @@
 #include <map>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "closed_form.hpp"
 
 namespace tetherplan {
@@ -145,6 +147,119 @@ bool capsuleInsideHull(const Shape& shape, const Eigen::Vector3d& axis, Volume& 
   return best > 0.0;
 }
 
+// The box around `points` with the given axes (columns), a hair larger so
+// that rounding never leaves a point outside.
+Volume boxAround(const std::vector<Eigen::Vector3d>& points, const Eigen::Matrix3d& axes) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d local = axes.transpose() * p;
+    lo = lo.cwiseMin(local);
+    hi = hi.cwiseMax(local);
+  }
+  const Eigen::Vector3d half = (0.5 * (hi - lo)) * (1.0 + 1e-12) + Eigen::Vector3d::Constant(1e-12);
+  return Volume::box(axes * (0.5 * (lo + hi)), axes, half);
+}
+
+double boxVolume(const Volume& v) { return v.half.prod(); }
+
+double capsuleVolume(const Volume& v) {
+  return M_PI * v.radius * v.radius * ((v.b - v.a).norm() + 4.0 / 3.0 * v.radius);
+}
+
+// The principal axes of `points` (a right-handed frame).
+Eigen::Matrix3d principalAxes(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) covariance += (p - mean) * (p - mean).transpose();
+  Eigen::Matrix3d axes = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance).eigenvectors();
+  if (axes.determinant() < 0) axes.col(0) = -axes.col(0);
+  return axes;
+}
+
+// The smaller of the box in the shape frame and along the points' principal axes.
+Volume smallBoxAround(const std::vector<Eigen::Vector3d>& points) {
+  const Volume aligned = boxAround(points, Eigen::Matrix3d::Identity());
+  const Volume principal = boxAround(points, principalAxes(points));
+  return boxVolume(principal) < boxVolume(aligned) ? principal : aligned;
+}
+
+// The points whose convex hull is the part of the surface between the
+// planes t = lo and t = hi along `axis`: its vertices there, and where its
+// triangles' edges cross the planes. The part of a closed convex surface's
+// solid there is their hull too (a convex body is the hull of its boundary).
+std::vector<Eigen::Vector3d> slabPoints(const Shape& shape, const Eigen::Vector3d& axis, double lo, double hi) {
+  std::vector<Eigen::Vector3d> out;
+  const auto& v = shape.vertices;
+  for (const Eigen::Vector3d& p : v) {
+    const double t = p.dot(axis);
+    if (t >= lo && t <= hi) out.push_back(p);
+  }
+  for (const Eigen::Vector3i& tri : shape.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& a = v[tri[k]];
+      const Eigen::Vector3d& b = v[tri[(k + 1) % 3]];
+      const double ta = a.dot(axis), tb = b.dot(axis);
+      for (double plane : {lo, hi}) {
+        if ((ta - plane) * (tb - plane) < 0.0) out.push_back(a + (plane - ta) / (tb - ta) * (b - a));
+      }
+    }
+  }
+  return out;
+}
+
+// The smallest of the capsules around `points` along their principal axes
+// and the shape frame's.
+Volume smallCapsuleAround(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  const Eigen::Matrix3d principal = principalAxes(points);
+  Volume best;
+  double best_volume = INFINITY;
+  for (int c = 0; c < 6; ++c) {
+    const Eigen::Vector3d axis = c < 3 ? Eigen::Vector3d::Unit(c) : Eigen::Vector3d(principal.col(c - 3));
+    const Volume v = capsuleAround(points, mean, axis);
+    const double volume = capsuleVolume(v);
+    if (volume < best_volume) {
+      best_volume = volume;
+      best = v;
+    }
+  }
+  return best;
+}
+
+// Slabs of equal thickness across the shape along each of the shape
+// frame's and the principal axes; the axis whose pieces are smallest in all.
+void slabPieces(const Shape& shape, Volumes& v) {
+  const Eigen::Matrix3d principal = principalAxes(shape.vertices);
+  double best = INFINITY;
+  for (int c = 0; c < 6; ++c) {
+    const Eigen::Vector3d axis = c < 3 ? Eigen::Vector3d::Unit(c) : Eigen::Vector3d(principal.col(c - 3));
+    double lo = INFINITY, hi = -INFINITY;
+    for (const Eigen::Vector3d& p : shape.vertices) {
+      lo = std::min(lo, p.dot(axis));
+      hi = std::max(hi, p.dot(axis));
+    }
+    Volume pieces[Volumes::kPieces];
+    double total = 0.0;
+    int count = 0;
+    for (int k = 0; k < Volumes::kPieces; ++k) {
+      const double a = lo + (hi - lo) * k / Volumes::kPieces;
+      const double b = k + 1 == Volumes::kPieces ? hi : lo + (hi - lo) * (k + 1) / Volumes::kPieces;
+      const std::vector<Eigen::Vector3d> points = slabPoints(shape, axis, a, b);
+      if (points.empty()) continue;
+      pieces[count] = smallCapsuleAround(points);
+      total += capsuleVolume(pieces[count++]);
+    }
+    if (count > 0 && total < best) {
+      best = total;
+      v.setPieces(pieces, count);
+    }
+  }
+}
+
 Volumes meshVolumes(const Shape& shape) {
   Volumes v;
   Eigen::Vector3d lo = shape.vertices[0], hi = shape.vertices[0];
@@ -156,7 +271,8 @@ Volumes meshVolumes(const Shape& shape) {
   int longest = 0;
   (hi - lo).maxCoeff(&longest);
   v.outer[v.outer_count++] = capsuleAround(shape.vertices, center, Eigen::Vector3d::Unit(longest));
-  v.outer[v.outer_count++] = Volume::box(center, Eigen::Matrix3d::Identity(), 0.5 * (hi - lo));
+  v.outer[v.outer_count++] = smallBoxAround(shape.vertices);
+  slabPieces(shape, v);
   // A mesh is a surface (a body inside it is no contact): nothing inside.
   // A hull gets a capsule along its longest spread and one along the next.
   if (shape.kind == Shape::Kind::Convex) {
@@ -167,6 +283,27 @@ Volumes meshVolumes(const Shape& shape) {
     }
   }
   return v;
+}
+
+// Two capsules whose bounding spheres are apart need no closest points.
+bool capsulesApart(const Volume& x, const Volume& y) {
+  const double reach = x.radius + y.radius + 0.5 * ((x.b - x.a).norm() + (y.b - y.a).norm()) + kHair;
+  return (0.5 * (x.a + x.b - y.a - y.b)).squaredNorm() > reach * reach || separation(x, y) > kHair;
+}
+
+// Every piece of `a` apart from `b`: from each of b's pieces where b has
+// them (their bounding spheres sort out most), else from one of b's outer
+// volumes.
+bool piecesApart(const Volumes& a, const Volumes& b) {
+  const Volume* pa = a.posedPieces();
+  const Volume* pb = b.piece_count > 0 ? b.posedPieces() : nullptr;
+  for (int i = 0; i < a.piece_count; ++i) {
+    bool apart = pb != nullptr;
+    for (int j = 0; j < b.piece_count && apart; ++j) apart = capsulesApart(pa[i], pb[j]);
+    for (int j = 0; pb == nullptr && j < b.outer_count && !apart; ++j) apart = separation(pa[i], b.outer[j]) > kHair;
+    if (!apart) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -218,11 +355,31 @@ double separation(const Volume& x, const Volume& y) {
   return boxBoxSeparation(x.a, x.axes, x.half, y.a, y.axes, y.half);
 }
 
+void Volumes::setPieces(const Volume* pieces, int count) {
+  piece_count = count;
+  std::copy(pieces, pieces + count, pieces_);
+  pieces_posed_ = true;
+  piece_source_ = nullptr;
+  piece_pose_ = nullptr;
+}
+
+const Volume* Volumes::posedPieces() const {
+  if (!pieces_posed_) {
+    for (int i = 0; i < piece_count; ++i) piece_source_[i].poseInto(*piece_pose_, pieces_[i]);
+    pieces_posed_ = true;
+  }
+  return pieces_;
+}
+
 void Volumes::poseInto(const Eigen::Isometry3d& pose, Volumes& out) const {
   out.outer_count = outer_count;
   out.inner_count = inner_count;
+  out.piece_count = piece_count;
   out.exact = exact;
   for (int i = 0; i < outer_count; ++i) outer[i].poseInto(pose, out.outer[i]);
+  out.pieces_posed_ = piece_count == 0;
+  out.piece_source_ = posedPieces();
+  out.piece_pose_ = &pose;
   // An exact shape's one inner volume is its outer one.
   for (int i = 0; i < inner_count; ++i) {
     if (exact) {
@@ -236,6 +393,9 @@ void Volumes::poseInto(const Eigen::Isometry3d& pose, Volumes& out) const {
 Volumes Volumes::posed(const Eigen::Isometry3d& pose) const {
   Volumes v;
   poseInto(pose, v);
+  v.posedPieces();  // now, while `pose` is alive: the copy returned owns its pieces
+  v.piece_source_ = nullptr;
+  v.piece_pose_ = nullptr;
   return v;
 }
 
@@ -293,6 +453,11 @@ PairVerdict decidePair(const Volumes& a, const Volumes& b) {
     for (int j = 0; j < b.inner_count; ++j) {
       if (separation(a.inner[i], b.inner[j]) < -kHair) return PairVerdict::Touching;
     }
+  }
+  // The shape with more pieces is cut finer: its pieces go first.
+  const bool a_first = a.piece_count >= b.piece_count;
+  if ((a.piece_count > 0 || b.piece_count > 0) && (a_first ? piecesApart(a, b) : piecesApart(b, a))) {
+    return PairVerdict::Apart;
   }
   return PairVerdict::Undecided;
 }

@@ -74,6 +74,53 @@ std::vector<Shape> urdfShapes() {
   return shapes;
 }
 
+// A closed convex surface: rings of `m` points at z = -h (radius r1) and
+// z = +h (radius r2), their sides and end caps, then sheared and turned so
+// that no frame axis is special.
+Shape frustumHull(double r1, double r2, double h, int m) {
+  std::vector<Eigen::Vector3d> v;
+  for (int ring = 0; ring < 2; ++ring) {
+    for (int i = 0; i < m; ++i) {
+      const double angle = 2.0 * M_PI * i / m, r = ring ? r2 : r1;
+      v.emplace_back(r * std::cos(angle), r * std::sin(angle), ring ? h : -h);
+    }
+  }
+  Eigen::Matrix3d shear = Eigen::Matrix3d::Identity();
+  shear(0, 2) = 0.4;
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  for (Eigen::Vector3d& p : v) p = turn * shear * p;
+  std::vector<Eigen::Vector3i> t;
+  for (int i = 0; i < m; ++i) {
+    const int j = (i + 1) % m;
+    t.emplace_back(i, j, m + j);
+    t.emplace_back(i, m + j, m + i);
+    if (i > 0 && j > 0) {
+      t.emplace_back(0, j, i);
+      t.emplace_back(m, m + i, m + j);
+    }
+  }
+  return Shape::convex(v, t);
+}
+
+// A point of a convex hull: a random convex combination of its vertices,
+// or a point on one of its edges.
+Eigen::Vector3d pointOfHull(const Shape& hull, Rng& rng, bool edge) {
+  const auto& v = hull.vertices;
+  if (edge) {
+    const Eigen::Vector3i& t = hull.triangles[static_cast<size_t>(rng.uniform() * hull.triangles.size())];
+    const double s = rng.uniform();
+    return (1 - s) * v[t[0]] + s * v[t[1]];
+  }
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  double total = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    const double w = -std::log(std::max(rng.uniform(), 1e-300));
+    p += w * v[static_cast<size_t>(rng.uniform() * v.size())];
+    total += w;
+  }
+  return p / total;
+}
+
 Eigen::Isometry3d randomPose(Rng& rng, double reach) {
   Eigen::Quaterniond q(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -133,6 +180,50 @@ TEST(Volumes, ConvexHullVolumesBoundTheHull) {
   EXPECT_EQ(shapeVolumes(Shape::mesh(vertices, triangles)).inner_count, 0);
 }
 
+TEST(Volumes, HullPiecesTogetherHoldEveryPointOfTheHull) {
+  for (const Shape& hull : {frustumHull(0.05, 0.02, 0.15, 12), frustumHull(0.03, 0.06, 0.04, 9)}) {
+    const Volumes v = shapeVolumes(hull);
+    ASSERT_EQ(v.piece_count, Volumes::kPieces);
+    const Volume* pieces = v.posedPieces();
+    for (int i = 0; i < v.piece_count; ++i) ASSERT_EQ(pieces[i].kind, Volume::Kind::Capsule);
+    Rng rng(8);
+    for (int k = 0; k < 4000; ++k) {
+      const Eigen::Vector3d p = pointOfHull(hull, rng, k % 3 == 0);
+      double best = INFINITY;
+      for (int i = 0; i < v.piece_count; ++i) best = std::min(best, outside(pieces[i], p));
+      EXPECT_LE(best, 1e-12) << "point " << p.transpose();
+      for (int i = 0; i < v.outer_count; ++i) EXPECT_LE(outside(v.outer[i], p), 1e-12);
+    }
+  }
+}
+
+// Beside the narrow end of a cone, inside the capsule and the box around the
+// whole cone: only its pieces tell that a small ball there is clear of it.
+TEST(Volumes, HullPiecesDecideWhereTheWholeHullsVolumesCannot) {
+  const double h = 0.15;
+  const Shape cone = frustumHull(0.05, 0.02, h, 12);
+  Eigen::Matrix3d shear = Eigen::Matrix3d::Identity();
+  shear(0, 2) = 0.4;
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Shape ball = Shape::sphere(0.004);
+  Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
+  at.translation() = turn * shear * Eigen::Vector3d(0.042, 0.0, 0.85 * h);
+  const Volumes hull = shapeVolumes(cone).posed(Eigen::Isometry3d::Identity());
+  const Volumes small = shapeVolumes(ball).posed(at);
+  Volumes whole = hull;
+  whole.piece_count = 0;
+  EXPECT_EQ(decidePair(whole, small), PairVerdict::Undecided);
+  EXPECT_EQ(decidePair(hull, small), PairVerdict::Apart);
+  EXPECT_EQ(decidePair(small, hull), PairVerdict::Apart);
+  Eigen::Vector3d c;
+  double r;
+  const auto gc = makeGeometry(cone, c, r), gb = makeGeometry(ball, c, r);
+  fcl::DistanceRequestd request(true, false, 0.0, 0.0, 1e-8, fcl::GST_LIBCCD);
+  fcl::DistanceResultd result;
+  fcl::distance(gc.get(), Eigen::Isometry3d::Identity(), gb.get(), at, request, result);
+  EXPECT_GT(result.min_distance, 0.0);
+}
+
 // Random pairs of the URDF's shapes, capsules and the box hull, posed so
 // that many are within a few millimetres of touching: wherever the volumes
 // decide, FCL agrees.
@@ -141,6 +232,9 @@ TEST(Volumes, VerdictsNeverContradictFclNearContact) {
   shapes.push_back(Shape::capsule(0.004, 0.3));  // a cable segment
   shapes.push_back(Shape::capsule(0.02, 0.0));
   shapes.push_back(Shape::sphere(0.03));
+  // Hulls, decided by their pieces where their other volumes leave them open.
+  for (int k = 0; k < 4; ++k) shapes.push_back(frustumHull(0.05, 0.02, 0.15, 12));
+  for (int k = 0; k < 2; ++k) shapes.push_back(frustumHull(0.03, 0.06, 0.04, 9));
   Rng rng(6);
   int decided = 0, touching = 0, near = 0, checked = 0;
   for (int k = 0; k < 20000; ++k) {

@@ -36,20 +36,39 @@ double separation(const Volume& x, const Volume& y);
 
 struct Volumes {
   static constexpr int kMax = 2;
+  static constexpr int kPieces = 4;
   Volume outer[kMax];
   Volume inner[kMax];
-  int outer_count = 0, inner_count = 0;
+  int outer_count = 0, inner_count = 0, piece_count = 0;
   // outer[0] is the shape itself (boxes, spheres, capsules): decided in closed form.
   bool exact = false;
 
   Volumes posed(const Eigen::Isometry3d& pose) const;
   // posed() without a copy of the whole set: `out` keeps its own storage.
+  // The pieces, needed only where the other volumes leave a pair open, are
+  // posed on their first use: `this` and `pose` must outlive that.
   void poseInto(const Eigen::Isometry3d& pose, Volumes& out) const;
+
+  // Meshes and hulls: capsules whose union holds the shape (each around the
+  // part of it between two parallel planes), far tighter together than any
+  // one volume around a bent link. Posed ones through posedPieces().
+  const Volume* posedPieces() const;
+  void setPieces(const Volume* pieces, int count);
+
+ private:
+  mutable Volume pieces_[kPieces];
+  mutable bool pieces_posed_ = true;
+  const Volume* piece_source_ = nullptr;      // unposed pieces, until posed
+  const Eigen::Isometry3d* piece_pose_ = nullptr;
 };
 
 // The volumes of `shape` in its own frame. Cylinders: the capsule and the
 // box around them, the capsule and the box inside. Meshes and convex hulls:
-// a capsule around the vertices (along their longest spread) and their box;
+// a capsule around the vertices (along their longest spread) and the
+// smaller of their box in the shape frame and along their principal axes;
+// pieces: four slabs across the shape along the axis that makes them
+// smallest, each slab's part of the shape in its smallest capsule (along
+// the frame's or its own principal axes);
 // inside a convex hull given as a closed convex surface, a capsule along
 // each of its two longest spreads; inside a
 // mesh nothing (it is a surface: a body within it is no contact).
@@ -57,9 +76,11 @@ Volumes shapeVolumes(const Shape& shape);
 
 enum class PairVerdict { Apart, Touching, Undecided };
 
-// Apart when some outer volumes are further apart than a hair; Touching
-// when inner volumes (or the shapes themselves, when exact) overlap by
-// more; otherwise Undecided, for the exact narrow phase.
+// Apart when some outer volumes are further apart than a hair, or every
+// piece of one shape is (from some outer volume of the other, or from all
+// of its pieces); Touching when inner volumes (or the shapes themselves,
+// when exact) overlap by more; otherwise Undecided, for the exact narrow
+// phase.
 PairVerdict decidePair(const Volumes& a, const Volumes& b);
 
 }  // namespace tetherplan
