@@ -16,6 +16,13 @@ asserted.
   so its longest valid segment is set to our resolution (0.02 rad): the
   smallest stock setting that still keeps every joint's step within it, as
   ours does by stepping on the largest joint change.
+
+The machine may be shared: every measurement is repeated (--repeats; state
+checks ours and the peer's in turn, plans each planner's repeats of a pair
+back to back) and the best of the repeats is the figure, the one least
+disturbed by other work; for state checks the medians over the repeats are
+reported beside it. For plans, each pair's best time of its repeats, then
+the median over the pairs.
 """
 
 from __future__ import annotations
@@ -56,46 +63,65 @@ def build_scene(robot):
     return scene
 
 
-def bullet_rate(robot, qr, ql):
-    import pybullet as p
+class BulletChecker:
+    """PyBullet on the same URDF and boxes: one pass over the given states."""
 
-    client = p.connect(p.DIRECT)
-    body = p.loadURDF(robot.urdf_path, useFixedBase=True, flags=p.URDF_USE_SELF_COLLISION,
-                      physicsClientId=client)
-    for center, size in (TABLE, BOX):
-        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=np.array(size) / 2, physicsClientId=client)
-        p.createMultiBody(0, shape, basePosition=center, physicsClientId=client)
-    index = {p.getJointInfo(body, i, physicsClientId=client)[1].decode(): i
-             for i in range(p.getNumJoints(body, physicsClientId=client))}
-    names = robot.core.movable_joint_names()
-    started = time.perf_counter()
-    for a, b in zip(qr, ql):
-        for name, v in zip(names, robot.full_configuration({"right": a, "left": b})):
-            p.resetJointState(body, index[name], v, physicsClientId=client)
-        p.performCollisionDetection(physicsClientId=client)
-        p.getContactPoints(physicsClientId=client)
-    rate = len(qr) / (time.perf_counter() - started)
-    p.disconnect(client)
-    return rate
+    def __init__(self, robot):
+        import pybullet as p
+
+        self.p, self.robot = p, robot
+        self.client = client = p.connect(p.DIRECT)
+        self.body = p.loadURDF(robot.urdf_path, useFixedBase=True, flags=p.URDF_USE_SELF_COLLISION,
+                               physicsClientId=client)
+        for center, size in (TABLE, BOX):
+            shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=np.array(size) / 2, physicsClientId=client)
+            p.createMultiBody(0, shape, basePosition=center, physicsClientId=client)
+        index = {p.getJointInfo(self.body, i, physicsClientId=client)[1].decode(): i
+                 for i in range(p.getNumJoints(self.body, physicsClientId=client))}
+        self.joints = [index[name] for name in robot.core.movable_joint_names()]
+
+    def rate(self, qr, ql):
+        p, client, body = self.p, self.client, self.body
+        started = time.perf_counter()
+        for a, b in zip(qr, ql):
+            for joint, v in zip(self.joints, self.robot.full_configuration({"right": a, "left": b})):
+                p.resetJointState(body, joint, v, physicsClientId=client)
+            p.performCollisionDetection(physicsClientId=client)
+            p.getContactPoints(physicsClientId=client)
+        return len(qr) / (time.perf_counter() - started)
+
+    def close(self):
+        self.p.disconnect(self.client)
 
 
-def state_checks(robot, count):
+def rates(samples):
+    return dict(best=float(max(samples)), median=float(np.median(samples)))
+
+
+def state_checks(robot, count, repeats):
     scene = build_scene(robot)
     qr, ql = random_states(robot, count, seed=1)
     cable = np.array([[0.40, -0.10, 1.10], [0.43, -0.05, 1.40], [0.45, 0.0, 1.80]])
     cables = np.repeat(cable[None], count, axis=0)
-    started = time.perf_counter()
-    ok, _ = scene.check_path(qr, ql, cables)
-    batch = count / (time.perf_counter() - started)
-    n_single = min(count, 5000)
-    started = time.perf_counter()
-    for a, b in zip(qr[:n_single], ql[:n_single]):
-        scene.is_valid(a, b, cable=cable)
-    single = n_single / (time.perf_counter() - started)
-    bullet = bullet_rate(robot, qr[:2000], ql[:2000])
-    return dict(valid_fraction=float(ok.mean()), checks_per_second_batch=batch,
-                checks_per_second_python_loop=single, pybullet_checks_per_second=bullet,
-                batch_over_pybullet=batch / bullet)
+    n_single, n_bullet = min(count, 5000), min(count, 2000)
+    bullet = BulletChecker(robot)
+    batch, single, peer = [], [], []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        ok, _ = scene.check_path(qr, ql, cables)
+        batch.append(count / (time.perf_counter() - started))
+        started = time.perf_counter()
+        for a, b in zip(qr[:n_single], ql[:n_single]):
+            scene.is_valid(a, b, cable=cable)
+        single.append(n_single / (time.perf_counter() - started))
+        peer.append(bullet.rate(qr[:n_bullet], ql[:n_bullet]))
+    bullet.close()
+    batch, single, peer = rates(batch), rates(single), rates(peer)
+    return dict(valid_fraction=float(ok.mean()), repeats=repeats,
+                checks_per_second_batch=batch["best"], checks_per_second_python_loop=single["best"],
+                pybullet_checks_per_second=peer["best"], batch_over_pybullet=batch["best"] / peer["best"],
+                medians=dict(batch=batch["median"], python_loop=single["median"], pybullet=peer["median"],
+                             batch_over_pybullet=batch["median"] / peer["median"]))
 
 
 def blocked_pairs(robot, scene, count):
@@ -172,33 +198,45 @@ def summary(times, checks, failures):
                 validity_checks_mean=float(np.mean(checks)))
 
 
-def planning(robot, count, peer):
+def planning(robot, count, peer, repeats):
     scene = tp.Scene(robot)
     pairs = blocked_pairs(robot, scene, count)
+    ompl = OmplPeer(robot, scene) if peer else None
     ours_t, ours_checks, lengths, ours_fail = [], [], [], 0
+    peer_t, peer_checks, peer_fail = [], [], 0
     for seed, (qa, qb) in enumerate(pairs):
-        before = scene.check_count
-        started = time.perf_counter()
-        try:
-            path = scene.plan_arm("right", qa, qb, robot.home("left"), seed=seed, time_limit=TIME_LIMIT,
-                                  resolution=RESOLUTION, shortcut_rounds=SHORTCUT_ROUNDS)
-            ours_t.append(time.perf_counter() - started)
-            ours_checks.append(scene.check_count - before)
-            lengths.append(len(path))
-        except tp.PlanningError:
-            ours_fail += 1
-    out = dict(pairs=len(pairs), ours=summary(ours_t, ours_checks, ours_fail),
-               path_states_mean=float(np.mean(lengths)) if lengths else None)
-    if peer:
-        ompl = OmplPeer(robot, scene)
-        peer_t, peer_checks, peer_fail = [], [], 0
-        for seed, (qa, qb) in enumerate(pairs):
+        best, best_peer, failed, peer_failed = np.inf, np.inf, False, False
+        # Each planner's repeats back to back (as one would time either alone).
+        for _ in range(repeats):
+            before = scene.check_count
+            started = time.perf_counter()
+            try:
+                path = scene.plan_arm("right", qa, qb, robot.home("left"), seed=seed, time_limit=TIME_LIMIT,
+                                      resolution=RESOLUTION, shortcut_rounds=SHORTCUT_ROUNDS)
+                best = min(best, time.perf_counter() - started)
+                checks = scene.check_count - before
+            except tp.PlanningError:
+                failed = True
+        for _ in range(repeats if ompl is not None else 0):
             exact, seconds, calls = ompl.plan(qa, qb, seed)
-            if exact:
-                peer_t.append(seconds)
-                peer_checks.append(calls)
-            else:
+            if exact and seconds < best_peer:
+                best_peer, calls_peer = seconds, calls
+            peer_failed = peer_failed or not exact
+        if failed:
+            ours_fail += 1
+        else:
+            ours_t.append(best)
+            ours_checks.append(checks)
+            lengths.append(len(path))
+        if ompl is not None:
+            if peer_failed:
                 peer_fail += 1
+            else:
+                peer_t.append(best_peer)
+                peer_checks.append(calls_peer)
+    out = dict(pairs=len(pairs), repeats=repeats, ours=summary(ours_t, ours_checks, ours_fail),
+               path_states_mean=float(np.mean(lengths)) if lengths else None)
+    if ompl is not None:
         out["ompl_python"] = summary(peer_t, peer_checks, peer_fail)
         if ours_t and peer_t:
             out["ompl_median_over_ours"] = out["ompl_python"]["plan_median_ms"] / out["ours"]["plan_median_ms"]
@@ -206,15 +244,17 @@ def planning(robot, count, peer):
 
 
 def print_tables(report):
-    print("Full dual-arm state checks per second (arms, tool, box, table, 3-point cable)")
-    print(f"{'robot':<12}{'valid %':>9}{'batch':>12}{'py loop':>12}{'pybullet':>12}{'batch/pybullet':>16}")
+    print("Full dual-arm state checks per second (arms, tool, box, table, 3-point cable), "
+          "best of the repeats (medians of the repeats in brackets)")
+    print(f"{'robot':<12}{'valid %':>9}{'batch':>12}{'py loop':>12}{'pybullet':>12}{'batch/pybullet':>16}"
+          f"{'(median)':>10}")
     for name, r in report.items():
         c = r["checks"]
         print(f"{name:<12}{100 * c['valid_fraction']:>9.1f}{c['checks_per_second_batch']:>12,.0f}"
               f"{c['checks_per_second_python_loop']:>12,.0f}{c['pybullet_checks_per_second']:>12,.0f}"
-              f"{c['batch_over_pybullet']:>15.1f}x")
+              f"{c['batch_over_pybullet']:>15.1f}x{c['medians']['batch_over_pybullet']:>9.1f}x")
     print(f"\nRight-arm plans on blocked pairs (straight segment collides), {TIME_LIMIT:g} s limit, "
-          f"{RESOLUTION} rad resolution")
+          f"{RESOLUTION} rad resolution; per pair the best of the repeats, then over the pairs")
     print(f"{'robot':<12}{'planner':<14}{'plans':>6}{'failed':>7}{'mean ms':>9}{'median ms':>10}"
           f"{'p95 ms':>8}{'checks':>8}{'OMPL-Py/ours':>14}")
     for name, r in report.items():
@@ -235,13 +275,15 @@ def main(argv=None):
     parser.add_argument("--plans", type=int, default=20)
     parser.add_argument("--robots", nargs="+", default=["nextage", "dual_panda"])
     parser.add_argument("--no-peer", action="store_true", help="skip OMPL's Python bindings")
+    parser.add_argument("--repeats", type=int, default=5,
+                        help="runs of every measurement, ours and the peer's in turn; the best is reported")
     parser.add_argument("--out", default="out/bench")
     args = parser.parse_args(argv)
     report = {}
     for name in args.robots:
         robot = tp.Robot.load(name)
-        report[name] = dict(checks=state_checks(robot, args.states),
-                            planning=planning(robot, args.plans, not args.no_peer))
+        report[name] = dict(checks=state_checks(robot, args.states, args.repeats),
+                            planning=planning(robot, args.plans, not args.no_peer, args.repeats))
     print_tables(report)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
