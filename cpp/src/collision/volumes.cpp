@@ -358,16 +358,29 @@ double separation(const Volume& x, const Volume& y) {
 void Volumes::setPieces(const Volume* pieces, int count) {
   piece_count = count;
   std::copy(pieces, pieces + count, pieces_);
-  pieces_posed_ = true;
-  piece_source_ = nullptr;
-  piece_pose_ = nullptr;
+}
+
+void Volumes::poseRest() const {
+  if (rest_posed_) return;
+  // An exact shape's one inner volume is its outer one.
+  for (int i = 0; i < inner_count; ++i) {
+    if (exact) {
+      inner[i] = outer[i];
+    } else {
+      source_->inner[i].poseInto(*pose_, inner[i]);
+    }
+  }
+  for (int i = 0; i < piece_count; ++i) source_->pieces_[i].poseInto(*pose_, pieces_[i]);
+  rest_posed_ = true;
+}
+
+const Volume* Volumes::posedInner() const {
+  poseRest();
+  return inner;
 }
 
 const Volume* Volumes::posedPieces() const {
-  if (!pieces_posed_) {
-    for (int i = 0; i < piece_count; ++i) piece_source_[i].poseInto(*piece_pose_, pieces_[i]);
-    pieces_posed_ = true;
-  }
+  poseRest();
   return pieces_;
 }
 
@@ -377,25 +390,18 @@ void Volumes::poseInto(const Eigen::Isometry3d& pose, Volumes& out) const {
   out.piece_count = piece_count;
   out.exact = exact;
   for (int i = 0; i < outer_count; ++i) outer[i].poseInto(pose, out.outer[i]);
-  out.pieces_posed_ = piece_count == 0;
-  out.piece_source_ = posedPieces();
-  out.piece_pose_ = &pose;
-  // An exact shape's one inner volume is its outer one.
-  for (int i = 0; i < inner_count; ++i) {
-    if (exact) {
-      out.inner[i] = out.outer[i];
-    } else {
-      inner[i].poseInto(pose, out.inner[i]);
-    }
-  }
+  poseRest();
+  out.rest_posed_ = false;
+  out.source_ = this;
+  out.pose_ = &pose;
 }
 
 Volumes Volumes::posed(const Eigen::Isometry3d& pose) const {
   Volumes v;
   poseInto(pose, v);
-  v.posedPieces();  // now, while `pose` is alive: the copy returned owns its pieces
-  v.piece_source_ = nullptr;
-  v.piece_pose_ = nullptr;
+  v.poseRest();  // now, while `pose` is alive: the copy returned owns its volumes
+  v.source_ = nullptr;
+  v.pose_ = nullptr;
   return v;
 }
 
@@ -449,9 +455,11 @@ PairVerdict decidePair(const Volumes& a, const Volumes& b) {
       if (separation(a.outer[i], b.outer[j]) > kHair) return PairVerdict::Apart;
     }
   }
+  const Volume* inner_a = a.posedInner();
+  const Volume* inner_b = b.posedInner();
   for (int i = 0; i < a.inner_count; ++i) {
     for (int j = 0; j < b.inner_count; ++j) {
-      if (separation(a.inner[i], b.inner[j]) < -kHair) return PairVerdict::Touching;
+      if (separation(inner_a[i], inner_b[j]) < -kHair) return PairVerdict::Touching;
     }
   }
   // The shape with more pieces is cut finer: its pieces go first.

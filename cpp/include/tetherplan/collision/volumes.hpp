@@ -38,16 +38,18 @@ struct Volumes {
   static constexpr int kMax = 2;
   static constexpr int kPieces = 4;
   Volume outer[kMax];
-  Volume inner[kMax];
+  mutable Volume inner[kMax];  // posed ones through posedInner()
   int outer_count = 0, inner_count = 0, piece_count = 0;
   // outer[0] is the shape itself (boxes, spheres, capsules): decided in closed form.
   bool exact = false;
 
   Volumes posed(const Eigen::Isometry3d& pose) const;
   // posed() without a copy of the whole set: `out` keeps its own storage.
-  // The pieces, needed only where the other volumes leave a pair open, are
-  // posed on their first use: `this` and `pose` must outlive that.
+  // The inner volumes and the pieces, needed only where the outer ones
+  // leave a pair open, are posed on their first use: `this` and `pose`
+  // must outlive that.
   void poseInto(const Eigen::Isometry3d& pose, Volumes& out) const;
+  const Volume* posedInner() const;
 
   // Meshes and hulls: capsules whose union holds the shape (each around the
   // part of it between two parallel planes), far tighter together than any
@@ -56,10 +58,11 @@ struct Volumes {
   void setPieces(const Volume* pieces, int count);
 
  private:
+  void poseRest() const;
   mutable Volume pieces_[kPieces];
-  mutable bool pieces_posed_ = true;
-  const Volume* piece_source_ = nullptr;      // unposed pieces, until posed
-  const Eigen::Isometry3d* piece_pose_ = nullptr;
+  mutable bool rest_posed_ = true;       // inner volumes and pieces
+  const Volumes* source_ = nullptr;      // their unposed originals, until posed
+  const Eigen::Isometry3d* pose_ = nullptr;
 };
 
 // The volumes of `shape` in its own frame. Cylinders: the capsule and the
