@@ -125,11 +125,14 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit, std::uin
   }
   for (int k = 0; k < active_cable_segments_; ++k) {
     const Body& segment = *cable_bodies_[k];
-    const Sphere sphere = sphereOf(segment);
+    // Robot links meet the segment's halo (its radius + the robot margin).
+    const Body& halo = cable_robot_margin_ > 0.0 ? *cable_halo_bodies_[k] : segment;
+    const Sphere sphere = sphereOf(segment), halo_sphere = sphereOf(halo);
     for (int m : moving_) {
       const Body& body = *bodies_[m];
-      if (body.cable_skip || (contacts && !spheresMeet(sphere, spheres_[m]))) continue;
-      if (!visit(segment, body)) return;
+      const bool link = body.kind == Body::Kind::Link;
+      if (body.cable_skip || (contacts && !spheresMeet(link ? halo_sphere : sphere, spheres_[m]))) continue;
+      if (!visit(link ? halo : segment, body)) return;
     }
     auto with_cable = [&](int s) {
       const Body& body = *bodies_[s];
