@@ -9,6 +9,12 @@ restart budget; PyBullet (a smaller budget, it is slow) gets chained calls
 from home and then from random starts, each answer checked against the same
 tolerances and limits with our FK. PyBullet's null-space mode (limits passed
 to the solver) converged on none of our targets, so the plain mode is used.
+
+The machine may be shared: ours and KDL's solves are deterministic (the same
+restarts from the same seed), so each target is solved --repeats times and
+its best time kept, the one least disturbed by other work; the means still
+include the failures' whole budgets. PyBullet (random restarts, slow) runs
+once.
 """
 
 from __future__ import annotations
@@ -133,6 +139,8 @@ def main(argv=None):
     parser.add_argument("--attempts", type=int, default=100, help="restart budget for ours and KDL")
     parser.add_argument("--bullet-attempts", type=int, default=5, help="restart budget for PyBullet")
     parser.add_argument("--bullet-targets", type=int, default=200, help="PyBullet is slow: fewer targets")
+    parser.add_argument("--repeats", type=int, default=3,
+                        help="solves of every target by ours and KDL; the best time of each is kept")
     parser.add_argument("--robot", default="nextage")
     parser.add_argument("--out", default="out/bench", help="folder for kinematics.json")
     args = parser.parse_args(argv)
@@ -149,11 +157,14 @@ def main(argv=None):
         qs = lo + (hi - lo) * rng.random((args.targets, len(lo)))
         targets = robot.fk_batch(arm, qs)
         for solver in ("tetherplan", "kdl_nr_jl"):
-            timed = ik_batch_timed(robot, arm, targets, solver=solver, rng_seed=1,
-                                   max_attempts=args.attempts)
+            seconds = None
+            for _ in range(args.repeats):
+                timed = ik_batch_timed(robot, arm, targets, solver=solver, rng_seed=1,
+                                       max_attempts=args.attempts)
+                seconds = timed.seconds if seconds is None else np.minimum(seconds, timed.seconds)
             ok = [s and within_tolerance(robot, arm, q, t)
                   for s, q, t in zip(timed.success, timed.q, targets)]
-            rows.append(summarize(solver, arm, ok, timed.seconds))
+            rows.append(summarize(solver, arm, ok, seconds))
         if bullet is not None:
             brng = np.random.default_rng(7)
             results = [bullet.solve(arm, t, args.bullet_attempts, brng)
@@ -180,7 +191,7 @@ def main(argv=None):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     report = dict(robot=robot.name, machine=platform.processor() or platform.machine(),
-                  attempts=args.attempts, bullet_attempts=args.bullet_attempts,
+                  attempts=args.attempts, bullet_attempts=args.bullet_attempts, repeats=args.repeats,
                   ik=rows, fk_per_second=fk)
     (out / "kinematics.json").write_text(json.dumps(report, indent=2))
     print(f"\nwrote {out / 'kinematics.json'}")
