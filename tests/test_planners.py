@@ -384,3 +384,33 @@ def test_an_oc_plan_whose_release_winds_the_cable_past_the_threshold_is_not_kept
     assert _acc_over_threshold(states[:3], np.radians(30)) is None
     reason = _acc_over_threshold(states, np.radians(30))
     assert reason == "A_cc passes 30 deg at state 3 (phase release) and reaches 35.0 deg at state 4"
+
+
+def test_a_failed_step_is_banned_and_the_search_tried_again():
+    """planners/replan.py: each failure bans the step it names (or the one
+    `ban` picks) before the next search; the first sequence that plans is
+    returned with the failures before it; none left gives None."""
+    from tetherplan.planners.replan import MAX_REPLANS, first_feasible
+    from tetherplan.planners.types import StageClock
+
+    sequences = [("a", "b"), ("a", "c"), ("d",)]
+    searched = []
+
+    def search(banned):
+        searched.append(set(banned))
+        return next((s for s in sequences if not banned & set(s)), None)
+
+    def attempt(found, k):
+        if found != ("d",):
+            exc = tp.PlanningError(f"{found[-1]} does not plan")
+            exc.step = found[-1]
+            raise exc
+        return found, k
+
+    assert first_feasible(StageClock(), search, attempt) == ((("d",), 2), ["b does not plan", "c does not plan"])
+    assert searched == [set(), {"b"}, {"b", "c"}]
+    found, failures = first_feasible(StageClock(), search, attempt, ban=lambda exc, found: found[0])
+    assert found == (("d",), 1) and failures == ["b does not plan"]
+    endless = first_feasible(StageClock(), lambda banned: ("x",), lambda found, k: attempt(("x",), k))
+    assert endless == (None, ["x does not plan"] * MAX_REPLANS)
+    assert first_feasible(StageClock(), lambda banned: None, attempt) == (None, [])

@@ -21,6 +21,7 @@ from ..errors import PlanningError
 from .cell import WorkCell
 from .invariants import checked
 from .measure import measure_acc, record_collisions
+from .replan import first_feasible
 from .omms import PRE_GRASP_DISTANCE, back_off, plan_motion, plan_pick, plan_transfer
 from .seeds import derive_seed
 from .sequence import Holder, Segment, arms_at, other_arm, segments_to_states, tool_held
@@ -28,7 +29,6 @@ from .types import Plan, StageClock
 
 GRASPS_PER_ARM = 200           # an even subsample of each arm's grasp database, at the task's poses
 HANDOVER_GRASPS_PER_ARM = 60   # a coarser one at handover poses, where pairs are checked
-MAX_REPLANS = 8
 
 
 def handover_poses() -> list[np.ndarray]:
@@ -240,27 +240,18 @@ def plan_handover(cell: WorkCell, task, clock: StageClock | None = None) -> Plan
     for index, pose in enumerate(handover_pose_list):
         exchanges += [(index, *e) for e in hp.exchanges(pose, hp.holders_at(pose, HANDOVER_GRASPS_PER_ARM,
                                                                             approachable=True))]
-    banned: set = set()
-    failures = []
-    for attempt in range(MAX_REPLANS):
-        with clock.stage("graph_search"):
-            found = _search(hp.robot, layers, exchanges, banned)
-        if found is None:
-            break
-        first, steps = found
-        try:
-            segments = _plan_steps(hp, layers, exchanges, handover_pose_list, first, steps,
-                                   derive_seed(task.seed, 200 + attempt))
-        except PlanningError as exc:
-            banned.add(getattr(exc, "step", None))
-            failures.append(str(exc))
-            continue
-        states, grasps = segments_to_states(cell, segments, task.initial_tool_pose)
-        measure_acc(cell, states, grasps, clock)
-        record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
-        clock.count("handovers", sum(1 for _, kind, *_ in steps if kind == "handover"))
-        return checked(cell, task, Plan("handover", True, None, states, grasps, clock.seconds, clock.counts))
-    reason = "no sequence of holders and handovers reaches every goal in order"
-    if failures:
-        reason += f"; motions that could not be planned: {'; '.join(failures[:3])}"
-    return Plan("handover", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
+    planned, failures = first_feasible(
+        clock, lambda banned: _search(hp.robot, layers, exchanges, banned),
+        lambda found, k: (found[1], _plan_steps(hp, layers, exchanges, handover_pose_list, *found,
+                                                derive_seed(task.seed, 200 + k))))
+    if planned is None:
+        reason = "no sequence of holders and handovers reaches every goal in order"
+        if failures:
+            reason += f"; motions that could not be planned: {'; '.join(failures[:3])}"
+        return Plan("handover", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
+    steps, segments = planned
+    states, grasps = segments_to_states(cell, segments, task.initial_tool_pose)
+    measure_acc(cell, states, grasps, clock)
+    record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
+    clock.count("handovers", sum(1 for _, kind, *_ in steps if kind == "handover"))
+    return checked(cell, task, Plan("handover", True, None, states, grasps, clock.seconds, clock.counts))

@@ -41,7 +41,8 @@ from ..omms import plan_motion, plan_pick
 from ..seeds import derive_seed
 from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool_held
 from ..types import Plan, PlanState, StageClock
-from .planner import MAX_REPLANS, RegraspSearch, with_regrasp_fallback
+from ..replan import first_feasible
+from .planner import RegraspSearch, with_regrasp_fallback
 
 PLANNER = "omms+cmms"
 RANKED = 32   # slider grasps ranked on the first stretch (an even subsample)
@@ -456,32 +457,26 @@ def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> 
         prune_for_the_cable(cell, task, search, clock)
     scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
     planner = RegraspCmms(cell, task, clock, search)
-    banned, failures = set(), []
-    for attempt in range(MAX_REPLANS):
-        with clock.stage("graph_search"):
-            found = search.graph.search(banned)
-        if found is None:
-            break
-        nodes, keys = found
-        try:
-            states, uses = planner.attempt(nodes, keys, derive_seed(task.seed, 700 + attempt))
-        except PlanningError as exc:
-            # A motion the OMMS could not plan bans its step; a CMMS failure
-            # bans the sequence's first regrasp (or its pick when it has none).
-            step = getattr(exc, "step", None)
-            banned.add(step or next((k for k in keys if k[0] == "regrasp"), keys[0]))
-            failures.append(str(exc))
-            continue
-        measure_acc(cell, states, uses, clock)
-        record_collisions(cell, states, uses, task.initial_tool_pose, clock)
-        scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
-        clock.count("regrasps", sum(1 for key in keys if key[0] == "regrasp"))
-        used = [search.placements[p] for p, _ in sorted(search.used.items(), key=lambda item: item[1])]
-        return checked(cell, task, Plan(PLANNER, True, None, states, uses, clock.seconds, clock.counts,
-                                        placements=used))
-    reason = (f"no O+C plan with regrasps (A_cc within {task.planner['threshold_deg']} deg, the cable clear): "
-              + (" | ".join(failures[:4]) or "no sequence of grasps and table placements reaches every goal"))
-    return Plan(PLANNER, False, clock.explain(reason), [], [], clock.seconds, clock.counts)
+    def ban(exc, found):
+        # A motion the OMMS could not plan bans its step; a CMMS failure
+        # bans the sequence's first regrasp (or its pick when it has none).
+        keys = found[1]
+        return getattr(exc, "step", None) or next((k for k in keys if k[0] == "regrasp"), keys[0])
+
+    planned, failures = first_feasible(
+        clock, search.graph.search,
+        lambda found, k: (found[1], planner.attempt(*found, derive_seed(task.seed, 700 + k))), ban)
+    if planned is None:
+        reason = (f"no O+C plan with regrasps (A_cc within {task.planner['threshold_deg']} deg, the cable clear): "
+                  + (" | ".join(failures[:4]) or "no sequence of grasps and table placements reaches every goal"))
+        return Plan(PLANNER, False, clock.explain(reason), [], [], clock.seconds, clock.counts)
+    keys, (states, uses) = planned
+    measure_acc(cell, states, uses, clock)
+    record_collisions(cell, states, uses, task.initial_tool_pose, clock)
+    scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
+    clock.count("regrasps", sum(1 for key in keys if key[0] == "regrasp"))
+    return checked(cell, task, Plan(PLANNER, True, None, states, uses, clock.seconds, clock.counts,
+                                    placements=search.placements_used()))
 
 
 def plan_cmms_or_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:

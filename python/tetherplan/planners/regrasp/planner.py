@@ -23,6 +23,7 @@ from ...world.scene import TABLE_TOP
 from ..cell import PARKED, SLIDER_OBJECT, WorkCell
 from ..invariants import checked
 from ..measure import measure_acc, record_collisions
+from ..replan import first_feasible
 from ..omms import plan_motion, plan_omms, plan_pick, plan_transfer
 from ..seeds import derive_seed
 from ..sequence import Holder, Segment, holding_arm, other_arm, segments_to_states, tool_held
@@ -30,7 +31,6 @@ from ..types import Plan, StageClock
 from .graph import RegraspGraph
 from .holders import GRASPS_TRIED, PLACEMENT_GRASPS_TRIED, coarser, even_subset, holders_at
 
-MAX_REPLANS = 8
 CABLE_CLEARANCE = 0.04   # m on the table between a placed tool and the cable lying there
 LYING = 0.01             # m over the table top: cable this low lies on it
 
@@ -160,6 +160,10 @@ class RegraspSearch:
         name = self.task.goals[node[1] - 1][0]
         return segments + [self._transfer(k, q_prev, q_next, seed, f"transfer to goal {name}")]
 
+    def placements_used(self) -> list:
+        """The table placements the last sequence planned puts the tool in, in order."""
+        return [self.placements[p] for p, _ in sorted(self.used.items(), key=lambda item: item[1])]
+
     def motions(self, nodes, keys, seed) -> list[Segment]:
         """The segments of a searched sequence; a PlanningError carries the
         step that failed as its `step`."""
@@ -191,30 +195,21 @@ def plan_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     if not search.placements:
         return Plan("omms", False, f"the tool {cell.tool.name} has no stable placement on the table",
                     [], [], clock.seconds, clock.counts)
-    banned, failures = set(), []
-    for attempt in range(MAX_REPLANS):
-        with clock.stage("graph_search"):
-            found = search.graph.search(banned)
-        if found is None:
-            break
-        nodes, keys = found
-        try:
-            segments = search.motions(nodes, keys, derive_seed(task.seed, 500 + attempt))
-        except PlanningError as exc:
-            banned.add(getattr(exc, "step", None))
-            failures.append(str(exc))
-            continue
-        states, grasps = segments_to_states(cell, segments, task.initial_tool_pose)
-        measure_acc(cell, states, grasps, clock)
-        record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
-        clock.count("regrasps", sum(1 for key in keys if key[0] == "regrasp"))
-        used = [search.placements[p] for p, _ in sorted(search.used.items(), key=lambda item: item[1])]
-        plan = Plan("omms", True, None, states, grasps, clock.seconds, clock.counts, placements=used)
-        return checked(cell, task, plan)
-    reason = "no sequence of grasps and table placements reaches every goal in order"
-    if failures:
-        reason += f"; motions that could not be planned: {'; '.join(failures[:3])}"
-    return Plan("omms", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
+    planned, failures = first_feasible(
+        clock, search.graph.search,
+        lambda found, k: (found[1], search.motions(*found, derive_seed(task.seed, 500 + k))))
+    if planned is None:
+        reason = "no sequence of grasps and table placements reaches every goal in order"
+        if failures:
+            reason += f"; motions that could not be planned: {'; '.join(failures[:3])}"
+        return Plan("omms", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
+    keys, segments = planned
+    states, grasps = segments_to_states(cell, segments, task.initial_tool_pose)
+    measure_acc(cell, states, grasps, clock)
+    record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
+    clock.count("regrasps", sum(1 for key in keys if key[0] == "regrasp"))
+    return checked(cell, task, Plan("omms", True, None, states, grasps, clock.seconds, clock.counts,
+                                    placements=search.placements_used()))
 
 
 def with_regrasp_fallback(cell: WorkCell, task, clock: StageClock | None, single, regrasp) -> Plan:
