@@ -86,7 +86,7 @@ def robot_links_touched(cell: WorkCell, q: dict, cable: np.ndarray, margin: floa
     the cable runs through is no contact."""
     scene = cell.scene
     links = set(cell.robot.link_names)
-    scene.set_cable(radius=cell.cable_radius + margin, ignore=[SLIDER_OBJECT])
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT], robot_margin=margin)
     try:
         pairs = scene.state_collisions(q, cable)
     finally:
