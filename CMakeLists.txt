@@ -17,6 +17,7 @@ find_package(urdfdom REQUIRED)
 find_package(fcl REQUIRED)
 find_package(ompl REQUIRED)
 find_package(nanoflann REQUIRED)
+find_package(Threads REQUIRED)
 
 # One folder per layer; a folder includes only the folders listed before it.
 add_library(tetherplan_core STATIC
@@ -33,6 +34,7 @@ add_library(tetherplan_core STATIC
   cpp/src/collision/scene.cpp
   cpp/src/collision/scene_pairs.cpp
   cpp/src/collision/scene_queries.cpp
+  cpp/src/collision/scene_workers.cpp
   cpp/src/collision/static_tree.cpp
   cpp/src/cable/angle_accumulation.cpp
   cpp/src/cable/cable_shape.cpp
@@ -46,7 +48,7 @@ target_include_directories(tetherplan_core PUBLIC
   ${urdfdom_INCLUDE_DIRS}
   ${OMPL_INCLUDE_DIRS})
 target_link_libraries(tetherplan_core PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
-  fcl ${OMPL_LIBRARIES})
+  fcl ${OMPL_LIBRARIES} Threads::Threads)
 # Header-only; the planner's nearest-neighbour structure.
 target_link_libraries(tetherplan_core PRIVATE nanoflann::nanoflann)
 # Calls inside the core go straight to their targets (no PLT, inlining

@@ -4,7 +4,8 @@ asserted.
 
 - Full dual-arm state checks per second: both arms, a tool attached to the
   right hand, a box obstacle, the table, and a 3-point cable polyline, for
-  random states, through one batched call (check_path) and through one
+  random states, through one batched call (check_path, its states split
+  over the scene's threads, and again on one thread) and through one
   Python call per state (is_valid). Peer: PyBullet on the same URDF and
   boxes and the same states (performCollisionDetection + getContactPoints).
 - plan_arm on blocked start/goal pairs (straight segment in collision):
@@ -105,22 +106,31 @@ def state_checks(robot, count, repeats):
     cables = np.repeat(cable[None], count, axis=0)
     n_single, n_bullet = min(count, 5000), min(count, 2000)
     bullet = BulletChecker(robot)
-    batch, single, peer = [], [], []
+    threads = scene.threads
+    batch, one_thread, single, peer = [], [], [], []
     for _ in range(repeats):
         started = time.perf_counter()
         ok, _ = scene.check_path(qr, ql, cables)
         batch.append(count / (time.perf_counter() - started))
+        scene.threads = 1
+        started = time.perf_counter()
+        scene.check_path(qr, ql, cables)
+        one_thread.append(count / (time.perf_counter() - started))
+        scene.threads = threads
         started = time.perf_counter()
         for a, b in zip(qr[:n_single], ql[:n_single]):
             scene.is_valid(a, b, cable=cable)
         single.append(n_single / (time.perf_counter() - started))
         peer.append(bullet.rate(qr[:n_bullet], ql[:n_bullet]))
     bullet.close()
-    batch, single, peer = rates(batch), rates(single), rates(peer)
-    return dict(valid_fraction=float(ok.mean()), repeats=repeats,
-                checks_per_second_batch=batch["best"], checks_per_second_python_loop=single["best"],
+    batch, one_thread, single, peer = rates(batch), rates(one_thread), rates(single), rates(peer)
+    return dict(valid_fraction=float(ok.mean()), repeats=repeats, threads=threads,
+                checks_per_second_batch=batch["best"], checks_per_second_batch_one_thread=one_thread["best"],
+                checks_per_second_python_loop=single["best"],
                 pybullet_checks_per_second=peer["best"], batch_over_pybullet=batch["best"] / peer["best"],
-                medians=dict(batch=batch["median"], python_loop=single["median"], pybullet=peer["median"],
+                batch_one_thread_over_pybullet=one_thread["best"] / peer["best"],
+                medians=dict(batch=batch["median"], batch_one_thread=one_thread["median"],
+                             python_loop=single["median"], pybullet=peer["median"],
                              batch_over_pybullet=batch["median"] / peer["median"]))
 
 
@@ -246,13 +256,15 @@ def planning(robot, count, peer, repeats):
 def print_tables(report):
     print("Full dual-arm state checks per second (arms, tool, box, table, 3-point cable), "
           "best of the repeats (medians of the repeats in brackets)")
-    print(f"{'robot':<12}{'valid %':>9}{'batch':>12}{'py loop':>12}{'pybullet':>12}{'batch/pybullet':>16}"
-          f"{'(median)':>10}")
+    print(f"{'robot':<12}{'valid %':>9}{'threads':>8}{'batch':>12}{'1 thread':>12}{'py loop':>12}{'pybullet':>12}"
+          f"{'batch/pybullet':>16}{'(median)':>10}{'1 thread/pybullet':>19}")
     for name, r in report.items():
         c = r["checks"]
-        print(f"{name:<12}{100 * c['valid_fraction']:>9.1f}{c['checks_per_second_batch']:>12,.0f}"
+        print(f"{name:<12}{100 * c['valid_fraction']:>9.1f}{c['threads']:>8}{c['checks_per_second_batch']:>12,.0f}"
+              f"{c['checks_per_second_batch_one_thread']:>12,.0f}"
               f"{c['checks_per_second_python_loop']:>12,.0f}{c['pybullet_checks_per_second']:>12,.0f}"
-              f"{c['batch_over_pybullet']:>15.1f}x{c['medians']['batch_over_pybullet']:>9.1f}x")
+              f"{c['batch_over_pybullet']:>15.1f}x{c['medians']['batch_over_pybullet']:>9.1f}x"
+              f"{c['batch_one_thread_over_pybullet']:>18.1f}x")
     print(f"\nRight-arm plans on blocked pairs (straight segment collides), {TIME_LIMIT:g} s limit, "
           f"{RESOLUTION} rad resolution; per pair the best of the repeats, then over the pairs")
     print(f"{'robot':<12}{'planner':<14}{'plans':>6}{'failed':>7}{'mean ms':>9}{'median ms':>10}"

@@ -159,3 +159,29 @@ def test_joints_by_arm_name_and_in_arm_order_agree(nextage, scene):
         scene.state_valid({"right": qr[0], "left": ql[0][:4]})
     with pytest.raises(ValueError, match=r"every arm needs the same number of states"):
         scene.check_states({"right": qr, "left": ql[:5]})
+
+
+def test_threads_do_not_change_the_answer(nextage, scene):
+    """A long check_states is split over threads; any count gives the
+    serial answer, and a bad count is refused by name."""
+    scene.add_box("box", [0.4, -0.2, 1.05], [0.1, 0.16, 0.3])
+    qs = {arm: random_configurations(nextage, arm, 600, seed=4 + k) for k, arm in enumerate(nextage.arms)}
+    answers = []
+    for threads in (1, 2, 5):
+        scene.threads = threads
+        assert scene.threads == threads
+        valid, pairs = scene.check_states(qs)
+        answers.append((np.asarray(valid).tolist(), pairs))
+    assert 30 < answers[0][0].count(False) < 570
+    assert answers[1] == answers[0] and answers[2] == answers[0]
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(ValueError, match="threads"):
+            scene.threads = bad
+
+
+def test_the_threads_environment_variable_is_read_and_checked(nextage, monkeypatch):
+    monkeypatch.setenv("TETHERPLAN_THREADS", "3")
+    assert tp.Scene(nextage).threads == 3
+    monkeypatch.setenv("TETHERPLAN_THREADS", "many")
+    with pytest.raises(ValueError, match="TETHERPLAN_THREADS.*'many'"):
+        tp.Scene(nextage)

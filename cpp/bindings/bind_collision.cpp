@@ -242,6 +242,7 @@ void bindGeometry(py::class_<CollisionScene>& c) {
 void bindQueries(py::class_<CollisionScene>& c) {
   c.def_property_readonly("check_count", &CollisionScene::checkCount)
       .def_property_readonly("narrow_phase_count", &CollisionScene::narrowPhaseCount)
+      .def_property("threads", &CollisionScene::threads, &CollisionScene::setThreads)
       .def("is_valid", [](CollisionScene& self, const Array& q, const py::object& cable) {
         return oneState(self, q, cable, [&](const double* qp, const CablePolyline& c) { return self.isValid(qp, c); });
       }, py::arg("q"), py::arg("cable") = py::none())

@@ -51,6 +51,7 @@ CollisionScene::CollisionScene(const RobotModel& model) : model_(model), tree_(s
     }
   }
   q_full_ = model_.jointPositions();
+  threads_ = defaultThreads();
 }
 
 CollisionScene::~CollisionScene() = default;
@@ -76,6 +77,7 @@ void CollisionScene::addLinkShape(const std::string& link, const Shape& shape,
   body->volumes = shapeVolumes(shape);
   bodies_.push_back(std::move(body));
   pairs_dirty_ = true;
+  ++geometry_version_;
   tree_dirty_ = true;
 }
 
@@ -131,6 +133,7 @@ void CollisionScene::addObject(const std::string& name, const std::vector<Shape>
   if (hasObject(name)) throw std::invalid_argument("an object named '" + name + "' already exists");
   for (auto& body : made) bodies_.push_back(std::move(body));
   pairs_dirty_ = true;
+  ++geometry_version_;
   tree_dirty_ = true;
 }
 
@@ -146,6 +149,7 @@ void CollisionScene::setObjectPose(const std::string& name, const Eigen::Isometr
     found = true;
   }
   if (!found) throw std::invalid_argument("no object named '" + name + "'");
+  ++geometry_version_;
   if (tree_dirty_) return;
   // Keep the tree: the moved bodies leave it and are checked one by one.
   for (size_t i = 0; i < bodies_.size(); ++i) {
@@ -182,6 +186,7 @@ void CollisionScene::attachObject(const std::string& name, const std::string& ar
   }
   if (!found) throw std::invalid_argument("no object named '" + name + "'");
   pairs_dirty_ = true;
+  ++geometry_version_;
   tree_dirty_ = true;
 }
 
@@ -200,6 +205,7 @@ void CollisionScene::detachObject(const std::string& name, const double* arm_q) 
   }
   if (!found) throw std::invalid_argument("no object named '" + name + "'");
   pairs_dirty_ = true;
+  ++geometry_version_;
   tree_dirty_ = true;
 }
 
@@ -213,6 +219,7 @@ void CollisionScene::removeObject(const std::string& name) {
                 bodies_.end());
   if (bodies_.size() == before) throw std::invalid_argument("no object named '" + name + "'");
   pairs_dirty_ = true;
+  ++geometry_version_;
   tree_dirty_ = true;
 }
 
@@ -231,6 +238,7 @@ void CollisionScene::setCableOptions(double radius, double tail_trim,
   cable_robot_margin_ = robot_margin;
   cable_ignore_ = std::set<std::string>(ignore.begin(), ignore.end());
   pairs_dirty_ = true;
+  ++geometry_version_;
 }
 
 CollisionScene::Sphere CollisionScene::sphereOf(const Body& body) {

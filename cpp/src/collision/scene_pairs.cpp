@@ -22,12 +22,14 @@ void CollisionScene::allowCollision(const std::string& a, const std::string& b) 
   std::lock_guard<std::mutex> lock(mutex_);
   allowed_.insert(ordered(a, b));
   pairs_dirty_ = true;
+  ++geometry_version_;
 }
 
 void CollisionScene::disallowCollision(const std::string& a, const std::string& b) {
   std::lock_guard<std::mutex> lock(mutex_);
   allowed_.erase(ordered(a, b));
   pairs_dirty_ = true;
+  ++geometry_version_;
 }
 
 bool CollisionScene::isAllowed(const std::string& a, const std::string& b) const {

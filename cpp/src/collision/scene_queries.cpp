@@ -197,22 +197,18 @@ PathContacts CollisionScene::contactsAlong(const double* arm_qs, int count, cons
   std::lock_guard<std::mutex> lock(mutex_);
   PathContacts out;
   out.states.resize(count);
-  // Owner ids, not names, while checking (an owner pair already found in a
-  // state is not checked again); each distinct pair named once at the end.
+  // Owner ids, not names, while checking; each distinct pair named once at
+  // the end, numbered in state order whatever the threads did.
+  std::vector<std::vector<std::pair<int, int>>> ids(count);
+  const int threads = std::min(threads_, count / kStatesPerThread);
+  if (threads > 1) {
+    contactIdsInParallel(arm_qs, count, cables, threads, ids);
+  } else {
+    contactIdsAlong(arm_qs, 0, count, cables, ids);
+  }
   std::map<std::pair<int, int>, int> index;
-  std::vector<std::pair<int, int>> state_ids;
   for (int s = 0; s < count; ++s) {
-    ++check_count_;
-    poseBodies(arm_qs + static_cast<std::ptrdiff_t>(s) * total_dof_);
-    poseCable(cables ? cables[s] : CablePolyline{});
-    state_ids.clear();
-    forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
-      const std::pair<int, int> id = std::minmax(a.owner_id, b.owner_id);
-      if (std::find(state_ids.begin(), state_ids.end(), id) != state_ids.end() || !bodiesCollide(a, b)) return true;
-      state_ids.push_back(id);
-      return true;
-    });
-    for (const auto& id : state_ids) {
+    for (const auto& id : ids[s]) {
       const auto it = index.emplace(id, static_cast<int>(index.size())).first;
       out.states[s].push_back(it->second);
     }
@@ -231,6 +227,23 @@ PathContacts CollisionScene::contactsAlong(const double* arm_qs, int count, cons
     std::sort(state.begin(), state.end());
   }
   return out;
+}
+
+void CollisionScene::contactIdsAlong(const double* arm_qs, int begin, int end, const CablePolyline* cables,
+                                     std::vector<std::vector<std::pair<int, int>>>& ids) {
+  for (int s = begin; s < end; ++s) {
+    ++check_count_;
+    poseBodies(arm_qs + static_cast<std::ptrdiff_t>(s) * total_dof_);
+    poseCable(cables ? cables[s] : CablePolyline{});
+    std::vector<std::pair<int, int>>& state_ids = ids[s];
+    // An owner pair already found in the state is not checked again.
+    forEachCandidatePair(Filter::Matrix, [&](const Body& a, const Body& b) {
+      const std::pair<int, int> id = std::minmax(a.owner_id, b.owner_id);
+      if (std::find(state_ids.begin(), state_ids.end(), id) != state_ids.end() || !bodiesCollide(a, b)) return true;
+      state_ids.push_back(id);
+      return true;
+    });
+  }
 }
 
 std::vector<NamePair> CollisionScene::collisions(const double* arm_q, const CablePolyline& cable) {

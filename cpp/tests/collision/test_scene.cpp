@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "scene_fixture.hpp"
 #include "tetherplan/util/rng.hpp"
@@ -161,4 +162,86 @@ TEST(Collision, MovingArmPairsGiveTheFullAnswerOnceTheRestIsFree) {
   }
   EXPECT_GT(invalid, 20);
   EXPECT_LT(invalid, 180);
+}
+
+namespace {
+
+// Random configurations of both arms with a cable per state from a point
+// near the right hand up to a fixed anchor: (states, cables' points).
+std::pair<std::vector<double>, std::vector<double>> randomPath(const CollisionScene& scene, int count,
+                                                               std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<double> qs, points;
+  for (int s = 0; s < count; ++s) {
+    std::vector<double> q = home();
+    for (const char* arm : {"right", "left"}) {
+      const ArmChain& chain = scene.model().arm(arm);
+      const int offset = scene.model().armOffset(arm);
+      for (int j = 0; j < chain.dof(); ++j) {
+        q[offset + j] = std::clamp(q[offset + j] + rng.uniform(-1.0, 1.0), chain.lower()[j], chain.upper()[j]);
+      }
+    }
+    qs.insert(qs.end(), q.begin(), q.end());
+    const double x = rng.uniform(0.2, 0.5), y = rng.uniform(-0.3, 0.3), z = rng.uniform(0.9, 1.3);
+    points.insert(points.end(), {x, y, z, 0.5 * (x + 0.45), 0.5 * y, 0.5 * (z + 1.8), 0.45, 0.0, 1.8});
+  }
+  return {qs, points};
+}
+
+PathContacts contactsWith(CollisionScene& scene, int threads, const std::vector<double>& qs,
+                          const std::vector<double>& points) {
+  scene.setThreads(threads);
+  const int count = static_cast<int>(points.size() / 9);
+  std::vector<CablePolyline> cables;
+  for (int s = 0; s < count; ++s) cables.push_back(CablePolyline{points.data() + 9 * s, 3});
+  return scene.contactsAlong(qs.data(), count, cables.data());
+}
+
+}  // namespace
+
+TEST(Collision, ThreadsGiveTheSerialAnswerAndFollowTheScene) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  scene.addObject("box", {Shape::box(Eigen::Vector3d(0.1, 0.16, 0.3))}, {Eigen::Isometry3d::Identity()},
+                  Eigen::Isometry3d(Eigen::Translation3d(0.4, -0.2, 1.05)));
+  const auto [qs, points] = randomPath(scene, 700, 5);
+  const PathContacts serial = contactsWith(scene, 1, qs, points);
+  int colliding = 0;
+  for (const auto& state : serial.states) colliding += !state.empty();
+  ASSERT_GT(colliding, 50);
+  ASSERT_LT(colliding, 650);
+  for (int threads : {2, 3, 7}) {
+    const std::uint64_t checks = scene.checkCount();
+    const PathContacts split = contactsWith(scene, threads, qs, points);
+    EXPECT_EQ(split.pairs, serial.pairs) << threads << " threads";
+    EXPECT_EQ(split.states, serial.states) << threads << " threads";
+    EXPECT_EQ(scene.checkCount() - checks, 700u);
+  }
+  // The workers copied before follow the scene: a moved box, a new object,
+  // a changed cable radius.
+  scene.setObjectPose("box", Eigen::Isometry3d(Eigen::Translation3d(0.35, 0.2, 1.0)));
+  scene.addObject("post", {Shape::box(Eigen::Vector3d(0.05, 0.05, 0.6))}, {Eigen::Isometry3d::Identity()},
+                  Eigen::Isometry3d(Eigen::Translation3d(0.3, 0.0, 1.2)));
+  scene.setCableOptions(0.02, 0.03, {});
+  const PathContacts moved_serial = contactsWith(scene, 1, qs, points);
+  const PathContacts moved_split = contactsWith(scene, 2, qs, points);
+  EXPECT_NE(moved_serial.states, serial.states);
+  EXPECT_EQ(moved_split.pairs, moved_serial.pairs);
+  EXPECT_EQ(moved_split.states, moved_serial.states);
+  EXPECT_THROW(scene.setThreads(0), std::invalid_argument);
+}
+
+TEST(Collision, ABadStateInAnyThreadsShareIsReported) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  auto [qs, points] = randomPath(scene, 400, 9);
+  qs[static_cast<size_t>(scene.totalArmDof()) * 350 + 2] = std::nan("");
+  for (int threads : {1, 2, 4}) {
+    try {
+      contactsWith(scene, threads, qs, points);
+      ADD_FAILURE() << threads << " threads: no error";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("NaN"), std::string::npos) << e.what();
+    }
+  }
 }

@@ -257,6 +257,19 @@ class Scene:
     def check_count(self) -> int:
         return int(self._scene.check_count)
 
+    @property
+    def threads(self) -> int:
+        """Threads a long `check_states` splits its states over (default: the
+        machine's cores, or the TETHERPLAN_THREADS environment variable).
+        The answer does not depend on it."""
+        return int(self._scene.threads)
+
+    @threads.setter
+    def threads(self, count: int) -> None:
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise ValueError(f"Scene.threads: expected a whole number >= 1, got {count!r}")
+        self._scene.threads = int(count)
+
     # -- planning -------------------------------------------------------------
     def plan_arm(self, arm: str, q_start, q_goal, q_other, seed: int = 0, time_limit: float = 1.0,
                  resolution: float = 0.02, other_path=None, shortcut_rounds: int = 100,

@@ -105,6 +105,13 @@ class CollisionScene {
   // except same-link pairs: used to build the allowed-collision matrix.
   std::vector<NamePair> allRobotContacts(const double* arm_q);
 
+  // contactsAlong splits a long path's states over this many threads, each
+  // on its own copy of the scene (the answer is the same for any number).
+  // Default: the machine's cores, or the TETHERPLAN_THREADS environment
+  // variable where it is set. At least 1.
+  void setThreads(int threads);
+  int threads() const { return threads_; }
+
   std::uint64_t checkCount() const { return check_count_; }
   std::uint64_t narrowPhaseCount() const { return narrow_count_; }
 
@@ -130,6 +137,19 @@ class CollisionScene {
   template <typename Visit>
   bool forMovingPairs(Filter filter, Visit&& visit, std::uint32_t arms);
   bool isValidPairs(const double* arm_q, const CablePolyline& cable, std::uint32_t arms);
+  // Per state in [begin, end), the owner-id pairs that collide (each once).
+  void contactIdsAlong(const double* arm_qs, int begin, int end, const CablePolyline* cables,
+                       std::vector<std::vector<std::pair<int, int>>>& ids);
+  // contactIdsAlong over all states, split over worker copies on threads.
+  void contactIdsInParallel(const double* arm_qs, int count, const CablePolyline* cables, int threads,
+                            std::vector<std::vector<std::pair<int, int>>>& ids);
+  // The k-th worker copy, brought up to this scene's geometry (scene_workers.cpp).
+  CollisionScene& worker(size_t k);
+  static int defaultThreads();
+  // Fewer states than this per thread and the copies and threads cost more
+  // than they save (a state takes a few microseconds).
+  static constexpr int kStatesPerThread = 48;
+  void copyGeometryFrom(const CollisionScene& other);
   // visit(s) for the static bodies near a sphere (all of them with `every`);
   // false if visit stopped.
   template <typename Visit>
@@ -191,6 +211,12 @@ class CollisionScene {
   static bool spheresMeet(const Sphere& a, const Sphere& b);
   Eigen::VectorXd q_full_;
   std::mutex mutex_;
+  // Bumped by every change of geometry, poses of objects, pairs or cable
+  // options: a worker copied at an older version is copied again.
+  std::uint64_t geometry_version_ = 0;
+  std::vector<std::unique_ptr<CollisionScene>> workers_;
+  std::vector<std::uint64_t> worker_versions_;
+  int threads_ = 1;
   std::uint64_t check_count_ = 0;
   std::uint64_t narrow_count_ = 0;
 };
