@@ -32,6 +32,7 @@ from .laid_cable import RELEASE_MARGIN, cable_as_obstacle, robot_links_touched
 # slider slides and turns onto the straightening cable, and the hand must be
 # out of its way.
 RETREAT_ANGLES = tuple(np.radians([0.0, 45.0, -45.0, 90.0, -90.0]))
+SLIDE_ORDERS_RETREATS = 0.01   # m the released slider slides before its direction orders the ways off it
 BRANCH_SEEDS = 24   # IK restarts from random seeds when looking for other branches of the last goal
 
 
@@ -98,6 +99,29 @@ def retreat(tcp, distance, sideways):
     step = np.eye(4)
     step[:3, 3] = distance * np.array([np.sin(sideways), 0.0, -np.cos(sideways)])
     return tcp @ step
+
+
+def _retreats_away_from(held_tcp, slide) -> list[tuple[int, tuple[float, int]]]:
+    """The (index, (sideways, factor)) ways off the slider in the order they
+    are tried. The let-go slider starts sliding onto the straightening cable
+    at once, while the hand is still backing off, so where it slides
+    (`slide`, world) the ways that move the hand against that direction or
+    across it come first: the slider and the cable then leave the hand
+    rather than follow it. Without a slide (fixed end, or a slider already on
+    T -> B) the approach's own line comes first. The index keeps each way's
+    planning seeds whatever the order."""
+    ways = list(enumerate(itertools.product(RETREAT_ANGLES, (1, 2, 3))))
+    length = np.linalg.norm(slide)
+    if length < SLIDE_ORDERS_RETREATS:
+        return ways
+    towards = slide / length
+
+    def along_slide(way):
+        (sideways, _factor) = way[1]
+        direction = held_tcp[:3, :3] @ np.array([np.sin(sideways), 0.0, -np.cos(sideways)])
+        return round(float(direction @ towards), 1)
+
+    return sorted(ways, key=along_slide)
 
 
 def _final_cable_links(cell, arm, slider_arm, tool_in_tcp, q_tool, slider_position, alpha_s=None) -> list[str]:
@@ -238,7 +262,7 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
     scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
     held_tcp = robot.fk(slider_arm, q_last)
     try:
-        for n, (sideways, factor) in enumerate(itertools.product(RETREAT_ANGLES, (1, 2, 3))):
+        for n, (sideways, factor) in _retreats_away_from(held_tcp, released[:3, 3] - held_pose[:3, 3]):
             q_back = robot.ik(slider_arm, retreat(held_tcp, factor * distance, sideways), seed=q_last)
             clock.count("ik_calls")
             if q_back is None:
