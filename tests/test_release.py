@@ -147,3 +147,27 @@ def test_a_random_task_trial_reports_its_replay(planned, monkeypatch):
     assert replay["cable_contact_share"] == round(replay["cable_contact_states"] / 40, 4)
     assert replay["max_deviation_held_m"] is None    # its first 40 states approach the tool: no slider held yet
     assert "replay" not in random_tasks.plan_and_check(tp.load_task(task_path(4)).to_dict(), "bench4", "omms+cmms")
+
+
+def test_the_ways_off_a_sliding_slider_lead_away_from_its_slide():
+    """The let-go slider slides onto T -> B while the hand backs off: the
+    ways that move the hand against the slide are tried first, the ones
+    along it last; with no slide the approach's own line comes first."""
+    from tetherplan.planners.cmms.release import RETREAT_ANGLES, _retreats_away_from, retreat
+
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        tcp = np.eye(4)
+        tcp[:3, :3] = q * np.sign(np.linalg.det(q))
+        tcp[:3, 3] = rng.uniform(-0.5, 0.5, 3)
+        slide = rng.normal(size=3)
+        slide *= 0.1 / np.linalg.norm(slide)
+        ways = _retreats_away_from(tcp, slide)
+        assert sorted(n for n, _ in ways) == list(range(3 * len(RETREAT_ANGLES)))
+        along = [float((retreat(tcp, 1.0, sideways)[:3, 3] - tcp[:3, 3]) @ slide) for _, (sideways, _f) in ways]
+        assert along[0] == pytest.approx(min(along), abs=0.01)
+        assert along[-1] == pytest.approx(max(along), abs=0.01)
+        assert along[0] < along[-1]
+        unordered = _retreats_away_from(tcp, slide * 0.05)
+        assert [n for n, _ in unordered] == list(range(3 * len(RETREAT_ANGLES)))
