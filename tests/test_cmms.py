@@ -60,6 +60,33 @@ def test_candidates_follow_eq5_and_are_kept(planned):
     assert np.median(steps) < 0.05
 
 
+def test_threads_give_the_serial_candidates(planned):
+    """The slider's turns are followed on threads, each on its own copy of
+    the scene: any number of threads gives the same candidates, including
+    where a box in the way makes some states fail."""
+    task, cell, plan, held, sg = planned
+    scene = cell.scene
+    before = scene.threads
+    scene.add_box("threads_box", held[len(held) // 2].tool_pose[:3, 3] + [0.0, 0.12, 0.1], [0.08, 0.08, 0.08])
+    try:
+        answers = []
+        for threads in (1, 2, 3):
+            scene.threads = threads
+            checks = scene.check_count
+            c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg, relaxed=True)
+            answers.append((c, scene.check_count - checks))
+    finally:
+        scene.threads = before
+        scene.remove("threads_box")
+    (first, first_checks) = answers[0]
+    assert 0 < first.kept.sum() < len(held), "the box should cost some states and leave others"
+    for c, checks in answers[1:]:
+        for field in ("positions", "slider_poses", "grasp", "q", "verdict", "acc", "placement"):
+            np.testing.assert_array_equal(getattr(c, field), getattr(first, field), err_msg=field)
+        assert (c.ik_calls, c.collision_checks) == (first.ik_calls, first.collision_checks)
+        assert checks == first_checks
+
+
 def test_variants_chosen_make_the_motion_no_longer_than_any_one_variant(planned):
     """Each variant is followed on its own; the one-variant runs (the slider
     held in one turn throughout) are candidate motions too, so the chosen

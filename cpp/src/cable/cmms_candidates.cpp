@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
+#include <thread>
 
 #include "tetherplan/util/rng.hpp"
 
@@ -182,6 +184,53 @@ std::vector<TrackState> followTrack(CollisionScene& scene, const ArmChain& arm, 
   return track;
 }
 
+// Every variant's track. The tracks are independent of each other (a
+// track's IK streams depend on the state and placement only), so they are
+// shared out over the scene's threads, variant g to thread g mod threads,
+// each thread on its own copy of the scene: the answer is the serial one.
+std::vector<std::vector<TrackState>> followTracks(CollisionScene& scene, const ArmChain& arm,
+                                                  const SliderCandidateRequest& request, int offset,
+                                                  SliderCandidates& out) {
+  const size_t variants = request.tcp_in_slider.size();
+  std::vector<std::vector<TrackState>> tracks(variants);
+  const int threads = static_cast<int>(std::min<size_t>(static_cast<size_t>(scene.threads()), variants));
+  if (threads <= 1) {
+    for (size_t g = 0; g < variants; ++g) tracks[g] = followTrack(scene, arm, request, g, offset, out);
+    return tracks;
+  }
+  std::vector<CollisionScene*> scenes{&scene};
+  for (CollisionScene* copy : scene.workerCopies(threads - 1)) scenes.push_back(copy);
+  std::vector<std::uint64_t> checks_before, narrow_before;
+  for (size_t t = 1; t < scenes.size(); ++t) {
+    checks_before.push_back(scenes[t]->checkCount());
+    narrow_before.push_back(scenes[t]->narrowPhaseCount());
+  }
+  std::vector<SliderCandidates> counts(threads);
+  std::vector<std::exception_ptr> errors(threads);
+  auto run = [&](int t) {
+    try {
+      for (size_t g = static_cast<size_t>(t); g < variants; g += static_cast<size_t>(threads)) {
+        tracks[g] = followTrack(*scenes[t], arm, request, g, offset, counts[t]);
+      }
+    } catch (...) {
+      errors[t] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
+  run(0);
+  for (auto& thread : pool) thread.join();
+  scene.addWorkerCounts(std::vector<CollisionScene*>(scenes.begin() + 1, scenes.end()), checks_before, narrow_before);
+  for (const SliderCandidates& c : counts) {
+    out.ik_calls += c.ik_calls;
+    out.collision_checks += c.collision_checks;
+  }
+  for (const auto& error : errors) {
+    if (error) std::rethrow_exception(error);
+  }
+  return tracks;
+}
+
 // Per state, the variant whose solutions make the arm's motion shortest
 // over the whole path (the sum of the largest joint step between kept
 // states, from the seed): a greedy nearest choice flips the wrist where
@@ -260,10 +309,7 @@ SliderCandidates sliderCandidates(CollisionScene& scene, const SliderCandidateRe
   }
   SliderCandidates out;
   scene.attachObject(request.slider_object, request.slider_arm, request.slider_in_tcp, request.touch_links);
-  std::vector<std::vector<TrackState>> tracks;
-  for (size_t g = 0; g < request.tcp_in_slider.size(); ++g) {
-    tracks.push_back(followTrack(scene, arm, request, g, offset, out));
-  }
+  const std::vector<std::vector<TrackState>> tracks = followTracks(scene, arm, request, offset, out);
   const std::vector<int> choice = shortestVariants(tracks, request.seed);
   out.positions.resize(n);
   out.slider_poses.resize(n);

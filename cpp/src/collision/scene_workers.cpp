@@ -70,6 +70,25 @@ CollisionScene& CollisionScene::worker(size_t k) {
   return *workers_[k];
 }
 
+std::vector<CollisionScene*> CollisionScene::workerCopies(int count) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (pairs_dirty_) rebuildPairs();
+  if (tree_dirty_) rebuildTree();
+  std::vector<CollisionScene*> copies;
+  for (int k = 0; k < count; ++k) copies.push_back(&worker(static_cast<size_t>(k)));
+  return copies;
+}
+
+void CollisionScene::addWorkerCounts(const std::vector<CollisionScene*>& copies,
+                                     const std::vector<std::uint64_t>& checks_before,
+                                     const std::vector<std::uint64_t>& narrow_before) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (size_t k = 0; k < copies.size(); ++k) {
+    check_count_ += copies[k]->check_count_ - checks_before[k];
+    narrow_count_ += copies[k]->narrow_count_ - narrow_before[k];
+  }
+}
+
 void CollisionScene::contactIdsInParallel(const double* arm_qs, int count, const CablePolyline* cables, int threads,
                                           std::vector<std::vector<std::pair<int, int>>>& ids) {
   // Pairs and tree settled first, so that the copies need not rebuild them.

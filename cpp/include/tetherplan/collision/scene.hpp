@@ -112,6 +112,14 @@ class CollisionScene {
   void setThreads(int threads);
   int threads() const { return threads_; }
 
+  // `count` worker copies of this scene as it is now, for one call that
+  // spreads its queries over threads (one thread per copy). Valid until this
+  // scene is next changed or asked for copies again; their checks are
+  // counted here once handed back through addWorkerCounts.
+  std::vector<CollisionScene*> workerCopies(int count);
+  void addWorkerCounts(const std::vector<CollisionScene*>& copies, const std::vector<std::uint64_t>& checks_before,
+                       const std::vector<std::uint64_t>& narrow_before);
+
   std::uint64_t checkCount() const { return check_count_; }
   std::uint64_t narrowPhaseCount() const { return narrow_count_; }
 
