@@ -70,9 +70,6 @@ def test_reductions_by_hand():
     assert r["vs_O"]["paper_mean"] == pytest.approx(1 - 27.61 / 42.43)
 
 
-@pytest.mark.xfail(reason="O+C on trial 1 (fixed end) fails within the 60 s budget since the release must leave the "
-                          "cable clear: its first attempt's hand backing off from the slider meets the cable "
-                          "(LARM_GRIPPER) at the first step, and the later attempts run out of time", strict=False)
 def test_quick_table2(tmp_path, capsys):
     """One trial: both planners plan it, both results pass the checker, both
     are replayed, and the counts in table2.json follow from the rows."""

@@ -1,7 +1,8 @@
 """Where a fixed-end slider is let go. Nothing pulls a fixed-end cable
 straight, so the released slider clamps the cable where the hand leaves
 it, and the cable lies T -> S -> F from there on. When that shape at the
-path's end touches the robot, the cable arm first carries the slider (the
+path's end touches the robot, or the hand finds no way off the slider
+there, the cable arm first carries the slider (the
 tool arm holding still at the last goal) to a clamp position whose cable
 lies clear: positions around the held one (the cable from T turned a
 little, lengthened or shortened, raised), each reached by a straight
@@ -62,10 +63,12 @@ def _carry_problem(cell, arm, slider_arm, q_tool, rows, sliders, tail):
     return None if not len(bad) else "-".join(pairs[bad[0]][0]) if pairs[bad[0]] else "invalid"
 
 
-def carry_to_clear_clamp(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
-    """(the cable arm's carry path, start excluded, and the slider's pose at
-    its end) to a clamp position whose released cable is clear of the
-    robot; PlanningError when none is."""
+def clear_clamps(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
+    """Each (the cable arm's carry path, start excluded, and the slider's
+    pose at its end) to a clamp position whose released cable is clear of
+    the robot, in clamp_positions' order; PlanningError, naming what was
+    wrong with each position, once none is left. The scene is as it was
+    whenever one is handed out."""
     robot, scene = cell.robot, cell.scene
     q_last, q_tool = synced.q[slider_arm][-1], synced.q[arm][-1]
     final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
@@ -76,10 +79,11 @@ def carry_to_clear_clamp(cell, task, arm, slider_arm, grasp, synced, slider_in_t
     gripper = robot.gripper(slider_arm)
     touch = list(gripper.finger_links + gripper.body_links)
     reasons = {}
-    scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
-    scene.attach(SLIDER_OBJECT, slider_arm, slider_in_tcp, touch)
-    try:
-        for p in clamp_positions(tail, (held_tcp @ slider_in_tcp)[:3, 3]):
+    for p in clamp_positions(tail, (held_tcp @ slider_in_tcp)[:3, 3]):
+        clock.require("choosing where to let the slider go")
+        scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
+        scene.attach(SLIDER_OBJECT, slider_arm, slider_in_tcp, touch)
+        try:
             scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch)
             # The hand keeps its orientation and moves the slider's centre to p.
             target = held_tcp.copy()
@@ -105,13 +109,15 @@ def carry_to_clear_clamp(cell, task, arm, slider_arm, grasp, synced, slider_in_t
                 links = robot_links_touched(cell, arms_at(robot, arm, q_tool, robot.home(slider_arm)),
                                             cell.cables_through(tail, p)[0], margin=RELEASE_MARGIN)
                 problem = f"its cable lies on {', '.join(links)}" if links else None
-            if problem is None:
-                return rows, robot.fk(slider_arm, rows[-1]) @ slider_in_tcp
-            reasons[problem] = reasons.get(problem, 0) + 1
-    finally:
-        scene.set_cable(radius=cell.cable_radius)
-        scene.detach(SLIDER_OBJECT, arms_at(robot, slider_arm, q_last, q_tool))
-        scene.detach(TOOL_OBJECT)
-        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+            if problem is not None:
+                reasons[problem] = reasons.get(problem, 0) + 1
+        finally:
+            scene.set_cable(radius=cell.cable_radius)
+            scene.detach(SLIDER_OBJECT, arms_at(robot, slider_arm, q_last, q_tool))
+            scene.detach(TOOL_OBJECT)
+            scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+        if problem is None:
+            yield rows, robot.fk(slider_arm, rows[-1]) @ slider_in_tcp
+            reasons["no way off the slider there"] = reasons.get("no way off the slider there", 0) + 1
     raise PlanningError("no clamp position for the fixed-end cable leaves it clear of the robot ("
                         + ", ".join(f"{n} x {k}" for k, n in reasons.items()) + ")")

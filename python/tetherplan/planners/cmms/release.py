@@ -18,13 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...errors import PlanningError
+from ...errors import PlanningError, TimeBudgetSpent
 from ...geometry.transforms import frame_along
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..omms import PRE_GRASP_DISTANCE, plan_motion
 from ..seeds import derive_seed
 from ..sequence import arms_at
-from .clamp import carry_to_clear_clamp
+from .clamp import clear_clamps
 from .laid_cable import RELEASE_MARGIN, cable_as_obstacle, robot_links_touched
 
 # Ways off the released slider, from the approach's own line (tried first)
@@ -234,11 +234,13 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
     approach distances) to stay clear of both, along its approach or, where
     that line meets the sliding slider or the cable, turned 45 or 90
     degrees sideways (RETREAT_ANGLES). Both motions of the cable arm are
-    planned around the cable as it lies then."""
+    planned around the cable as it lies then. With a fixed end, where the
+    cable left at the path's end would touch the robot, or the hand finds
+    no way off the slider there, the hand first carries the slider to a
+    clamp position that is clear (clamp.py) and lets it go there."""
     robot, scene = cell.robot, cell.scene
     q_last = synced.q[slider_arm][-1]
     q_tool = synced.q[arm][-1]
-    final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
     held_pose = robot.fk(slider_arm, q_last) @ slider_in_tcp
     scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
     try:
@@ -246,19 +248,41 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
     finally:
         scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-    carry = np.zeros((0, robot.dof(slider_arm)))
     if touched and cell.cable_mode != "fixed":
         raise PlanningError(f"the cable released at the last goal lies on the robot ({', '.join(touched)})")
-    if touched:
-        # A fixed end's cable stays where it is let go: let it go elsewhere.
-        carry, held_pose = carry_to_clear_clamp(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock)
-        q_last = carry[-1]
+    reasons = []
+    if not touched:
+        release = _let_go(cell, task, arm, slider_arm, grasp, q_last, q_tool, held_pose, clock, reasons)
+        if release is not None or cell.cable_mode != "fixed":
+            return _or_fail(release, reasons)
+    # A fixed end's cable stays where it is let go: let it go elsewhere.
+    for carry, pose in clear_clamps(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
+        release = _let_go(cell, task, arm, slider_arm, grasp, carry[-1], q_tool, pose, clock, reasons, carry)
+        if release is not None:
+            return release
+    return _or_fail(None, reasons)
+
+
+def _or_fail(release, reasons) -> Release:
+    if release is not None:
+        return release
+    raise PlanningError("no way off the released slider: " + ("; ".join(list(dict.fromkeys(reasons))[:3]) if reasons else
+                                                              "no IK solution to back off from the slider at the end"))
+
+
+def _let_go(cell, task, arm, slider_arm, grasp, q_last, q_tool, held_pose, clock, reasons, carry=None):
+    """The first way off the slider let go at `held_pose` (the cable arm at
+    q_last) that leaves hand, slider and cable clear, as a Release; None,
+    with what went wrong added to `reasons`, when there is none."""
+    robot, scene = cell.robot, cell.scene
+    final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
     released = released_slider_pose(cell, final_pose, held_pose)
     sliding = straightening(cell, final_pose, held_pose)
     held_cable = released_cable(cell, final_pose, held_pose[:3, 3])
     final_cable = released_cable(cell, final_pose, released[:3, 3])
     distance = task.planner.get("approach_distance", PRE_GRASP_DISTANCE)
-    reasons = []
+    if carry is None:
+        carry = np.zeros((0, robot.dof(slider_arm)))
     scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
     held_tcp = robot.fk(slider_arm, q_last)
     try:
@@ -278,6 +302,8 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
                 home = _plan_around(cell, task, slider_arm, q_back, robot.home(slider_arm), q_tool, final_cable,
                                     released, derive_seed(task.seed, 901 + 2 * n), clock,
                                     "going home past the released cable")
+            except TimeBudgetSpent:
+                raise
             except PlanningError as exc:
                 reasons.append(str(exc))
                 continue
@@ -285,5 +311,4 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
     finally:
         scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-    raise PlanningError("no way off the released slider: " + ("; ".join(list(dict.fromkeys(reasons))[:3]) if reasons else
-                                                              "no IK solution to back off from the slider at the end"))
+    return None
