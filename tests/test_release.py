@@ -171,3 +171,19 @@ def test_the_ways_off_a_sliding_slider_lead_away_from_its_slide():
         assert along[0] < along[-1]
         unordered = _retreats_away_from(tcp, slide * 0.05)
         assert [n for n, _ in unordered] == list(range(3 * len(RETREAT_ANGLES)))
+
+
+def test_a_slider_far_from_its_straight_line_is_guided_most_of_the_way():
+    """With a balancer the hand carries a slider held far from T -> B most
+    of the way there before letting go, the nearest place first; one held
+    near the line is let go where it is."""
+    from tetherplan.planners.cmms.clamp import GUIDED_SLIDE, guided_positions
+
+    held, released = np.array([0.57, 0.15, 1.13]), np.array([0.50, 0.05, 1.20])
+    out = guided_positions(held, released)
+    left = [np.linalg.norm(released - p) for p in out]
+    assert len(out) >= 2 and all(x <= np.linalg.norm(released - held) for x in left)
+    assert left[0] <= left[1] <= GUIDED_SLIDE + 1e-12 and left == sorted(left)
+    for p in out:   # on the way from the held place to T -> B
+        np.testing.assert_allclose(np.cross(p - held, released - held), 0.0, atol=1e-12)
+    assert guided_positions(held, held + [0.0, 0.0, 0.8 * GUIDED_SLIDE]) == []

@@ -24,6 +24,7 @@ from .laid_cable import RELEASE_MARGIN, robot_links_touched
 CLAMP_STRETCH = (1.0, 1.3, 0.75)             # x the held distance from T
 CLAMP_TURNS = tuple(np.radians([0.0, 20.0, 40.0]))   # the cable from T turned by, about 4 axes
 CLAMP_LIFTS = (0.0, 0.05, 0.10)              # m raised
+GUIDED_SLIDE = 0.04   # m a balancer's slider may be left to slide onto T -> B by itself
 
 
 def clamp_positions(tail: np.ndarray, held: np.ndarray) -> list[np.ndarray]:
@@ -46,6 +47,20 @@ def clamp_positions(tail: np.ndarray, held: np.ndarray) -> list[np.ndarray]:
     return out
 
 
+def guided_positions(held: np.ndarray, released: np.ndarray) -> list[np.ndarray]:
+    """With a balancer: slider centres on the way from the held one to
+    where the straightened cable takes it (`released`, on T -> B), each
+    leaving at most GUIDED_SLIDE of that way, the nearest to T -> B first.
+    A slider let go far from T -> B is yanked there by the balancer, cable
+    and all; guided most of the way by the hand, it slides the rest gently."""
+    way = released - held
+    length = np.linalg.norm(way)
+    if length <= GUIDED_SLIDE:
+        return []
+    return [released - f * GUIDED_SLIDE * way / length for f in (0.5, 1.0)] + \
+        [held + f * way for f in (0.75, 0.5) if (1 - f) * length > GUIDED_SLIDE]
+
+
 def _carry_states(q_from, q_to, resolution):
     steps = max(1, int(np.ceil(np.abs(q_to - q_from).max() / resolution - 1e-9)))
     return np.linspace(q_from, q_to, steps + 1)[1:]
@@ -63,12 +78,13 @@ def _carry_problem(cell, arm, slider_arm, q_tool, rows, sliders, tail):
     return None if not len(bad) else "-".join(pairs[bad[0]][0]) if pairs[bad[0]] else "invalid"
 
 
-def clear_clamps(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock):
+def clear_clamps(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock, positions=None):
     """Each (the cable arm's carry path, start excluded, and the slider's
     pose at its end) to a clamp position whose released cable is clear of
-    the robot, in clamp_positions' order; PlanningError, naming what was
-    wrong with each position, once none is left. The scene is as it was
-    whenever one is handed out."""
+    the robot, in the order of `positions` (clamp_positions around the
+    held one by default); PlanningError, naming what was wrong with each
+    position, once none is left. The scene is as it was whenever one is
+    handed out."""
     robot, scene = cell.robot, cell.scene
     q_last, q_tool = synced.q[slider_arm][-1], synced.q[arm][-1]
     final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
@@ -79,7 +95,9 @@ def clear_clamps(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
     gripper = robot.gripper(slider_arm)
     touch = list(gripper.finger_links + gripper.body_links)
     reasons = {}
-    for p in clamp_positions(tail, (held_tcp @ slider_in_tcp)[:3, 3]):
+    if positions is None:
+        positions = clamp_positions(tail, (held_tcp @ slider_in_tcp)[:3, 3])
+    for p in positions:
         clock.require("choosing where to let the slider go")
         scene.attach(TOOL_OBJECT, arm, grasp.tool_in_tcp)
         scene.attach(SLIDER_OBJECT, slider_arm, slider_in_tcp, touch)
@@ -119,5 +137,5 @@ def clear_clamps(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
         if problem is None:
             yield rows, robot.fk(slider_arm, rows[-1]) @ slider_in_tcp
             reasons["no way off the slider there"] = reasons.get("no way off the slider there", 0) + 1
-    raise PlanningError("no clamp position for the fixed-end cable leaves it clear of the robot ("
+    raise PlanningError("no clamp position for the cable leaves it clear of the robot ("
                         + ", ".join(f"{n} x {k}" for k, n in reasons.items()) + ")")

@@ -24,7 +24,7 @@ from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..omms import PRE_GRASP_DISTANCE, plan_motion
 from ..seeds import derive_seed
 from ..sequence import arms_at
-from .clamp import clear_clamps
+from .clamp import clear_clamps, guided_positions
 from .laid_cable import RELEASE_MARGIN, cable_as_obstacle, robot_links_touched
 
 # Ways off the released slider, from the approach's own line (tried first)
@@ -251,6 +251,10 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
     if touched and cell.cable_mode != "fixed":
         raise PlanningError(f"the cable released at the last goal lies on the robot ({', '.join(touched)})")
     reasons = []
+    if cell.cable_mode != "fixed":
+        release = _guided(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock, reasons)
+        if release is not None:
+            return release
     if not touched:
         release = _let_go(cell, task, arm, slider_arm, grasp, q_last, q_tool, held_pose, clock, reasons)
         if release is not None or cell.cable_mode != "fixed":
@@ -261,6 +265,29 @@ def plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, cloc
         if release is not None:
             return release
     return _or_fail(None, reasons)
+
+
+def _guided(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock, reasons):
+    """With a balancer and a slider held far from T -> B: the hand carries
+    it most of the way there first (guided_positions) and lets go; None
+    where no such carry works (the slider is then let go where it is)."""
+    robot = cell.robot
+    q_tool = synced.q[arm][-1]
+    final_pose = robot.fk(arm, q_tool) @ grasp.tool_in_tcp
+    held_pose = robot.fk(slider_arm, synced.q[slider_arm][-1]) @ slider_in_tcp
+    positions = guided_positions(held_pose[:3, 3], released_slider_pose(cell, final_pose, held_pose)[:3, 3])
+    if not positions:
+        return None
+    try:
+        for carry, pose in clear_clamps(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock, positions):
+            release = _let_go(cell, task, arm, slider_arm, grasp, carry[-1], q_tool, pose, clock, reasons, carry)
+            if release is not None:
+                return release
+    except TimeBudgetSpent:
+        raise
+    except PlanningError:
+        pass
+    return None
 
 
 def _or_fail(release, reasons) -> Release:
