@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <stdexcept>
-#include <thread>
 
 #include "tetherplan/util/rng.hpp"
+#include "tetherplan/util/threads.hpp"
 
 namespace tetherplan {
 
@@ -200,33 +199,16 @@ std::vector<std::vector<TrackState>> followTracks(CollisionScene& scene, const A
   }
   std::vector<CollisionScene*> scenes{&scene};
   for (CollisionScene* copy : scene.workerCopies(threads - 1)) scenes.push_back(copy);
-  std::vector<std::uint64_t> checks_before, narrow_before;
-  for (size_t t = 1; t < scenes.size(); ++t) {
-    checks_before.push_back(scenes[t]->checkCount());
-    narrow_before.push_back(scenes[t]->narrowPhaseCount());
-  }
   std::vector<SliderCandidates> counts(threads);
-  std::vector<std::exception_ptr> errors(threads);
-  auto run = [&](int t) {
-    try {
-      for (size_t g = static_cast<size_t>(t); g < variants; g += static_cast<size_t>(threads)) {
-        tracks[g] = followTrack(*scenes[t], arm, request, g, offset, counts[t]);
-      }
-    } catch (...) {
-      errors[t] = std::current_exception();
+  runOnThreads(threads, [&](int t) {
+    for (size_t g = static_cast<size_t>(t); g < variants; g += static_cast<size_t>(threads)) {
+      tracks[g] = followTrack(*scenes[t], arm, request, g, offset, counts[t]);
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
-  run(0);
-  for (auto& thread : pool) thread.join();
-  scene.addWorkerCounts(std::vector<CollisionScene*>(scenes.begin() + 1, scenes.end()), checks_before, narrow_before);
+  });
+  scene.collectWorkerCounts();
   for (const SliderCandidates& c : counts) {
     out.ik_calls += c.ik_calls;
     out.collision_checks += c.collision_checks;
-  }
-  for (const auto& error : errors) {
-    if (error) std::rethrow_exception(error);
   }
   return tracks;
 }

@@ -3,13 +3,13 @@
 // its own posing and cable capsules), since a query poses the scene's
 // bodies in place. The geometry of links and objects is shared read-only.
 #include <cstdlib>
-#include <exception>
 #include <stdexcept>
 #include <string>
 #include <thread>
 
 #include "scene_body.hpp"
 #include "static_tree.hpp"
+#include "tetherplan/util/threads.hpp"
 
 namespace tetherplan {
 
@@ -72,54 +72,43 @@ CollisionScene& CollisionScene::worker(size_t k) {
 
 std::vector<CollisionScene*> CollisionScene::workerCopies(int count) {
   std::lock_guard<std::mutex> lock(mutex_);
+  return copiesLocked(count);
+}
+
+void CollisionScene::collectWorkerCounts() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  collectCountsLocked();
+}
+
+std::vector<CollisionScene*> CollisionScene::copiesLocked(int count) {
   if (pairs_dirty_) rebuildPairs();
   if (tree_dirty_) rebuildTree();
   std::vector<CollisionScene*> copies;
-  for (int k = 0; k < count; ++k) copies.push_back(&worker(static_cast<size_t>(k)));
+  handed_counts_.clear();
+  for (int k = 0; k < count; ++k) {
+    copies.push_back(&worker(static_cast<size_t>(k)));
+    handed_counts_.emplace_back(copies.back()->check_count_, copies.back()->narrow_count_);
+  }
   return copies;
 }
 
-void CollisionScene::addWorkerCounts(const std::vector<CollisionScene*>& copies,
-                                     const std::vector<std::uint64_t>& checks_before,
-                                     const std::vector<std::uint64_t>& narrow_before) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  for (size_t k = 0; k < copies.size(); ++k) {
-    check_count_ += copies[k]->check_count_ - checks_before[k];
-    narrow_count_ += copies[k]->narrow_count_ - narrow_before[k];
+void CollisionScene::collectCountsLocked() {
+  for (size_t k = 0; k < handed_counts_.size(); ++k) {
+    check_count_ += workers_[k]->check_count_ - handed_counts_[k].first;
+    narrow_count_ += workers_[k]->narrow_count_ - handed_counts_[k].second;
   }
+  handed_counts_.clear();
 }
 
 void CollisionScene::contactIdsInParallel(const double* arm_qs, int count, const CablePolyline* cables, int threads,
                                           std::vector<std::vector<std::pair<int, int>>>& ids) {
-  // Pairs and tree settled first, so that the copies need not rebuild them.
-  if (pairs_dirty_) rebuildPairs();
-  if (tree_dirty_) rebuildTree();
   std::vector<int> bounds(threads + 1);
   for (int t = 0; t <= threads; ++t) bounds[t] = static_cast<int>(static_cast<long long>(count) * t / threads);
   std::vector<CollisionScene*> scenes{this};
-  for (int t = 1; t < threads; ++t) scenes.push_back(&worker(t - 1));
-  std::vector<std::uint64_t> narrow_before(threads);
-  for (int t = 1; t < threads; ++t) narrow_before[t] = scenes[t]->narrow_count_;
-  std::vector<std::exception_ptr> errors(threads);
-  auto run = [&](int t) {
-    try {
-      scenes[t]->contactIdsAlong(arm_qs, bounds[t], bounds[t + 1], cables, ids);
-    } catch (...) {
-      errors[t] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
-  run(0);
-  for (auto& thread : pool) thread.join();
-  for (int t = 1; t < threads; ++t) {
-    check_count_ += bounds[t + 1] - bounds[t];
-    narrow_count_ += scenes[t]->narrow_count_ - narrow_before[t];
-  }
-  // The error of the earliest state, as a serial pass would have met it first.
-  for (const auto& error : errors) {
-    if (error) std::rethrow_exception(error);
-  }
+  for (CollisionScene* copy : copiesLocked(threads - 1)) scenes.push_back(copy);
+  // Contiguous shares in state order: the first error is a serial pass's.
+  runOnThreads(threads, [&](int t) { scenes[t]->contactIdsAlong(arm_qs, bounds[t], bounds[t + 1], cables, ids); });
+  collectCountsLocked();
 }
 
 }  // namespace tetherplan

@@ -114,11 +114,10 @@ class CollisionScene {
 
   // `count` worker copies of this scene as it is now, for one call that
   // spreads its queries over threads (one thread per copy). Valid until this
-  // scene is next changed or asked for copies again; their checks are
-  // counted here once handed back through addWorkerCounts.
+  // scene is next changed or asked for copies again; the checks made on
+  // them are added to this scene's counts by collectWorkerCounts.
   std::vector<CollisionScene*> workerCopies(int count);
-  void addWorkerCounts(const std::vector<CollisionScene*>& copies, const std::vector<std::uint64_t>& checks_before,
-                       const std::vector<std::uint64_t>& narrow_before);
+  void collectWorkerCounts();
 
   std::uint64_t checkCount() const { return check_count_; }
   std::uint64_t narrowPhaseCount() const { return narrow_count_; }
@@ -153,6 +152,8 @@ class CollisionScene {
                             std::vector<std::vector<std::pair<int, int>>>& ids);
   // The k-th worker copy, brought up to this scene's geometry (scene_workers.cpp).
   CollisionScene& worker(size_t k);
+  std::vector<CollisionScene*> copiesLocked(int count);
+  void collectCountsLocked();
   static int defaultThreads();
   // Fewer states than this per thread and the copies and threads cost more
   // than they save (a state takes a few microseconds).
@@ -224,6 +225,8 @@ class CollisionScene {
   std::uint64_t geometry_version_ = 0;
   std::vector<std::unique_ptr<CollisionScene>> workers_;
   std::vector<std::uint64_t> worker_versions_;
+  // The handed-out copies' counts (checks, narrow phase) when handed out.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> handed_counts_;
   int threads_ = 1;
   std::uint64_t check_count_ = 0;
   std::uint64_t narrow_count_ = 0;
