@@ -20,11 +20,10 @@ import numpy as np
 from ..errors import PlanningError
 from .cell import WorkCell
 from .invariants import checked
-from .measure import measure_acc, record_collisions
-from .replan import first_feasible
+from .replan import first_feasible, planned_states, unplanned_reason
 from .omms import PRE_GRASP_DISTANCE, back_off, plan_motion, plan_pick, plan_transfer
 from .seeds import derive_seed
-from .sequence import Holder, Segment, arms_at, other_arm, segments_to_states, tool_held
+from .sequence import Holder, Segment, arms_at, other_arm, tool_held
 from .types import Plan, StageClock
 
 GRASPS_PER_ARM = 200           # an even subsample of each arm's grasp database, at the task's poses
@@ -245,13 +244,9 @@ def plan_handover(cell: WorkCell, task, clock: StageClock | None = None) -> Plan
         lambda found, k: (found[1], _plan_steps(hp, layers, exchanges, handover_pose_list, *found,
                                                 derive_seed(task.seed, 200 + k))))
     if planned is None:
-        reason = "no sequence of holders and handovers reaches every goal in order"
-        if failures:
-            reason += f"; motions that could not be planned: {'; '.join(failures[:3])}"
+        reason = unplanned_reason("no sequence of holders and handovers reaches every goal in order", failures)
         return Plan("handover", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
     steps, segments = planned
-    states, grasps = segments_to_states(cell, segments, task.initial_tool_pose)
-    measure_acc(cell, states, grasps, clock)
-    record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
+    states, grasps = planned_states(cell, task, segments, clock)
     clock.count("handovers", sum(1 for _, kind, *_ in steps if kind == "handover"))
     return checked(cell, task, Plan("handover", True, None, states, grasps, clock.seconds, clock.counts))

@@ -9,6 +9,8 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from ..errors import PlanningError
+from .measure import measure_acc, record_collisions
+from .sequence import segments_to_states
 from .types import StageClock
 
 MAX_REPLANS = 8
@@ -33,3 +35,20 @@ def first_feasible(clock: StageClock, search: Callable[[set], Any], attempt: Cal
             banned.add(ban(exc, found) if ban else getattr(exc, "step", None))
             failures.append(str(exc))
     return None, failures
+
+
+def unplanned_reason(what: str, failures: list[str]) -> str:
+    """Why no sequence was planned: `what` none reaches, and the first
+    motions that could not be planned on the way."""
+    if failures:
+        return f"{what}; motions that could not be planned: {'; '.join(failures[:3])}"
+    return what
+
+
+def planned_states(cell, task, segments, clock: StageClock):
+    """(states, grasps) of a planned sequence's segments, A_cc measured and
+    collisions recorded."""
+    states, grasps = segments_to_states(cell, segments, task.initial_tool_pose)
+    measure_acc(cell, states, grasps, clock)
+    record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
+    return states, grasps

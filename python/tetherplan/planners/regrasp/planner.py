@@ -22,11 +22,10 @@ from ...grasps.placements import table_placements
 from ...world.scene import TABLE_TOP
 from ..cell import PARKED, SLIDER_OBJECT, WorkCell
 from ..invariants import checked
-from ..measure import measure_acc, record_collisions
-from ..replan import first_feasible
+from ..replan import first_feasible, planned_states, unplanned_reason
 from ..omms import plan_motion, plan_omms, plan_pick, plan_transfer
 from ..seeds import derive_seed
-from ..sequence import Holder, Segment, holding_arm, other_arm, segments_to_states, tool_held
+from ..sequence import Holder, Segment, holding_arm, other_arm, tool_held
 from ..types import Plan, StageClock
 from .graph import RegraspGraph
 from .holders import GRASPS_TRIED, PLACEMENT_GRASPS_TRIED, coarser, even_subset, holders_at
@@ -199,14 +198,10 @@ def plan_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         clock, search.graph.search,
         lambda found, k: (found[1], search.motions(*found, derive_seed(task.seed, 500 + k))))
     if planned is None:
-        reason = "no sequence of grasps and table placements reaches every goal in order"
-        if failures:
-            reason += f"; motions that could not be planned: {'; '.join(failures[:3])}"
+        reason = unplanned_reason("no sequence of grasps and table placements reaches every goal in order", failures)
         return Plan("omms", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
     keys, segments = planned
-    states, grasps = segments_to_states(cell, segments, task.initial_tool_pose)
-    measure_acc(cell, states, grasps, clock)
-    record_collisions(cell, states, grasps, task.initial_tool_pose, clock)
+    states, grasps = planned_states(cell, task, segments, clock)
     clock.count("regrasps", sum(1 for key in keys if key[0] == "regrasp"))
     return checked(cell, task, Plan("omms", True, None, states, grasps, clock.seconds, clock.counts,
                                     placements=search.placements_used()))
