@@ -32,6 +32,7 @@ add_library(tetherplan_core STATIC
   cpp/src/collision/narrow_phase.cpp
   cpp/src/collision/shape.cpp
   cpp/src/collision/scene.cpp
+  cpp/src/collision/scene_clearance.cpp
   cpp/src/collision/scene_pairs.cpp
   cpp/src/collision/scene_queries.cpp
   cpp/src/collision/scene_workers.cpp

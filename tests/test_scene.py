@@ -185,3 +185,45 @@ def test_the_threads_environment_variable_is_read_and_checked(nextage, monkeypat
     monkeypatch.setenv("TETHERPLAN_THREADS", "many")
     with pytest.raises(ValueError, match="TETHERPLAN_THREADS.*'many'"):
         tp.Scene(nextage)
+
+
+@pytest.mark.parametrize("robot_name", ["nextage", "dual_panda"])
+def test_steps_proved_free_are_free(robot_name):
+    """The core's free_steps_moving against the full check, on link meshes
+    (the dual Panda's hulls) as well as primitives: around valid states a
+    little short of contact with the table, a box or the robot itself,
+    every configuration within the proved steps of the right arm passes."""
+    robot = tp.Robot.load(robot_name)
+    scene = tp.Scene(robot)
+    scene.add_box("box", [0.45, -0.25, 1.05], [0.1, 0.16, 0.3])
+    lo, hi = robot.limits("right")
+    dof = len(lo)
+    rng = np.random.default_rng(3)
+    left = robot.home("left")
+    proved = proved_near = 0
+    for trial in range(500):
+        start = np.clip(robot.home("right") + rng.uniform(-0.8, 0.8, dof), lo, hi)
+        if not scene.is_valid(start, left):
+            assert scene.core.free_steps_moving(np.concatenate([start, left]), "right", np.full(dof, 0.01), 8) == -1
+            continue
+        direction = rng.uniform(-1, 1, dof)
+        line = start + np.linspace(0, 1.5, 151)[:, None] * direction
+        valid, _ = scene.check_path(line, np.repeat(left[None], len(line), axis=0))
+        near = not valid.all()
+        back = max(0.0, 0.01 * np.argmin(valid) - rng.uniform(0.01, 0.15)) if near else 0.0
+        q = start + back * direction
+        if not scene.is_valid(q, left):
+            continue
+        largest = rng.uniform(0.001, 0.01)
+        step = rng.uniform(0, largest, dof)
+        step[trial % dof] = largest
+        free = scene.core.free_steps_moving(np.concatenate([q, left]), "right", step, 8)
+        assert 0 <= free <= 8
+        if free == 0:
+            continue
+        proved += 1
+        proved_near += near
+        probes = q + free * step * np.vstack([rng.choice([-1.0, 1.0], (16, dof)), rng.uniform(-1, 1, (8, dof))])
+        valid, _ = scene.check_path(probes, np.repeat(left[None], len(probes), axis=0))
+        assert valid.all(), f"trial {trial}: {free} steps proved free, probes {np.flatnonzero(~valid)} collide"
+    assert proved > 30 and proved_near > 15, (proved, proved_near)

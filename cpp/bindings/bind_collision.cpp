@@ -255,6 +255,16 @@ void bindQueries(py::class_<CollisionScene>& c) {
       .def("distance", [](CollisionScene& self, const Array& q, const py::object& cable) {
         return oneState(self, q, cable, [&](const double* qp, const CablePolyline& c) { return self.distance(qp, c); });
       }, py::arg("q"), py::arg("cable") = py::none())
+      .def("free_steps_moving", [](CollisionScene& self, const Array& q, const std::string& arm, const Array& step,
+                                   int cap) {
+        const double* qp = jointVector(q, self.totalArmDof(), "q");
+        const int dof = self.model().arm(arm).dof();
+        const double* sp = jointVector(step, dof, "step");
+        py::gil_scoped_release release;
+        return self.freeStepsMoving(qp, arm, sp, cap);
+      }, py::arg("q"), py::arg("arm"), py::arg("step"), py::arg("cap"),
+         "-1 when q collides; else how many steps of `step` (per joint of `arm`) from q are proved valid, "
+         "at most cap (no cable)")
       .def("check_path", &checkPath, py::arg("qs"), py::arg("cables") = py::none())
       .def("robot_contact_counts", &robotContactCounts, py::arg("qs"))
       .def("__repr__", [](const CollisionScene& self) {

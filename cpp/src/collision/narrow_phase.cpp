@@ -81,6 +81,19 @@ std::shared_ptr<Geometry> makeGeometry(const Shape& shape, Eigen::Vector3d& cent
   throw std::invalid_argument("unknown shape kind");
 }
 
+namespace {
+
+bool exactCollide(const Geometry* ga, const Eigen::Isometry3d& ta, const Geometry* gb, const Eigen::Isometry3d& tb,
+                  std::uint64_t& exact_calls) {
+  ++exact_calls;
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  fcl::collide(ga, ta, gb, tb, request, result);
+  return result.isCollision();
+}
+
+}  // namespace
+
 bool pairCollides(const Geometry* ga, const Volumes& volumes_a, const Eigen::Isometry3d& ta, const Geometry* gb,
                   const Volumes& volumes_b, const Eigen::Isometry3d& tb, std::uint64_t& exact_calls) {
   switch (decidePair(volumes_a, volumes_b)) {
@@ -91,11 +104,22 @@ bool pairCollides(const Geometry* ga, const Volumes& volumes_a, const Eigen::Iso
     case PairVerdict::Undecided:
       break;
   }
-  ++exact_calls;
-  fcl::CollisionRequestd request;
-  fcl::CollisionResultd result;
-  fcl::collide(ga, ta, gb, tb, request, result);
-  return result.isCollision();
+  return exactCollide(ga, ta, gb, tb, exact_calls);
+}
+
+double pairClearance(const Geometry* ga, const Volumes& volumes_a, const Eigen::Isometry3d& ta, const Geometry* gb,
+                     const Volumes& volumes_b, const Eigen::Isometry3d& tb, std::uint64_t& exact_calls) {
+  PairVerdict verdict;
+  const double bound = clearanceBound(volumes_a, volumes_b, verdict);
+  switch (verdict) {
+    case PairVerdict::Apart:
+      return std::max(bound, 0.0);
+    case PairVerdict::Touching:
+      return -1.0;
+    case PairVerdict::Undecided:
+      break;
+  }
+  return exactCollide(ga, ta, gb, tb, exact_calls) ? -1.0 : 0.0;
 }
 
 DistanceAnswer pairDistance(const Geometry* ga, const Eigen::Isometry3d& ta, const Geometry* gb,

@@ -29,6 +29,12 @@ std::shared_ptr<Geometry> makeGeometry(const Shape& shape, Eigen::Vector3d& cent
 bool pairCollides(const Geometry* ga, const Volumes& volumes_a, const Eigen::Isometry3d& ta, const Geometry* gb,
                   const Volumes& volumes_b, const Eigen::Isometry3d& tb, std::uint64_t& exact_calls);
 
+// pairCollides, answered as a lower bound on the pair's distance: -1 when
+// they collide, otherwise at least 0 and at most their true distance (0
+// where the volumes left the pair to FCL, which answers only yes or no).
+double pairClearance(const Geometry* ga, const Volumes& volumes_a, const Eigen::Isometry3d& ta, const Geometry* gb,
+                     const Volumes& volumes_b, const Eigen::Isometry3d& tb, std::uint64_t& exact_calls);
+
 // Narrow phase of one pair: collision first (exact boolean), then the
 // distance only when apart.
 DistanceAnswer pairDistance(const Geometry* ga, const Eigen::Isometry3d& ta, const Geometry* gb,

@@ -2,6 +2,7 @@
 // object or a cable segment, with what the queries read of it.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <set>
@@ -35,6 +36,18 @@ struct CollisionScene::Body {
   double bound_radius = 0.0;
   Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
   Eigen::Vector3d world_center = Eigen::Vector3d::Zero();
+  // freeStepsMoving, per query, for each of the arm's joints j: how far k
+  // steps of it can move any point of the body, at most k * joint_speed[j]
+  // by the chain's lengths (for any configuration), and at most
+  // k * joint_near[j] + k^2 * joint_growth[j] from where the body is now
+  // (its distance from the axis, and how fast the joints below can change
+  // that); which of the joints move it at all; and the query for which
+  // joint_near and joint_growth were worked out.
+  std::array<double, kMaxArmDof> joint_speed{};
+  mutable std::array<double, kMaxArmDof> joint_near{};
+  mutable std::array<double, kMaxArmDof> joint_growth{};
+  std::uint32_t joint_mask = 0;
+  mutable std::uint64_t near_query = 0;
 };
 
 }  // namespace tetherplan

@@ -73,7 +73,7 @@ void CollisionScene::rebuildOwners() {
 
 void CollisionScene::rebuildPairs() {
   rebuildOwners();
-  last_hit_a_ = last_hit_b_ = nullptr;
+  last_hit_a_ = last_hit_b_ = last_limit_a_ = last_limit_b_ = nullptr;
   moving_.clear();
   static_.clear();
   for (size_t i = 0; i < bodies_.size(); ++i) {
@@ -107,6 +107,7 @@ void CollisionScene::rebuildPairs() {
   pairs_.finish();
   for (PairRows& rows : arm_pairs_) rows.finish();
   pairs_dirty_ = false;
+  reach_dirty_ = true;
 }
 
 void CollisionScene::PairRows::clear() {

@@ -8,7 +8,7 @@
 
 #include "narrow_phase.hpp"
 #include "scene_body.hpp"
-#include "static_tree.hpp"
+#include "scene_near.hpp"
 
 namespace tetherplan {
 
@@ -16,21 +16,6 @@ namespace {
 
 NamePair ordered(const std::string& a, const std::string& b) {
   return a < b ? NamePair(a, b) : NamePair(b, a);
-}
-
-// Up to this many static bodies are run through one by one, not through the tree.
-constexpr size_t kFewStatics = 16;
-
-// A static box is often far flatter than its bounding sphere (the table):
-// the other body's sphere is held against the box itself.
-bool sphereClearOfStaticBox(const Eigen::Vector3d& center, double radius, const Volumes& box) {
-  const Volume& v = box.outer[0];
-  const Eigen::Vector3d p = (v.axes.transpose() * (center - v.a)).cwiseAbs() - v.half;
-  return p.cwiseMax(0.0).squaredNorm() > radius * radius;
-}
-
-bool isStaticBox(const Volumes& v, bool is_static) {
-  return is_static && v.exact && v.outer[0].kind == Volume::Kind::Box;
 }
 
 }  // namespace
@@ -141,25 +126,6 @@ void CollisionScene::forEachCandidatePair(Filter filter, Visit&& visit, std::uin
     };
     if (!forStaticNear(segment.world_center, segment.bound_radius, every, with_cable)) return;
   }
-}
-
-template <typename Visit>
-bool CollisionScene::forStaticNear(const Eigen::Vector3d& center, double radius, bool every, Visit&& visit) {
-  if (every || static_.size() <= kFewStatics) {
-    // A handful of static bodies (a table, a box or two): their packed
-    // spheres are quicker to run through than the tree.
-    const Sphere sphere{center.x(), center.y(), center.z(), radius};
-    for (int s : static_) {
-      if (!every && !spheresMeet(sphere, spheres_[s])) continue;
-      if (!visit(s)) return false;
-    }
-    return true;
-  }
-  if (!tree_->query(center, radius, [&](int s) { return !in_tree_[s] || visit(s); })) return false;
-  for (int s : loose_) {
-    if (!visit(s)) return false;
-  }
-  return true;
 }
 
 bool CollisionScene::isValid(const double* arm_q, const CablePolyline& cable) {

@@ -36,7 +36,10 @@ void CollisionScene::setThreads(int threads) {
 void CollisionScene::copyGeometryFrom(const CollisionScene& other) {
   bodies_.clear();
   bodies_.reserve(other.bodies_.size());
-  for (const auto& body : other.bodies_) bodies_.push_back(std::make_unique<Body>(*body));
+  for (const auto& body : other.bodies_) {
+    bodies_.push_back(std::make_unique<Body>(*body));
+    bodies_.back()->near_query = 0;  // worked out for the other scene's queries
+  }
   cable_radius_ = other.cable_radius_;
   cable_tail_trim_ = other.cable_tail_trim_;
   cable_robot_margin_ = other.cable_robot_margin_;
@@ -47,6 +50,7 @@ void CollisionScene::copyGeometryFrom(const CollisionScene& other) {
   pairs_ = other.pairs_;
   arm_pairs_ = other.arm_pairs_;
   pairs_dirty_ = other.pairs_dirty_;
+  reach_dirty_ = true;
   moving_ = other.moving_;
   static_ = other.static_;
   *tree_ = *other.tree_;
@@ -54,7 +58,7 @@ void CollisionScene::copyGeometryFrom(const CollisionScene& other) {
   loose_ = other.loose_;
   tree_dirty_ = other.tree_dirty_;
   spheres_ = other.spheres_;
-  last_hit_a_ = last_hit_b_ = nullptr;
+  last_hit_a_ = last_hit_b_ = last_limit_a_ = last_limit_b_ = nullptr;
   poses_known_ = false;  // every moving body is posed afresh by the first query
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <vector>
 
@@ -445,16 +446,10 @@ Volumes shapeVolumes(const Shape& shape) {
   return v;
 }
 
-PairVerdict decidePair(const Volumes& a, const Volumes& b) {
-  if (a.exact && b.exact) {
-    const double s = separation(a.outer[0], b.outer[0]);
-    return s > kHair ? PairVerdict::Apart : s < -kHair ? PairVerdict::Touching : PairVerdict::Undecided;
-  }
-  for (int i = 0; i < a.outer_count; ++i) {
-    for (int j = 0; j < b.outer_count; ++j) {
-      if (separation(a.outer[i], b.outer[j]) > kHair) return PairVerdict::Apart;
-    }
-  }
+namespace {
+
+// decidePair's verdict once the outer volumes have not shown the pair apart.
+PairVerdict decideWithinOuter(const Volumes& a, const Volumes& b) {
   const Volume* inner_a = a.posedInner();
   const Volume* inner_b = b.posedInner();
   for (int i = 0; i < a.inner_count; ++i) {
@@ -468,6 +463,79 @@ PairVerdict decidePair(const Volumes& a, const Volumes& b) {
     return PairVerdict::Apart;
   }
   return PairVerdict::Undecided;
+}
+
+// A lower bound on the distance from shape a to shape b through a's pieces
+// (their union holds a): each piece against b's pieces (whose union holds
+// b), or against b's outer volumes, whichever shows it further.
+double piecesBound(const Volumes& a, const Volumes& b) {
+  const Volume* pa = a.posedPieces();
+  const Volume* pb = b.piece_count > 0 ? b.posedPieces() : nullptr;
+  double bound = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < a.piece_count && bound > kHair; ++i) {
+    double piece = -std::numeric_limits<double>::infinity();
+    if (pb != nullptr) {
+      piece = std::numeric_limits<double>::infinity();
+      for (int j = 0; j < b.piece_count; ++j) piece = std::min(piece, separation(pa[i], pb[j]));
+    }
+    for (int j = 0; j < b.outer_count; ++j) piece = std::max(piece, separation(pa[i], b.outer[j]));
+    bound = std::min(bound, piece);
+  }
+  return bound;
+}
+
+PairVerdict exactVerdict(double s) {
+  return s > kHair ? PairVerdict::Apart : s < -kHair ? PairVerdict::Touching : PairVerdict::Undecided;
+}
+
+}  // namespace
+
+PairVerdict decidePair(const Volumes& a, const Volumes& b) {
+  if (a.exact && b.exact) return exactVerdict(separation(a.outer[0], b.outer[0]));
+  for (int i = 0; i < a.outer_count; ++i) {
+    for (int j = 0; j < b.outer_count; ++j) {
+      if (separation(a.outer[i], b.outer[j]) > kHair) return PairVerdict::Apart;
+    }
+  }
+  return decideWithinOuter(a, b);
+}
+
+double clearanceBound(const Volumes& a, const Volumes& b, PairVerdict& verdict) {
+  if (a.exact && b.exact) {
+    const double s = separation(a.outer[0], b.outer[0]);
+    verdict = exactVerdict(s);
+    return verdict == PairVerdict::Apart ? s : 0.0;
+  }
+  // Each outer volume holds its shape, so the shapes are at least as far
+  // apart as any two of them.
+  double best = -1.0;
+  for (int i = 0; i < a.outer_count; ++i) {
+    for (int j = 0; j < b.outer_count; ++j) best = std::max(best, separation(a.outer[i], b.outer[j]));
+  }
+  if (best > kHair) {
+    verdict = PairVerdict::Apart;
+    return best;
+  }
+  const Volume* inner_a = a.posedInner();
+  const Volume* inner_b = b.posedInner();
+  for (int i = 0; i < a.inner_count; ++i) {
+    for (int j = 0; j < b.inner_count; ++j) {
+      if (separation(inner_a[i], inner_b[j]) < -kHair) {
+        verdict = PairVerdict::Touching;
+        return 0.0;
+      }
+    }
+  }
+  if (a.piece_count > 0 || b.piece_count > 0) {
+    const bool a_first = a.piece_count >= b.piece_count;
+    const double bound = a_first ? piecesBound(a, b) : piecesBound(b, a);
+    if (bound > kHair) {
+      verdict = PairVerdict::Apart;
+      return bound;
+    }
+  }
+  verdict = PairVerdict::Undecided;
+  return 0.0;
 }
 
 }  // namespace tetherplan

@@ -1,5 +1,6 @@
 #include "tetherplan/model/robot_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -324,6 +325,39 @@ Eigen::Isometry3d RobotModel::linkPose(const std::string& link) const {
   std::vector<Eigen::Isometry3d> poses;
   linkPoses(q_full_, poses);
   return poses[it->second];
+}
+
+std::vector<double> RobotModel::reachBelow(int slot) const {
+  if (slot < 0 || slot >= static_cast<int>(movable_names_.size())) {
+    throw std::invalid_argument(source_ + ": reachBelow: no movable joint slot " + std::to_string(slot));
+  }
+  std::vector<double> reach(link_names_.size(), -1.0);
+  for (size_t i = 1; i < steps_.size(); ++i) {
+    const TreeStep& step = steps_[i];
+    if (step.joint_slot == slot) {
+      // The axis passes through the child frame's origin.
+      reach[step.link] = 0.0;
+    } else if (reach[step.parent] >= 0.0) {
+      double travel = 0.0;
+      if (step.joint.type == CompiledJoint::Type::Prismatic) {
+        const JointInfo& info = joint(movable_names_[step.joint_slot]);
+        travel = std::max(std::abs(info.lower), std::abs(info.upper));
+      }
+      reach[step.link] = reach[step.parent] + step.joint.origin.translation().norm() + travel;
+    }
+  }
+  return reach;
+}
+
+void RobotModel::jointAxis(int slot, int& child_link, Eigen::Vector3d& axis_in_child) const {
+  for (const TreeStep& step : steps_) {
+    if (step.joint_slot != slot) continue;
+    child_link = step.link;
+    // A turn about the axis leaves the axis where it was.
+    axis_in_child = step.joint.axis;
+    return;
+  }
+  throw std::invalid_argument(source_ + ": jointAxis: no movable joint slot " + std::to_string(slot));
 }
 
 const ArmChain& RobotModel::addArm(const std::string& arm_name, const std::string& base_link,

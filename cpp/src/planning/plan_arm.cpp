@@ -1,5 +1,6 @@
 #include "tetherplan/planning/plan_arm.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -32,6 +33,10 @@ namespace {
 
 using Config = std::vector<double>;
 using Validity = std::function<bool(const double*)>;
+
+// The most steps one checked state may prove valid on either side of it: a
+// longer reach would widen every query's search for what is near.
+constexpr int kMaxFreeSteps = 8;
 
 double* values(ob::State* s) { return s->as<ob::RealVectorStateSpace::StateType>()->values; }
 const double* values(const ob::State* s) {
@@ -102,11 +107,18 @@ class KnownValid {
 };
 
 // Checks the very states that discretisation will later emit, so a path that
-// passes here is valid state by state.
+// passes here is valid state by state. A checked state also says how many
+// steps on either side of it are proved valid (FreeSteps), and those are
+// not checked again: the same verdicts, fewer checks.
 class MotionCheck {
  public:
-  MotionCheck(int dof, double resolution, Validity valid)
-      : dof_(dof), resolution_(resolution), valid_(std::move(valid)) {}
+  // -1 when q collides, else how many steps of `step` (per joint) from q
+  // are proved valid.
+  using FreeSteps = std::function<int(const double* q, const double* step)>;
+
+  MotionCheck(int dof, double resolution, Validity valid, FreeSteps free_steps)
+      : dof_(dof), resolution_(resolution), valid_(std::move(valid)), free_steps_(std::move(free_steps)),
+        q_(dof), step_(dof) {}
 
   // One state, answered from the known states where it is one of them.
   bool state(const double* q) {
@@ -123,24 +135,36 @@ class MotionCheck {
   // checks: the same states either way, so the same answer.
   bool motion(const double* a, const double* b, double* last_valid_fraction) {
     const int steps = stepsBetween(a, b, dof_, resolution_);
-    Config q(dof_);
-    auto valid_at = [&](int k) {
-      if (k == steps) return state(b);
+    for (int j = 0; j < dof_; ++j) step_[j] = std::abs(b[j] - a[j]) / steps;
+    // -1 when state k collides, else how many states on either side of it are valid.
+    auto free_at = [&](int k) {
+      if (k == steps) {
+        if (known_.contains(b, dof_)) return 0;
+        const int free = free_steps_(b, step_.data());
+        if (free >= 0) known_.insert(b, dof_);
+        return free;
+      }
       const double t = static_cast<double>(k) / steps;
-      for (int j = 0; j < dof_; ++j) q[j] = a[j] + t * (b[j] - a[j]);
-      return valid_(q.data());
+      for (int j = 0; j < dof_; ++j) q_[j] = a[j] + t * (b[j] - a[j]);
+      return free_steps_(q_.data(), step_.data());
     };
     if (last_valid_fraction) {
-      for (int k = 1; k <= steps; ++k) {
-        if (!valid_at(k)) {
+      for (int k = 1; k <= steps;) {
+        const int free = free_at(k);
+        if (free < 0) {
           *last_valid_fraction = static_cast<double>(k - 1) / steps;
           return false;
         }
+        k += free + 1;
       }
       return true;
     }
+    proved_.assign(steps + 1, 0);
     for (int k : bisectionOrder(steps)) {
-      if (!valid_at(k)) return false;
+      if (proved_[k]) continue;
+      const int free = free_at(k);
+      if (free < 0) return false;
+      std::fill(proved_.begin() + std::max(1, k - free), proved_.begin() + std::min(steps, k + free) + 1, 1);
     }
     return true;
   }
@@ -169,7 +193,10 @@ class MotionCheck {
   int dof_;
   double resolution_;
   Validity valid_;
+  FreeSteps free_steps_;
   KnownValid known_;
+  Config q_, step_;
+  std::vector<char> proved_;
 };
 
 // OMPL's view of the motion check.
@@ -285,6 +312,20 @@ class ArmStates {
   // has passed valid(), since every other pair is then known free in each
   // context.
   bool validMoving(const double* q) { return check(q, true); }
+  // validMoving, with how many steps of `step` from q are proved valid in
+  // every context (none with a cable, which moves with the tool in a way
+  // the scene does not bound).
+  int freeStepsMoving(const double* q, const double* step) {
+    if (request_.cable_length > 0.0) return validMoving(q) ? 0 : -1;
+    int free = kMaxFreeSteps;
+    for (const Config& context : contexts_) {
+      buffer_ = context;
+      std::copy(q, q + dof_, buffer_.begin() + offset_);
+      free = std::min(free, scene_.freeStepsMoving(buffer_.data(), request_.arm, step, free));
+      if (free < 0) return -1;
+    }
+    return free;
+  }
 
   // The colliding pairs at q, for the reason a person reads.
   std::string explain(const Config& q) {
@@ -431,7 +472,9 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
 
   // Start and goal have passed every pair: from here on only the planned
   // arm's pairs change.
-  MotionCheck motion(dof, request.resolution, [&states](const double* q) { return states.validMoving(q); });
+  MotionCheck motion(
+      dof, request.resolution, [&states](const double* q) { return states.validMoving(q); },
+      [&states](const double* q, const double* step) { return states.freeStepsMoving(q, step); });
   motion.markValid(request.start.data());
   motion.markValid(request.goal.data());
   std::vector<Config> waypoints;

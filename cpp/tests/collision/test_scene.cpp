@@ -245,3 +245,76 @@ TEST(Collision, ABadStateInAnyThreadsShareIsReported) {
     }
   }
 }
+
+// The steps freeStepsMoving proves free are free: around random valid
+// configurations, many of them a little short of contact with a box, the
+// table, the other arm or the right arm's own links, every configuration
+// within the proved number of steps (the box's corners and random points
+// in it) passes the full check; a configuration in collision is -1.
+TEST(Collision, FreeStepsAreFreeNearContact) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  scene.addObject("box", {Shape::box(Eigen::Vector3d(0.1, 0.16, 0.3))}, {Eigen::Isometry3d::Identity()},
+                  Eigen::Isometry3d(Eigen::Translation3d(0.4, -0.2, 1.05)));
+  scene.addObject("table", {Shape::box(Eigen::Vector3d(0.6, 0.9, 0.03))}, {Eigen::Isometry3d::Identity()},
+                  Eigen::Isometry3d(Eigen::Translation3d(0.49, 0.0, 0.882)));
+  std::vector<double> q = home();
+  const ArmChain& right = scene.model().arm("right");
+  Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity();
+  grasp.translation() = Eigen::Vector3d(0.0, 0.0, 0.05);
+  scene.addObject("tool", {Shape::cylinder(0.02, 0.2)}, {Eigen::Isometry3d::Identity()}, right.fk(q.data()) * grasp);
+  scene.attachObject("tool", "right", grasp, {"RARM_FINGER_L", "RARM_FINGER_R", "RARM_GRIPPER", "RARM_FLANGE", "RARM_JOINT5_Link"});
+  Rng rng(17);
+  const int dof = right.dof();
+  const int cap = 8;
+  int proved = 0, proved_near = 0, colliding = 0;
+  std::vector<double> step(dof), probe;
+  for (int trial = 0; trial < 600; ++trial) {
+    std::vector<double> start = home(), direction(dof);
+    for (int j = 0; j < dof; ++j) {
+      start[j] = std::clamp(start[j] + rng.uniform(-0.8, 0.8), right.lower()[j], right.upper()[j]);
+      direction[j] = rng.uniform(-1.0, 1.0);
+    }
+    if (!scene.isValid(start.data(), CablePolyline{})) {
+      EXPECT_EQ(scene.freeStepsMoving(start.data(), "right", step.data(), cap), -1) << "trial " << trial;
+      ++colliding;
+      continue;
+    }
+    // Walk towards contact, then back off by a random part of the way.
+    double t = 0.0;
+    q = start;
+    while (t < 1.5 && scene.isValid(q.data(), CablePolyline{})) {
+      t += 0.01;
+      for (int j = 0; j < dof; ++j) q[j] = start[j] + t * direction[j];
+    }
+    const bool near = t < 1.5;
+    const double back = near ? std::max(0.0, t - rng.uniform(0.01, 0.15)) : 0.0;
+    for (int j = 0; j < dof; ++j) q[j] = start[j] + back * direction[j];
+    if (!scene.isValid(q.data(), CablePolyline{})) continue;
+    // Small steps, so that many states have some proved free.
+    const double largest = rng.uniform(0.001, 0.01);
+    for (int j = 0; j < dof; ++j) step[j] = rng.uniform(0.0, largest);
+    step[trial % dof] = largest;
+    const int free = scene.freeStepsMoving(q.data(), "right", step.data(), cap);
+    ASSERT_GE(free, 0) << "trial " << trial;
+    ASSERT_LE(free, cap);
+    if (free == 0) continue;
+    ++proved;
+    proved_near += near;
+    for (int sample = 0; sample < 24; ++sample) {
+      probe = q;
+      for (int j = 0; j < dof; ++j) {
+        const double at = sample < 16 ? (rng.uniform() < 0.5 ? -1.0 : 1.0) : rng.uniform(-1.0, 1.0);
+        probe[j] += at * free * step[j];
+      }
+      ASSERT_TRUE(scene.isValid(probe.data(), CablePolyline{}))
+          << "trial " << trial << ": " << free << " steps proved free, sample " << sample << " collides";
+    }
+  }
+  EXPECT_GT(colliding, 10);
+  EXPECT_GT(proved, 40);
+  EXPECT_GT(proved_near, 20);
+  EXPECT_THROW(scene.freeStepsMoving(q.data(), "middle", step.data(), cap), std::invalid_argument);
+  step[0] = -0.01;
+  EXPECT_THROW(scene.freeStepsMoving(q.data(), "right", step.data(), cap), std::invalid_argument);
+}

@@ -206,3 +206,59 @@ TEST(RobotModel, UpdatedLinkPosesEqualRecomputedOnes) {
   }
   EXPECT_GT(unmoved, 1000);  // most steps leave most links where they were
 }
+
+// The reach of a joint: the lengths of the steps from its axis down to each
+// link it moves, with the full travel of a prismatic joint on the way, by
+// hand on a small arm; and never shorter than the true distance from the
+// axis on NEXTAGE's arms, in random configurations.
+TEST(RobotModel, JointReachBoundsTheDistanceFromTheAxis) {
+  const RobotModel small = RobotModel::fromUrdfString(
+      "<robot name='small'><link name='base'/><link name='l1'/><link name='l2'/><link name='l3'/>"
+      "<link name='tip'/>"
+      "<joint name='j1' type='revolute'><parent link='base'/><child link='l1'/>"
+      "<origin xyz='0 0 0.1'/><axis xyz='0 0 1'/><limit lower='-3' upper='3' effort='1' velocity='1'/></joint>"
+      "<joint name='j2' type='revolute'><parent link='l1'/><child link='l2'/>"
+      "<origin xyz='0 0 0.3'/><axis xyz='0 1 0'/><limit lower='-3' upper='3' effort='1' velocity='1'/></joint>"
+      "<joint name='slide' type='prismatic'><parent link='l2'/><child link='l3'/>"
+      "<origin xyz='0 0 0.05'/><axis xyz='1 0 0'/><limit lower='-0.02' upper='0.1' effort='1' velocity='1'/></joint>"
+      "<joint name='fixed' type='fixed'><parent link='l2'/><child link='tip'/><origin xyz='0.2 0 0'/></joint>"
+      "</robot>",
+      "small.urdf");
+  const std::vector<double> reach = small.reachBelow(small.movableJointIndex("j1"));
+  EXPECT_DOUBLE_EQ(reach[small.linkIndex("base")], -1.0);
+  EXPECT_DOUBLE_EQ(reach[small.linkIndex("l1")], 0.0);
+  EXPECT_DOUBLE_EQ(reach[small.linkIndex("l2")], 0.3);
+  EXPECT_DOUBLE_EQ(reach[small.linkIndex("tip")], 0.5);
+  EXPECT_DOUBLE_EQ(reach[small.linkIndex("l3")], 0.3 + 0.05 + 0.1);
+  int link = -1;
+  Eigen::Vector3d axis;
+  small.jointAxis(small.movableJointIndex("j2"), link, axis);
+  EXPECT_EQ(link, small.linkIndex("l2"));
+  EXPECT_TRUE(axis.isApprox(Eigen::Vector3d::UnitY()));
+  EXPECT_THROW(small.reachBelow(17), std::invalid_argument);
+
+  const RobotModel model = nextageWithArms();
+  Rng rng(5);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::VectorXd q = model.jointPositions();
+    for (const std::string& arm : model.armNames()) {
+      const ArmChain& chain = model.arm(arm);
+      for (int j = 0; j < chain.dof(); ++j) {
+        q[model.movableJointIndex(chain.jointNames()[j])] = rng.uniform(chain.lower()[j], chain.upper()[j]);
+      }
+    }
+    model.linkPoses(q, poses);
+    for (int slot = 0; slot < static_cast<int>(model.movableJointNames().size()); ++slot) {
+      if (model.joint(model.movableJointNames()[slot]).prismatic) continue;
+      model.jointAxis(slot, link, axis);
+      const Eigen::Vector3d point = poses[link].translation(), direction = poses[link].linear() * axis;
+      const std::vector<double> bound = model.reachBelow(slot);
+      for (size_t l = 0; l < bound.size(); ++l) {
+        if (bound[l] < 0.0) continue;
+        const double distance = direction.cross(poses[l].translation() - point).norm();
+        EXPECT_LE(distance, bound[l] + 1e-12) << model.linkNames()[l];
+      }
+    }
+  }
+}

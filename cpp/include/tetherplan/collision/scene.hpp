@@ -95,6 +95,13 @@ class CollisionScene {
   // of the other arms, as a planner of that arm knows once its start passed
   // isValid with them there.
   bool isValidMoving(const double* arm_q, const CablePolyline& cable, const std::string& arm);
+  // isValidMoving without a cable, answered with how far `arm` may move
+  // from here: -1 when arm_q collides; otherwise the largest k <= cap for
+  // which every configuration whose joint j of `arm` differs from arm_q by
+  // at most k * step[j] (the other arms where they are) is valid as well.
+  // Proved from lower bounds on the moving pairs' distances against bounds
+  // on how far each body can move (RobotModel::reachBelow), never guessed.
+  int freeStepsMoving(const double* arm_q, const std::string& arm, const double* step, int cap);
   std::vector<NamePair> collisions(const double* arm_q, const CablePolyline& cable);
   // collisions() for `count` states (rows of totalArmDof() values; cables[s]
   // for state s, or none when `cables` is null) in one pass under one lock,
@@ -164,6 +171,12 @@ class CollisionScene {
   template <typename Visit>
   bool forStaticNear(const Eigen::Vector3d& center, double radius, bool every, Visit&& visit);
   bool bodiesCollide(const Body& a, const Body& b);
+  // A lower bound on the distance of a pair whose spheres meet, or -1 when
+  // they collide (scene_clearance.cpp).
+  double bodiesClearance(const Body& a, const Body& b);
+  // Per arm and body, how far a unit turn of each of the arm's joints can
+  // move any point of the body (kMaxArmDof per body).
+  void rebuildReach();
   int armIndexOf(const std::string& arm) const;
 
   RobotModel model_;
@@ -196,6 +209,15 @@ class CollisionScene {
   PairRows pairs_;                     // moving x moving, kept by the matrix
   std::vector<PairRows> arm_pairs_;    // per arm, the pairs_ moving with it
   bool pairs_dirty_ = true;
+  std::vector<std::vector<double>> reach_weights_;  // per arm: body x kMaxArmDof
+  struct ArmAxes {                                   // per arm joint
+    std::vector<int> link;                           // the link it moves, its origin on the axis
+    std::vector<Eigen::Vector3d> axis;               // in that link's frame
+    std::vector<char> prismatic;
+  };
+  std::vector<ArmAxes> arm_axes_;
+  bool reach_dirty_ = true;
+  std::vector<double> speeds_;  // freeStepsMoving: per body, how far one step can move any point of it
   std::vector<int> moving_;                  // bodies that move with the arms
   std::vector<int> static_;                  // the others, in index order
   std::unique_ptr<StaticTree> tree_;
@@ -206,6 +228,9 @@ class CollisionScene {
   // same pair tends to keep colliding. Cleared whenever the pairs change.
   const Body* last_hit_a_ = nullptr;
   const Body* last_hit_b_ = nullptr;
+  // freeStepsMoving likewise tries first the pair that limited it last.
+  const Body* last_limit_a_ = nullptr;
+  const Body* last_limit_b_ = nullptr;
   std::vector<Eigen::Isometry3d> link_poses_;  // for posed_q_ when poses_known_
   Eigen::VectorXd posed_q_;
   bool poses_known_ = false;

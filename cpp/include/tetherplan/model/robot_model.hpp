@@ -94,6 +94,15 @@ class RobotModel {
                        std::vector<Eigen::Isometry3d>& out, std::vector<char>& moved) const;
   // World pose of one link with the stored joint positions.
   Eigen::Isometry3d linkPose(const std::string& link) const;
+  // Per link, for any configuration: a bound on the distance from the axis
+  // of the joint at `slot` to the link's frame origin (the lengths of the
+  // steps between them, and the full travel of prismatic joints on the
+  // way), or -1 for links that the joint does not move. A turn of dq moves
+  // a point at distance r from the axis by at most r |dq|.
+  std::vector<double> reachBelow(int slot) const;
+  // The link the joint at `slot` moves (its frame's origin lies on the
+  // joint's axis) and the axis in that link's frame.
+  void jointAxis(int slot, int& child_link, Eigen::Vector3d& axis_in_child) const;
 
  private:
   RobotModel() = default;
