@@ -108,9 +108,10 @@ bool pairCollides(const Geometry* ga, const Volumes& volumes_a, const Eigen::Iso
 }
 
 double pairClearance(const Geometry* ga, const Volumes& volumes_a, const Eigen::Isometry3d& ta, const Geometry* gb,
-                     const Volumes& volumes_b, const Eigen::Isometry3d& tb, std::uint64_t& exact_calls) {
+                     const Volumes& volumes_b, const Eigen::Isometry3d& tb, double enough,
+                     std::uint64_t& exact_calls) {
   PairVerdict verdict;
-  const double bound = clearanceBound(volumes_a, volumes_b, verdict);
+  const double bound = clearanceBound(volumes_a, volumes_b, enough, verdict);
   switch (verdict) {
     case PairVerdict::Apart:
       return std::max(bound, 0.0);

@@ -31,9 +31,11 @@ bool pairCollides(const Geometry* ga, const Volumes& volumes_a, const Eigen::Iso
 
 // pairCollides, answered as a lower bound on the pair's distance: -1 when
 // they collide, otherwise at least 0 and at most their true distance (0
-// where the volumes left the pair to FCL, which answers only yes or no).
+// where the volumes left the pair to FCL, which answers only yes or no);
+// the first bound found of at least `enough` is answered as it is.
 double pairClearance(const Geometry* ga, const Volumes& volumes_a, const Eigen::Isometry3d& ta, const Geometry* gb,
-                     const Volumes& volumes_b, const Eigen::Isometry3d& tb, std::uint64_t& exact_calls);
+                     const Volumes& volumes_b, const Eigen::Isometry3d& tb, double enough,
+                     std::uint64_t& exact_calls);
 
 // Narrow phase of one pair: collision first (exact boolean), then the
 // distance only when apart.

@@ -27,6 +27,9 @@ constexpr double kGapTolerance = 1e-9;
 struct Closing {
   double chain = 0.0, near = 0.0, growth = 0.0;
 
+  // How far the distance can shrink over k steps.
+  double over(double k) const { return std::min(k * chain, k * near + k * k * growth); }
+
   // The most steps (not rounded) that keep the pair `gap` apart.
   double stepsWithin(double gap) const {
     if (!(gap > 0.0)) return 0.0;
@@ -83,14 +86,14 @@ void CollisionScene::rebuildReach() {
   reach_dirty_ = false;
 }
 
-double CollisionScene::bodiesClearance(const Body& a, const Body& b) {
+double CollisionScene::bodiesClearance(const Body& a, const Body& b, double enough) {
   for (const auto& [box, other] : {std::pair<const Body*, const Body*>{&a, &b}, {&b, &a}}) {
     if (!isStaticBox(box->world_volumes, box->kind == Body::Kind::Object && box->attached_arm < 0)) continue;
     const double gap = std::sqrt(squaredDistanceToBox(other->world_center, box->world_volumes)) - other->bound_radius;
     if (gap > 0.0) return gap;
   }
   return pairClearance(a.geometry.get(), posedVolumes(a), a.world, b.geometry.get(), posedVolumes(b), b.world,
-                       narrow_count_);
+                       enough, narrow_count_);
 }
 
 int CollisionScene::freeStepsMoving(const double* arm_q, const std::string& arm, const double* step, int cap) {
@@ -156,30 +159,32 @@ int CollisionScene::freeStepsMoving(const double* arm_q, const std::string& arm,
       below += body.joint_speed[j];
     }
   };
-  auto steps_within = [&](const Body& a, const Body& b, double gap) {
+  auto closing_of = [&](const Body& a, const Body& b) {
     near_speeds(a);
     near_speeds(b);
     Closing closing;
     addJoints(a, a.joint_mask & ~b.joint_mask, closing);
     addJoints(b, b.joint_mask & ~a.joint_mask, closing);
-    return closing.stepsWithin(gap - kGapTolerance);
+    return closing;
   };
   auto limit = [&](const Body& a, const Body& b, double gap) {
+    if (gap <= 0.0 && free == 0.0) {
+      if (!bodiesCollide(a, b)) return true;
+      last_hit_a_ = &a;
+      last_hit_b_ = &b;
+      return false;
+    }
+    const Closing closing = closing_of(a, b);
     if (gap <= 0.0) {
-      if (free == 0.0) {
-        if (!bodiesCollide(a, b)) return true;
-        last_hit_a_ = &a;
-        last_hit_b_ = &b;
-        return false;
-      }
-      gap = bodiesClearance(a, b);
+      // Measured this far apart, the pair leaves `free` where it is.
+      gap = bodiesClearance(a, b, closing.over(free) + kGapTolerance);
       if (gap < 0.0) {
         last_hit_a_ = &a;
         last_hit_b_ = &b;
         return false;
       }
     }
-    const double steps = steps_within(a, b, gap);
+    const double steps = closing.stepsWithin(gap - kGapTolerance);
     if (steps < free) {
       free = steps < 1.0 ? 0.0 : steps;
       last_limit_a_ = &a;

@@ -500,7 +500,7 @@ PairVerdict decidePair(const Volumes& a, const Volumes& b) {
   return decideWithinOuter(a, b);
 }
 
-double clearanceBound(const Volumes& a, const Volumes& b, PairVerdict& verdict) {
+double clearanceBound(const Volumes& a, const Volumes& b, double enough, PairVerdict& verdict) {
   if (a.exact && b.exact) {
     const double s = separation(a.outer[0], b.outer[0]);
     verdict = exactVerdict(s);
@@ -509,8 +509,8 @@ double clearanceBound(const Volumes& a, const Volumes& b, PairVerdict& verdict) 
   // Each outer volume holds its shape, so the shapes are at least as far
   // apart as any two of them.
   double best = -1.0;
-  for (int i = 0; i < a.outer_count; ++i) {
-    for (int j = 0; j < b.outer_count; ++j) best = std::max(best, separation(a.outer[i], b.outer[j]));
+  for (int i = 0; i < a.outer_count && best < enough; ++i) {
+    for (int j = 0; j < b.outer_count && best < enough; ++j) best = std::max(best, separation(a.outer[i], b.outer[j]));
   }
   if (best > kHair) {
     verdict = PairVerdict::Apart;

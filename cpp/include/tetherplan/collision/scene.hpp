@@ -172,8 +172,8 @@ class CollisionScene {
   bool forStaticNear(const Eigen::Vector3d& center, double radius, bool every, Visit&& visit);
   bool bodiesCollide(const Body& a, const Body& b);
   // A lower bound on the distance of a pair whose spheres meet, or -1 when
-  // they collide (scene_clearance.cpp).
-  double bodiesClearance(const Body& a, const Body& b);
+  // they collide; any bound of at least `enough` will do (scene_clearance.cpp).
+  double bodiesClearance(const Body& a, const Body& b, double enough);
   // Per arm and body, how far a unit turn of each of the arm's joints can
   // move any point of the body (kMaxArmDof per body).
   void rebuildReach();

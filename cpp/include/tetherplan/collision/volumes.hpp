@@ -87,8 +87,9 @@ enum class PairVerdict { Apart, Touching, Undecided };
 PairVerdict decidePair(const Volumes& a, const Volumes& b);
 
 // decidePair's verdict, and a lower bound on the shapes' distance where it
-// is Apart: the largest separation of their outer volumes, or 0 where only
-// their pieces show them apart (0 for the other verdicts).
-double clearanceBound(const Volumes& a, const Volumes& b, PairVerdict& verdict);
+// is Apart: the first separation of their outer volumes of at least
+// `enough`, else the largest, else what their pieces show (0 for the other
+// verdicts).
+double clearanceBound(const Volumes& a, const Volumes& b, double enough, PairVerdict& verdict);
 
 }  // namespace tetherplan
