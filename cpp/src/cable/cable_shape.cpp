@@ -51,19 +51,23 @@ double solveTouchdown(double h, double excess) {
 // then lying straight to `to`, so that it keeps its length. Cable beyond
 // what hangs straight down and lies straight to `to` (excess above the
 // height) has no shape we can know; it is drawn straight down, then along
-// the floor, and that extra is left out.
+// the floor, and that extra is left out. Empty where the cable is too
+// nearly taut to lie at all: it would touch down beyond `to` (or, with no
+// cable to spare over the floor's length, not hang down to it), and the
+// free curve, lifted onto the floor where it dips below, is its shape.
 std::vector<Eigen::Vector3d> touchingDown(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double length,
                                           int points, double floor_z, double span) {
   const double h = from.z() - floor_z;
   // The end may sit up to the margin above the floor: the last stretch
   // rises to it, which takes at most that much more cable.
   const double excess = length - span - std::max(to.z() - floor_z, 0.0);
+  if (!(excess > 1e-12)) return {};
   double a = 0.0, x = 0.0;
-  // With no excess it lies flat all the way (only when `from` is barely off the floor).
-  const bool hangs = excess > 1e-12 && excess < h;
+  const bool hangs = excess < h;
   if (hangs) {
     a = solveTouchdown(h, excess);
-    x = std::min(a * std::asinh(std::sqrt(h * h + 2.0 * a * h) / a), span);
+    x = a * std::asinh(std::sqrt(h * h + 2.0 * a * h) / a);
+    if (x > span) return {};
   }
   std::vector<Eigen::Vector3d> out(points);
   const Eigen::Vector3d chord = to - from;
@@ -109,8 +113,11 @@ std::vector<Eigen::Vector3d> catenary(const Eigen::Vector3d& from, const Eigen::
     offset = from.z() - a * std::cosh(-vertex / a);
     // Sagging below the floor between the ends: it lies there instead, its
     // length kept (clipping the curve at the floor would lose cable).
-    if (vertex > 0.0 && vertex < span && a + offset < floor_z && from.z() > floor_z && to.z() <= floor_z + kOnTheFloor)
-      return touchingDown(from, to, length, points, floor_z, span);
+    if (vertex > 0.0 && vertex < span && a + offset < floor_z && from.z() > floor_z &&
+        to.z() <= floor_z + kOnTheFloor) {
+      std::vector<Eigen::Vector3d> lying = touchingDown(from, to, length, points, floor_z, span);
+      if (!lying.empty()) return lying;
+    }
   }
   for (int k = 0; k < points; ++k) {
     const double t = static_cast<double>(k) / (points - 1);

@@ -86,6 +86,27 @@ TEST(CableShape, ASlackCableTouchesDownAndLiesOnKeepingItsLength) {
   EXPECT_LT(x, 1.0);
 }
 
+// A cable only just slack, its far end on the floor: the free curve dips a
+// little below the floor, but there is too little cable for a hanging part
+// to touch down before the end. It is never drawn longer than it is (the
+// bug was a first segment dropping from the start to a curve through the
+// end), and it is lifted onto the floor, not through it.
+TEST(CableShape, ANearlyTautCableToTheFloorIsNeverLongerThanItIs) {
+  const Eigen::Vector3d to(0.79, 0.45, 0.907);
+  const double floor_z = 0.904;
+  for (double slack : {1e-4, 1e-3, 2.6e-3, 1e-2, 3e-2}) {
+    for (double height : {0.01, 0.05, 0.2}) {
+      const Eigen::Vector3d from(0.2, -0.33, floor_z + height);
+      const double length = (to - from).norm() + slack;
+      const auto curve = catenary(from, to, length, 11, floor_z);
+      EXPECT_LE(polylineLength(curve), length + 1e-9) << "slack " << slack << " height " << height;
+      EXPECT_EQ((curve.front() - from).norm(), 0.0);
+      EXPECT_EQ((curve.back() - to).norm(), 0.0);
+      for (const auto& p : curve) EXPECT_GE(p.z(), floor_z - 1e-12);
+    }
+  }
+}
+
 TEST(CableShape, ThroughSliderBalancerAndFixedEnd) {
   const Eigen::Vector3d tail(0.45, 0, 1.3), slider(0.45, 0, 1.42), anchor(0.19, -0.45, 0.907);
   CableShapeOptions balancer;
