@@ -197,6 +197,27 @@ def test_cmms_fixed_end_carries_the_cable_clear_of_a_box(planned, tmp_path):
     assert json.dumps(_plan_only(result)) == json.dumps(_plan_only(again))
 
 
+def test_a_fixed_end_task_on_the_defaults_plans(planned, tmp_path):
+    """`cable: {mode: fixed}` and nothing more, on paper benchmark 1's goals
+    from the default start: O+C plans within 30 deg and passes the checker,
+    the cable ending at the default F with the default length."""
+    from tetherplan.io.task import FIXED_ANCHOR, FIXED_LENGTH
+    from tetherplan.paper import task_path
+
+    source = task_path(1)
+    text = source.read_text().replace("../goals.yaml", str(source.parent.parent / "goals.yaml"))
+    result = planned(task_file(tmp_path, text + "cable: {mode: fixed}\n", "fixed_defaults.yaml"), "omms+cmms")
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    assert s["max_acc_deg_before_release"] <= 30.0
+    report = check_result(result)
+    assert report.ok, report.problems[:5]
+    assert result["task"]["cable"]["anchor"] == list(FIXED_ANCHOR)
+    assert result["task"]["cable"]["length"] == FIXED_LENGTH
+    held = [st for st in result["states"] if st["slider_arm"] is not None]
+    assert held and all(np.allclose(st["cable"][-1], FIXED_ANCHOR) for st in held)
+
+
 def test_cmms_fixed_end_inside_an_obstacle_is_a_reported_failure(tmp_path):
     text = FIXED_END + "obstacles:\n  - {name: cover, type: box, center: [0.30, 0.40, 0.95], size: [0.12, 0.12, 0.1]}\n"
     result = plan_task(task_file(tmp_path, text), "omms+cmms")

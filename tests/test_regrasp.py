@@ -18,7 +18,7 @@ from tetherplan.world.scene import TABLE_TOP
 REGRASP_TASK = """format: tetherplan.task/1
 name: regrasp_small
 description: three goals no single grasp of the right hand reaches (random fixed-end task 3 of seed 0)
-cable: {mode: fixed, anchor: [0.79, -0.45, 0.907]}
+cable: {mode: fixed, anchor: [0.79, -0.45, 0.907], length: 1.5}
 goals:
   - {name: r1, position: [0.3335, -0.0590, 1.0801], quaternion: [-0.72205, -0.19622, 0.66342, 0.00245]}
   - {name: r2, position: [0.4130, -0.1085, 1.0563], quaternion: [-0.27137, -0.43940, 0.74752, 0.41773]}
@@ -83,7 +83,7 @@ def test_centre_of_mass_outside_the_tool_is_refused(tmp_path):
 
 def test_regrasp_true_needs_a_fixed_end(tmp_path):
     path = tmp_path / "task.yaml"
-    path.write_text(REGRASP_TASK.replace("cable: {mode: fixed, anchor: [0.79, -0.45, 0.907]}\n", "")
+    path.write_text(REGRASP_TASK.replace("cable: {mode: fixed, anchor: [0.79, -0.45, 0.907], length: 1.5}\n", "")
                     + "planner: {regrasp: true}\n")
     with pytest.raises(TaskError, match="planner.regrasp"):
         tp.load_task(path)

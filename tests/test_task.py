@@ -11,7 +11,7 @@ import yaml
 
 import tetherplan as tp
 import tetherplan.paper
-from tetherplan.io.task import BALANCER_ANCHOR, FIXED_ANCHOR, PLANNER_DEFAULTS, REST_HEIGHT, load_goal_catalogue, load_task, task_from_dict
+from tetherplan.io.task import BALANCER_ANCHOR, FIXED_ANCHOR, FIXED_LENGTH, PLANNER_DEFAULTS, REST_HEIGHT, load_goal_catalogue, load_task, task_from_dict
 
 PAPER = Path(tetherplan.paper.__file__).resolve().parent
 TABLE_I = {"bench1": [1, 6, 3], "bench2": [2, 1, 3], "bench3": [3, 4, 5], "bench4": [4, 1, 5],
@@ -126,7 +126,7 @@ planner: {resolution: 1e-2, holding_arm: right}
 seed: 7
 """
     task = load_task(write(tmp_path, text))
-    assert task.cable.anchor.tolist() == list(FIXED_ANCHOR)
+    assert task.cable.anchor.tolist() == list(FIXED_ANCHOR) and task.cable.length == FIXED_LENGTH
     assert task.planner["resolution"] == 0.01  # 1e-2 is a number, not the string '1e-2'
     assert task.obstacles[0] == {"name": "obstacle1", "type": "box", "center": [0.5, 0.2, 1.0],
                                  "size": [0.1, 0.1, 0.2], "yaw": 0.3}

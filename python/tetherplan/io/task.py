@@ -55,7 +55,14 @@ TOOLS_DIR = MODELS_DIR / "tools"
 
 # SPEC §1 / §3 defaults.
 BALANCER_ANCHOR = (0.45, 0.0, 1.80)
-FIXED_ANCHOR = (0.19, -0.45, 0.907)
+# A fixed end at the table's far corner on the slider arm's side (the
+# left), with 1.1 m of cable: from the default start the cable then runs
+# away from the tool arm, and all six paper benchmarks plan with O+C. From
+# the near right corner (SPEC §1's) or the far right one, the cable that
+# hangs from the resting slider meets the tool or the right hand at the
+# first held state.
+FIXED_ANCHOR = (0.79, 0.45, 0.907)
+FIXED_LENGTH = 1.1
 # Height of the tail point T when the tool hangs at rest from the balancer
 # (docs/task_format.md, "The rest pose"): T at (0.45, 0, 1.30), the tool
 # centre at 1.19, its tip at 1.08, the slider centre 0.15 above T at 1.45,
@@ -391,7 +398,8 @@ def _read_cable(src: Source, data: dict) -> Cable:
     mode = c.get("mode", "balancer")
     anchor_default = BALANCER_ANCHOR if mode == "balancer" else FIXED_ANCHOR
     anchor = _coordinates(src, ("cable", "anchor"), c.get("anchor", anchor_default))
-    length = float(_size(src, ("cable", "length"), c.get("length", CABLE_DEFAULTS["length"]), "length"))
+    length_default = CABLE_DEFAULTS["length"] if mode == "balancer" else FIXED_LENGTH
+    length = float(_size(src, ("cable", "length"), c.get("length", length_default), "length"))
     radius = float(_size(src, ("cable", "radius"), c.get("radius", CABLE_DEFAULTS["radius"]), "radius"))
     return Cable(mode, anchor, length, radius, c.get("slack_model", CABLE_DEFAULTS["slack_model"]))
 
