@@ -73,6 +73,21 @@ def test_dual_panda_plans_with_either_arm(planned, arm, planner):
         assert s["max_acc_deg"] <= THRESHOLD_DEG
 
 
+def test_a_fixed_end_cable_drawn_longer_than_it_is_breaks_an_invariant():
+    data = tp.load_task(task_path(4)).to_dict()
+    data["cable"] = {"mode": "fixed"}
+    task = task_from_dict(data, name="fixed_b4")
+    cell = build_cell(task)
+    plan = plan_omms(cell, task)
+    assert plan.success and checked(cell, task, plan) is plan
+    state = plan.states[len(plan.states) // 2]
+    t, f = np.asarray(state.cable[0], float), np.asarray(state.cable[-1], float)
+    # Through a point half a metre below the middle of T -> F: longer than 1.1 m.
+    state.cable = np.array([t, 0.5 * (t + f) - [0.0, 0.0, 0.5], f])
+    broken = checked(cell, task, plan)
+    assert not broken.success and "longer than the cable (1.1 m)" in broken.failure_reason
+
+
 def test_a_plan_that_breaks_an_invariant_is_a_failure_naming_it():
     task = tp.load_task(task_path(4))
     cell = build_cell(task)

@@ -70,8 +70,10 @@ def _goals_in_order(plan: Plan, goals) -> list[str]:
 
 def _cable(cell: WorkCell, plan: Plan) -> list[str]:
     """The cable runs from T to its anchor, through the slider wherever the
-    state places one on it."""
+    state places one on it, and a fixed-end cable is no longer than it is
+    (as the checker has it)."""
     out = []
+    fixed = cell.cable_mode == "fixed"
     for i, s in enumerate(plan.states):
         cable = np.asarray(s.cable)
         if np.linalg.norm(cable[0] - cell.tail_world(s.tool_pose)) > POSE_TOLERANCE:
@@ -80,6 +82,10 @@ def _cable(cell: WorkCell, plan: Plan) -> list[str]:
             out.append(f"state {i}: the cable does not end at its anchor")
         elif s.slider is not None and not (np.linalg.norm(cable - s.slider, axis=1) < POSE_TOLERANCE).any():
             out.append(f"state {i}: the cable does not pass through the slider")
+        elif fixed and len(cable) > 2 and np.linalg.norm(np.diff(cable, axis=0), axis=1).sum() > \
+                cell.cable_length + POSE_TOLERANCE:
+            length = np.linalg.norm(np.diff(cable, axis=0), axis=1).sum()
+            out.append(f"state {i}: the modelled cable is {length:.3f} m, longer than the cable ({cell.cable_length} m)")
         if len(out) == MAX_LISTED:
             break
     return out
