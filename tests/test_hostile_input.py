@@ -189,16 +189,20 @@ def _start(args, tmp_path):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-@pytest.mark.parametrize("sig, status, word", [(signal.SIGINT, 130, "interrupted"),
-                                               (signal.SIGTERM, 143, "terminated")])
-def test_a_signal_ends_a_running_plan_cleanly(tmp_path, sig, status, word):
+@pytest.mark.parametrize("sig, status, word, after", [(signal.SIGINT, 130, "interrupted", 4.0),
+                                                      (signal.SIGTERM, 143, "terminated", 4.0),
+                                                      (signal.SIGINT, 130, "interrupted", 0.6)])
+def test_a_signal_ends_a_running_plan_cleanly(tmp_path, sig, status, word, after):
+    """Once it plans (4 s in), and while it still imports (0.6 s in: a Ctrl-C
+    there used to be lost in trimesh's optional imports, or end the command
+    on a traceback)."""
     out = tmp_path / "r.json"
     # Twenty-one goals keep O+C planning for 20 s or more, well past the 4 s the
     # process needs to import and start; benchmark 1 alone can end within 4 s.
     task = tmp_path / "long.yaml"
     task.write_text(f"format: tetherplan.task/1\ngoal_set: {GOALS}\ngoals: {[1, 6, 3, 5, 4, 2, 7] * 3}\n")
     proc = _start(["plan", str(task), "--planner", "omms+cmms", "-o", str(out), "--quiet"], tmp_path)
-    time.sleep(4.0)
+    time.sleep(after)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(sig)
     stdout, stderr = proc.communicate(timeout=120)

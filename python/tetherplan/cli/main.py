@@ -8,14 +8,15 @@ changed so far: what is left is complete."""
 from __future__ import annotations
 
 import argparse
+import importlib
 import signal
 import sys
 
 from ..errors import PlanningError, TaskError
-from . import bench, check, demo, export, grasps, plan, sim, view, workspace
+from ..interrupts import signals_held
 from .outputs import Outputs, check_output_file, check_output_folder
 
-COMMANDS = (demo, plan, check, sim, export, view, workspace, bench, grasps)
+COMMANDS = ("demo", "plan", "check", "sim", "export", "view", "workspace", "bench", "grasps")
 
 
 class Terminated(BaseException):
@@ -31,8 +32,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="tetherplan",
         description="Dual-arm manipulation planning for tethered tools.")
     commands = parser.add_subparsers(dest="command", required=True)
-    for command in COMMANDS:
-        command.add_parser(commands)
+    for name in COMMANDS:
+        importlib.import_module(f"{__package__}.{name}").add_parser(commands)
     return parser
 
 
@@ -60,13 +61,16 @@ def _stopped(outputs, message: str) -> None:
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
     try:
         previous = signal.signal(signal.SIGTERM, _on_sigterm)
     except ValueError:  # not the main thread: signals stay as they are
         previous = None
     outputs = None
     try:
+        # Importing the commands takes most of a short command's first second.
+        with signals_held():
+            parser = build_parser()
+        args = parser.parse_args(argv)
         outputs = _outputs(args)
         args.outputs = outputs
         return args.run(args)

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..errors import TaskError
 from .bounds import MAX_SIZE, coordinate_problem
+from ..interrupts import import_trimesh
 
 
 def load_mesh(source, scale=(1.0, 1.0, 1.0)):
@@ -18,7 +19,7 @@ def load_mesh(source, scale=(1.0, 1.0, 1.0)):
     vertices not in one plane, no volume), raises TaskError naming the file
     and the defect; arrays with such defects raise ValueError."""
     if isinstance(source, (str, Path)):
-        import trimesh
+        trimesh = import_trimesh()
 
         path = Path(source)
         if not path.is_file():
@@ -81,7 +82,7 @@ def mesh_problem(vertices, faces, scale=(1.0, 1.0, 1.0)) -> str | None:
 
 
 def convex_hull(vertices, faces):
-    import trimesh
+    trimesh = import_trimesh()
 
     hull = trimesh.Trimesh(vertices=vertices, faces=faces, process=False).convex_hull
     return np.asarray(hull.vertices, float), np.asarray(hull.faces, np.int32)

@@ -29,6 +29,7 @@ from .. import _core
 from ..geometry.mesh import convex_hull, load_mesh, resolve_mesh_path
 from ..model.robot import Robot
 from ..world.objects import RigidObject
+from ..interrupts import import_trimesh
 
 GENERATOR_VERSION = 1
 
@@ -104,7 +105,7 @@ def gripper_geometry(robot: Robot, arm: str, opening: float | None = None):
 
 
 def _antipodal_pairs(mesh, params: GraspParameters, stroke: float):
-    import trimesh
+    trimesh = import_trimesh()
 
     points, faces = trimesh.sample.sample_surface(mesh, params.samples, seed=params.seed)
     normals = mesh.face_normals[faces]

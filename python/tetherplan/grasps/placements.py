@@ -19,6 +19,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from ..world.scene import TABLE_TOP
+from ..interrupts import import_trimesh
 
 PLACE_GAP = 0.001        # m between the tool's lowest point and the table top (touching counts as a collision)
 MIN_MARGIN = 0.005       # m the centre of mass projects inside the support polygon
@@ -61,7 +62,7 @@ def support_margin(support_xy: np.ndarray, point_xy: np.ndarray) -> float:
 def resting_faces(tool, min_margin: float = MIN_MARGIN) -> list[RestingFace]:
     """The stable faces of `tool` (its mesh and centre of mass), most
     probable first (trimesh's order)."""
-    import trimesh
+    trimesh = import_trimesh()
 
     mesh = tool.mesh()
     com = np.asarray(tool.center_of_mass, float)

@@ -15,6 +15,7 @@ from ..geometry.transforms import quaternion_to_matrix
 from ..io.result import arm_fields
 from ..model.robot import Robot
 from ..verify.bullet_world import TABLE
+from ..interrupts import import_trimesh
 
 ROBOT_COLOUR = (190, 195, 205)
 TOOL_COLOUR = (50, 115, 215)
@@ -71,7 +72,7 @@ def _parts(obj: dict) -> list[Part]:
 
 
 def _link_parts(robot: Robot) -> dict[str, list[Part]]:
-    import trimesh
+    trimesh = import_trimesh()
 
     links: dict[str, list[Part]] = {}
     for e in robot.core.collision_elements():

@@ -23,6 +23,7 @@ from ..errors import TaskError
 from ..geometry.bounds import coordinate_problem, size_problem
 from ..geometry.mesh import load_mesh
 from ..model.description import MODELS_DIR
+from ..interrupts import import_trimesh
 
 TOOLS_DIR = MODELS_DIR / "tools"
 _AXIS_TO_Z = {  # rotation taking the local z axis (FCL's cylinder axis) onto the named axis
@@ -48,7 +49,7 @@ class RigidObject:
     def mesh(self):
         """The body as one trimesh.Trimesh in the object frame."""
         if self._mesh is None:
-            import trimesh
+            trimesh = import_trimesh()
 
             parts = []
             for shape, offset in zip(self.shapes, self.offsets):
