@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import tetherplan as tp
-from tetherplan.io.task import mirrored_task, task_from_dict
+from tetherplan.io.mirror import mirrored_task
+from tetherplan.io.task import task_from_dict
 from tetherplan.paper import task_path
 from tetherplan.planners.cell import build_cell
 from tetherplan.planners.invariants import checked

@@ -55,12 +55,9 @@ TOOLS_DIR = MODELS_DIR / "tools"
 
 # SPEC §1 / §3 defaults.
 BALANCER_ANCHOR = (0.45, 0.0, 1.80)
-# A fixed end at the table's far corner on the slider arm's side (the
-# left), with 1.1 m of cable: from the default start the cable then runs
-# away from the tool arm, and all six paper benchmarks plan with O+C. From
-# the near right corner (SPEC §1's) or the far right one, the cable that
-# hangs from the resting slider meets the tool or the right hand at the
-# first held state.
+# The table's far left corner and 1.1 m: from the default start the cable
+# leaves the tool away from the tool arm (SPEC §1's near right corner hangs
+# it onto the tool at the first held state; README, "Planning a task").
 FIXED_ANCHOR = (0.79, 0.45, 0.907)
 FIXED_LENGTH = 1.1
 # Height of the tail point T when the tool hangs at rest from the balancer
@@ -404,7 +401,6 @@ def _read_cable(src: Source, data: dict) -> Cable:
     return Cable(mode, anchor, length, radius, c.get("slack_model", CABLE_DEFAULTS["slack_model"]))
 
 
-
 def _read_goals(src: Source, data: dict):
     """(goals, catalogue numbers or None per goal, the catalogue path): poses
     given inline, or by number or name from the task's goal_set."""
@@ -575,34 +571,3 @@ def _check_cable(src: Source, data: dict, task: Task) -> None:
     if task.slider_rest >= reach:
         src.fail(("slider_rest",), f"{task.slider_rest} m along the cable is beyond its anchor "
                                    f"({reach:.3f} m from T at the start)")
-
-
-# The work cell's mirror plane is the robot's sagittal plane y = 0.
-_MIRROR = np.diag([1.0, -1.0, 1.0])
-
-
-def _mirrored_pose(d: dict) -> dict:
-    """A pose dict reflected through y = 0: the position's y negated, the
-    rotation R -> M R M (a rotation again), i.e. quaternion (-x, y, -z, w)."""
-    x, y, z, w = d["quaternion"]
-    p = d["position"]
-    return {**d, "position": [p[0], -p[1], p[2]], "quaternion": [-x, y, -z, w]}
-
-
-def mirrored_task(task: Task, holding_arm: str | None = None) -> Task:
-    """The task reflected through the robot's sagittal plane (y -> -y):
-    goals, start pose, obstacles and the cable anchor; with `holding_arm`,
-    that arm takes the tool. A tool symmetric about its own axis (as the
-    default one is) makes the mirrored task as feasible for the other arm
-    as the original is for its own."""
-    d = task.to_dict()
-    d.pop("source", None)
-    d["name"] = f"{task.name}_mirrored"
-    d["initial_tool_pose"] = _mirrored_pose(d["initial_tool_pose"])
-    d["goals"] = [_mirrored_pose(g) for g in d["goals"]]
-    d["cable"]["anchor"] = (_MIRROR @ np.asarray(d["cable"]["anchor"], float)).tolist()
-    d["obstacles"] = [dict(o, center=[o["center"][0], -o["center"][1], o["center"][2]],
-                           **({"yaw": -o["yaw"]} if "yaw" in o else {})) for o in d["obstacles"]]
-    if holding_arm is not None:
-        d["planner"]["holding_arm"] = holding_arm
-    return task_from_dict(d, name=d["name"])
