@@ -183,9 +183,16 @@ def test_bench_manifest_lists_this_run_and_clears_the_previous(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.txt"]
 
 
+# The command as a user at a terminal starts it: a test run started in the
+# background (`make test &`) hands its children SIGINT ignored, which Python
+# then keeps ignoring, as it should for a background job.
+_AT_A_TERMINAL = ("import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+                  "sys.argv[0] = 'tetherplan'; runpy.run_module('tetherplan.cli', run_name='__main__')")
+
+
 def _start(args, tmp_path):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
-    return subprocess.Popen([sys.executable, "-m", "tetherplan.cli", *args], cwd=tmp_path, env=env,
+    return subprocess.Popen([sys.executable, "-c", _AT_A_TERMINAL, *args], cwd=tmp_path, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
