@@ -52,6 +52,60 @@ void addJoints(const Body& body, std::uint32_t joints, Closing& out) {
   }
 }
 
+// One freeStepsMoving query's step and the arm's axes where they are now:
+// how fast a pair can close, each body's part worked out on first use.
+template <typename Body, typename Axes>
+struct StepQuery {
+  const Axes& axes;
+  const std::vector<Eigen::Isometry3d>& link_poses;
+  const double* step;
+  int dof;
+  std::uint64_t id;
+
+  void nearSpeeds(const Body& body) const {
+    if (body.near_query == id) return;
+    body.near_query = id;
+    double below = 0.0;  // the chain speeds of the joints below j
+    for (int j = dof - 1; j >= 0; --j) {
+      if (!(body.joint_mask & (1u << j))) continue;
+      double radius = 1.0;  // a prismatic joint moves every point by its step
+      if (!axes.prismatic[j]) {
+        const Eigen::Isometry3d& frame = link_poses[axes.link[j]];
+        const Eigen::Vector3d axis = frame.linear() * axes.axis[j];
+        radius = axis.cross(body.world_center - frame.translation()).norm() + body.bound_radius;
+      }
+      body.joint_near[j] = step[j] * radius;
+      body.joint_growth[j] = step[j] * below;
+      below += body.joint_speed[j];
+    }
+  }
+
+  Closing closing(const Body& a, const Body& b) const {
+    nearSpeeds(a);
+    nearSpeeds(b);
+    Closing out;
+    addJoints(a, a.joint_mask & ~b.joint_mask, out);
+    addJoints(b, b.joint_mask & ~a.joint_mask, out);
+    return out;
+  }
+};
+
+void requireStep(const double* step, int dof, int cap) {
+  if (cap < 0) throw std::invalid_argument("freeStepsMoving: cap must be >= 0, got " + std::to_string(cap));
+  for (int j = 0; j < dof; ++j) {
+    if (!(step[j] >= 0.0) || !std::isfinite(step[j])) {
+      throw std::invalid_argument("freeStepsMoving: step of joint " + std::to_string(j) +
+                                  " must be finite and >= 0, got " + std::to_string(step[j]));
+    }
+  }
+}
+
+template <typename Sphere>
+double sphereGap(const Sphere& a, const Sphere& b) {
+  const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+  return std::sqrt(dx * dx + dy * dy + dz * dz) - a.r - b.r;
+}
+
 }  // namespace
 
 void CollisionScene::rebuildReach() {
@@ -86,6 +140,24 @@ void CollisionScene::rebuildReach() {
   reach_dirty_ = false;
 }
 
+void CollisionScene::setStepSpeeds(int arm_index, const double* step) {
+  const std::uint32_t bit = 1u << arm_index;
+  const int dof = static_cast<int>(arm_slots_[arm_index].size());
+  const std::vector<double>& weights = reach_weights_[arm_index];
+  speeds_.assign(bodies_.size(), 0.0);
+  for (int m : moving_) {
+    Body& body = *bodies_[m];
+    body.joint_mask = 0;
+    if (!(body.arms & bit)) continue;
+    const double* w = &weights[static_cast<size_t>(m) * kMaxArmDof];
+    for (int j = 0; j < dof; ++j) {
+      body.joint_speed[j] = w[j] * step[j];
+      speeds_[m] += body.joint_speed[j];
+      if (w[j] > 0.0) body.joint_mask |= 1u << j;
+    }
+  }
+}
+
 double CollisionScene::bodiesClearance(const Body& a, const Body& b, double enough) {
   for (const auto& [box, other] : {std::pair<const Body*, const Body*>{&a, &b}, {&b, &a}}) {
     if (!isStaticBox(box->world_volumes, box->kind == Body::Kind::Object && box->attached_arm < 0)) continue;
@@ -99,38 +171,19 @@ double CollisionScene::bodiesClearance(const Body& a, const Body& b, double enou
 int CollisionScene::freeStepsMoving(const double* arm_q, const std::string& arm, const double* step, int cap) {
   std::lock_guard<std::mutex> lock(mutex_);
   const int arm_index = armIndexOf(arm);
-  if (cap < 0) throw std::invalid_argument("freeStepsMoving: cap must be >= 0, got " + std::to_string(cap));
   const int dof = static_cast<int>(arm_slots_[arm_index].size());
-  for (int j = 0; j < dof; ++j) {
-    if (!(step[j] >= 0.0) || !std::isfinite(step[j])) {
-      throw std::invalid_argument("freeStepsMoving: step of joint " + std::to_string(j) +
-                                  " must be finite and >= 0, got " + std::to_string(step[j]));
-    }
-  }
+  requireStep(step, dof, cap);
   ++check_count_;
   poseBodies(arm_q);
   poseCable(CablePolyline{});
   if (reach_dirty_) rebuildReach();
+  setStepSpeeds(arm_index, step);
   const std::uint32_t bit = 1u << arm_index;
-  const std::vector<double>& weights = reach_weights_[arm_index];
-  speeds_.assign(bodies_.size(), 0.0);
-  for (int m : moving_) {
-    Body& body = *bodies_[m];
-    double& speed = speeds_[m];
-    speed = 0.0;
-    body.joint_mask = 0;
-    if (!(body.arms & bit)) continue;
-    const double* w = &weights[static_cast<size_t>(m) * kMaxArmDof];
-    for (int j = 0; j < dof; ++j) {
-      body.joint_speed[j] = w[j] * step[j];
-      speed += body.joint_speed[j];
-      if (w[j] > 0.0) body.joint_mask |= 1u << j;
-    }
-  }
   if (last_hit_a_ != nullptr && ((last_hit_a_->arms | last_hit_b_->arms) & bit) &&
       bodiesCollide(*last_hit_a_, *last_hit_b_)) {
     return -1;
   }
+  const StepQuery<Body, ArmAxes> query{arm_axes_[arm_index], link_poses_, step, dof, check_count_};
   // In steps: every pair is at least this many steps of its bodies'
   // closing speed apart. Pairs further than that cannot lower it; once it
   // is below one step the answer is 0 whatever follows, and the rest is a
@@ -139,34 +192,6 @@ int CollisionScene::freeStepsMoving(const double* arm_q, const std::string& arm,
   // False when the pair collides; otherwise `free` lowered to what its
   // distance allows. `gap` is the spheres' gap (the pair is measured
   // closer only when they meet).
-  // Body b's joint_near and joint_growth for this query, on first use.
-  const ArmAxes& axes = arm_axes_[arm_index];
-  const std::uint64_t query = check_count_;
-  auto near_speeds = [&](const Body& body) {
-    if (body.near_query == query) return;
-    body.near_query = query;
-    double below = 0.0;  // the chain speeds of the joints below j
-    for (int j = dof - 1; j >= 0; --j) {
-      if (!(body.joint_mask & (1u << j))) continue;
-      double radius = 1.0;  // a prismatic joint moves every point by its step
-      if (!axes.prismatic[j]) {
-        const Eigen::Isometry3d& frame = link_poses_[axes.link[j]];
-        const Eigen::Vector3d axis = frame.linear() * axes.axis[j];
-        radius = axis.cross(body.world_center - frame.translation()).norm() + body.bound_radius;
-      }
-      body.joint_near[j] = step[j] * radius;
-      body.joint_growth[j] = step[j] * below;
-      below += body.joint_speed[j];
-    }
-  };
-  auto closing_of = [&](const Body& a, const Body& b) {
-    near_speeds(a);
-    near_speeds(b);
-    Closing closing;
-    addJoints(a, a.joint_mask & ~b.joint_mask, closing);
-    addJoints(b, b.joint_mask & ~a.joint_mask, closing);
-    return closing;
-  };
   auto limit = [&](const Body& a, const Body& b, double gap) {
     if (gap <= 0.0 && free == 0.0) {
       if (!bodiesCollide(a, b)) return true;
@@ -174,7 +199,7 @@ int CollisionScene::freeStepsMoving(const double* arm_q, const std::string& arm,
       last_hit_b_ = &b;
       return false;
     }
-    const Closing closing = closing_of(a, b);
+    const Closing closing = query.closing(a, b);
     if (gap <= 0.0) {
       // Measured this far apart, the pair leaves `free` where it is.
       gap = bodiesClearance(a, b, closing.over(free) + kGapTolerance);
@@ -192,14 +217,10 @@ int CollisionScene::freeStepsMoving(const double* arm_q, const std::string& arm,
     }
     return true;
   };
-  auto sphere_gap = [](const Sphere& a, const Sphere& b) {
-    const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-    return std::sqrt(dx * dx + dy * dy + dz * dz) - a.r - b.r;
-  };
   if (last_limit_a_ != nullptr && ((last_limit_a_->arms | last_limit_b_->arms) & bit)) {
     const Body& a = *last_limit_a_;
     const Body& b = *last_limit_b_;
-    if (!limit(a, b, sphere_gap(sphereOf(a), sphereOf(b)))) return -1;
+    if (!limit(a, b, sphereGap(sphereOf(a), sphereOf(b)))) return -1;
   }
   const PairRows& rows = arm_pairs_[arm_index];
   // The packed spheres and speeds sort out the far pairs before any body is touched.
@@ -226,7 +247,7 @@ int CollisionScene::freeStepsMoving(const double* arm_q, const std::string& arm,
       const Body& a = *bodies_[std::min(m, s)];
       const Body& b = *bodies_[std::max(m, s)];
       if (!keepPair(a, b)) return true;
-      valid = limit(a, b, sphere_gap(sm, spheres_[s]));
+      valid = limit(a, b, sphereGap(sm, spheres_[s]));
       return valid;
     };
     forStaticNear(body.world_center, body.bound_radius + speeds[m] * free, false, with_static);

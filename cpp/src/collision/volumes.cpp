@@ -448,15 +448,21 @@ Volumes shapeVolumes(const Shape& shape) {
 
 namespace {
 
-// decidePair's verdict once the outer volumes have not shown the pair apart.
-PairVerdict decideWithinOuter(const Volumes& a, const Volumes& b) {
+// Some inner volumes of the two overlapping by more than a hair.
+bool innerVolumesMeet(const Volumes& a, const Volumes& b) {
   const Volume* inner_a = a.posedInner();
   const Volume* inner_b = b.posedInner();
   for (int i = 0; i < a.inner_count; ++i) {
     for (int j = 0; j < b.inner_count; ++j) {
-      if (separation(inner_a[i], inner_b[j]) < -kHair) return PairVerdict::Touching;
+      if (separation(inner_a[i], inner_b[j]) < -kHair) return true;
     }
   }
+  return false;
+}
+
+// decidePair's verdict once the outer volumes have not shown the pair apart.
+PairVerdict decideWithinOuter(const Volumes& a, const Volumes& b) {
+  if (innerVolumesMeet(a, b)) return PairVerdict::Touching;
   // The shape with more pieces is cut finer: its pieces go first.
   const bool a_first = a.piece_count >= b.piece_count;
   if ((a.piece_count > 0 || b.piece_count > 0) && (a_first ? piecesApart(a, b) : piecesApart(b, a))) {
@@ -516,15 +522,9 @@ double clearanceBound(const Volumes& a, const Volumes& b, double enough, PairVer
     verdict = PairVerdict::Apart;
     return best;
   }
-  const Volume* inner_a = a.posedInner();
-  const Volume* inner_b = b.posedInner();
-  for (int i = 0; i < a.inner_count; ++i) {
-    for (int j = 0; j < b.inner_count; ++j) {
-      if (separation(inner_a[i], inner_b[j]) < -kHair) {
-        verdict = PairVerdict::Touching;
-        return 0.0;
-      }
-    }
+  if (innerVolumesMeet(a, b)) {
+    verdict = PairVerdict::Touching;
+    return 0.0;
   }
   if (a.piece_count > 0 || b.piece_count > 0) {
     const bool a_first = a.piece_count >= b.piece_count;

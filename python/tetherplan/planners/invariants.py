@@ -82,9 +82,8 @@ def _cable(cell: WorkCell, plan: Plan) -> list[str]:
             out.append(f"state {i}: the cable does not end at its anchor")
         elif s.slider is not None and not (np.linalg.norm(cable - s.slider, axis=1) < POSE_TOLERANCE).any():
             out.append(f"state {i}: the cable does not pass through the slider")
-        elif fixed and len(cable) > 2 and np.linalg.norm(np.diff(cable, axis=0), axis=1).sum() > \
+        elif fixed and len(cable) > 2 and (length := np.linalg.norm(np.diff(cable, axis=0), axis=1).sum()) > \
                 cell.cable_length + POSE_TOLERANCE:
-            length = np.linalg.norm(np.diff(cable, axis=0), axis=1).sum()
             out.append(f"state {i}: the modelled cable is {length:.3f} m, longer than the cable ({cell.cable_length} m)")
         if len(out) == MAX_LISTED:
             break

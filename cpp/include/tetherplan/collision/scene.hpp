@@ -177,6 +177,9 @@ class CollisionScene {
   // Per arm and body, how far a unit turn of each of the arm's joints can
   // move any point of the body (kMaxArmDof per body).
   void rebuildReach();
+  // freeStepsMoving's per-body speeds for a step of `arm_index`'s joints:
+  // speeds_, and each body's joint_speed and joint_mask.
+  void setStepSpeeds(int arm_index, const double* step);
   int armIndexOf(const std::string& arm) const;
 
   RobotModel model_;
