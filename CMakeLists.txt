@@ -29,10 +29,12 @@ add_library(tetherplan_core STATIC
   cpp/src/model/ik_solver.cpp
   cpp/src/collision/closed_form.cpp
   cpp/src/collision/volumes.cpp
+  cpp/src/collision/joint_pair_map.cpp
   cpp/src/collision/narrow_phase.cpp
   cpp/src/collision/shape.cpp
   cpp/src/collision/scene.cpp
   cpp/src/collision/scene_clearance.cpp
+  cpp/src/collision/scene_pair_maps.cpp
   cpp/src/collision/scene_pairs.cpp
   cpp/src/collision/scene_queries.cpp
   cpp/src/collision/scene_workers.cpp
@@ -82,6 +84,7 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/model/test_ik.cpp
     cpp/tests/collision/test_scene.cpp
     cpp/tests/collision/test_volumes.cpp
+    cpp/tests/collision/test_joint_pair_map.cpp
     cpp/tests/planning/test_plan_arm.cpp
     cpp/tests/planning/test_nearest_neighbors.cpp
     cpp/tests/cable/test_angle_accumulation.cpp

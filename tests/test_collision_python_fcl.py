@@ -147,3 +147,62 @@ def test_scene_contacts_agree_with_python_fcl_near_contact(nextage):
         contacts += len(hits)
         near += len(unsure)
     assert compared == 40 and contacts > 40
+
+
+# The Panda's forearm and the two links below its wrist joints: a grid over
+# joints 6 and 7 bounds their distance (the scene's joint-pair maps).
+WRIST_PAIRS = [("right_panda_link5", "right_panda_link7"), ("right_panda_hand", "right_panda_link5")]
+
+
+def link_hulls(robot, links):
+    from tetherplan.geometry.mesh import convex_hull, load_mesh, resolve_mesh_path
+
+    hulls = {}
+    for element in robot.core.collision_elements():
+        if element.link in links:
+            path = resolve_mesh_path(element.mesh_filename, robot.urdf_path)
+            vertices, faces = convex_hull(*load_mesh(path, element.mesh_scale))
+            hulls[element.link] = (vertices, faces, np.asarray(element.origin))
+    return hulls
+
+
+def hull_object(hull, link_pose):
+    vertices, faces, origin = hull
+    pose = link_pose @ origin
+    flat = np.hstack([np.full((len(faces), 1), 3), faces]).ravel()
+    return fcl.CollisionObject(fcl.Convex(vertices, len(faces), flat), fcl.Transform(pose[:3, :3], pose[:3, 3]))
+
+
+def penetration(a, b):
+    result = fcl.CollisionResult()
+    fcl.collide(a, b, fcl.CollisionRequest(num_max_contacts=1, enable_contact=True), result)
+    return max((c.penetration_depth for c in result.contacts), default=0.0)
+
+
+def test_panda_wrist_pairs_agree_with_python_fcl_near_contact():
+    robot = tp.Robot.load("dual_panda")
+    scene = tp.Scene(robot, table=False)
+    assert set(WRIST_PAIRS) <= {tuple(sorted(m["links"])) for m in scene.core.joint_pair_maps()}
+    hulls = link_hulls(robot, {link for pair in WRIST_PAIRS for link in pair})
+    left = robot.home("left")
+    lo, hi = robot.limits("right")
+    rng = np.random.default_rng(5)
+    hits = near = 0
+    for trial in range(300):
+        q = lo + (hi - lo) * rng.random(len(lo))
+        q[5] = rng.uniform(lo[5], 1.2)  # joint 6 low: the wrist folds back onto the forearm
+        ours = {tuple(sorted(p)) for p in scene.collisions(q, left)}
+        poses = robot.link_poses({"right": q, "left": left})
+        for a, b in WRIST_PAIRS:
+            oa, ob = hull_object(hulls[a], poses[a]), hull_object(hulls[b], poses[b])
+            if fcl_contact(oa, ob):
+                if penetration(oa, ob) > TOLERANCE:
+                    hits += 1
+                    assert (a, b) in ours, (trial, q, a, b)
+            else:
+                gap = fcl_distance(oa, ob)
+                if gap > TOLERANCE:
+                    near += gap < 0.02
+                    assert (a, b) not in ours, (trial, q, a, b, gap)
+    # Both sides of contact are well sampled.
+    assert hits > 50 and near > 50, (hits, near)

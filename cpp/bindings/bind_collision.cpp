@@ -235,6 +235,17 @@ void bindGeometry(py::class_<CollisionScene>& c) {
       .def("remove_object", &CollisionScene::removeObject)
       .def("object_names", &CollisionScene::objectNames)
       .def("link_names_with_geometry", &CollisionScene::linkNamesWithGeometry)
+      .def("joint_pair_maps", [](CollisionScene& self) {
+        py::list out;
+        for (const auto& m : self.jointPairMaps()) {
+          py::dict d;
+          d["links"] = py::make_tuple(m.upper, m.lower);
+          d["points"] = m.points;
+          d["worst_loss"] = m.worst_loss;
+          out.append(d);
+        }
+        return out;
+      })
       .def("set_cable_options", &CollisionScene::setCableOptions, py::arg("radius"), py::arg("tail_trim"),
            py::arg("ignore"), py::arg("robot_margin") = 0.0);
 }

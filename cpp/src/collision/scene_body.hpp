@@ -7,9 +7,12 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Geometry>
 
+#include "joint_pair_map.hpp"
 #include "narrow_phase.hpp"
 #include "tetherplan/collision/scene.hpp"
 #include "tetherplan/collision/volumes.hpp"
@@ -30,6 +33,10 @@ struct CollisionScene::Body {
   mutable Volumes world_volumes;          // posed at `world` when volumes_posed
   mutable bool volumes_posed = false;
   int owner_id = -1;                      // this owner's index into excluded_
+  int index = -1;                         // into bodies_, from the last rebuildPairs
+  // The pairs (partner's index, map) of this body with a later one that a
+  // JointPairMap bounds.
+  std::vector<std::pair<int, const JointPairMap*>> pair_maps;
   std::uint32_t arms = 0;                 // bit a: the body moves with arm a
   bool cable_skip = false;                // never checked against the cable
   Eigen::Vector3d bound_center = Eigen::Vector3d::Zero();  // in the shape frame

@@ -164,6 +164,10 @@ double CollisionScene::bodiesClearance(const Body& a, const Body& b, double enou
     const double gap = std::sqrt(squaredDistanceToBox(other->world_center, box->world_volumes)) - other->bound_radius;
     if (gap > 0.0) return gap;
   }
+  if (!a.pair_maps.empty() || !b.pair_maps.empty()) {
+    const double mapped = pairMapBound(a, b);
+    if (mapped > 0.0) return mapped;
+  }
   return pairClearance(a.geometry.get(), posedVolumes(a), a.world, b.geometry.get(), posedVolumes(b), b.world,
                        enough, narrow_count_);
 }

@@ -77,7 +77,8 @@ void CollisionScene::rebuildPairs() {
   moving_.clear();
   static_.clear();
   for (size_t i = 0; i < bodies_.size(); ++i) {
-    const Body& b = *bodies_[i];
+    Body& b = *bodies_[i];
+    b.index = static_cast<int>(i);
     (isStatic(b.kind == Body::Kind::Object, b.attached_arm) ? static_ : moving_).push_back(static_cast<int>(i));
   }
   // A body that has just started to move is posed per query from now on;
@@ -106,6 +107,7 @@ void CollisionScene::rebuildPairs() {
   }
   pairs_.finish();
   for (PairRows& rows : arm_pairs_) rows.finish();
+  rebuildPairMaps();
   pairs_dirty_ = false;
   reach_dirty_ = true;
 }

@@ -36,6 +36,7 @@ bool CollisionScene::bodiesCollide(const Body& a, const Body& b) {
       sphereClearOfStaticBox(b.world_center, b.bound_radius, a.world_volumes)) {
     return false;
   }
+  if ((!a.pair_maps.empty() || !b.pair_maps.empty()) && pairMapBound(a, b) > 0.0) return false;
   return pairCollides(a.geometry.get(), posedVolumes(a), a.world, b.geometry.get(), posedVolumes(b), b.world,
                       narrow_count_);
 }

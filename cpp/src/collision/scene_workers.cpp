@@ -49,6 +49,7 @@ void CollisionScene::copyGeometryFrom(const CollisionScene& other) {
   owner_names_ = other.owner_names_;
   pairs_ = other.pairs_;
   arm_pairs_ = other.arm_pairs_;
+  pair_maps_ = other.pair_maps_;  // the bodies' map pointers point into these
   pairs_dirty_ = other.pairs_dirty_;
   reach_dirty_ = true;
   moving_ = other.moving_;

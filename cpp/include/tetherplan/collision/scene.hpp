@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -37,6 +38,7 @@ struct CablePolyline {
 };
 
 class StaticTree;
+class JointPairMap;
 
 // Every colliding pair of each state of a path: the distinct pairs by name,
 // sorted, and per state the indices of its pairs into them, sorted.
@@ -77,6 +79,15 @@ class CollisionScene {
   bool hasObject(const std::string& name) const;
   std::vector<std::string> objectNames() const;
   std::vector<std::string> linkNamesWithGeometry() const;
+  // The link pairs whose distance a grid over the joints between them
+  // bounds (scene_pair_maps.cpp): the links, the grid's points, and the
+  // most the bound can fall short of the distance.
+  struct JointPairMapInfo {
+    std::string upper, lower;
+    int points = 0;
+    double worst_loss = 0.0;
+  };
+  std::vector<JointPairMapInfo> jointPairMaps();
 
   // Cable capsules: radius; the first `tail_trim` metres from T are not
   // checked (the cable leaves the tool there); names in `ignore` are never
@@ -180,6 +191,12 @@ class CollisionScene {
   // freeStepsMoving's per-body speeds for a step of `arm_index`'s joints:
   // speeds_, and each body's joint_speed and joint_mask.
   void setStepSpeeds(int arm_index, const double* step);
+  // The JointPairMaps of the pairs that have one, built on first need
+  // (scene_pair_maps.cpp); a null map for a pair that does not qualify.
+  void rebuildPairMaps();
+  std::shared_ptr<const JointPairMap> buildPairMap(const Body& a, const Body& b) const;
+  // The pair's map's bound on its distance now, or 0 when it has none.
+  double pairMapBound(const Body& a, const Body& b) const;
   int armIndexOf(const std::string& arm) const;
 
   RobotModel model_;
@@ -211,6 +228,7 @@ class CollisionScene {
   };
   PairRows pairs_;                     // moving x moving, kept by the matrix
   std::vector<PairRows> arm_pairs_;    // per arm, the pairs_ moving with it
+  std::map<std::pair<const void*, const void*>, std::shared_ptr<const JointPairMap>> pair_maps_;  // by shapes
   bool pairs_dirty_ = true;
   std::vector<std::vector<double>> reach_weights_;  // per arm: body x kMaxArmDof
   struct ArmAxes {                                   // per arm joint
