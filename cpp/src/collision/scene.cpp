@@ -156,6 +156,7 @@ void CollisionScene::setObjectPose(const std::string& name, const Eigen::Isometr
     Body& body = *bodies_[i];
     if (body.kind != Body::Kind::Object || body.owner != name) continue;
     body.world = body.frame * body.offset;
+    body.world_posed = true;
     body.world_center = body.world * body.bound_center;
     body.world_volumes = body.volumes.posed(body.world);
     body.volumes_posed = true;
@@ -245,9 +246,19 @@ CollisionScene::Sphere CollisionScene::sphereOf(const Body& body) {
   return Sphere{body.world_center.x(), body.world_center.y(), body.world_center.z(), body.bound_radius};
 }
 
+const Eigen::Isometry3d& CollisionScene::worldOf(const Body& body) const {
+  if (!body.world_posed) {
+    const bool attached = body.kind == Body::Kind::Object && body.attached_arm >= 0;
+    const Eigen::Isometry3d& link = link_poses_[attached ? arm_tip_link_[body.attached_arm] : body.link];
+    body.world = link * (attached ? body.frame * body.offset : body.offset);
+    body.world_posed = true;
+  }
+  return body.world;
+}
+
 const Volumes& CollisionScene::posedVolumes(const Body& body) {
   if (!body.volumes_posed) {
-    body.volumes.poseInto(body.world, body.world_volumes);
+    body.volumes.poseInto(worldOf(body), body.world_volumes);
     body.volumes_posed = true;
   }
   return body.world_volumes;
@@ -264,6 +275,7 @@ void CollisionScene::rebuildTree() {
   for (int i : static_) {
     Body& body = *bodies_[i];
     body.world = body.frame * body.offset;
+    body.world_posed = true;
     body.world_center = body.world * body.bound_center;
     body.world_volumes = body.volumes.posed(body.world);
     body.volumes_posed = true;
@@ -307,8 +319,9 @@ void CollisionScene::poseBodies(const double* arm_q) {
     const bool attached = body->kind == Body::Kind::Object && body->attached_arm >= 0;
     const int link = attached ? arm_tip_link_[body->attached_arm] : body->link;
     if (link < 0 || !link_moved_[link]) continue;
-    body->world = link_poses_[link] * (attached ? body->frame * body->offset : body->offset);
-    body->world_center = body->world * body->bound_center;
+    const Eigen::Vector3d center = body->offset * body->bound_center;
+    body->world_center = link_poses_[link] * (attached ? body->frame * center : center);
+    body->world_posed = false;
     body->volumes_posed = false;
     spheres_[index] = sphereOf(*body);
   }
@@ -335,6 +348,7 @@ void CollisionScene::poseCable(const CablePolyline& cable) {
     capsule->lz = length;
     capsule->computeLocalAABB();
     body.world = segmentPose(a, b);
+    body.world_posed = true;
     body.bound_radius = radius + 0.5 * length;
     body.world_center = body.world.translation();
     Volumes& v = body.world_volumes;

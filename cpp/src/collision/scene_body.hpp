@@ -41,7 +41,10 @@ struct CollisionScene::Body {
   bool cable_skip = false;                // never checked against the cable
   Eigen::Vector3d bound_center = Eigen::Vector3d::Zero();  // in the shape frame
   double bound_radius = 0.0;
-  Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
+  // A moving body's pose is worked out only when a pair needs more than its
+  // sphere (CollisionScene::worldOf); most pairs never do.
+  mutable Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
+  mutable bool world_posed = true;
   Eigen::Vector3d world_center = Eigen::Vector3d::Zero();
   // freeStepsMoving, per query, for each of the arm's joints j: how far k
   // steps of it can move any point of the body, at most k * joint_speed[j]

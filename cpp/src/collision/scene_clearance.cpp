@@ -168,8 +168,10 @@ double CollisionScene::bodiesClearance(const Body& a, const Body& b, double enou
     const double mapped = pairMapBound(a, b);
     if (mapped > 0.0) return mapped;
   }
-  return pairClearance(a.geometry.get(), posedVolumes(a), a.world, b.geometry.get(), posedVolumes(b), b.world,
-                       enough, narrow_count_);
+  const Volumes& volumes_a = posedVolumes(a);
+  const Volumes& volumes_b = posedVolumes(b);
+  return pairClearance(a.geometry.get(), volumes_a, a.world, b.geometry.get(), volumes_b, b.world, enough,
+                       narrow_count_);
 }
 
 int CollisionScene::freeStepsMoving(const double* arm_q, const std::string& arm, const double* step, int cap) {

@@ -37,8 +37,9 @@ bool CollisionScene::bodiesCollide(const Body& a, const Body& b) {
     return false;
   }
   if ((!a.pair_maps.empty() || !b.pair_maps.empty()) && pairMapBound(a, b) > 0.0) return false;
-  return pairCollides(a.geometry.get(), posedVolumes(a), a.world, b.geometry.get(), posedVolumes(b), b.world,
-                      narrow_count_);
+  const Volumes& volumes_a = posedVolumes(a);
+  const Volumes& volumes_b = posedVolumes(b);
+  return pairCollides(a.geometry.get(), volumes_a, a.world, b.geometry.get(), volumes_b, b.world, narrow_count_);
 }
 
 template <typename Visit>
@@ -242,7 +243,7 @@ DistanceAnswer CollisionScene::distance(const double* arm_q, const CablePolyline
     const double lower = (a.world_center - b.world_center).norm() - a.bound_radius - b.bound_radius;
     if (lower >= best.distance) return true;
     ++narrow_count_;
-    const DistanceAnswer d = pairDistance(a.geometry.get(), a.world, b.geometry.get(), b.world);
+    const DistanceAnswer d = pairDistance(a.geometry.get(), worldOf(a), b.geometry.get(), worldOf(b));
     if (d.in_collision) {
       best = d;
       best.pair = ordered(a.owner, b.owner);

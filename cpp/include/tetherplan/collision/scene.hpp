@@ -152,7 +152,8 @@ class CollisionScene {
   void rebuildTree();
   void rebuildOwners();
   bool keepPair(const Body& a, const Body& b) const;  // the matrix, touch links and same-owner rule
-  const Volumes& posedVolumes(const Body& body);
+  const Volumes& posedVolumes(const Body& body);  // and its world pose (worldOf)
+  const Eigen::Isometry3d& worldOf(const Body& body) const;
   static constexpr std::uint32_t kAllArms = ~std::uint32_t{0};
   // Pairs for `filter`; with `arms` other than kAllArms, only those in which
   // a body moving with one of those arms (or the cable) takes part.
