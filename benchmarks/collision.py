@@ -287,7 +287,8 @@ def main(argv=None):
     parser.add_argument("--plans", type=int, default=20)
     parser.add_argument("--robots", nargs="+", default=["nextage", "dual_panda"])
     parser.add_argument("--no-peer", action="store_true", help="skip OMPL's Python bindings")
-    parser.add_argument("--repeats", type=int, default=5,
+    # Ten: on a shared machine five still left some runs' best disturbed.
+    parser.add_argument("--repeats", type=int, default=10,
                         help="runs of every measurement, ours and the peer's in turn; the best is reported")
     parser.add_argument("--out", default="out/bench")
     args = parser.parse_args(argv)
