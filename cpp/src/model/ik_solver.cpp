@@ -162,6 +162,12 @@ IkResult restartLoop(const ArmChain& arm, const double* seed, uint64_t rng_seed,
 
 IkResult solveIk(const ArmChain& arm, const Eigen::Isometry3d& target, const double* seed,
                  uint64_t rng_seed, const IkOptions& options) {
+  if (!arm.mightReach(target.translation(), options.position_tolerance)) {
+    IkResult out;
+    out.q = ArmVector::Zero(arm.dof());
+    out.position_error = out.rotation_error = NAN;
+    return out;
+  }
   return restartLoop(arm, seed, rng_seed, options,
                      [&](ArmVector& q, int& iterations, Eigen::Matrix<double, 6, 1>& err) {
                        return descend(arm, target, options, q, iterations, err);

@@ -139,6 +139,23 @@ ArmChain::ArmChain(std::string name, const KDL::Chain& chain,
   }
   lower_ = urdf_lower_;
   upper_ = urdf_upper_;
+  // A turn leaves the distance from a point on its axis unchanged; each step
+  // below adds at most its length, a prismatic joint its travel.
+  reach_ = tip_offset_.translation().norm();
+  for (int j = 0; j < n; ++j) {
+    if (j > 0) reach_ += joints_[j].origin.translation().norm();
+    if (joints_[j].type == CompiledJoint::Type::Prismatic) {
+      reach_ += std::max(std::abs(urdf_lower_[j]), std::abs(urdf_upper_[j]));
+    }
+  }
+}
+
+Eigen::Vector3d ArmChain::firstAxisPoint() const {
+  return joints_.empty() ? base_.translation() : base_ * joints_[0].origin.translation();
+}
+
+bool ArmChain::mightReach(const Eigen::Vector3d& point, double tolerance) const {
+  return (point - firstAxisPoint()).norm() <= reach_ + tolerance;
 }
 
 void ArmChain::setPlanningLimits(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {

@@ -1,6 +1,10 @@
 // IK round trips: targets from FK of random in-limit configurations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
 #include "tetherplan/model/ik_solver.hpp"
 #include "tetherplan/util/rng.hpp"
 #include "tetherplan/model/robot_model.hpp"
@@ -83,7 +87,30 @@ TEST(Ik, UnreachablePoseFailsCleanly) {
   options.max_attempts = 10;
   const IkResult r = solveIk(arm, far, nullptr, 0, options);
   EXPECT_FALSE(r.success);
-  EXPECT_EQ(r.attempts, 10);
+  // Beyond the chain's reach: refused before any attempt.
+  EXPECT_EQ(r.attempts, 0);
+  EXPECT_TRUE(std::isnan(r.position_error));
+  // Within reach but still unreachable (behind the chest): every attempt is made.
+  Eigen::Isometry3d behind = Eigen::Isometry3d::Identity();
+  behind.translation() = arm.firstAxisPoint() + Eigen::Vector3d(-0.5 * arm.reach(), 0.0, 0.0);
+  EXPECT_EQ(solveIk(arm, behind, nullptr, 0, options).attempts, 10);
+}
+
+TEST(Ik, NoConfigurationReachesBeyondTheChainsReach) {
+  RobotModel model = nextage();
+  for (const char* name : {"right", "left"}) {
+    const ArmChain& arm = model.arm(name);
+    Rng rng(21);
+    double farthest = 0.0;
+    std::vector<double> q(arm.dof());
+    for (int trial = 0; trial < 20000; ++trial) {
+      for (int j = 0; j < arm.dof(); ++j) q[j] = rng.uniform(arm.urdfLower()[j], arm.urdfUpper()[j]);
+      farthest = std::max(farthest, (arm.fk(q.data()).translation() - arm.firstAxisPoint()).norm());
+    }
+    EXPECT_LE(farthest, arm.reach()) << name;
+    // Not a loose bound: the arm comes within 15 % of it.
+    EXPECT_GT(farthest, 0.85 * arm.reach()) << name;
+  }
 }
 
 TEST(Rng, ReproducibleAndUniform) {

@@ -75,12 +75,22 @@ class ArmChain {
 
   bool withinLimits(const double* q, double tolerance = 0.0) const;
 
+  // Whether the tip can come within `tolerance` of `point` (world) at all.
+  // No configuration takes it farther from the first joint's axis point
+  // than the chain's lengths (and prismatic travel) add up to: beyond that
+  // IK cannot succeed, and need not try.
+  bool mightReach(const Eigen::Vector3d& point, double tolerance) const;
+  double reach() const { return reach_; }
+  // Where the first joint's axis passes through its frame's origin, in the world.
+  Eigen::Vector3d firstAxisPoint() const;
+
  private:
   std::string name_;
   KDL::Chain kdl_chain_;
   std::vector<std::string> joint_names_;
   std::vector<CompiledJoint> joints_;  // fixed segments folded into origins
   Eigen::Isometry3d tip_offset_ = Eigen::Isometry3d::Identity();
+  double reach_ = 0.0;  // the tip's farthest from firstAxisPoint()
   Eigen::Isometry3d base_ = Eigen::Isometry3d::Identity();
   Eigen::VectorXd urdf_lower_, urdf_upper_;
   ArmVector lower_, upper_;
