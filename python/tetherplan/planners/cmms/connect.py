@@ -29,11 +29,13 @@ from .candidates import SliderCandidateSet
 
 BRIDGE_BEND = np.radians(35.0)  # rad at T that a timed bridge keeps to when it can
 # Shares of the task's time_limit a bridge gets, within BRIDGE_BEND and
-# then within the grasp bound. The bridges that are found take at most a
-# quarter of a second on the paper's benchmarks; one that is not found
-# would spend the whole limit, and a gap that cannot be bridged is better
-# left to the next slider grasp, alpha_s or tool grasp.
-BRIDGE_TIME_SHARES = (0.25, 0.5)
+# then within the grasp bound. A bridge within BRIDGE_BEND that is found is
+# nearly always found at once (on the six paper benchmarks and ten random
+# tasks, all but five of some 250 within 0.02 s, the slowest in 0.35 s);
+# one that is not found spends its whole share, so the looser bend is
+# tried soon. A gap that cannot be bridged at all is better left to the
+# next slider grasp, alpha_s or tool grasp.
+BRIDGE_TIME_SHARES = (0.05, 0.5)
 
 
 @dataclass
