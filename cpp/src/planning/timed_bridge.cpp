@@ -92,15 +92,20 @@ void shortcut(Bridge& bridge, std::vector<Node>& path, int rounds, Rng& rng) {
   }
 }
 
-// The tree of timed states and, once found, the straight timed motion from
-// tree[found_from] to the goal.
+// The trees of timed states: `tree` grown from the start forward in time,
+// `back` from the goal backward (each of its nodes reaches the goal through
+// its parents). Once found: the straight timed motion from tree[found_from]
+// to back[found_to] (found_to 0 is the goal itself).
 struct Search {
   std::vector<Node> tree;
+  std::vector<Node> back;
   std::vector<Node> found;
   int found_from = -1;
+  int found_to = -1;
 };
 
-// The tree node nearest (fewest steps) to a target at or after its state index, or -1.
+// The forward tree's node nearest (fewest steps) to a target at or after
+// its state index, or -1.
 int nearestNode(const Bridge& bridge, const std::vector<Node>& tree, const Eigen::VectorXd& target,
                 int target_index, int& nearest_steps) {
   int nearest = -1;
@@ -113,15 +118,32 @@ int nearestNode(const Bridge& bridge, const std::vector<Node>& tree, const Eigen
   return nearest;
 }
 
-// Extends the tree a few steps from `nearest` towards the target, the other
-// arm moving on; the index of the last node added (nearest when none was valid).
+// The backward tree's node nearest to a target at or before its state index, or -1.
+int nearestBackNode(const Bridge& bridge, const std::vector<Node>& back, const Eigen::VectorXd& target,
+                    int target_index, int& nearest_steps) {
+  int nearest = -1;
+  nearest_steps = std::numeric_limits<int>::max();
+  for (int n = 0; n < static_cast<int>(back.size()); ++n) {
+    if (back[n].index < target_index) continue;
+    const int steps = bridge.stepsTo(target, target_index, back[n].q, back[n].index);
+    if (steps < nearest_steps) nearest = n, nearest_steps = steps;
+  }
+  return nearest;
+}
+
+// Extends a tree a few steps from `nearest` towards the target: forward,
+// the other arm moving on; backward, the other arm's state going back to
+// the target's. The index of the last node added (nearest when none was
+// valid). Read forward in time, every step moves the arm by at most the
+// resolution and the other arm by one state or none.
 int extend(Bridge& bridge, std::vector<Node>& tree, int nearest, int nearest_steps, const Eigen::VectorXd& target,
-           int target_index, int steps) {
-  Node from = tree[nearest];
+           int target_index, int steps, bool backward) {
+  const Node from = tree[nearest];
   const Eigen::VectorXd end = from.q + (target - from.q) * (static_cast<double>(steps) / nearest_steps);
   int parent = nearest;
   for (int k = 1; k <= steps; ++k) {
-    Node n{from.q + (end - from.q) * (static_cast<double>(k) / steps), std::min(target_index, from.index + k), parent};
+    const int index = backward ? std::max(target_index, from.index - k) : std::min(target_index, from.index + k);
+    Node n{from.q + (end - from.q) * (static_cast<double>(k) / steps), index, parent};
     if (!bridge.valid(n.q, n.index)) break;
     tree.push_back(std::move(n));
     parent = static_cast<int>(tree.size()) - 1;
@@ -132,40 +154,71 @@ int extend(Bridge& bridge, std::vector<Node>& tree, int nearest, int nearest_ste
 Search growTree(Bridge& bridge, const ArmChain& arm, const TimedBridgeRequest& r, const Eigen::VectorXd& start,
                 const Eigen::VectorXd& goal, Rng& rng, std::chrono::steady_clock::time_point started) {
   const int dof = bridge.dof(), last = bridge.last();
+  constexpr int kExtendSteps = 8;
   Search search;
   std::vector<Node>& tree = search.tree;
+  std::vector<Node>& back = search.back;
   tree.push_back({start, 0, -1});
+  back.push_back({goal, last, -1});
+  // The backward tree draws from its own stream: the forward tree's draws,
+  // and so its growth, are those of a forward search alone.
+  Rng back_rng(Rng::derive(r.seed, 1));
   int best_to_goal = std::numeric_limits<int>::max();
-  const double seconds = r.time_limit;
-  for (int iteration = 0; static_cast<int>(tree.size()) < r.max_nodes; ++iteration) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > seconds) break;
-    // Sample a (joints, state) target; now and then the goal itself.
-    Eigen::VectorXd target(dof);
-    int target_index = last;
-    if (rng.uniform() < 0.1) {
-      target = goal;
-    } else {
-      for (int j = 0; j < dof; ++j) target[j] = rng.uniform(arm.lower()[j], arm.upper()[j]);
-      target_index = static_cast<int>(rng.uniform() * (last + 1));
+  int best_meet = std::numeric_limits<int>::max();
+  auto sample = [&](Rng& from, const Eigen::VectorXd& end, int end_index, Eigen::VectorXd& target) {
+    if (from.uniform() < 0.1) {
+      target = end;
+      return end_index;
     }
+    for (int j = 0; j < dof; ++j) target[j] = from.uniform(arm.lower()[j], arm.upper()[j]);
+    return static_cast<int>(from.uniform() * (last + 1));
+  };
+  // The straight timed motion between a forward and a backward node, kept in `search` when valid.
+  auto meet = [&](int f, int b) {
+    std::vector<Node> straight = bridge.straight(tree[f].q, tree[f].index, back[b].q, back[b].index);
+    if (straight.empty()) return false;
+    search.found = std::move(straight);
+    search.found_from = f;
+    search.found_to = b;
+    return true;
+  };
+  const double seconds = r.time_limit;
+  Eigen::VectorXd target(dof);
+  for (int iteration = 0; static_cast<int>(tree.size() + back.size()) < r.max_nodes; ++iteration) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > seconds) break;
+    // Forward: towards a sampled (joints, state) target, now and then the
+    // goal; from a new node, the straight timed motion to the goal when it
+    // is the nearest yet or every so often, else to the backward tree.
+    int target_index = sample(rng, goal, last, target);
     int nearest_steps = 0;
-    const int nearest = nearestNode(bridge, tree, target, target_index, nearest_steps);
-    if (nearest < 0) continue;
-    constexpr int kExtendSteps = 8;
-    const int steps = std::min(nearest_steps, kExtendSteps);
-    if (steps == 0) continue;
-    const int parent = extend(bridge, tree, nearest, nearest_steps, target, target_index, steps);
-    if (parent == nearest) continue;
-    // Try the straight timed motion from the new node to the goal when it
-    // is the nearest yet, or every so often.
-    const Node& tip = tree[parent];
-    const int to_goal = bridge.stepsTo(tip.q, tip.index, goal, last);
-    if (to_goal < best_to_goal || iteration % 16 == 0) {
-      best_to_goal = std::min(best_to_goal, to_goal);
-      search.found = bridge.straight(tip.q, tip.index, goal, last);
-      if (!search.found.empty()) {
-        search.found_from = parent;
-        break;
+    int nearest = nearestNode(bridge, tree, target, target_index, nearest_steps);
+    const int steps = nearest < 0 ? 0 : std::min(nearest_steps, kExtendSteps);
+    const int tip = steps == 0 ? -1 : extend(bridge, tree, nearest, nearest_steps, target, target_index, steps, false);
+    if (tip >= 0 && tip != nearest) {
+      const int to_goal = bridge.stepsTo(tree[tip].q, tree[tip].index, goal, last);
+      if (to_goal < best_to_goal || iteration % 16 == 0) {
+        best_to_goal = std::min(best_to_goal, to_goal);
+        if (meet(tip, 0)) break;
+      }
+      int meet_steps = 0;
+      const int b = nearestBackNode(bridge, back, tree[tip].q, tree[tip].index, meet_steps);
+      if (b > 0 && meet_steps < best_meet) {
+        best_meet = meet_steps;
+        if (meet(tip, b)) break;
+      }
+    }
+    // Backward: the same, from the goal back towards the start.
+    target_index = sample(back_rng, start, 0, target);
+    nearest = nearestBackNode(bridge, back, target, target_index, nearest_steps);
+    const int back_steps = nearest < 0 ? 0 : std::min(nearest_steps, kExtendSteps);
+    const int back_tip =
+        back_steps == 0 ? -1 : extend(bridge, back, nearest, nearest_steps, target, target_index, back_steps, true);
+    if (back_tip >= 0 && back_tip != nearest) {
+      int meet_steps = 0;
+      const int f = nearestNode(bridge, tree, back[back_tip].q, back[back_tip].index, meet_steps);
+      if (f >= 0 && (meet_steps < best_meet || iteration % 16 == 0)) {
+        best_meet = std::min(best_meet, meet_steps);
+        if (meet(f, back_tip)) break;
       }
     }
   }
@@ -207,11 +260,11 @@ TimedBridgeResult planTimedBridge(CollisionScene& scene, const TimedBridgeReques
   const std::vector<Node>& tree = search.tree;
   const std::vector<Node>& found = search.found;
   const int found_from = search.found_from;
-  result.nodes = static_cast<int>(tree.size());
+  result.nodes = static_cast<int>(tree.size() + search.back.size());
   if (found_from < 0) {
     result.validity_checks = bridge.checks();
     result.status = PlanStatus::NoPath;
-    result.reason = "no timed bridge within " + std::to_string(tree.size()) + " nodes / " +
+    result.reason = "no timed bridge within " + std::to_string(result.nodes) + " nodes / " +
                     std::to_string(r.time_limit) + " s";
     return result;
   }
@@ -219,6 +272,7 @@ TimedBridgeResult planTimedBridge(CollisionScene& scene, const TimedBridgeReques
   for (int n = found_from; n >= 0; n = tree[n].parent) path.push_back(tree[n]);
   std::reverse(path.begin(), path.end());
   path.insert(path.end(), found.begin(), found.end());
+  for (int n = search.back[search.found_to].parent; n >= 0; n = search.back[n].parent) path.push_back(search.back[n]);
   shortcut(bridge, path, r.shortcut_rounds, rng);
   for (size_t k = 1; k < path.size(); ++k) {
     result.index.push_back(path[k].index);
