@@ -104,28 +104,19 @@ struct Search {
   int found_to = -1;
 };
 
-// The forward tree's node nearest (fewest steps) to a target at or after
-// its state index, or -1.
+// The node nearest (fewest steps) to a target: in the forward tree, among
+// those at or before the target's state index, by the steps from the node
+// to the target; in the backward tree, at or after it, by the steps from
+// the target to the node. -1 when there is none.
 int nearestNode(const Bridge& bridge, const std::vector<Node>& tree, const Eigen::VectorXd& target,
-                int target_index, int& nearest_steps) {
+                int target_index, bool backward, int& nearest_steps) {
   int nearest = -1;
   nearest_steps = std::numeric_limits<int>::max();
   for (int n = 0; n < static_cast<int>(tree.size()); ++n) {
-    if (tree[n].index > target_index) continue;
-    const int steps = bridge.stepsTo(tree[n].q, tree[n].index, target, target_index);
-    if (steps < nearest_steps) nearest = n, nearest_steps = steps;
-  }
-  return nearest;
-}
-
-// The backward tree's node nearest to a target at or before its state index, or -1.
-int nearestBackNode(const Bridge& bridge, const std::vector<Node>& back, const Eigen::VectorXd& target,
-                    int target_index, int& nearest_steps) {
-  int nearest = -1;
-  nearest_steps = std::numeric_limits<int>::max();
-  for (int n = 0; n < static_cast<int>(back.size()); ++n) {
-    if (back[n].index < target_index) continue;
-    const int steps = bridge.stepsTo(target, target_index, back[n].q, back[n].index);
+    const Node& node = tree[n];
+    if (backward ? node.index < target_index : node.index > target_index) continue;
+    const int steps = backward ? bridge.stepsTo(target, target_index, node.q, node.index)
+                               : bridge.stepsTo(node.q, node.index, target, target_index);
     if (steps < nearest_steps) nearest = n, nearest_steps = steps;
   }
   return nearest;
@@ -191,7 +182,7 @@ Search growTree(Bridge& bridge, const ArmChain& arm, const TimedBridgeRequest& r
     // is the nearest yet or every so often, else to the backward tree.
     int target_index = sample(rng, goal, last, target);
     int nearest_steps = 0;
-    int nearest = nearestNode(bridge, tree, target, target_index, nearest_steps);
+    int nearest = nearestNode(bridge, tree, target, target_index, false, nearest_steps);
     const int steps = nearest < 0 ? 0 : std::min(nearest_steps, kExtendSteps);
     const int tip = steps == 0 ? -1 : extend(bridge, tree, nearest, nearest_steps, target, target_index, steps, false);
     if (tip >= 0 && tip != nearest) {
@@ -201,7 +192,7 @@ Search growTree(Bridge& bridge, const ArmChain& arm, const TimedBridgeRequest& r
         if (meet(tip, 0)) break;
       }
       int meet_steps = 0;
-      const int b = nearestBackNode(bridge, back, tree[tip].q, tree[tip].index, meet_steps);
+      const int b = nearestNode(bridge, back, tree[tip].q, tree[tip].index, true, meet_steps);
       if (b > 0 && meet_steps < best_meet) {
         best_meet = meet_steps;
         if (meet(tip, b)) break;
@@ -209,13 +200,13 @@ Search growTree(Bridge& bridge, const ArmChain& arm, const TimedBridgeRequest& r
     }
     // Backward: the same, from the goal back towards the start.
     target_index = sample(back_rng, start, 0, target);
-    nearest = nearestBackNode(bridge, back, target, target_index, nearest_steps);
+    nearest = nearestNode(bridge, back, target, target_index, true, nearest_steps);
     const int back_steps = nearest < 0 ? 0 : std::min(nearest_steps, kExtendSteps);
     const int back_tip =
         back_steps == 0 ? -1 : extend(bridge, back, nearest, nearest_steps, target, target_index, back_steps, true);
     if (back_tip >= 0 && back_tip != nearest) {
       int meet_steps = 0;
-      const int f = nearestNode(bridge, tree, back[back_tip].q, back[back_tip].index, meet_steps);
+      const int f = nearestNode(bridge, tree, back[back_tip].q, back[back_tip].index, false, meet_steps);
       if (f >= 0 && (meet_steps < best_meet || iteration % 16 == 0)) {
         best_meet = std::min(best_meet, meet_steps);
         if (meet(f, back_tip)) break;

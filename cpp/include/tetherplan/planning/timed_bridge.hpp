@@ -2,8 +2,9 @@
 // planned against the other arm's timed motion rather than against all of
 // it at once: trees over (joints, state index), one from the start and one
 // back in time from the goal, in which every step moves the arm by at most
-// the resolution while the other arm either advances one state or waits. Each planned state is checked with the other arm at that
-// state, the slider in the hand and the cable T -> S -> anchor through it,
+// the resolution while the other arm either advances one state or waits.
+// Each planned state is checked with the other arm at that state, the
+// slider in the hand and the cable T -> S -> anchor through it,
 // and the cable's bend at T is bounded, so the bridge keeps the cable
 // behind the tool too.
 #pragma once
