@@ -159,3 +159,46 @@ def test_replay_keeps_the_placed_tool_in_place(regrasped):
     assert report["ok"], report["fault"]
     assert report["totals"]["max_placed_drift_m"] is not None
     assert report["totals"]["max_placed_drift_m"] < 0.005
+
+
+def test_placement_grasps_hold_the_tool_above_the_placement_too(regrasp_task):
+    # Every grasp the regrasp graph keeps at a placement can also hold the
+    # tool approach_distance straight above it (where it is lowered from
+    # and lifted to): FK of that solution, times the grasp, is the
+    # placement raised, and the lifted state is collision-free.
+    from tetherplan.planners.cell import build_cell
+    from tetherplan.planners.regrasp.planner import RegraspSearch
+    from tetherplan.planners.sequence import Holder, arms_at, tool_held
+    from tetherplan.planners.types import StageClock
+
+    cell = build_cell(regrasp_task)
+    search = RegraspSearch(cell, regrasp_task, StageClock(), "right")
+    lift = regrasp_task.planner["approach_distance"]
+    home = cell.robot.home("left")
+    kept = 0
+    for placement, holders in zip(search.placements, search.graph.placements):
+        assert set(holders.up) == set(holders.q)
+        for k, q_up in holders.up.items():
+            tool = cell.robot.fk("right", q_up) @ cell.grasps["right"].object_in_tcp[k]
+            want = placement.pose.copy()
+            want[2, 3] += lift
+            assert np.allclose(tool, want, atol=1e-4)
+            with tool_held(cell, Holder("right", k), False, regrasp_task.initial_tool_pose):
+                assert cell.scene.state_valid(arms_at(cell.robot, "right", q_up, home))
+            kept += 1
+    assert kept > 0
+
+
+def test_a_state_is_blamed_on_the_step_whose_motion_it_is_on():
+    # segments_to_states keeps the first segment whole and drops each later
+    # one's first state (the previous one's last): with paths of 3, 4 and 2
+    # states, states 0-2 are the first step's, 3-5 the second's, 6 the third's.
+    from types import SimpleNamespace
+
+    from tetherplan.planners.regrasp.planner import RegraspSearch
+
+    search = RegraspSearch.__new__(RegraspSearch)
+    search.segment_steps = [("pick", 1), ("stay", 1, 1), ("stay", 2, 1)]
+    segments = [SimpleNamespace(path=np.zeros((n, 6))) for n in (3, 4, 2)]
+    steps = [search.step_of_state(segments, i) for i in range(7)]
+    assert steps == [("pick", 1)] * 3 + [("stay", 1, 1)] * 3 + [("stay", 2, 1)]

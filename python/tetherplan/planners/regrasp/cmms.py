@@ -21,10 +21,10 @@ import numpy as np
 from ...errors import PlanningError
 from ...geometry.transforms import segment_pose
 from ...grasps.database import grasp_database
-from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
+from ..cell import PARKED, SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..cmms.assemble import CmmsMotion, pick_states, release_states, synced_states
 from ..cmms.candidates import rank_slider_grasps, slider_candidates, turned_grasp
-from ..cmms.connect import connect
+from ..cmms.connect import UnbridgedStretch, connect
 from ..cmms.release import plan_release, retreat
 from ..cmms.planner import (
     CLEAR_OF_TAIL,
@@ -379,13 +379,21 @@ class RegraspCmms:
             clock.count("ik_calls", candidates.ik_calls)
             clock.count("collision_checks", candidates.collision_checks)
             with clock.stage("cmms_connect"):
-                path = connect(cell, task, held, use, candidates, self.slider_arm, slider_in_tcp, q_s, clock,
-                               seed=derive_seed(seed, 10 + i), threshold=self.threshold)
+                try:
+                    path = connect(cell, task, held, use, candidates, self.slider_arm, slider_in_tcp, q_s, clock,
+                                   seed=derive_seed(seed, 10 + i), threshold=self.threshold)
+                except UnbridgedStretch as exc:
+                    exc.held_state = held[exc.first]   # for attempt() to blame the motion it is on
+                    raise
             synced.append(path)
             q_s = path.q[self.slider_arm][-1]
             if i < len(parts.regrasps):
-                states, q_s, g, slider_in_tcp = self._interval(parts.regrasps[i], q_s, g, slider_in_tcp,
-                                                               derive_seed(seed, 20 + i))
+                try:
+                    states, q_s, g, slider_in_tcp = self._interval(parts.regrasps[i], q_s, g, slider_in_tcp,
+                                                                   derive_seed(seed, 20 + i))
+                except PlanningError as exc:
+                    exc.step = parts.regrasps[i]
+                    raise
                 intervals.append(states)
                 clock.count("slider_retakes", int(not np.allclose(slider_in_tcp, holds[-1])))
         scene.attach(SLIDER_OBJECT, self.slider_arm, first_hold, self._touch())
@@ -419,14 +427,22 @@ class RegraspCmms:
         """An O+C plan along one searched sequence; PlanningError (with the
         failing step as `step` where one is to blame) if none."""
         cell, clock = self.cell, self.clock
-        segments = self.search.motions(nodes, keys, derive_seed(seed, 0))
+        # The slider rests on the cable only until the cable arm takes it,
+        # before the tool arm picks the tool (a pick planned again below
+        # with the slider held there): the tool arm's own motions after
+        # that meet the slider in the cable hand, which the CMMS keeps clear.
+        cell.scene.move_object(SLIDER_OBJECT, PARKED)
+        try:
+            segments = self.search.motions(nodes, keys, derive_seed(seed, 0))
+        finally:
+            cell.scene.move_object(SLIDER_OBJECT, self.rest)
         states, uses = segments_to_states(cell, segments, self.task.initial_tool_pose)
         parts = _Stretches(states, uses, keys)
         with clock.stage("slider_grasp_ranking"):
             ranked = rank_slider_grasps(cell, parts.held[0], parts.uses[0], self.slider_arm, clock=clock, grasps=RANKED,
-                                        **self.options)
+                                        wanted=SLIDER_GRASPS_TRIED, **self.options)
         cell.scene.move_object(SLIDER_OBJECT, self.rest)
-        failures = []
+        failures, blamed_steps = [], []
         k0, q0 = nodes[0][3], self.search.graph.q_of(nodes[0])
         for kept, g in ranked[:SLIDER_GRASPS_TRIED]:
             if kept == 0:
@@ -436,7 +452,22 @@ class RegraspCmms:
             except PlanningError as exc:
                 failures.append(f"slider grasp {g}: {exc}")
                 cell.scene.move_object(SLIDER_OBJECT, self.rest)
-        raise PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the first stretch")
+                if isinstance(exc, UnbridgedStretch):
+                    exc.step = self.search.step_of_state(segments, next(i for i, s in enumerate(states)
+                                                                        if s is exc.held_state))
+                blamed = getattr(exc, "step", None)
+                # A motion of the tool (a stretch no slider motion crosses,
+                # a regrasp the cable arm cannot make room for) that defeats
+                # two slider grasps is the sequence's: the next goes another way.
+                if blamed is not None and blamed in blamed_steps:
+                    break
+                if blamed is not None:
+                    blamed_steps.append(blamed)
+        error = PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the first "
+                              "stretch")
+        if blamed_steps:
+            error.step = max(blamed_steps, key=blamed_steps.count)
+        raise error
 
 
 def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
@@ -458,7 +489,8 @@ def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> 
     scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
     planner = RegraspCmms(cell, task, clock, search)
     def ban(exc, found):
-        # A motion the OMMS could not plan bans its step; a CMMS failure
+        # A motion the OMMS could not plan bans its step, and so does one
+        # along which no slider motion could be found; another CMMS failure
         # bans the sequence's first regrasp (or its pick when it has none).
         keys = found[1]
         return getattr(exc, "step", None) or next((k for k in keys if k[0] == "regrasp"), keys[0])

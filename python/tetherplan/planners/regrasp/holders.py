@@ -5,7 +5,7 @@ one IK batch and checked in batched scene calls, the other arm at home."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,6 +22,7 @@ PLACEMENT_GRASPS_TRIED = 60   # a coarser one at the placements, whose regrasp e
 class PoseHolders:
     q: dict[int, np.ndarray]      # grasp -> the arm holding the tool there
     pre: dict[int, np.ndarray]    # grasp -> the pre-grasp behind it (where one was asked for)
+    up: dict[int, np.ndarray] = field(default_factory=dict)   # grasp -> the tool held `lift` above (placements)
 
 
 def even_subset(n: int, count: int) -> np.ndarray:
@@ -38,11 +39,14 @@ def coarser(ids: np.ndarray, count: int) -> np.ndarray:
 
 
 def holders_at(cell: WorkCell, task, arm: str, pose: np.ndarray, ids: np.ndarray, clock: StageClock,
-               approachable: bool, resting: bool) -> PoseHolders:
+               approachable: bool, resting: bool, lift: float | None = None) -> PoseHolders:
     """Grasps `ids` that hold the tool at `pose` (IK, the tool in the hand
     clear of everything); with `approachable`, only those whose pre-grasp
     has an IK solution, and, with `resting` (the tool lying there free),
-    whose pre-grasp is clear of it."""
+    whose pre-grasp is clear of it; with `lift` (a table placement), only
+    those that can also hold the tool `lift` straight above it, where it is
+    lowered from and lifted to (else every sequence through the grasp fails
+    on that IK, and banning one step at a time finds the next such one)."""
     robot, scene = cell.robot, cell.scene
     frames = pose @ cell.grasps[arm].tcp_in_object[ids]
     home = robot.home(arm)
@@ -54,7 +58,13 @@ def holders_at(cell: WorkCell, task, arm: str, pose: np.ndarray, ids: np.ndarray
             distance = task.planner.get("approach_distance")
             pre[ok] = robot.ik_batch(arm, np.array([back_off(f, distance) for f in frames[ok]]), seeds=q[ok])
             ok &= ~np.isnan(pre).any(axis=1)
-    clock.count("ik_calls", len(ids) * (2 if approachable else 1))
+        up = np.full_like(q, np.nan)
+        if lift is not None and ok.any():
+            raised = frames[ok].copy()
+            raised[:, 2, 3] += lift
+            up[ok] = robot.ik_batch(arm, raised, seeds=q[ok])
+            ok &= ~np.isnan(up).any(axis=1)
+    clock.count("ik_calls", len(ids) * (1 + approachable + (lift is not None)))
     q_other = robot.home(other_arm(robot, arm))
     with clock.stage("grasp_selection"):
         if resting and ok.any():
@@ -68,7 +78,11 @@ def holders_at(cell: WorkCell, task, arm: str, pose: np.ndarray, ids: np.ndarray
             # obstacles (a free object is static, and static pairs go unchecked).
             with tool_held(cell, Holder(arm, int(ids[i])), False, task.initial_tool_pose):
                 ok[i] = scene.state_valid(arms_at(robot, arm, q[i], q_other))
-            clock.count("collision_checks")
+                if ok[i] and lift is not None:
+                    ok[i] = scene.state_valid(arms_at(robot, arm, up[i], q_other))
+            clock.count("collision_checks", 1 + (lift is not None))
     scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-    return PoseHolders({int(ids[i]): q[i] for i in np.flatnonzero(ok)},
-                       {int(ids[i]): pre[i] for i in np.flatnonzero(ok)} if approachable else {})
+    kept = np.flatnonzero(ok)
+    return PoseHolders({int(ids[i]): q[i] for i in kept},
+                       {int(ids[i]): pre[i] for i in kept} if approachable else {},
+                       {int(ids[i]): up[i] for i in kept} if lift is not None else {})

@@ -86,21 +86,17 @@ class RegraspSearch:
             layers.append(holders_at(cell, task, arm, pose, ids, clock, approachable=j == 0, resting=j == 0))
         self.placements = [p for p in table_placements(cell.tool) if clear_of_lying_cable(cell, task, p)]
         coarse = coarser(ids, PLACEMENT_GRASPS_TRIED)
-        held = [holders_at(cell, task, arm, p.pose, coarse, clock, approachable=True, resting=True)
+        lift = task.planner["approach_distance"]
+        held = [holders_at(cell, task, arm, p.pose, coarse, clock, approachable=True, resting=True, lift=lift)
                 for p in self.placements]
         self.graph = RegraspGraph(robot.home(arm), layers, held)
         self.used: dict[int, int] = {}   # graph placement -> index in the plan's placements
 
-    def _lifted(self, k, p, q_placed):
+    def _lifted(self, k, p):
         """The arm holding the tool in grasp k approach_distance above
-        placement p, the height it is lowered from and lifted to."""
-        frame = self.placements[p].pose @ self.cell.grasps[self.arm].tcp_in_object[k]
-        frame[2, 3] += self.task.planner["approach_distance"]
-        q = self.cell.robot.ik(self.arm, frame, seed=q_placed)
-        self.clock.count("ik_calls")
-        if q is None:
-            raise PlanningError(f"no IK solution above placement {p} in grasp {k}")
-        return q
+        placement p, the height it is lowered from and lifted to (solved
+        with the placement's grasps, holders_at)."""
+        return self.graph.placements[p].up[k]
 
     def _transfer(self, k, q_from, q_to, seed, stage, phase="transfer"):
         seg = plan_transfer(self.cell, self.task, Holder(self.arm, k), q_from, q_to, self.q_other, seed,
@@ -111,12 +107,12 @@ class RegraspSearch:
     def _take_up(self, k, p, seed):
         """Lift the tool from placement p in grasp k; returns (segment, q)."""
         q_placed = self.graph.placements[p].q[k]
-        q_up = self._lifted(k, p, q_placed)
+        q_up = self._lifted(k, p)
         return self._transfer(k, q_placed, q_up, seed, f"lifting the tool off placement {p}"), q_up
 
     def _put_down(self, k, p, q_from, seed):
         q_placed = self.graph.placements[p].q[k]
-        q_up = self._lifted(k, p, q_placed)
+        q_up = self._lifted(k, p)
         return [self._transfer(k, q_from, q_up, derive_seed(seed, 0), f"carrying the tool to placement {p}"),
                 self._transfer(k, q_up, q_placed, derive_seed(seed, 1), f"lowering the tool onto placement {p}",
                                phase="place")]
@@ -167,18 +163,30 @@ class RegraspSearch:
         """The segments of a searched sequence; a PlanningError carries the
         step that failed as its `step`."""
         self.used = {}
+        self.segment_steps = []   # per segment, the step key that planned it
         segments = []
         for i, (node, key) in enumerate(zip(nodes, keys)):
             try:
                 if key[0] == "pick":
-                    segments += plan_pick(self.cell, self.task, self.arm, node[3], self.graph.q_of(node),
-                                          self.q_other, derive_seed(seed, i), self.clock)
+                    planned = plan_pick(self.cell, self.task, self.arm, node[3], self.graph.q_of(node),
+                                        self.q_other, derive_seed(seed, i), self.clock)
                 else:
-                    segments += self._step(nodes[i - 1], node, key, derive_seed(seed, i))
+                    planned = self._step(nodes[i - 1], node, key, derive_seed(seed, i))
             except PlanningError as exc:
                 exc.step = key
                 raise
+            segments += planned
+            self.segment_steps += [key] * len(planned)
         return segments
+
+    def step_of_state(self, segments, index: int):
+        """The step key whose motion state `index` of segments_to_states(segments) is on."""
+        end = 0
+        for n, seg in enumerate(segments):
+            end += len(seg.path) - (n > 0)
+            if index < end:
+                return self.segment_steps[n]
+        return self.segment_steps[-1]
 
 
 def plan_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
