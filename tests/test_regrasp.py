@@ -202,3 +202,28 @@ def test_a_state_is_blamed_on_the_step_whose_motion_it_is_on():
     segments = [SimpleNamespace(path=np.zeros((n, 6))) for n in (3, 4, 2)]
     steps = [search.step_of_state(segments, i) for i in range(7)]
     assert steps == [("pick", 1)] * 3 + [("stay", 1, 1)] * 3 + [("stay", 2, 1)]
+
+
+@pytest.fixture(scope="module")
+def regrasped_with_the_slider(tmp_path_factory, planned):
+    # The same goals with the regrasp benchmark's cable (1.1 m, straight
+    # beyond the slider): the 1.5 m catenary lies on the tool at the start.
+    path = tmp_path_factory.mktemp("regrasp_oc") / "regrasp_small_oc.yaml"
+    path.write_text(REGRASP_TASK.replace("length: 1.5}", "length: 1.1, slack_model: straight}"))
+    return planned(tp.load_task(path), "omms+cmms")
+
+
+def test_o_plus_c_regrasps_with_the_slider_held(regrasped_with_the_slider):
+    result = regrasped_with_the_slider
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    assert s["counts"]["regrasps"] >= 1 and len(result["placements"]) >= 1
+    report = check_result(result)
+    assert report.ok, report.problems[:5]
+    # A_cc afresh on every stretch of one grasp, each within the threshold.
+    assert report.checked["acc_segments"] == len(result["grasps"]) == s["counts"]["regrasps"] + 1
+    assert s["max_acc_deg"] <= 30.0
+    # The cable arm holds the slider (or it rests on the cable where it was
+    # let go) while the tool lies on the table.
+    resting = [st for st in result["states"] if st["placement"] is not None]
+    assert resting and all(st["slider_pose"] is not None for st in resting)
