@@ -489,9 +489,10 @@ def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> 
     scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
     planner = RegraspCmms(cell, task, clock, search)
     def ban(exc, found):
-        # A motion the OMMS could not plan bans its step, and so does one
-        # along which no slider motion could be found; another CMMS failure
-        # bans the sequence's first regrasp (or its pick when it has none).
+        # A motion the OMMS could not plan bans its step, and so does a
+        # stretch no slider motion crosses or a regrasp the cable arm cannot
+        # make room for (attempt); any other CMMS failure bans the
+        # sequence's first regrasp (or its pick when it has none).
         keys = found[1]
         return getattr(exc, "step", None) or next((k for k in keys if k[0] == "regrasp"), keys[0])
 
