@@ -246,11 +246,19 @@ CollisionScene::Sphere CollisionScene::sphereOf(const Body& body) {
   return Sphere{body.world_center.x(), body.world_center.y(), body.world_center.z(), body.bound_radius};
 }
 
+int CollisionScene::carrierLink(const Body& body) const {
+  const bool attached = body.kind == Body::Kind::Object && body.attached_arm >= 0;
+  return attached ? arm_tip_link_[body.attached_arm] : body.link;
+}
+
+Eigen::Isometry3d CollisionScene::inCarrier(const Body& body) {
+  const bool attached = body.kind == Body::Kind::Object && body.attached_arm >= 0;
+  return attached ? body.frame * body.offset : body.offset;
+}
+
 const Eigen::Isometry3d& CollisionScene::worldOf(const Body& body) const {
   if (!body.world_posed) {
-    const bool attached = body.kind == Body::Kind::Object && body.attached_arm >= 0;
-    const Eigen::Isometry3d& link = link_poses_[attached ? arm_tip_link_[body.attached_arm] : body.link];
-    body.world = link * (attached ? body.frame * body.offset : body.offset);
+    body.world = link_poses_[carrierLink(body)] * inCarrier(body);
     body.world_posed = true;
   }
   return body.world;
@@ -316,9 +324,10 @@ void CollisionScene::poseBodies(const double* arm_q) {
   posed_q_ = q_full_;
   for (int index : moving_) {
     Body* body = bodies_[index].get();
-    const bool attached = body->kind == Body::Kind::Object && body->attached_arm >= 0;
-    const int link = attached ? arm_tip_link_[body->attached_arm] : body->link;
+    const int link = carrierLink(*body);
     if (link < 0 || !link_moved_[link]) continue;
+    // The centre alone (a vector, not a whole pose): worldOf poses the rest when needed.
+    const bool attached = body->kind == Body::Kind::Object && body->attached_arm >= 0;
     const Eigen::Vector3d center = body->offset * body->bound_center;
     body->world_center = link_poses_[link] * (attached ? body->frame * center : center);
     body->world_posed = false;

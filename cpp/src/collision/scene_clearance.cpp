@@ -128,11 +128,10 @@ void CollisionScene::rebuildReach() {
         const Body& body = *bodies_[i];
         const bool attached = body.kind == Body::Kind::Object && body.attached_arm >= 0;
         if (body.kind == Body::Kind::Cable || (!attached && body.kind != Body::Kind::Link)) continue;
-        const int link = attached ? arm_tip_link_[body.attached_arm] : body.link;
+        const int link = carrierLink(body);
         if (reach[link] < 0.0) continue;
         // Every point of the body lies within this of its link's origin.
-        const Eigen::Isometry3d in_link = attached ? body.frame * body.offset : body.offset;
-        const double extent = (in_link * body.bound_center).norm() + body.bound_radius;
+        const double extent = (inCarrier(body) * body.bound_center).norm() + body.bound_radius;
         reach_weights_[a][i * kMaxArmDof + j] = prismatic ? 1.0 : reach[link] + extent;
       }
     }

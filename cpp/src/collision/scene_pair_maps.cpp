@@ -147,7 +147,11 @@ void CollisionScene::rebuildPairMaps() {
     if (bodies_[i]->kind != Body::Kind::Link) continue;
     for (int k = pairs_.begin[r]; k < pairs_.begin[r + 1]; ++k) {
       const int j = pairs_.second[k];
-      if (!pair_maps_.count(keyOf(*bodies_[i], *bodies_[j]))) missing.emplace_back(i, j);
+      // Only links' shapes are kept: an object's come and go (and a freed
+      // one's address can be a new one's).
+      if (bodies_[j]->kind == Body::Kind::Link && !pair_maps_.count(keyOf(*bodies_[i], *bodies_[j]))) {
+        missing.emplace_back(i, j);
+      }
     }
   }
   // Each map measures its own grid: the maps are built side by side.

@@ -154,6 +154,10 @@ class CollisionScene {
   bool keepPair(const Body& a, const Body& b) const;  // the matrix, touch links and same-owner rule
   const Volumes& posedVolumes(const Body& body);  // and its world pose (worldOf)
   const Eigen::Isometry3d& worldOf(const Body& body) const;
+  // The link a moving body moves with (its arm's tip link for an attached
+  // object), and the body's pose in that link's frame.
+  int carrierLink(const Body& body) const;
+  static Eigen::Isometry3d inCarrier(const Body& body);
   static constexpr std::uint32_t kAllArms = ~std::uint32_t{0};
   // Pairs for `filter`; with `arms` other than kAllArms, only those in which
   // a body moving with one of those arms (or the cable) takes part.
