@@ -329,6 +329,10 @@ def test_timed_bridge_states_are_timed_valid_and_reproducible(planned):
                                    0.02, 2.0, 7)
         again = timed_bridge(cell, "left", q_from, q_to, rights, tools, slider_in_tcp, np.radians(30), 0.02, 2.0, 7)
         np.testing.assert_array_equal(q, again[1])
+        # The bridge's budget is tree nodes: with none to grow it ends at once, however long it may take.
+        with pytest.raises(PlanningError, match=r"no timed bridge within 2 nodes / 60"):
+            timed_bridge(cell, "left", q_from, q_to, rights, tools, slider_in_tcp, np.radians(30), 0.02, 60.0, 7,
+                         max_nodes=2)
         assert index[-1] == 40 and np.allclose(q[-1], q_to)
         assert set(np.diff(np.concatenate([[0], index]))) <= {0, 1}
         assert np.abs(np.diff(np.vstack([q_from, q]), axis=0)).max() <= 0.02 + 1e-12

@@ -99,8 +99,33 @@ def test_goal_outside_limits_names_the_joint(nextage):
 def test_time_limit_reported(nextage):
     scene = tp.Scene(nextage)
     q_start, q_goal = blocked_pair(nextage, scene, "right", nextage.home("left"), seed=3)
-    with pytest.raises(tp.PlanningError, match=r"no path found within the time limit of 1e-09 s"):
+    with pytest.raises(tp.PlanningError, match=r"no path found within \d+ tree nodes / 1e-09 s"):
         scene.plan_arm("right", q_start, q_goal, nextage.home("left"), time_limit=1e-9)
+
+
+def test_a_query_ends_on_its_node_budget_not_on_the_clock(nextage):
+    """Behind a wall and under a roof, with a budget of 300 tree nodes: the
+    query fails once its trees hold 300 nodes (RRT-Connect's connect step
+    may add a few more), the same count whether it was given 5 s or 60 s,
+    so a loaded machine gives the answer a quiet one does."""
+    scene = tp.Scene(nextage)
+    scene.add_box("wall", [0.35, -0.2, 1.1], [0.3, 0.02, 0.5])
+    scene.add_box("roof", [0.35, -0.35, 1.36], [0.3, 0.3, 0.02])
+    lo, hi = nextage.limits("right")
+    rng = np.random.default_rng(1)
+    q_left = nextage.home("left")
+    drawn = np.clip(nextage.home("right") + rng.uniform(-1.2, 1.2, (200, 6)), lo, hi)
+    ok, _ = scene.check_path(drawn, np.repeat(q_left[None], len(drawn), axis=0))
+    q_start, q_goal = drawn[ok][0], drawn[ok][1]
+    reasons = []
+    for seconds in (5.0, 60.0):
+        with pytest.raises(tp.PlanningError, match=r"no path found within (\d+) tree nodes") as failed:
+            scene.plan_arm("right", q_start, q_goal, q_left, seed=7, time_limit=seconds, max_nodes=300)
+        reasons.append(str(failed.value).split(" / ")[0])
+        assert 300 <= int(reasons[-1].split()[-3]) < 340, reasons[-1]
+    assert reasons[0] == reasons[1]
+    with pytest.raises(ValueError, match=r"max_nodes: expected a whole number >= 2, got 1"):
+        scene.plan_arm("right", q_start, q_goal, q_left, max_nodes=1)
 
 
 def test_bad_planning_arguments(nextage):

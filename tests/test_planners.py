@@ -435,3 +435,18 @@ def test_a_failed_step_is_banned_and_the_search_tried_again():
     endless = first_feasible(StageClock(), lambda banned: ("x",), lambda found, k: attempt(("x",), k))
     assert endless == (None, ["x does not plan"] * MAX_REPLANS)
     assert first_feasible(StageClock(), lambda banned: None, attempt) == (None, [])
+
+
+def test_the_rrt_node_budget_is_a_whole_number_in_range(tmp_path):
+    """planner.rrt_nodes (default 8000) is RRT-Connect's budget per query;
+    a fraction or a budget too small to search with is refused by name."""
+    from tetherplan.io.task import load_task
+
+    assert load_task(task_file(tmp_path, SMALL)).planner["rrt_nodes"] == 8000
+    text = SMALL.replace("seed: 3", "seed: 3\nplanner: {rrt_nodes: 500}")
+    assert load_task(task_file(tmp_path, text)).planner["rrt_nodes"] == 500
+    for bad in ("2.5", "10"):
+        text = SMALL.replace("seed: 3", f"seed: 3\nplanner: {{rrt_nodes: {bad}}}")
+        with pytest.raises(tp.TaskError, match=r"planner\.rrt_nodes: expected a whole number of tree nodes "
+                                               r"in \[100, 10000000\], got " + bad.replace(".", r"\.")):
+            load_task(task_file(tmp_path, text))

@@ -21,6 +21,7 @@ struct PlanArmResult {
   int waypoints = 0;   // before discretisation, after shortcutting
   bool direct = false;  // the straight segment was valid: no RRT needed
   std::uint64_t validity_checks = 0;
+  int nodes = 0;  // RRT-Connect's tree nodes
   double seconds = 0.0;
 };
 
@@ -49,7 +50,7 @@ void toolCableArg(const py::object& tool_cable, PlanRequest& request) {
 
 PlanArmResult planArmArg(CollisionScene& scene, const std::string& arm, const Array& start, const Array& goal,
                          const Array& all_arms, const py::object& other_path, double resolution, double time_limit,
-                         std::uint64_t seed, int shortcut_rounds, const py::object& tool_cable) {
+                         std::uint64_t seed, int shortcut_rounds, const py::object& tool_cable, int max_nodes) {
   PlanRequest request;
   toolCableArg(tool_cable, request);
   request.arm = arm;
@@ -67,6 +68,7 @@ PlanArmResult planArmArg(CollisionScene& scene, const std::string& arm, const Ar
   }
   request.resolution = resolution;
   request.time_limit = time_limit;
+  request.max_nodes = max_nodes;
   request.seed = seed;
   request.shortcut_rounds = shortcut_rounds;
   PlanResult r;
@@ -75,14 +77,14 @@ PlanArmResult planArmArg(CollisionScene& scene, const std::string& arm, const Ar
     r = planArm(scene, request);
   }
   return PlanArmResult{r.status, r.reason, rowsArray(r.path, dof), r.waypoints, r.direct, r.validity_checks,
-                       r.seconds};
+                       r.nodes, r.seconds};
 }
 
 TimedBridgeArrays timedBridgeArg(CollisionScene& scene, const std::string& arm, const Array& start,
                                  const Array& goal, const Array& others, const Array& tool_poses, const Array& tail,
                                  const Array& tail_normal, const Array& anchor, const Array& slider_in_tcp,
                                  const CableShapeOptions& cable, double max_bend, double resolution,
-                                 double time_limit, std::uint64_t seed) {
+                                 double time_limit, std::uint64_t seed, int max_nodes) {
   TimedBridgeRequest r;
   r.arm = arm;
   const int dof = scene.model().arm(arm).dof();
@@ -101,6 +103,7 @@ TimedBridgeArrays timedBridgeArg(CollisionScene& scene, const std::string& arm, 
   r.max_bend = max_bend;
   r.resolution = resolution;
   r.time_limit = time_limit;
+  r.max_nodes = max_nodes;
   r.seed = seed;
   TimedBridgeResult result;
   {
@@ -120,6 +123,7 @@ void bindResults(py::module_& m) {
       .def_readonly("waypoints", &PlanArmResult::waypoints)
       .def_readonly("direct", &PlanArmResult::direct)
       .def_readonly("validity_checks", &PlanArmResult::validity_checks)
+      .def_readonly("nodes", &PlanArmResult::nodes)
       .def_readonly("seconds", &PlanArmResult::seconds)
       .def("__repr__", [](const PlanArmResult& r) {
         return Repr("PlanArmResult").field("status", std::string("PlanStatus.") + statusName(r.status))
@@ -147,12 +151,13 @@ void bindPlanning(py::module_& m) {
   m.def("plan_arm", &planArmArg, py::arg("scene"), py::arg("arm"), py::arg("q_start"), py::arg("q_goal"),
         py::arg("q_all"), py::arg("other_path") = py::none(), py::arg("resolution") = 0.02,
         py::arg("time_limit") = 1.0, py::arg("seed") = 0, py::arg("shortcut_rounds") = 100,
-        py::arg("tool_cable") = py::none(),
+        py::arg("tool_cable") = py::none(), py::arg("max_nodes") = PlanRequest().max_nodes,
         "RRT-Connect for one arm with the others at q_all (or sweeping other_path): a PlanArmResult.");
   m.def("timed_bridge", &timedBridgeArg, py::arg("scene"), py::arg("arm"), py::arg("start"), py::arg("goal"),
         py::arg("others"), py::arg("tool_poses"), py::arg("tail"), py::arg("tail_normal"), py::arg("anchor"),
         py::arg("slider_in_tcp"), py::arg("cable"), py::arg("max_bend"), py::arg("resolution"),
-        py::arg("time_limit"), py::arg("seed"), "The slider arm over a CMMS gap: a TimedBridge.");
+        py::arg("time_limit"), py::arg("seed"), py::arg("max_nodes") = TimedBridgeRequest().max_nodes,
+        "The slider arm over a CMMS gap: a TimedBridge.");
 }
 
 }  // namespace tetherplan::bindings

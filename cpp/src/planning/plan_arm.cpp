@@ -237,6 +237,7 @@ class KdRrtConnect : public og::RRTConnect {
     tStart_ = std::make_shared<KdNearestNeighbors<Motion*>>(dof, coordinates);
     tGoal_ = std::make_shared<KdNearestNeighbors<Motion*>>(dof, coordinates);
   }
+  int nodes() const { return static_cast<int>(tStart_->size() + tGoal_->size()); }
 };
 
 std::string describeLimits(const ArmChain& arm, const Config& q, const char* what) {
@@ -379,8 +380,8 @@ void checkRequest(const CollisionScene& scene, const PlanRequest& request, int d
   for (size_t k = 0; k < request.other_path.size(); ++k) {
     requireFiniteVector(request.other_path[k], scene.totalArmDof(), "other_path[" + std::to_string(k) + "]");
   }
-  if (!(request.resolution > 0.0) || !(request.time_limit > 0.0)) {
-    throw std::invalid_argument("resolution and time_limit must be positive");
+  if (!(request.resolution > 0.0) || !(request.time_limit > 0.0) || request.max_nodes < 2) {
+    throw std::invalid_argument("resolution and time_limit must be positive, max_nodes at least 2");
   }
 }
 
@@ -406,10 +407,11 @@ ob::SpaceInformationPtr makeSpace(const ArmChain& arm, const PlanRequest& reques
   return si;
 }
 
-// RRT-Connect from start to goal within the time limit, then our seeded
-// shortcutting; false when it found no exact solution.
+// RRT-Connect from start to goal within the node budget (the time limit
+// a safety), then our seeded shortcutting; false when it found no exact
+// solution. `nodes` is what the trees grew to.
 bool rrtConnect(const ob::SpaceInformationPtr& si, MotionCheck& motion, const PlanRequest& request, int dof,
-                std::vector<Config>& waypoints) {
+                std::vector<Config>& waypoints, int& nodes) {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   ob::ScopedState<> start(si->getStateSpace()), goal(si->getStateSpace());
   for (int j = 0; j < dof; ++j) {
@@ -421,7 +423,11 @@ bool rrtConnect(const ob::SpaceInformationPtr& si, MotionCheck& motion, const Pl
   auto planner = std::make_shared<KdRrtConnect>(si, dof);
   planner->setProblemDefinition(problem);
   planner->setup();
-  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(request.time_limit));
+  const KdRrtConnect& trees = *planner;
+  const ob::PlannerStatus status = planner->solve(ob::plannerOrTerminationCondition(
+      ob::timedPlannerTerminationCondition(request.time_limit),
+      ob::PlannerTerminationCondition([&trees, &request] { return trees.nodes() >= request.max_nodes; })));
+  nodes = planner->nodes();
   if (status != ob::PlannerStatus::EXACT_SOLUTION) return false;
   auto* path = problem->getSolutionPath()->as<og::PathGeometric>();
   for (const ob::State* s : path->getStates()) waypoints.emplace_back(values(s), values(s) + dof);
@@ -481,9 +487,9 @@ PlanResult planArm(CollisionScene& scene, const PlanRequest& request) {
   if (motion.motion(request.start.data(), request.goal.data(), nullptr)) {
     waypoints = {request.start, request.goal};
     result.direct = true;
-  } else if (!rrtConnect(makeSpace(arm, request, motion), motion, request, dof, waypoints)) {
+  } else if (!rrtConnect(makeSpace(arm, request, motion), motion, request, dof, waypoints, result.nodes)) {
     std::ostringstream why;
-    why << "no path found within the time limit of " << request.time_limit << " s (RRT-Connect)";
+    why << "no path found within " << result.nodes << " tree nodes / " << request.time_limit << " s (RRT-Connect)";
     return finish(PlanStatus::NoPath, why.str());
   }
   result.waypoints = static_cast<int>(waypoints.size());

@@ -74,7 +74,12 @@ PLANNER_DEFAULTS = {
     "alpha_s": 0.12,            # SPEC §6.1: slider candidate distance along υ
     "threshold_deg": 30.0,      # SPEC §4.7: bound on A_cc
     "resolution": 0.02,         # rad, max joint step of discretised paths
-    "time_limit": 2.0,          # s per RRT-Connect query
+    # RRT-Connect's budget per query, in tree nodes: the same task and seed
+    # give the same plan on a fast machine and on a loaded one.
+    # About 2 s of a hard query here; time_limit only caps a query on a
+    # machine that is slower still.
+    "rrt_nodes": 8000,
+    "time_limit": 5.0,          # s per RRT-Connect query
     "time_budget": 60.0,        # s for the whole plan, every planner: a failure after minutes helps nobody
     "holding_arm": "right",     # the arm handling the tool in OMMS / CMMS
     "approach_distance": 0.08,  # SPEC §5: pre-grasp offset along the approach axis
@@ -480,7 +485,7 @@ def _read_planner(src: Source, data: dict) -> dict:
                 lo, hi, unit = _PLANNER_RANGES[k]
                 if not lo <= v <= hi:
                     src.fail(("planner", k), f"expected a value in [{lo:g}, {hi:g}] {unit}, got {v!r}")
-            v = float(v)
+            v = int(v) if k in _PLANNER_COUNTS else float(v)
         planner[k] = v
     return planner
 
@@ -491,6 +496,7 @@ def _read_planner(src: Source, data: dict) -> dict:
 _PLANNER_LENGTHS = ("alpha_s", "approach_distance")
 _PLANNER_RANGES = {"resolution": (1e-3, 0.5, "rad"), "slider_clearance": (0.0, MAX_SIZE, "m"),
                    "cable_robot_clearance": (0.0, 0.1, "m")}
+_PLANNER_COUNTS = ("rrt_nodes",)
 
 
 def _build(src: Source, default_name: str, source: str | None, allow_large: bool = False) -> Task:

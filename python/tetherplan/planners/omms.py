@@ -100,6 +100,7 @@ def plan_motion(cell, arm, start, goal, q_other, seed, task, clock, stage=None, 
         with clock.stage("rrt"):
             path = cell.scene.plan_arm(arm, start, goal, q_other, seed=seed,
                                        time_limit=clock.limit(task.planner["time_limit"]),
+                                       max_nodes=int(task.planner["rrt_nodes"]),
                                        resolution=task.planner["resolution"], tool_cable=tool_cable)
     except PlanningError as exc:
         if stage is None:

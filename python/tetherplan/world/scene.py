@@ -52,6 +52,12 @@ def _positive(value, name):
     return float(value)
 
 
+def _count(value, name, least):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least or value > 2**31 - 1:
+        raise ValueError(f"{name}: expected a whole number >= {least}, got {value!r}")
+    return int(value)
+
+
 class Scene:
     """Collision scene of a robot in its work cell (SPEC §1)."""
 
@@ -271,14 +277,16 @@ class Scene:
         self._scene.threads = int(count)
 
     # -- planning -------------------------------------------------------------
-    def plan_arm(self, arm: str, q_start, q_goal, q_other, seed: int = 0, time_limit: float = 1.0,
+    def plan_arm(self, arm: str, q_start, q_goal, q_other, seed: int = 0, time_limit: float = 5.0,
                  resolution: float = 0.02, other_path=None, shortcut_rounds: int = 100,
-                 tool_cable=None) -> np.ndarray:
+                 tool_cable=None, max_nodes: int = 8000) -> np.ndarray:
         """A collision-free joint path of `arm` from q_start to q_goal with
         the other arm at q_other (or sweeping through the (M, dof) states of
         `other_path`, checked against each). RRT-Connect, shortcut, then
         discretised so that no joint moves more than `resolution` per state.
-        Same inputs and seed give the same path. Raises tp.PlanningError.
+        The search grows at most `max_nodes` tree nodes, so that the same
+        inputs and seed give the same path, or the same failure, on any
+        machine; `time_limit` (s) only caps it. Raises tp.PlanningError.
         `tool_cable` = (tail in the TCP frame, its normal there, length,
         anchor): every state also checks the cable T -> T + length υ ->
         anchor with the scene's cable options."""
@@ -298,7 +306,7 @@ class Scene:
             raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
         result = _core.plan_arm(self._scene, arm, q_start, q_goal, q_all, path_all, _positive(resolution, "resolution"),
                                 _positive(time_limit, "time_limit"), int(seed), int(shortcut_rounds),
-                                None if tool_cable is None else tuple(tool_cable))
+                                None if tool_cable is None else tuple(tool_cable), _count(max_nodes, "max_nodes", 2))
         if result.status != _core.PlanStatus.ok:
             raise PlanningError(f"{arm} arm: {result.reason}")
         return result.path

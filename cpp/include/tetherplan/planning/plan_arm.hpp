@@ -34,7 +34,11 @@ struct PlanRequest {
   Eigen::Vector3d cable_normal_in_tcp = Eigen::Vector3d::UnitX();
   Eigen::Vector3d cable_anchor = Eigen::Vector3d::Zero();
   double resolution = 0.02;  // max joint step (rad) between checked states
-  double time_limit = 1.0;   // seconds for RRT-Connect
+  // RRT-Connect's budget is tree nodes (both trees), so that whether and
+  // how a query succeeds does not depend on the machine's speed or load;
+  // time_limit (s) is only a safety cap, set well above what the nodes take.
+  int max_nodes = 8000;  // about 2 s of a hard query on a 2-core machine
+  double time_limit = 5.0;
   std::uint64_t seed = 0;
   int shortcut_rounds = 100;
 };
@@ -47,6 +51,7 @@ struct PlanResult {
   int waypoints = 0;                    // before discretisation, after shortcutting
   bool direct = false;                  // the straight segment was valid: no RRT needed
   std::uint64_t validity_checks = 0;
+  int nodes = 0;                        // RRT-Connect's tree nodes (0 for a direct motion)
   double seconds = 0.0;
 };
 

@@ -28,14 +28,16 @@ from ..types import GraspUse, PlanState, StageClock
 from .candidates import SliderCandidateSet
 
 BRIDGE_BEND = np.radians(35.0)  # rad at T that a timed bridge keeps to when it can
-# Shares of the task's time_limit a bridge gets, within BRIDGE_BEND and
-# then within the grasp bound. A bridge within BRIDGE_BEND that is found is
-# nearly always found at once (on the six paper benchmarks and ten random
-# tasks, all but five of some 250 within 0.02 s, the slowest in 0.35 s);
-# one that is not found spends its whole share, so the looser bend is
-# tried soon. A gap that cannot be bridged at all is better left to the
-# next slider grasp, alpha_s or tool grasp.
-BRIDGE_TIME_SHARES = (0.05, 0.5)
+# Tree nodes a bridge may grow, within BRIDGE_BEND and then within the grasp
+# bound: a budget of work, not of time, so that the same task and seed give
+# the same plan on a quiet machine and on a loaded one (the task's
+# time_limit only caps each bridge). A bridge within BRIDGE_BEND that is
+# found is nearly always found at once (on the six paper benchmarks and ten
+# random tasks, all but five of some 250 within 0.02 s, the slowest in
+# 0.35 s); one that is not found spends its whole budget, so the looser
+# bend is tried soon. A gap that cannot be bridged at all is better left to
+# the next slider grasp, alpha_s or tool grasp.
+BRIDGE_NODES = (2500, 25000)
 
 
 @dataclass
@@ -123,7 +125,8 @@ class BridgeError(PlanningError):
 
 
 def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.ndarray, tool_poses: np.ndarray,
-                 slider_in_tcp: np.ndarray, max_bend: float, resolution: float, time_limit: float, seed: int):
+                 slider_in_tcp: np.ndarray, max_bend: float, resolution: float, time_limit: float, seed: int,
+                 max_nodes: int = BRIDGE_NODES[-1]):
     """The cable arm `arm` from q_from (at tool-arm state 0) to q_to (at the
     last), planned against the tool arm's (G+1, dof) states one by one
     (core timed_bridge). Returns (state index per planned state, (M, dof)
@@ -136,13 +139,13 @@ def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.nda
     out = _core.timed_bridge(cell.scene.core, arm, np.asarray(q_from, float), np.asarray(q_to, float), rows,
                              np.asarray(tool_poses, float), cell.tool.tail, cell.tool.tail_normal, cell.anchor,
                              np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend), float(resolution),
-                             float(time_limit), int(seed))
+                             float(time_limit), int(seed), int(max_nodes))
     if out.status != _core.PlanStatus.ok:
         raise BridgeError(out.status, out.reason)
     return out.index, out.q, int(out.validity_checks)
 
 
-def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend, time_share):
+def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend, max_nodes):
     """A gap the straight motion cannot cross: a timed bridge from the last
     kept state to the next, planned against the tool arm's states one by
     one, the tool arm waiting where the slider arm needs more steps; laid
@@ -154,7 +157,7 @@ def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend
         with c.clock.stage("rrt"):
             index, cable_q, checks = timed_bridge(c.cell, c.arm, prev_q, q_to, c.tool_q_all[gap], c.tool_poses[gap],
                                                c.slider_in_tcp, max_bend, c.resolution,
-                                               c.clock.limit(time_share * c.task.planner["time_limit"]), seed)
+                                               c.clock.limit(c.task.planner["time_limit"]), seed, max_nodes)
         c.clock.count("collision_checks", checks)
     except PlanningError as exc:
         reason = str(exc)
@@ -211,10 +214,10 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
             q_to = candidates.q[index]
             tool_q, cable_q, source = _lay([prev_q, q_to], c.tool_q_all[indices], indices, c.resolution)
             ok, _ = c.valid(tool_q, cable_q, source)
-            for k, (bend, share) in enumerate(zip(bends, BRIDGE_TIME_SHARES[-len(bends):]) if not ok.all() else []):
+            for k, (bend, budget) in enumerate(zip(bends, BRIDGE_NODES[-len(bends):]) if not ok.all() else []):
                 try:
                     tool_q, cable_q, source = _bridge_gap(c, prev_index, prev_q, q_to, indices,
-                                                          derive_seed(seed, n_gap), bend, share)
+                                                          derive_seed(seed, n_gap), bend, budget)
                     break
                 except PlanningError:
                     if k == len(bends) - 1:
