@@ -161,32 +161,86 @@ def test_replay_keeps_the_placed_tool_in_place(regrasped):
     assert report["totals"]["max_placed_drift_m"] < 0.005
 
 
+# Random fixed-end task 11 of seed 0 (benchmarks/regrasp_tasks.py): the right
+# hand reaches the last goal only in grasps that it cannot take from any
+# placement; the left hand can, from one the right hand puts the tool on.
+HAND_TO_HAND_TASK = """format: tetherplan.task/1
+name: hand_to_hand
+cable: {mode: fixed, anchor: [0.79, -0.45, 0.907], length: 1.1, slack_model: straight}
+goals:
+  - {name: r1, position: [0.40333, -0.02972, 1.23656], quaternion: [-0.62032, 0.48570, -0.11875, 0.60432]}
+  - {name: r2, position: [0.51593, -0.12998, 1.30151], quaternion: [-0.78461, -0.25479, -0.00433, 0.56520]}
+  - {name: r3, position: [0.54533, 0.17063, 1.22147], quaternion: [0.26199, -0.87260, -0.32970, 0.24743]}
+seed: 0
+"""
+
+
+@pytest.fixture(scope="module")
+def handed_over_at_a_placement(tmp_path_factory, planned):
+    path = tmp_path_factory.mktemp("hand_to_hand") / "hand_to_hand.yaml"
+    path.write_text(HAND_TO_HAND_TASK)
+    return planned(tp.load_task(path), "omms")
+
+
+def test_a_placement_passes_the_tool_to_the_other_hand(handed_over_at_a_placement):
+    """Where no sequence of one hand's grasps and placements reaches every
+    goal, the right hand puts the tool down and the left takes it up: the
+    plan passes the checker, the right hand holds it first, and from the
+    put-down on the left, with the tool resting at a placement, unheld and
+    unmoved, in between; each hand waits at home while the other moves."""
+    result = handed_over_at_a_placement
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    report = check_result(result)
+    assert report.ok, report.problems[:5]
+    states = result["states"]
+    holders = [st["holding_arm"] for st in states]
+    first_right = holders.index("right")
+    first_left = holders.index("left")
+    assert first_right < first_left and "right" not in holders[first_left:]
+    last_right = max(i for i, h in enumerate(holders[:first_left]) if h == "right")
+    resting = states[last_right + 1:first_left]
+    unheld = [st for st in resting if st["holding_arm"] is None]
+    assert unheld and all(st["placement"] is not None for st in unheld)
+    assert {st["phase"] for st in unheld} <= {"place", "regrasp"}
+    np.testing.assert_allclose([st["tool_pose"] for st in unheld], [unheld[0]["tool_pose"]] * len(unheld),
+                               atol=1e-9)
+    robot = tp.Robot.load("nextage")
+    for arm, held_by in (("left", "right"), ("right", "left")):
+        waiting = [st[f"q_{arm}"] for st in states if st["holding_arm"] == held_by]
+        np.testing.assert_allclose(waiting, [robot.home(arm)] * len(waiting), atol=1e-9)
+    assert s["counts"]["regrasps"] >= 1 and len(result["placements"]) >= 1
+
+
 def test_placement_grasps_hold_the_tool_above_the_placement_too(regrasp_task):
     # Every grasp the regrasp graph keeps at a placement can also hold the
     # tool approach_distance straight above it (where it is lowered from
     # and lifted to): FK of that solution, times the grasp, is the
-    # placement raised, and the lifted state is collision-free.
+    # placement raised, and the lifted state is collision-free; for either
+    # hand, where the graph lets a placement pass the tool between them.
     from tetherplan.planners.cell import build_cell
     from tetherplan.planners.regrasp.planner import RegraspSearch
     from tetherplan.planners.sequence import Holder, arms_at, tool_held
     from tetherplan.planners.types import StageClock
 
     cell = build_cell(regrasp_task)
-    search = RegraspSearch(cell, regrasp_task, StageClock(), "right")
+    search = RegraspSearch(cell, regrasp_task, StageClock(), "right", both_arms=True)
     lift = regrasp_task.planner["approach_distance"]
-    home = cell.robot.home("left")
-    kept = 0
+    kept = {"right": 0, "left": 0}
     for placement, holders in zip(search.placements, search.graph.placements):
         assert set(holders.up) == set(holders.q)
-        for k, q_up in holders.up.items():
-            tool = cell.robot.fk("right", q_up) @ cell.grasps["right"].object_in_tcp[k]
+        for (arm, k), q_up in holders.up.items():
+            tool = cell.robot.fk(arm, q_up) @ cell.grasps[arm].object_in_tcp[k]
             want = placement.pose.copy()
             want[2, 3] += lift
             assert np.allclose(tool, want, atol=1e-4)
-            with tool_held(cell, Holder("right", k), False, regrasp_task.initial_tool_pose):
-                assert cell.scene.state_valid(arms_at(cell.robot, "right", q_up, home))
-            kept += 1
-    assert kept > 0
+            home = cell.robot.home("left" if arm == "right" else "right")
+            with tool_held(cell, Holder(arm, k), False, regrasp_task.initial_tool_pose):
+                assert cell.scene.state_valid(arms_at(cell.robot, arm, q_up, home))
+            kept[arm] += 1
+    assert kept["right"] > 0 and kept["left"] > 0, kept
+    # The arm asked to hold the tool is the one that picks it.
+    assert {arm for arm, _ in search.graph.poses[0].q} == {"right"}
 
 
 def test_a_state_is_blamed_on_the_step_whose_motion_it_is_on():

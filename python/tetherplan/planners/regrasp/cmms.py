@@ -361,7 +361,7 @@ class RegraspCmms:
         good = good[np.argsort(np.abs(q[good] - home).sum(axis=1), kind="stable")][:RETAKES]
         return [(variants[i][0], q[i]) for i in good]
 
-    def _with_slider_grasp(self, parts: _Stretches, g: int, k0: int, q_grasp0, seed) -> list[PlanState]:
+    def _with_slider_grasp(self, parts: _Stretches, g: int, k0: tuple, q_grasp0, seed) -> list[PlanState]:
         cell, task, robot, clock, scene = self.cell, self.task, self.cell.robot, self.clock, self.cell.scene
         database = grasp_database(cell.slider, robot, self.slider_arm)
         to_pre, in_, q_rest, _ = slider_pick(cell, task, self.slider_arm, database.tcp_in_object[g], self.rest,
@@ -398,7 +398,7 @@ class RegraspCmms:
                 clock.count("slider_retakes", int(not np.allclose(slider_in_tcp, holds[-1])))
         scene.attach(SLIDER_OBJECT, self.slider_arm, first_hold, self._touch())
         try:
-            pick = plan_pick(cell, task, self.arm, k0, q_grasp0, q_rest, derive_seed(seed, 2), clock)
+            pick = plan_pick(cell, task, self.arm, k0[1], q_grasp0, q_rest, derive_seed(seed, 2), clock)
         finally:
             scene.detach(SLIDER_OBJECT, arms_at(robot, self.slider_arm, q_rest, robot.home(self.arm)))
             scene.move_object(SLIDER_OBJECT, self.rest)

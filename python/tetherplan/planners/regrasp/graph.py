@@ -1,8 +1,10 @@
 """The regrasp graph (after Wan et al.'s single-arm regrasp planner) and
 its least-cost search.
 
-Nodes are (placement or pose, grasp) pairs of one arm. `("hold", j, -1, k)`:
-the tool at task pose j (0 the start, then the goals) in grasp k;
+Nodes are (placement or pose, grasp) pairs, a grasp k being (arm, index
+into that arm's grasps): one arm's, or either arm's where a placement may
+pass the tool from one hand to the other. `("hold", j, -1, k)`: the tool at
+task pose j (0 the start, then the goals) in grasp k;
 `("place", j, p, k)`: the tool lying at table placement p on the way to
 pose j, the hand on it in grasp k. Edges are motions:
 
@@ -11,7 +13,8 @@ pose j, the hand on it in grasp k. Edges are motions:
 - put: ("hold", j-1, k) or ("place", j, p', k) -> ("place", j, p, k), a
   transfer that lays the tool down at p;
 - regrasp: ("place", j, p, k) -> ("place", j, p, k2), the hand lets go,
-  goes round (transit) and takes the tool in grasp k2;
+  goes round (transit) and takes the tool in grasp k2; where k2 is the
+  other arm's, the hand goes home and the other comes from home;
 - leave: ("place", j, p, k) -> ("hold", j, k), the tool lifted and carried
   to pose j.
 
@@ -33,7 +36,7 @@ REGRASP_COST = 3.0   # rad of joint motion a regrasp is worth avoiding
 
 @dataclass
 class RegraspGraph:
-    home: np.ndarray
+    home: dict                      # arm -> its home joints
     poses: list                     # per task pose j: PoseHolders (q, pre)
     placements: list                # per placement p: PoseHolders (q, pre)
 
@@ -58,7 +61,9 @@ class RegraspGraph:
             for k2, q2 in self.placements[p].q.items():
                 if k2 != k:
                     pre2 = self.placements[p].pre[k2]
-                    cost = _dist(q, pre) + _dist(pre, pre2) + _dist(pre2, q2) + REGRASP_COST
+                    between = _dist(pre, pre2) if k2[0] == k[0] else \
+                        _dist(pre, self.home[k[0]]) + _dist(self.home[k2[0]], pre2)
+                    cost = _dist(q, pre) + between + _dist(pre2, q2) + REGRASP_COST
                     out.append((("regrasp", j, p, k, k2), ("place", j, p, k2), cost))
         if nxt < n:
             for p2, holders in enumerate(self.placements):
@@ -75,7 +80,7 @@ class RegraspGraph:
             if ("pick", k) in banned:
                 continue
             node = ("hold", 0, -1, k)
-            cost = _dist(self.home, q)
+            cost = _dist(self.home[k[0]], q)
             if cost < best.get(node, np.inf):
                 best[node], back[node] = cost, (None, ("pick", k))
                 heapq.heappush(heap, (cost, node))

@@ -20,9 +20,14 @@ PLACEMENT_GRASPS_TRIED = 60   # a coarser one at the placements, whose regrasp e
 
 @dataclass
 class PoseHolders:
-    q: dict[int, np.ndarray]      # grasp -> the arm holding the tool there
-    pre: dict[int, np.ndarray]    # grasp -> the pre-grasp behind it (where one was asked for)
-    up: dict[int, np.ndarray] = field(default_factory=dict)   # grasp -> the tool held `lift` above (placements)
+    """Keyed by (arm, grasp index into that arm's grasp set)."""
+    q: dict[tuple, np.ndarray]      # the arm holding the tool there
+    pre: dict[tuple, np.ndarray]    # the pre-grasp behind it (where one was asked for)
+    up: dict[tuple, np.ndarray] = field(default_factory=dict)   # the tool held `lift` above (placements)
+
+    def merge(self, other: PoseHolders) -> PoseHolders:
+        """These holders and another arm's."""
+        return PoseHolders({**self.q, **other.q}, {**self.pre, **other.pre}, {**self.up, **other.up})
 
 
 def even_subset(n: int, count: int) -> np.ndarray:
@@ -82,7 +87,8 @@ def holders_at(cell: WorkCell, task, arm: str, pose: np.ndarray, ids: np.ndarray
                     ok[i] = scene.state_valid(arms_at(robot, arm, up[i], q_other))
             clock.count("collision_checks", 1 + (lift is not None))
     scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-    kept = np.flatnonzero(ok)
-    return PoseHolders({int(ids[i]): q[i] for i in kept},
-                       {int(ids[i]): pre[i] for i in kept} if approachable else {},
-                       {int(ids[i]): up[i] for i in kept} if lift is not None else {})
+    keys = [(arm, int(ids[i])) for i in np.flatnonzero(ok)]
+    rows = np.flatnonzero(ok)
+    return PoseHolders({key: q[i] for key, i in zip(keys, rows)},
+                       {key: pre[i] for key, i in zip(keys, rows)} if approachable else {},
+                       {key: up[i] for key, i in zip(keys, rows)} if lift is not None else {})

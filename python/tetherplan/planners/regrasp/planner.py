@@ -28,7 +28,7 @@ from ..seeds import derive_seed
 from ..sequence import Holder, Segment, holding_arm, other_arm, tool_held
 from ..types import Plan, StageClock
 from .graph import RegraspGraph
-from .holders import GRASPS_TRIED, PLACEMENT_GRASPS_TRIED, coarser, even_subset, holders_at
+from .holders import GRASPS_TRIED, PLACEMENT_GRASPS_TRIED, PoseHolders, coarser, even_subset, holders_at
 
 CABLE_CLEARANCE = 0.04   # m on the table between a placed tool and the cable lying there
 LYING = 0.01             # m over the table top: cable this low lies on it
@@ -62,34 +62,43 @@ class RegraspSearch:
     """The regrasp graph of a task, and the motions of a sequence through it."""
 
     def __init__(self, cell: WorkCell, task, clock: StageClock, arm: str, clear_of_tail: float = 0.0,
-                 slider_rest: np.ndarray | None = None):
-        """`clear_of_tail`: only grasps at least this far from the tail
-        point along the tool (O+C: the cable and the slider hand need the
-        room behind the tail); `slider_rest`: the slider's pose where it
-        rests on the cable at the start (O+C), which the start's grasps
-        must keep clear of."""
+                 slider_rest: np.ndarray | None = None, both_arms: bool = False):
+        """`arm` holds the tool first; with `both_arms` a placement may also
+        pass the tool to the other arm (put down by one hand, taken by the
+        other, each going home meanwhile). `clear_of_tail`: only grasps at
+        least this far from the tail point along the tool (O+C: the cable
+        and the slider hand need the room behind the tail); `slider_rest`:
+        the slider's pose where it rests on the cable at the start (O+C),
+        which the start's grasps must keep clear of."""
         self.cell, self.task, self.clock, self.arm = cell, task, clock, arm
         robot = cell.robot
         # The other arm, still while this one moves (home; the cable arm's
         # joints while it holds the slider, in O+C).
         self.q_other = robot.home(other_arm(robot, arm))
-        frames = cell.grasps[arm].tcp_in_object
-        from_tail = (frames[:, :3, 3] - cell.tool.tail) @ -cell.tool.tail_normal
-        ids = even_subset(len(frames), GRASPS_TRIED)
-        ids = ids[from_tail[ids] >= clear_of_tail]
+        arms = [arm, other_arm(robot, arm)] if both_arms else [arm]
         poses = [task.initial_tool_pose] + [pose for _, pose in task.goals]
-        # The start pose is where the tool stands: its grasps must be approachable there.
-        layers = []
-        for j, pose in enumerate(poses):
-            if slider_rest is not None:
-                cell.scene.move_object(SLIDER_OBJECT, slider_rest if j == 0 else PARKED)
-            layers.append(holders_at(cell, task, arm, pose, ids, clock, approachable=j == 0, resting=j == 0))
         self.placements = [p for p in table_placements(cell.tool) if clear_of_lying_cable(cell, task, p)]
-        coarse = coarser(ids, PLACEMENT_GRASPS_TRIED)
         lift = task.planner["approach_distance"]
-        held = [holders_at(cell, task, arm, p.pose, coarse, clock, approachable=True, resting=True, lift=lift)
-                for p in self.placements]
-        self.graph = RegraspGraph(robot.home(arm), layers, held)
+        layers = [PoseHolders({}, {}) for _ in poses]
+        held = [PoseHolders({}, {}, {}) for _ in self.placements]
+        for holder in arms:
+            frames = cell.grasps[holder].tcp_in_object
+            from_tail = (frames[:, :3, 3] - cell.tool.tail) @ -cell.tool.tail_normal
+            ids = even_subset(len(frames), GRASPS_TRIED)
+            ids = ids[from_tail[ids] >= clear_of_tail]
+            # The start pose is where the tool stands: its grasps must be
+            # approachable there. The arm asked to hold the tool picks it.
+            for j, pose in enumerate(poses):
+                if j == 0 and holder != arm:
+                    continue
+                if slider_rest is not None:
+                    cell.scene.move_object(SLIDER_OBJECT, slider_rest if j == 0 else PARKED)
+                layers[j] = layers[j].merge(holders_at(cell, task, holder, pose, ids, clock, approachable=j == 0,
+                                                       resting=j == 0))
+            coarse = coarser(ids, PLACEMENT_GRASPS_TRIED)
+            held = [h.merge(holders_at(cell, task, holder, p.pose, coarse, clock, approachable=True, resting=True,
+                                       lift=lift)) for h, p in zip(held, self.placements)]
+        self.graph = RegraspGraph({a: robot.home(a) for a in arms}, layers, held)
         self.used: dict[int, int] = {}   # graph placement -> index in the plan's placements
 
     def _lifted(self, k, p):
@@ -98,8 +107,14 @@ class RegraspSearch:
         with the placement's grasps, holders_at)."""
         return self.graph.placements[p].up[k]
 
+    def still(self, arm: str) -> np.ndarray:
+        """The other arm's joints while `arm` moves: q_other while the
+        search's own arm moves, and that arm at home while the other holds
+        the tool."""
+        return self.q_other if arm == self.arm else self.cell.robot.home(self.arm)
+
     def _transfer(self, k, q_from, q_to, seed, stage, phase="transfer"):
-        seg = plan_transfer(self.cell, self.task, Holder(self.arm, k), q_from, q_to, self.q_other, seed,
+        seg = plan_transfer(self.cell, self.task, Holder(*k), q_from, q_to, self.still(k[0]), seed,
                             self.clock, stage=stage)
         seg.phase = phase
         return seg
@@ -118,23 +133,36 @@ class RegraspSearch:
                                phase="place")]
 
     def regrasp_motions(self, p, k, k2, seed):
-        """Let go of the resting tool, go round to grasp k2 and close."""
+        """Let go of the resting tool, go round to grasp k2 and close; where
+        k2 is the other arm's, this hand goes home and that one comes from
+        its home."""
         holders, pose = self.graph.placements[p], self.placements[p].pose
         index = self.used.setdefault(p, len(self.used))
-        arm, cell, task, clock = self.arm, self.cell, self.task, self.clock
+        cell, task, clock = self.cell, self.task, self.clock
+        arm, arm2 = k[0], k2[0]
+        home = cell.robot.home
         with tool_held(cell, None, False, pose):
-            back = plan_motion(cell, arm, holders.q[k], holders.pre[k], self.q_other, derive_seed(seed, 0), task,
+            back = plan_motion(cell, arm, holders.q[k], holders.pre[k], self.still(arm), derive_seed(seed, 0), task,
                                clock, stage=f"letting go of the tool at placement {p}")
-            transit = plan_motion(cell, arm, holders.pre[k], holders.pre[k2], self.q_other, derive_seed(seed, 1),
-                                  task, clock, stage=f"going round the tool at placement {p}")
-            into = plan_motion(cell, arm, holders.pre[k2], holders.q[k2], self.q_other, derive_seed(seed, 2), task,
-                               clock, stage=f"taking the tool at placement {p} in grasp {k2}")
+            if arm2 == arm:
+                rounds = [(arm, plan_motion(cell, arm, holders.pre[k], holders.pre[k2], self.still(arm),
+                                            derive_seed(seed, 1), task, clock,
+                                            stage=f"going round the tool at placement {p}"))]
+            else:
+                rounds = [(arm, plan_motion(cell, arm, holders.pre[k], home(arm), self.still(arm),
+                                            derive_seed(seed, 1), task, clock,
+                                            stage=f"the {arm} arm going home from placement {p}")),
+                          (arm2, plan_motion(cell, arm2, home(arm2), holders.pre[k2], self.still(arm2),
+                                             derive_seed(seed, 3), task, clock,
+                                             stage=f"the {arm2} arm coming to placement {p}"))]
+            into = plan_motion(cell, arm2, holders.pre[k2], holders.q[k2], self.still(arm2), derive_seed(seed, 2),
+                               task, clock, stage=f"taking the tool at placement {p} in grasp {k2}")
         free = dict(free_pose=pose, placement=index)
         q2 = holders.q[k2]
-        return [Segment("place", arm, back, self.q_other, None, **free),
-                Segment("regrasp", arm, transit, self.q_other, None, **free),
-                Segment("regrasp", arm, into, self.q_other, None, **free),
-                Segment("regrasp", arm, np.vstack([q2, q2]), self.q_other, Holder(arm, k2))]
+        return ([Segment("place", arm, back, self.still(arm), None, **free)]
+                + [Segment("regrasp", a, path, self.still(a), None, **free) for a, path in rounds]
+                + [Segment("regrasp", arm2, into, self.still(arm2), None, **free),
+                   Segment("regrasp", arm2, np.vstack([q2, q2]), self.still(arm2), Holder(*k2))])
 
     def _step(self, previous, node, key, seed) -> list[Segment]:
         kind = key[0]
@@ -168,8 +196,9 @@ class RegraspSearch:
         for i, (node, key) in enumerate(zip(nodes, keys)):
             try:
                 if key[0] == "pick":
-                    planned = plan_pick(self.cell, self.task, self.arm, node[3], self.graph.q_of(node),
-                                        self.q_other, derive_seed(seed, i), self.clock)
+                    arm, grasp = node[3]
+                    planned = plan_pick(self.cell, self.task, arm, grasp, self.graph.q_of(node),
+                                        self.still(arm), derive_seed(seed, i), self.clock)
                 else:
                     planned = self._step(nodes[i - 1], node, key, derive_seed(seed, i))
             except PlanningError as exc:
@@ -197,17 +226,27 @@ def plan_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
                     "fixed): a balancer would pull the placed tool off the table", [], [], clock.seconds,
                     clock.counts)
     arm = holding_arm(cell.robot, task)
-    with clock.stage("regrasp_graph"):
-        search = RegraspSearch(cell, task, clock, arm)
-    if not search.placements:
-        return Plan("omms", False, f"the tool {cell.tool.name} has no stable placement on the table",
-                    [], [], clock.seconds, clock.counts)
-    planned, failures = first_feasible(
-        clock, search.graph.search,
-        lambda found, k: (found[1], search.motions(*found, derive_seed(task.seed, 500 + k))))
+    # One hand first; where that cannot do it (a goal only the other
+    # reaches in a grasp it could take from the table), both.
+    reasons = []
+    for both_arms in (False, True):
+        with clock.stage("regrasp_graph"):
+            search = RegraspSearch(cell, task, clock, arm, both_arms=both_arms)
+        if not search.placements:
+            return Plan("omms", False, f"the tool {cell.tool.name} has no stable placement on the table",
+                        [], [], clock.seconds, clock.counts)
+        planned, failures = first_feasible(
+            clock, search.graph.search,
+            lambda found, k: (found[1], search.motions(*found, derive_seed(task.seed, 500 + k))))
+        if planned is not None:
+            break
+        what = "nor passing the tool between the hands at a placement" if both_arms else \
+            f"no sequence of grasps and table placements of the {arm} hand reaches every goal in order"
+        reasons.append(unplanned_reason(what, failures))
+        if clock.remaining() <= 0:
+            break
     if planned is None:
-        reason = unplanned_reason("no sequence of grasps and table placements reaches every goal in order", failures)
-        return Plan("omms", False, clock.explain(reason), [], [], clock.seconds, clock.counts)
+        return Plan("omms", False, clock.explain("; ".join(reasons)), [], [], clock.seconds, clock.counts)
     keys, segments = planned
     states, grasps = planned_states(cell, task, segments, clock)
     clock.count("regrasps", sum(1 for key in keys if key[0] == "regrasp"))
