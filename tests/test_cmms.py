@@ -35,34 +35,17 @@ def planned(tmp_path_factory):
     return task, cell, plan, held, ranked[0][1]
 
 
-def _fold(tail, slider, anchor):
-    into, out = slider - tail, anchor - slider
-    return np.degrees(np.arccos(np.clip(into @ out / np.linalg.norm(into) / np.linalg.norm(out), -1, 1)))
-
-
 def test_candidates_follow_eq5_and_are_kept(planned):
-    """Eq. 5 where the cable folds at most 110 deg at the slider; where it
-    would fold more (the tail turned away from the balancer), the slider
-    turned about T towards B, as far from T, to a fold of 110 deg."""
     task, cell, plan, held, sg = planned
     c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
     assert c.kept.all(), c.reasons()
-    turned = 0
     for s, p, pose in zip(held, c.positions, c.slider_poses):
         tail = s.tool_pose[:3, :3] @ cell.tool.tail + s.tool_pose[:3, 3]
         expected = tail + s.tool_pose[:3, :3] @ (0.12 * cell.tool.tail_normal)
-        if _fold(tail, expected, cell.anchor) > 110.0:
-            turned += 1
-            assert _fold(tail, p, cell.anchor) == pytest.approx(110.0, abs=1e-6)
-            assert np.linalg.norm(p - tail) == pytest.approx(0.12, abs=1e-12)
-            normal = np.cross(expected - tail, cell.anchor - tail)
-            assert abs((p - tail) @ normal) / np.linalg.norm(normal) < 1e-12
-            continue
         expected[2] = max(expected[2], 0.897 + 0.05)
         np.testing.assert_allclose(p, expected, atol=1e-12)
         towards = (cell.anchor - p) / np.linalg.norm(cell.anchor - p)
         np.testing.assert_allclose(pose[:3, 2], towards, atol=1e-9)
-    assert turned >= 1   # this path turns the tail away from B once: the bound is exercised
     lo, hi = cell.robot.limits("left")
     assert np.all(c.q >= lo) and np.all(c.q <= hi)
     # The slider's hole is where the left hand holds it.

@@ -84,7 +84,7 @@ TimedBridgeArrays timedBridgeArg(CollisionScene& scene, const std::string& arm, 
                                  const Array& goal, const Array& others, const Array& tool_poses, const Array& tail,
                                  const Array& tail_normal, const Array& anchor, const Array& slider_in_tcp,
                                  const CableShapeOptions& cable, double max_bend, double resolution,
-                                 double time_limit, std::uint64_t seed, int max_nodes, double max_fold) {
+                                 double time_limit, std::uint64_t seed, int max_nodes) {
   TimedBridgeRequest r;
   r.arm = arm;
   const int dof = scene.model().arm(arm).dof();
@@ -104,7 +104,6 @@ TimedBridgeArrays timedBridgeArg(CollisionScene& scene, const std::string& arm, 
   r.resolution = resolution;
   r.time_limit = time_limit;
   r.max_nodes = max_nodes;
-  r.max_fold = max_fold;
   r.seed = seed;
   TimedBridgeResult result;
   {
@@ -158,7 +157,6 @@ void bindPlanning(py::module_& m) {
         py::arg("others"), py::arg("tool_poses"), py::arg("tail"), py::arg("tail_normal"), py::arg("anchor"),
         py::arg("slider_in_tcp"), py::arg("cable"), py::arg("max_bend"), py::arg("resolution"),
         py::arg("time_limit"), py::arg("seed"), py::arg("max_nodes") = TimedBridgeRequest().max_nodes,
-        py::arg("max_fold") = TimedBridgeRequest().max_fold,
         "The slider arm over a CMMS gap: a TimedBridge.");
 }
 

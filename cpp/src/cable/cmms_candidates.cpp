@@ -18,46 +18,6 @@ Eigen::Vector3d sliderPosition(const Eigen::Isometry3d& tool_pose, const Eigen::
 
 namespace {
 
-double foldAt(const Eigen::Vector3d& tail, const Eigen::Vector3d& slider, const Eigen::Vector3d& anchor) {
-  const Eigen::Vector3d in = slider - tail, out = anchor - slider;
-  if (in.norm() < 1e-12 || out.norm() < 1e-12) return 0.0;
-  return std::acos(std::clamp(in.normalized().dot(out.normalized()), -1.0, 1.0));
-}
-
-// The slider position of a placement at one state, its fold bounded.
-Eigen::Vector3d boundedSliderPosition(const SliderCandidateRequest& request, size_t i, const SliderPlacement& placement) {
-  if (request.max_fold >= M_PI) return sliderPosition(request.tool_poses[i], request.tail, placement, request.z_min);
-  const Eigen::Vector3d tail = request.tool_poses[i] * request.tail;
-  SliderPlacement turned = placement;
-  const Eigen::Vector3d raw = tail + request.tool_poses[i].linear() * placement.in_tool;
-  turned.in_tool = request.tool_poses[i].linear().transpose() * (boundFold(tail, raw, request.anchor, request.max_fold) - tail);
-  return sliderPosition(request.tool_poses[i], request.tail, turned, request.z_min);
-}
-
-}  // namespace
-
-Eigen::Vector3d boundFold(const Eigen::Vector3d& tail, const Eigen::Vector3d& slider, const Eigen::Vector3d& anchor,
-                          double max_fold) {
-  if (foldAt(tail, slider, anchor) <= max_fold) return slider;
-  const double r = (slider - tail).norm();
-  const Eigen::Vector3d u = (slider - tail) / r;
-  const Eigen::Vector3d b = (anchor - tail).normalized();
-  Eigen::Vector3d w = b - b.dot(u) * u;
-  if (w.norm() < 1e-9) w = u.unitOrthogonal();  // folded straight back: any plane through T -> anchor
-  w.normalize();
-  const double span = std::atan2(b.dot(w), b.dot(u));  // the turn that puts S on T -> anchor (fold 0)
-  // The fold falls from above max_fold to 0 as S turns through `span`: bisect.
-  double lo = 0.0, hi = span;
-  for (int k = 0; k < 40; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    const Eigen::Vector3d at = tail + r * (std::cos(mid) * u + std::sin(mid) * w);
-    (foldAt(tail, at, anchor) > max_fold ? lo : hi) = mid;
-  }
-  return tail + r * (std::cos(hi) * u + std::sin(hi) * w);
-}
-
-namespace {
-
 // Slider frame at p with its z axis (the cable hole) towards `towards`.
 Eigen::Isometry3d sliderPose(const Eigen::Vector3d& p, const Eigen::Vector3d& towards) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -124,7 +84,8 @@ TrackState evaluateState(CollisionScene& scene, const ArmChain& arm, const Slide
   TrackState state;
   for (size_t attempt = 0; attempt < order.size(); ++attempt) {
     const int k = order[attempt];
-    const Eigen::Vector3d p = boundedSliderPosition(request, i, request.placements[k]);
+    const Eigen::Vector3d p = sliderPosition(request.tool_poses[i], request.tail, request.placements[k],
+                                             request.z_min);
     std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail_world, p, request.anchor, request.cable);
     const Eigen::Isometry3d slider = sliderPose(p, cable[2]);  // the hole along the cable leaving S
     Eigen::VectorXd q;
@@ -148,7 +109,7 @@ TrackState evaluateState(CollisionScene& scene, const ArmChain& arm, const Slide
 // slider and cable, and the verdict of the run's last state tried.
 TrackState skippedState(const SliderCandidateRequest& request, size_t i, CandidateVerdict verdict) {
   const Eigen::Vector3d tail_world = request.tool_poses[i] * request.tail;
-  const Eigen::Vector3d p = boundedSliderPosition(request, i, request.placements[0]);
+  const Eigen::Vector3d p = sliderPosition(request.tool_poses[i], request.tail, request.placements[0], request.z_min);
   std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail_world, p, request.anchor, request.cable);
   const Eigen::Isometry3d slider = sliderPose(p, cable[2]);
   return TrackState{verdict, -1, p, slider, std::move(cable), {}};
@@ -306,8 +267,6 @@ Eigen::Vector3d sliderPosition(const Eigen::Isometry3d& tool_pose, const Eigen::
   p.z() = std::max(p.z() + placement.lift, z_min);
   return p;
 }
-
-
 
 SliderCandidates sliderCandidates(CollisionScene& scene, const SliderCandidateRequest& request) {
   const RobotModel& model = scene.model();

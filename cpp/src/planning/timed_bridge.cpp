@@ -37,9 +37,6 @@ class Bridge {
     const Eigen::Vector3d out = (slider - tail).normalized();
     const Eigen::Vector3d normal = (tool.linear() * r_.tail_normal).normalized();
     if (std::acos(std::clamp(out.dot(normal), -1.0, 1.0)) > r_.max_bend) return false;
-    if (r_.max_fold < M_PI && std::acos(std::clamp(out.dot((r_.anchor - slider).normalized()), -1.0, 1.0)) > r_.max_fold) {
-      return false;
-    }
     if (!cableReaches(tail, slider, r_.anchor, r_.cable)) return false;
     const std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail, slider, r_.anchor, r_.cable);
     const std::vector<double> flat = flattenPoints(cable);

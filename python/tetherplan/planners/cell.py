@@ -23,15 +23,6 @@ TAIL_STUB_RADIUS = 0.03   # m, the slider and the fingers around it
 PARKED = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, -10.0], [0, 0, 0, 1.0]])  # far below the floor
 SLACK_POINTS = 12      # points of the modelled slack cable S -> F (fixed end)
 FLOOR_MARGIN = 0.001   # m between a cable lying on the table and the table top
-# Largest fold of a balancer's cable at the held slider (between T -> S and
-# S -> B). Replayed in PyBullet, the simulated cable strays from the planned
-# T -> S -> B with the fold (benchmark 3: at most 0.028 m below 120 deg,
-# 0.038 m at 160-168 deg): it cannot turn that sharply in the slider's bore.
-# A fixed end's cable leaves S along its catenary, not towards F, so there
-# is no such bound. The slider's placements keep CANDIDATE_FOLD_MARGIN
-# inside it, so that the motion between two neighbouring ones stays within.
-MAX_BALANCER_FOLD = np.radians(115.0)
-CANDIDATE_FOLD_MARGIN = np.radians(5.0)
 
 
 @dataclass
@@ -55,16 +46,6 @@ class WorkCell:
     # The stub's direction in the tool frame, υ unless set: a cable tilted
     # off υ (a relaxed slider placement) needs its room along the tilt.
     tail_stub_direction: np.ndarray | None = None
-
-    @property
-    def max_fold(self) -> float:
-        """rad the cable may fold at a held slider in any state (pi: no bound)."""
-        return float(MAX_BALANCER_FOLD) if self.cable_mode == "balancer" else float(np.pi)
-
-    @property
-    def candidate_fold(self) -> float:
-        """rad the slider's candidate placements fold the cable at most."""
-        return self.max_fold - float(CANDIDATE_FOLD_MARGIN) if self.cable_mode == "balancer" else float(np.pi)
 
     def stub_direction(self) -> np.ndarray:
         d = self.tool.tail_normal if self.tail_stub_direction is None else self.tail_stub_direction

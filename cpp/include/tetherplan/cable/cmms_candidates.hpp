@@ -42,12 +42,6 @@ struct SliderCandidateRequest {
   // state used is tried right after the first (the motion stays smooth).
   std::vector<SliderPlacement> placements;
   double z_min = 0.947;
-  // Largest fold of the cable at the slider (rad between T -> S and S ->
-  // anchor): a slider that folds the cable back on itself (the tail
-  // pointing away from the anchor) bends the real cable through its bore
-  // far from the straight segments planned. A placement that would fold it
-  // more is turned about T towards the anchor until it does not. pi: none.
-  double max_fold = 3.141592653589793;
   CableShapeOptions cable;
   std::vector<Eigen::Isometry3d> tcp_in_slider;  // the allowed grasp variants
   std::vector<double> seed;                      // slider arm configuration before the path
@@ -80,13 +74,6 @@ Eigen::Vector3d sliderPosition(const Eigen::Isometry3d& tool_pose, const Eigen::
                                const Eigen::Vector3d& tail_normal, double alpha_s, double z_min);
 Eigen::Vector3d sliderPosition(const Eigen::Isometry3d& tool_pose, const Eigen::Vector3d& tail,
                                const SliderPlacement& placement, double z_min);
-
-// `slider` turned about `tail`, in the plane through tail, slider and
-// anchor, towards the anchor until the fold at the slider (the angle
-// between tail -> slider and slider -> anchor) is at most max_fold; the
-// distance from the tail is kept.
-Eigen::Vector3d boundFold(const Eigen::Vector3d& tail, const Eigen::Vector3d& slider, const Eigen::Vector3d& anchor,
-                          double max_fold);
 
 // Candidates for a whole path. `tcp_in_slider` lists the variants the hand
 // may use at any state: one slider grasp with the slider turned about the

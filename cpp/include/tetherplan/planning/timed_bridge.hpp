@@ -34,7 +34,6 @@ struct TimedBridgeRequest {
   Eigen::Isometry3d slider_in_tcp = Eigen::Isometry3d::Identity();
   CableShapeOptions cable;
   double max_bend = 0.5235987755982988;  // rad between υ and T -> S
-  double max_fold = 3.141592653589793;   // rad between T -> S and S -> anchor (SliderCandidateRequest::max_fold)
   double resolution = 0.02;              // max joint step between states (rad)
   double time_limit = 1.0;               // s
   int max_nodes = 50000;

@@ -140,7 +140,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
             scene.core, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
             cell.tool.tail_normal, cell.anchor, placements, lift_z, TABLE_TOP + float(clearance), tcp_in_slider,
             slider_in_tcp, robot.home(slider_arm) if seed is None else np.asarray(seed, float), cell.cable_shape,
-            max_skip=int(max_skip), max_fold=cell.candidate_fold)
+            max_skip=int(max_skip))
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.detach(SLIDER_OBJECT)

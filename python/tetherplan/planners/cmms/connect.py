@@ -101,20 +101,7 @@ class _Connector:
             ok = np.asarray(ok) & ~short
             pairs = [list(p) + ([("cable", "too short to reach the fixed end")] if s else [])
                      for p, s in zip(pairs, short)]
-        folded = fold_at_slider(cables) > self.cell.max_fold
-        if folded.any():
-            ok = np.asarray(ok) & ~folded
-            pairs = [list(p) + ([("cable", "folded too sharply at the slider")] if f else [])
-                     for p, f in zip(pairs, folded)]
         return ok, pairs
-
-
-def fold_at_slider(cables: np.ndarray) -> np.ndarray:
-    """(N,) rad the (N, K, 3) cables T -> S -> ... turn at S."""
-    into = cables[:, 1] - cables[:, 0]
-    out = cables[:, 2] - cables[:, 1]
-    cos = (into * out).sum(axis=1) / np.maximum(np.linalg.norm(into, axis=1) * np.linalg.norm(out, axis=1), 1e-12)
-    return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
 class UnbridgedStretch(PlanningError):
@@ -152,7 +139,7 @@ def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.nda
     out = _core.timed_bridge(cell.scene.core, arm, np.asarray(q_from, float), np.asarray(q_to, float), rows,
                              np.asarray(tool_poses, float), cell.tool.tail, cell.tool.tail_normal, cell.anchor,
                              np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend), float(resolution),
-                             float(time_limit), int(seed), int(max_nodes), cell.max_fold)
+                             float(time_limit), int(seed), int(max_nodes))
     if out.status != _core.PlanStatus.ok:
         raise BridgeError(out.status, out.reason)
     return out.index, out.q, int(out.validity_checks)
