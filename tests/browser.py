@@ -17,10 +17,15 @@ CHROMIUM = next((p for p in (shutil.which("chromium"), shutil.which("chromium-br
 
 
 def screenshot(url: str, out: Path, *, size=(1280, 800), settle: float = 6.0, timeout: float = 90.0,
-               ready_js: str = "document.querySelector('canvas') !== null", offline: bool = False) -> bytes:
+               ready_js: str = "document.querySelector('canvas') !== null", offline: bool = False,
+               shows=None, within: float = 30.0) -> bytes:
     """PNG bytes of `url` once `ready_js` holds and `settle` more seconds
-    have passed; also written to `out`. `offline`: every network request
-    goes to a closed local port, so a page that needs the network fails."""
+    have passed; also written to `out`. With `shows` (PNG bytes -> bool),
+    shots are taken a second apart until one shows it or `within` more
+    seconds have passed, and the last is returned: software WebGL on a slow
+    machine draws the scene later than on a fast one. `offline`: every
+    network request goes to a closed local port, so a page that needs the
+    network fails."""
     profile = tempfile.mkdtemp(prefix="tp-chromium-")
     log = open(Path(profile) / "stderr.log", "w+")
     proc = subprocess.Popen(
@@ -61,6 +66,10 @@ def screenshot(url: str, out: Path, *, size=(1280, 800), settle: float = 6.0, ti
                 time.sleep(0.5)
             time.sleep(settle)
             png = base64.b64decode(call("Page.captureScreenshot", format="png")["data"])
+            give_up = time.monotonic() + within
+            while shows is not None and not shows(png) and time.monotonic() < give_up:
+                time.sleep(1.0)
+                png = base64.b64decode(call("Page.captureScreenshot", format="png")["data"])
     finally:
         proc.terminate()
         try:

@@ -262,8 +262,11 @@ def test_a_state_is_blamed_on_the_step_whose_motion_it_is_on():
 def regrasped_with_the_slider(tmp_path_factory, planned):
     # The same goals with the regrasp benchmark's cable (1.1 m, straight
     # beyond the slider): the 1.5 m catenary lies on the tool at the start.
+    # The plan's work is bounded by node budgets; the 60 s default budget
+    # would make the test a wall-clock limit (it ran out on a slow machine).
     path = tmp_path_factory.mktemp("regrasp_oc") / "regrasp_small_oc.yaml"
-    path.write_text(REGRASP_TASK.replace("length: 1.5}", "length: 1.1, slack_model: straight}"))
+    path.write_text(REGRASP_TASK.replace("length: 1.5}", "length: 1.1, slack_model: straight}")
+                    .replace("seed: 0", "seed: 0\nplanner: {time_budget: 600}"))
     return planned(tp.load_task(path), "omms+cmms")
 
 

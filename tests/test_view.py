@@ -72,16 +72,25 @@ def test_saved_page_renders_the_scene_offline_in_headless_chromium(result, tmp_p
     assert main(["view", str(path), "--html", str(page)]) == 0
     html = page.read_text()
     assert "<script src=" not in html and "<link rel=\"stylesheet\" href=\"http" not in html
-    png = browser.screenshot(page.as_uri(), tmp_path / "viewer.png", offline=True)
-    blank, image = _share(png, lambda r, g, b: (r > 245) & (g > 245) & (b > 245))
-    assert blank < 0.97, "the page is blank"
-    table, _ = _share(png, lambda r, g, b: (r - b > 30) & (r > g) & (g > b))              # wooden table
-    tool, _ = _share(png, lambda r, g, b: (b - r > 60) & (b - g > 25))                       # blue tool
-    robot, _ = _share(png, lambda r, g, b: (abs(r - b) < 20) & (r > 120) & (r < 235))        # grey links
-    assert table > 0.01 and tool > 0.0005 and robot > 0.01, (table, tool, robot)
-    # The playback bar along the bottom: viser's own time slider (blue progress).
-    bottom = image[-60:]
-    assert np.mean((bottom[..., 2] - bottom[..., 0]) > 100) > 0.01
+    def seen(png):
+        """(blank, table, tool, robot, progress) shares of the shot's pixels."""
+        blank, image = _share(png, lambda r, g, b: (r > 245) & (g > 245) & (b > 245))
+        table, _ = _share(png, lambda r, g, b: (r - b > 30) & (r > g) & (g > b))              # wooden table
+        tool, _ = _share(png, lambda r, g, b: (b - r > 60) & (b - g > 25))                       # blue tool
+        robot, _ = _share(png, lambda r, g, b: (abs(r - b) < 20) & (r > 120) & (r < 235))        # grey links
+        # The playback bar along the bottom: viser's own time slider (blue progress).
+        bottom = image[-60:]
+        return blank, table, tool, robot, float(np.mean((bottom[..., 2] - bottom[..., 0]) > 100))
+
+    def complete(shares):
+        blank, table, tool, robot, progress = shares
+        return blank < 0.97 and table > 0.01 and tool > 0.0005 and robot > 0.01 and progress > 0.01
+
+    png = browser.screenshot(page.as_uri(), tmp_path / "viewer.png", offline=True,
+                             shows=lambda png: complete(seen(png)))
+    shares = seen(png)
+    assert shares[0] < 0.97, "the page is blank"
+    assert complete(shares), shares
 
 
 def test_live_server_answers(result):

@@ -76,10 +76,10 @@ PLANNER_DEFAULTS = {
     "resolution": 0.02,         # rad, max joint step of discretised paths
     # RRT-Connect's budget per query, in tree nodes: the same task and seed
     # give the same plan on a fast machine and on a loaded one.
-    # About 2 s of a hard query here; time_limit only caps a query on a
-    # machine that is slower still.
+    # About 0.7 s of a hard query on a fast 2-core machine, 2 s on a slow
+    # one; time_limit only caps a query on a machine slower still.
     "rrt_nodes": 8000,
-    "time_limit": 5.0,          # s per RRT-Connect query
+    "time_limit": 10.0,         # s per RRT-Connect query or timed bridge: only a cap (the budgets are nodes)
     "time_budget": 60.0,        # s for the whole plan, every planner: a failure after minutes helps nobody
     "holding_arm": "right",     # the arm handling the tool in OMMS / CMMS
     "approach_distance": 0.08,  # SPEC §5: pre-grasp offset along the approach axis

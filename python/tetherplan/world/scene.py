@@ -277,7 +277,7 @@ class Scene:
         self._scene.threads = int(count)
 
     # -- planning -------------------------------------------------------------
-    def plan_arm(self, arm: str, q_start, q_goal, q_other, seed: int = 0, time_limit: float = 5.0,
+    def plan_arm(self, arm: str, q_start, q_goal, q_other, seed: int = 0, time_limit: float = 10.0,
                  resolution: float = 0.02, other_path=None, shortcut_rounds: int = 100,
                  tool_cable=None, max_nodes: int = 8000) -> np.ndarray:
         """A collision-free joint path of `arm` from q_start to q_goal with

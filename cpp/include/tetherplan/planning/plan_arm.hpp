@@ -38,7 +38,7 @@ struct PlanRequest {
   // how a query succeeds does not depend on the machine's speed or load;
   // time_limit (s) is only a safety cap, set well above what the nodes take.
   int max_nodes = 8000;  // about 2 s of a hard query on a 2-core machine
-  double time_limit = 5.0;
+  double time_limit = 10.0;
   std::uint64_t seed = 0;
   int shortcut_rounds = 100;
 };
