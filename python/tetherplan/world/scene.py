@@ -272,9 +272,7 @@ class Scene:
 
     @threads.setter
     def threads(self, count: int) -> None:
-        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
-            raise ValueError(f"Scene.threads: expected a whole number >= 1, got {count!r}")
-        self._scene.threads = int(count)
+        self._scene.threads = _count(count, "Scene.threads", 1)
 
     # -- planning -------------------------------------------------------------
     def plan_arm(self, arm: str, q_start, q_goal, q_other, seed: int = 0, time_limit: float = 10.0,

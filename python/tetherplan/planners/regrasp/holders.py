@@ -87,8 +87,7 @@ def holders_at(cell: WorkCell, task, arm: str, pose: np.ndarray, ids: np.ndarray
                     ok[i] = scene.state_valid(arms_at(robot, arm, up[i], q_other))
             clock.count("collision_checks", 1 + (lift is not None))
     scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-    keys = [(arm, int(ids[i])) for i in np.flatnonzero(ok)]
-    rows = np.flatnonzero(ok)
-    return PoseHolders({key: q[i] for key, i in zip(keys, rows)},
-                       {key: pre[i] for key, i in zip(keys, rows)} if approachable else {},
-                       {key: up[i] for key, i in zip(keys, rows)} if lift is not None else {})
+    kept = {(arm, int(ids[i])): i for i in np.flatnonzero(ok)}
+    return PoseHolders({key: q[i] for key, i in kept.items()},
+                       {key: pre[i] for key, i in kept.items()} if approachable else {},
+                       {key: up[i] for key, i in kept.items()} if lift is not None else {})
