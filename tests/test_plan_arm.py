@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import tetherplan as tp
+from tetherplan.errors import MotionEndInvalid
 
 RESOLUTION = 0.02
 
@@ -141,3 +142,44 @@ def test_bad_planning_arguments(nextage):
         scene.plan_arm("right", home_r, home_r, home_l, time_limit=0)
     with pytest.raises(ValueError, match=r"seed: expected a non-negative integer"):
         scene.plan_arm("right", home_r, home_r, home_l, seed=-2)
+
+
+def test_the_cable_behind_the_tool_may_take_any_of_its_stretches(nextage):
+    """tool_cable with alternative stretches: a state is valid when the
+    cable along any one of them is clear. A crate where the first stretch
+    ends blocks the start for that stretch alone; with a sideways stretch
+    besides, the motion is planned, and at every state one of the two is
+    clear (checked here, independently, state by state). A lowest height
+    above every stretch's end blocks the start, and says so."""
+    scene = tp.Scene(nextage)
+    q_left, q_start = nextage.home("left"), nextage.home("right")
+    q_goal = q_start + [0.15, -0.1, 0.1, 0.0, 0.0, 0.0]
+    tail, normal, length = np.array([0.0, 0.0, 0.05]), np.array([0.0, 0.0, 1.0]), 0.12
+    side = np.array([[0.0, length, 0.0]])
+    start_tcp = nextage.fk("right", q_start)
+    anchor = start_tcp[:3, 3] + [0.0, 0.0, 0.6]
+    blocked_end = start_tcp[:3, :3] @ (tail + length * normal) + start_tcp[:3, 3]
+    scene.add_box("crate", blocked_end, [0.05, 0.05, 0.05])
+    with pytest.raises(MotionEndInvalid, match=r"start is in collision: .*crate"):
+        scene.plan_arm("right", q_start, q_goal, q_left, tool_cable=(tail, normal, length, anchor))
+    path = scene.plan_arm("right", q_start, q_goal, q_left, seed=3,
+                          tool_cable=(tail, normal, length, anchor, side, -np.inf, anchor, 0.0))
+    tcp = nextage.fk_batch("right", path)
+    clear = []
+    for offset in (length * normal, side[0]):
+        t = np.einsum("nij,j->ni", tcp[:, :3, :3], tail) + tcp[:, :3, 3]
+        s = np.einsum("nij,j->ni", tcp[:, :3, :3], tail + offset) + tcp[:, :3, 3]
+        cables = np.stack([t, s, np.broadcast_to(anchor, t.shape)], axis=1)
+        ok, _ = scene.check_states({"right": path, "left": np.repeat(q_left[None], len(path), axis=0)}, cables)
+        clear.append(np.asarray(ok))
+    assert not clear[0][0] and clear[1][0]
+    assert (clear[0] | clear[1]).all()
+    scene.remove("crate")
+    too_low = "start is in collision: the room behind the tail ends below the slider's lowest height or beyond"
+    with pytest.raises(MotionEndInvalid, match=too_low):
+        scene.plan_arm("right", q_start, q_goal, q_left, tool_cable=(tail, normal, length, anchor, side, 5.0, anchor, 0.0))
+    # Out of reach: a ball around the anchor that no stretch's end lies in.
+    with pytest.raises(MotionEndInvalid, match=too_low):
+        scene.plan_arm("right", q_start, q_goal, q_left, tool_cable=(tail, normal, length, anchor, side, -np.inf, anchor, 0.3))
+    with pytest.raises(ValueError, match=r"alternative offsets: expected a \(K, 3\) array"):
+        scene.plan_arm("right", q_start, q_goal, q_left, tool_cable=(tail, normal, length, anchor, side[0], 0.0, anchor, 0.0))

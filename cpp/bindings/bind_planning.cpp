@@ -34,11 +34,39 @@ struct TimedBridgeArrays {
   int nodes = 0;
 };
 
-// (tail in TCP (3,), normal in TCP (3,), length, anchor (3,)) into the request.
+// (tail in TCP (3,), normal in TCP (3,), length, anchor (3,)[, alternative
+// offsets in TCP (K, 3), the slider end's lowest height, the centre (3,)
+// and radius of the cable arm's reach]) into the request.
 void toolCableArg(const py::object& tool_cable, PlanRequest& request) {
   if (tool_cable.is_none()) return;
   const py::tuple c = tool_cable.cast<py::tuple>();
-  if (c.size() != 4) throw py::value_error("tool_cable: expected (tail, normal, length, anchor)");
+  if (c.size() != 4 && c.size() != 8) {
+    throw py::value_error(
+        "tool_cable: expected (tail, normal, length, anchor[, alternative offsets, lowest slider z, reach centre, "
+        "reach radius])");
+  }
+  if (c.size() == 8) {
+    const Array offsets = c[4].cast<Array>();
+    if (offsets.ndim() != 2 || offsets.shape(1) != 3) {
+      throw py::value_error("tool_cable alternative offsets: expected a (K, 3) array");
+    }
+    const auto o = offsets.unchecked<2>();
+    for (py::ssize_t k = 0; k < offsets.shape(0); ++k) {
+      const Eigen::Vector3d v(o(k, 0), o(k, 1), o(k, 2));
+      if (!v.allFinite() || !(v.norm() > 0.0)) {
+        throw py::value_error("tool_cable alternative offsets: row " + std::to_string(k) +
+                              " is not a finite, non-zero offset");
+      }
+      request.cable_alternatives_in_tcp.push_back(v);
+    }
+    request.cable_min_slider_z = c[5].cast<double>();
+    if (std::isnan(request.cable_min_slider_z)) throw py::value_error("tool_cable: the lowest slider z is NaN");
+    request.cable_reach_center = vec3(c[6].cast<Array>(), "tool_cable reach centre");
+    request.cable_reach_radius = c[7].cast<double>();
+    if (!(request.cable_reach_radius >= 0.0) || !std::isfinite(request.cable_reach_radius)) {
+      throw py::value_error("tool_cable: the reach radius must be a finite number >= 0 (0: no bound)");
+    }
+  }
   request.cable_tail_in_tcp = vec3(c[0].cast<Array>(), "tool_cable tail");
   request.cable_normal_in_tcp = vec3(c[1].cast<Array>(), "tool_cable normal");
   request.cable_length = c[2].cast<double>();

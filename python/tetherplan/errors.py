@@ -1,4 +1,5 @@
-"""The two exception types users catch."""
+"""The exception types users catch: TaskError for bad input, PlanningError
+(and its kinds) for a plan that could not be found."""
 
 
 class TaskError(ValueError):
@@ -14,3 +15,9 @@ class PlanningError(RuntimeError):
 
 class TimeBudgetSpent(PlanningError):
     """The task's planner.time_budget ran out before a plan was found."""
+
+
+class MotionEndInvalid(PlanningError):
+    """An arm motion's start or goal is itself in collision or outside the
+    planning limits: known before any search, so a caller may try other
+    constraints at once."""

@@ -328,7 +328,8 @@ class ArmStates {
     return free;
   }
 
-  // The colliding pairs at q, for the reason a person reads.
+  // The colliding pairs at q (the cable along its first stretch), for the
+  // reason a person reads.
   std::string explain(const Config& q) {
     const CablePolyline cable = cableFor(q.data());
     for (const Config& context : contexts_) {
@@ -337,12 +338,43 @@ class ArmStates {
       const auto pairs = scene_.collisions(buffer_.data(), cable);
       if (!pairs.empty()) return describePairs(pairs);
     }
+    if (request_.cable_length > 0.0 && cable.count == 0) {
+      return std::string("the room behind the tail ends below the slider's lowest height or beyond the cable arm's reach");
+    }
+    if (!request_.cable_alternatives_in_tcp.empty()) {
+      return std::string("the cable behind the tail along every one of its ") +
+             std::to_string(1 + request_.cable_alternatives_in_tcp.size()) + " stretches";
+    }
     return std::string("unknown pair");
   }
 
  private:
   bool check(const double* q, bool moving_only) {
-    const CablePolyline cable = cableFor(q);
+    if (!(request_.cable_length > 0.0)) return checkWith(q, CablePolyline{}, moving_only);
+    const auto& alternatives = request_.cable_alternatives_in_tcp;
+    if (alternatives.empty()) {
+      const CablePolyline cable = cableFor(q, 0);
+      return cable.count > 0 && checkWith(q, cable, moving_only);
+    }
+    // The robot alone first: most invalid states fail there, before the
+    // stretches are tried one by one.
+    if (!checkWith(q, CablePolyline{}, moving_only)) return false;
+    const int stretches = 1 + static_cast<int>(alternatives.size());
+    for (int k = 0; k < stretches; ++k) {
+      // The stretch that was clear last is likeliest clear at a nearby
+      // state; any one clear makes the state valid, so the order changes
+      // the cost, never the answer.
+      const int d = (last_clear_ + k) % stretches;
+      const CablePolyline cable = cableFor(q, d);
+      if (cable.count > 0 && checkWith(q, cable, moving_only)) {
+        last_clear_ = d;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  bool checkWith(const double* q, const CablePolyline& cable, bool moving_only) {
     for (const Config& context : contexts_) {
       buffer_ = context;
       std::copy(q, q + dof_, buffer_.begin() + offset_);
@@ -353,12 +385,20 @@ class ArmStates {
     return true;
   }
 
-  // The cable behind the held tool for arm joints q (none unless asked for).
-  CablePolyline cableFor(const double* q) {
+  // The cable behind the held tool for arm joints q along stretch d (0:
+  // cable_length υ, k > 0: alternative k - 1); none unless asked for, and
+  // an empty one (count 0) when the stretch's slider end is too low or out
+  // of the cable arm's reach.
+  CablePolyline cableFor(const double* q, int d = 0) {
     if (!(request_.cable_length > 0.0)) return CablePolyline{};
     const Eigen::Isometry3d tcp = arm_.fk(q);
     const Eigen::Vector3d t = tcp * request_.cable_tail_in_tcp;
-    const Eigen::Vector3d s = t + request_.cable_length * (tcp.linear() * request_.cable_normal_in_tcp).normalized();
+    const Eigen::Vector3d offset = d == 0 ? Eigen::Vector3d(request_.cable_length * request_.cable_normal_in_tcp.normalized())
+                                          : request_.cable_alternatives_in_tcp[d - 1];
+    const Eigen::Vector3d s = t + tcp.linear() * offset;
+    const bool out_of_reach =
+        request_.cable_reach_radius > 0.0 && (s - request_.cable_reach_center).norm() > request_.cable_reach_radius;
+    if (s.z() < request_.cable_min_slider_z || out_of_reach) return CablePolyline{cable_points_.data(), 0};
     const Eigen::Vector3d& b = request_.cable_anchor;
     cable_points_ = {t.x(), t.y(), t.z(), s.x(), s.y(), s.z(), b.x(), b.y(), b.z()};
     return CablePolyline{cable_points_.data(), 3};
@@ -371,6 +411,7 @@ class ArmStates {
   const std::vector<Config> contexts_;
   Config buffer_;
   std::array<double, 9> cable_points_{};
+  int last_clear_ = 0;
 };
 
 void checkRequest(const CollisionScene& scene, const PlanRequest& request, int dof) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "tetherplan/util/rng.hpp"
@@ -255,8 +256,9 @@ TimedBridgeResult planTimedBridge(CollisionScene& scene, const TimedBridgeReques
   if (found_from < 0) {
     result.validity_checks = bridge.checks();
     result.status = PlanStatus::NoPath;
-    result.reason = "no timed bridge within " + std::to_string(result.nodes) + " nodes / " +
-                    std::to_string(r.time_limit) + " s";
+    std::ostringstream why;
+    why << "no timed bridge within " << result.nodes << " nodes / " << r.time_limit << " s";
+    result.reason = why.str();
     return result;
   }
   std::vector<Node> path;

@@ -4,7 +4,7 @@ tool's grasp database. Planners build one per task."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -23,6 +23,8 @@ TAIL_STUB_RADIUS = 0.03   # m, the slider and the fingers around it
 PARKED = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, -10.0], [0, 0, 0, 1.0]])  # far below the floor
 SLACK_POINTS = 12      # points of the modelled slack cable S -> F (fixed end)
 FLOOR_MARGIN = 0.001   # m between a cable lying on the table and the table top
+REACH_SAMPLES = 20000  # arm configurations sampled for WorkCell.slider_reach
+REACH_MARGIN = 0.03    # of the farthest sample: the samples miss the true farthest reach a little
 
 
 @dataclass
@@ -46,6 +48,29 @@ class WorkCell:
     # The stub's direction in the tool frame, υ unless set: a cable tilted
     # off υ (a relaxed slider placement) needs its room along the tilt.
     tail_stub_direction: np.ndarray | None = None
+    # While set with the stub: (lowest height, reach centre, reach radius)
+    # the stub's slider end must keep (Scene.plan_arm's tool_cable bounds).
+    tail_stub_bounds: tuple | None = None
+    _reach: dict = field(default_factory=dict, repr=False)
+
+    def slider_reach(self, arm: str) -> tuple[np.ndarray, float]:
+        """A ball (centre, radius) holding every place `arm` can hold the
+        slider: centred on its shoulder (the second joint's link at home),
+        through the farthest of REACH_SAMPLES seeded configurations' TCPs
+        (REACH_MARGIN more), plus the farthest the slider's centre sits
+        from the TCP in any of its grasps. Only a bound: a slider beyond
+        it cannot be held, one inside may still have no IK."""
+        if arm not in self._reach:
+            robot = self.robot
+            shoulder = robot.core.joint_info(robot.joint_names(arm)[1]).child_link
+            centre = robot.link_poses()[shoulder][:3, 3]
+            lo, hi = robot.limits(arm)
+            samples = np.random.default_rng(0).uniform(lo, hi, (REACH_SAMPLES, len(lo)))
+            tcp = robot.fk_batch(arm, samples)[:, :3, 3]
+            database = grasp_database(self.slider, robot, arm)
+            offset = max(float(np.linalg.norm(np.linalg.inv(f)[:3, 3])) for f in database.tcp_in_object)
+            self._reach[arm] = (centre, (1.0 + REACH_MARGIN) * float(np.linalg.norm(tcp - centre, axis=1).max()) + offset)
+        return self._reach[arm]
 
     def stub_direction(self) -> np.ndarray:
         d = self.tool.tail_normal if self.tail_stub_direction is None else self.tail_stub_direction

@@ -146,15 +146,17 @@ def plan_pick(cell: WorkCell, task, arm: str, grasp_index: int, q_grasp: np.ndar
 
 
 def plan_transfer(cell: WorkCell, task, holder: Holder, q_from, q_to, q_other, seed, clock,
-                  stage: str = "transfer") -> Segment:
+                  stage: str = "transfer", tool_cable=None) -> Segment:
     """The holding arm from q_from to q_to, with the tool in the hand (and,
-    when the cell has a tail stub, the cable behind the tool checked)."""
-    tool_cable = None
-    if cell.tail_stub and cell.cable_mode == "balancer":
+    when the cell has a tail stub, the cable behind the tool checked;
+    `tool_cable`, Scene.plan_arm's, checks the cable so instead)."""
+    if tool_cable is None and cell.tail_stub and cell.cable_mode == "balancer":
         # The straight stretch behind the tail and on up to the balancer.
         object_in_tcp = cell.grasps[holder.arm].object_in_tcp[holder.grasp]
         tool_cable = (object_in_tcp[:3, :3] @ cell.tool.tail + object_in_tcp[:3, 3],
                       object_in_tcp[:3, :3] @ cell.stub_direction(), cell.tail_stub, cell.anchor)
+        if cell.tail_stub_bounds is not None:
+            tool_cable += (np.zeros((0, 3)), *cell.tail_stub_bounds)
     with tool_held(cell, holder, False, task.initial_tool_pose):
         path = plan_motion(cell, holder.arm, q_from, q_to, q_other, seed, task, clock, stage=stage, tool_cable=tool_cable)
     return Segment("transfer", holder.arm, path, q_other, holder)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _core
-from ..errors import PlanningError
+from ..errors import MotionEndInvalid, PlanningError
 from ..geometry import checks as check
 from ..geometry.mesh import convex_hull, load_mesh, resolve_mesh_path
 from ..model.robot import Robot
@@ -287,7 +287,12 @@ class Scene:
         machine; `time_limit` (s) only caps it. Raises tp.PlanningError.
         `tool_cable` = (tail in the TCP frame, its normal there, length,
         anchor): every state also checks the cable T -> T + length υ ->
-        anchor with the scene's cable options."""
+        anchor with the scene's cable options. Four more entries, (K, 3)
+        offsets in the TCP frame (K may be 0), a height, a centre and a
+        radius: the cable may instead run T -> T + offset -> anchor, a state
+        is valid when the cable along any one of the K + 1 stretches is
+        clear, and a stretch whose end lies below the height, or farther
+        than the radius from the centre (0: no bound), is not."""
         dof = self.robot.dof(arm)
         others = [a for a in self.robot.arms if a != arm]
         q_start = _vector(q_start, dof, "q_start")
@@ -305,6 +310,9 @@ class Scene:
         result = _core.plan_arm(self._scene, arm, q_start, q_goal, q_all, path_all, _positive(resolution, "resolution"),
                                 _positive(time_limit, "time_limit"), int(seed), int(shortcut_rounds),
                                 None if tool_cable is None else tuple(tool_cable), _count(max_nodes, "max_nodes", 2))
+        if result.status in (_core.PlanStatus.start_in_collision, _core.PlanStatus.goal_in_collision,
+                             _core.PlanStatus.start_out_of_limits, _core.PlanStatus.goal_out_of_limits):
+            raise MotionEndInvalid(f"{arm} arm: {result.reason}")
         if result.status != _core.PlanStatus.ok:
             raise PlanningError(f"{arm} arm: {result.reason}")
         return result.path

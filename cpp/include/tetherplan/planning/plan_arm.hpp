@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,19 @@ struct PlanRequest {
   Eigen::Vector3d cable_tail_in_tcp = Eigen::Vector3d::Zero();
   Eigen::Vector3d cable_normal_in_tcp = Eigen::Vector3d::UnitX();
   Eigen::Vector3d cable_anchor = Eigen::Vector3d::Zero();
+  // Optional, with cable_length > 0: other stretches T -> T + offset (TCP
+  // frame) the slider may hold the cable along instead. A state is then
+  // valid when the robot is and the cable along any one of them is clear:
+  // the room behind the tail may turn during the motion, as the slider's
+  // placement does, where no one direction is clear at both ends.
+  std::vector<Eigen::Vector3d> cable_alternatives_in_tcp;
+  // With cable_length > 0: a stretch whose slider end T + offset lies below
+  // this height is not clear (the slider keeps its clearance off the table).
+  double cable_min_slider_z = -std::numeric_limits<double>::infinity();
+  // With cable_reach_radius > 0: nor is one whose slider end lies farther
+  // than that from cable_reach_center (where the cable arm can hold it).
+  Eigen::Vector3d cable_reach_center = Eigen::Vector3d::Zero();
+  double cable_reach_radius = 0.0;
   double resolution = 0.02;  // max joint step (rad) between checked states
   // RRT-Connect's budget is tree nodes (both trees), so that whether and
   // how a query succeeds does not depend on the machine's speed or load;

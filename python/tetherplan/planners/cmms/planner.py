@@ -20,14 +20,11 @@ held (nothing pulls the cable straight)."""
 
 from __future__ import annotations
 
-from contextlib import contextmanager, nullcontext
-
 import numpy as np
 
 from ...errors import PlanningError
-from ...geometry.transforms import frame_along
 from ...grasps.database import grasp_database
-from ..cell import SLIDER_OBJECT, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
+from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..invariants import cable_robot_contacts, checked
 from ..measure import measure_acc, record_collisions
 from ..omms import (
@@ -43,8 +40,15 @@ from ..seeds import derive_seed
 from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool_held
 from ..types import Plan, StageClock
 from .assemble import CmmsMotion, assemble
-from .candidates import rank_slider_grasps, slider_candidates, slider_placements, turned_grasp
+from .candidates import rank_slider_grasps, slider_candidates, turned_grasp
 from .connect import UnbridgedStretch, connect
+from .omms_room import (
+    cable_room_at_goals,
+    plan_omms_with_room_behind_the_tail,
+    room_directions,
+    slider_rest_pose,
+    without_resting_slider,
+)
 from .release import clear_last_goal, plan_release
 
 MAX_OMMS_TRIES = 4       # common tool grasps whose OMMS is planned and the CMMS tried on it
@@ -61,12 +65,6 @@ CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps
 
 class OmmsNotPlanned(PlanningError):
     """The tool arm's own motion for a tool grasp could not be planned."""
-
-
-def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
-    """The slider where it rests on the cable, slider_rest from T, its hole
-    along the cable there."""
-    return frame_along(task.slider_rest_position(), task.slider_rest_direction())
 
 
 def slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
@@ -97,101 +95,12 @@ def slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
     raise PlanningError("the cable arm cannot reach the resting slider with this slider grasp")
 
 
-def _room_directions(cell: WorkCell, alpha_s: float) -> np.ndarray:
-    """(D, 3) unit directions in the tool frame the cable may leave the tail
-    in: υ (Eq. 5) first, then the tilts of the relaxed placements."""
-    offsets, _ = slider_placements(cell.tool.tail_normal, alpha_s, relaxed=True)
-    directions = offsets / np.linalg.norm(offsets, axis=1, keepdims=True)
-    keep = [0] + [i for i in range(1, len(directions)) if np.linalg.norm(directions[i] - directions[0]) > 1e-9]
-    return directions[keep]
-
-
-def _cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> list[int | None]:
-    """Per (grasp, goal joints) candidate: the first of _room_directions d
-    for which the cable T -> T + alpha_s d -> anchor is clear of the robot
-    and the environment at every goal (the tool in the hand, the other arm
-    at home), or None."""
-    robot, scene = cell.robot, cell.scene
-    directions = _room_directions(cell, alpha_s)
-    home = robot.home(slider_arm)
-    out = []
-    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
-    try:
-        for k, q_goals in candidates:
-            object_in_tcp = cell.grasps[arm].object_in_tcp[k]
-            goals = q_goals[1:]
-            tools = robot.fk_batch(arm, goals) @ object_in_tcp
-            tails = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail) + tools[:, :3, 3]
-            # Every direction at every goal in one batch: (D * G) states.
-            d_count, g_count = len(directions), len(goals)
-            stretch = tails[None] + alpha_s * np.einsum("gij,dj->dgi", tools[:, :3, :3], directions)
-            cables = np.stack([np.broadcast_to(tails, stretch.shape), stretch,
-                               np.broadcast_to(cell.anchor, stretch.shape)], axis=2).reshape(-1, 3, 3)
-            joints = np.tile(goals, (d_count, 1))
-            scene.attach(TOOL_OBJECT, arm, object_in_tcp)
-            try:
-                ok, _ = scene.check_states(arms_at(robot, arm, joints, np.repeat(home[None], len(joints), axis=0)),
-                                           cables)
-            finally:
-                scene.detach(TOOL_OBJECT)
-            clock.count("collision_checks", len(joints))
-            clear = np.asarray(ok).reshape(d_count, g_count).all(axis=1)
-            out.append(int(np.argmax(clear)) if clear.any() else None)
-    finally:
-        scene.set_cable(radius=cell.cable_radius)
-    return out
-
-
-def _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s, seed, direction=None):
-    """The OMMS for tool grasp k, planned with a capsule alpha_s long along
-    υ behind the tail travelling with the tool (WorkCell.tail_stub): the
-    path then keeps room for the straight cable and the slider there, which
-    the CMMS needs (a tail swinging into the robot's own arm leaves the
-    slider nowhere to go). The resting slider stays in the scene, the stub
-    and the cable allowed through it, which keeps the tool's first moves
-    clear of where the cable hand takes the slider; where that cannot be
-    planned (a goal that meets the slider's rest pose), without the
-    resting slider, which is in the cable hand by then (the pick that the
-    plan keeps is planned again with the slider held at rest, _try_omms).
-    When neither can be planned (a goal itself leaves no room behind the
-    tail), the plain OMMS. `direction` (tool frame): where the room is kept,
-    υ by default."""
-    for resting_slider in (True, False):
-        try:
-            with _tail_room(cell, alpha_s, direction, resting_slider), \
-                 (nullcontext() if resting_slider else _without_resting_slider(cell, task)):
-                return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
-        except PlanningError:
-            clock.count("omms_without_tail_room" if not resting_slider else "omms_tail_room_retries")
-    with _without_resting_slider(cell, task):
-        return plan_sequence(cell, task, arm, clock, k, q_goals, seed)
-
-
-@contextmanager
-def _tail_room(cell: WorkCell, alpha_s: float, direction, resting_slider: bool):
-    """The tail stub on (WorkCell.tail_stub) and the cable checked along it;
-    the resting slider, if it is there, is the cable arm's to take, and the
-    cable runs along the stub and through it."""
-    cell.tail_stub, cell.tail_stub_direction = alpha_s, direction
-    cell.ensure_tail_stub()
-    cell.scene.allow_collision(TAIL_STUB_OBJECT, TOOL_OBJECT)
-    if resting_slider:
-        cell.scene.allow_collision(TAIL_STUB_OBJECT, SLIDER_OBJECT)
-    cell.scene.set_cable(radius=cell.cable_radius,
-                         ignore=[TAIL_STUB_OBJECT] + ([SLIDER_OBJECT] if resting_slider else []))
-    try:
-        yield
-    finally:
-        cell.tail_stub = cell.tail_stub_direction = None
-        cell.scene.set_cable(radius=cell.cable_radius)
-
-
 def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
     """One OMMS (tool grasp k) with the CMMS on top; PlanningError if not."""
     robot, scene = cell.robot, cell.scene
     rest = slider_rest_pose(cell, task)
     try:
-        segments = _plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s,
+        segments = plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s,
                                                         derive_seed(seed, 0), room)
     except PlanningError as exc:
         raise OmmsNotPlanned(str(exc)) from None
@@ -295,19 +204,6 @@ def rest_cable_blocked(cell: WorkCell, task) -> list[str]:
     return sorted({name for pair in pairs if "cable" in pair for name in pair if name != "cable" and name not in links})
 
 
-@contextmanager
-def _without_resting_slider(cell: WorkCell, task):
-    """The scene without the slider resting on the cable (put back at rest
-    after): for the tool arm's own motions away from the start pose, where
-    the slider is in the cable hand."""
-    cell.scene.remove(SLIDER_OBJECT)
-    try:
-        yield
-    finally:
-        cell.scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task),
-                              offsets=cell.slider.offsets)
-
-
 def _common_grasps_beside_the_resting_slider(cell: WorkCell, task, arm: str, poses, clock: StageClock):
     """The common tool grasps (omms.common_grasps) selected without the
     slider resting on the cable: it rests there only until the cable arm
@@ -316,7 +212,7 @@ def _common_grasps_beside_the_resting_slider(cell: WorkCell, task, arm: str, pos
     slider at every pose (the ones a selection with it in place keeps); the
     tool arm's pick at the start is checked against the resting slider
     later."""
-    with _without_resting_slider(cell, task):
+    with without_resting_slider(cell, task):
         candidates = common_grasps(cell, arm, poses, clock)
     with clock.stage("grasp_selection"):
         clear = clear_at_poses(cell, arm, candidates, task.initial_tool_pose, clock)
@@ -353,8 +249,8 @@ def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candid
     rooms = {}
     if cell.cable_mode == "balancer":
         alpha_s = task.planner["alpha_s"]
-        found = _cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock)
-        directions = _room_directions(cell, alpha_s)
+        found = cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock)
+        directions = room_directions(cell, alpha_s)
         rooms = {c[0]: (None if i is None else directions[i]) for c, i in zip(candidates, found)}
         rank = {c[0]: 0 if i == 0 else (1 if i is not None else 2) for c, i in zip(candidates, found)}
         candidates = sorted(candidates, key=lambda c: rank[c[0]])
