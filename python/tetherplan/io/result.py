@@ -107,6 +107,10 @@ def result_dict(plan: Plan, task, cell) -> dict:
             # snaps back to T -> B and shows the tool's own bending again.
             "max_acc_deg_before_release": (float(np.degrees(max(
                 (s.acc for s in plan.states if s.phase != "release"), default=0.0))) if len(acc) else None),
+            # O+C: whether the cable arm still holds the slider at the last
+            # state (a last goal whose straightened cable would run through
+            # the tool leaves no clear release).
+            "slider_held_at_end": bool(plan.states and plan.states[-1].slider_arm),
             "states": len(states),
             "planning_time": {k: round(v, 6) for k, v in sorted(plan.stage_seconds.items())},
             "counts": dict(sorted(plan.counts.items())),

@@ -1,6 +1,7 @@
 """An O+C plan's states from its planned pieces (CmmsMotion): the cable
 arm's approach to the resting slider, the tool pick with the slider held
-at rest, both arms together through the goals, and the release."""
+at rest, both arms together through the goals, and the release (when
+there is one)."""
 
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ class CmmsMotion:
     q_slider_grasp: np.ndarray      # the cable arm holding the slider at rest
     tool_pick: list[Segment]        # the tool arm's pick, the slider held at rest
     synced: SyncedPath              # both arms through the goals
-    release: Release
+    release: Release | None         # None: the cable arm still holds the slider at the end
 
 
 def states_for_arm_path(cell, arm, path, q_other, tool_pose, phase, slider=None, slider_pose=None,
@@ -114,5 +115,5 @@ def release_states(cell: WorkCell, m: CmmsMotion, final_pose) -> list[PlanState]
 def assemble(cell: WorkCell, task, motion: CmmsMotion) -> list[PlanState]:
     """The plan's synchronised states, in order."""
     synced = synced_states(cell, motion)
-    return (pick_states(cell, task, motion) + synced
-            + release_states(cell, motion, synced[-1].tool_pose))
+    released = [] if motion.release is None else release_states(cell, motion, synced[-1].tool_pose)
+    return pick_states(cell, task, motion) + synced + released

@@ -49,7 +49,7 @@ from .omms_room import (
     slider_rest_pose,
     without_resting_slider,
 )
-from .release import clear_last_goal, plan_release
+from .release import clear_last_goal, plan_release, straightened_cable_meets_the_tool
 
 MAX_OMMS_TRIES = 4       # common tool grasps whose OMMS is planned and the CMMS tried on it
 # Common tool grasps looked at. Most that fail do so at once (no IK for the
@@ -95,8 +95,9 @@ def slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
     raise PlanningError("the cable arm cannot reach the resting slider with this slider grasp")
 
 
-def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
-    """One OMMS (tool grasp k) with the CMMS on top; PlanningError if not."""
+def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False):
+    """One OMMS (tool grasp k) with the CMMS on top; PlanningError if not.
+    `hold_at_end`: no release (the cable arm keeps the slider)."""
     robot, scene = cell.robot, cell.scene
     rest = slider_rest_pose(cell, task)
     try:
@@ -145,7 +146,8 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
             finally:
                 scene.detach(SLIDER_OBJECT, arms_at(robot, slider_arm, q_rest, robot.home(arm)))
                 scene.move_object(SLIDER_OBJECT, rest)
-            release = plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock)
+            release = None if hold_at_end else plan_release(cell, task, arm, slider_arm, grasp, synced,
+                                                            slider_in_tcp, clock)
         except UnbridgedStretch as exc:
             failures.append(f"slider grasp {g}: {exc}")
             scene.move_object(SLIDER_OBJECT, rest)
@@ -220,7 +222,7 @@ def _common_grasps_beside_the_resting_slider(cell: WorkCell, task, arm: str, pos
 
 
 def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candidates, clear_of_rest: set,
-                         clock: StageClock):
+                         clock: StageClock, hold_at_end: bool = False):
     """The common tool grasps that can start beside the resting slider, in
     the order O+C tries them, and per grasp the tool-frame direction the
     cable has room in at every goal (None where it has none)."""
@@ -258,6 +260,8 @@ def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candid
     # in the cable hand there) but go last, behind the rest in the same order.
     candidates = [c for c in candidates if c[0] in clear_of_rest] + \
                  [c for c in candidates if c[0] not in clear_of_rest]
+    if hold_at_end:
+        return candidates, rooms
     return _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock), rooms
 
 
@@ -288,8 +292,15 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         candidates, clear_of_rest = _common_grasps_beside_the_resting_slider(cell, task, arm, poses, clock)
     except PlanningError as exc:
         return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
+    # A last goal whose straightened cable would run through the tool
+    # leaves no release that is clear: the cable arm then keeps the slider
+    # at the end, the cable still held behind the tail (the summary says so).
+    hold_at_end = straightened_cable_meets_the_tool(cell, task, task.goals[-1][1])
+    if hold_at_end:
+        clock.count("slider_held_at_the_end")
     try:
-        candidates, rooms = _ordered_tool_grasps(cell, task, arm, slider_arm, candidates, clear_of_rest, clock)
+        candidates, rooms = _ordered_tool_grasps(cell, task, arm, slider_arm, candidates, clear_of_rest, clock,
+                                                 hold_at_end)
     except PlanningError as exc:
         return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
     failures = []
@@ -303,7 +314,7 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
             try:
                 states, uses = _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock,
                                          derive_seed(task.seed, 300 + 10 * attempt + (alpha_s != alpha)),
-                                         room=rooms.get(k))
+                                         room=rooms.get(k), hold_at_end=hold_at_end)
             except OmmsNotPlanned as exc:
                 # Neither alpha_s helps a tool motion that cannot be planned
                 # (the tail room falls back to the plain OMMS): next grasp.

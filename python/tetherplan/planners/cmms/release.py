@@ -47,6 +47,25 @@ class Release:
     carry: np.ndarray | None = None  # (M, dof) the cable arm carrying the slider there first (fixed end), start excluded
 
 
+def straightened_cable_meets_the_tool(cell: WorkCell, task, tool_pose: np.ndarray) -> bool:
+    """With a balancer: whether the cable, let go with the tool at
+    `tool_pose`, would straighten onto T -> B through the tool itself (a
+    tail pointing away from the balancer). No release can then leave the
+    cable clear: it would bend round the tool's own end, and the slider
+    would slide into the tool, whatever the hand does."""
+    if cell.cable_mode != "balancer":
+        return False
+    robot, scene = cell.robot, cell.scene
+    scene.move_object(TOOL_OBJECT, tool_pose)
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
+    try:
+        pairs = scene.state_collisions({a: robot.home(a) for a in robot.arms}, cell.straight_cable(tool_pose[None])[0])
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+    return any(set(p) == {"cable", TOOL_OBJECT} for p in pairs)
+
+
 def slider_on_cable(cell: WorkCell, tool_pose: np.ndarray, length: float) -> np.ndarray:
     """The slider `length` from T along the straight cable T -> anchor, its
     hole (z) along the cable."""
