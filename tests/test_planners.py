@@ -393,6 +393,56 @@ def test_oc_plans_a_goal_where_the_slider_rested(tmp_path, planned):
     assert check_result(result).ok
 
 
+# A random task (random_tasks(1, seed=0)[0]) whose last goal points the tail
+# away from the balancer: the straightened cable would run through the tool.
+TAIL_AWAY_FROM_THE_BALANCER = """format: tetherplan.task/1
+name: tail_away_from_the_balancer
+goals:
+  - {name: r1, position: [0.43497603714815886, -0.026917695054332808, 1.2680853808061512],
+     quaternion: [-0.03815070726227679, -0.5013189687978599, -0.7361637381357878, 0.4530858259897145]}
+  - {name: r2, position: [0.3464345056546082, 0.0824454421474714, 1.390969571449824],
+     quaternion: [-0.2058846828641393, -0.5949999649620372, -0.6967166376318765, 0.34376222291584035]}
+  - {name: r3, position: [0.5401583413105217, -0.12644495559630076, 1.4090515255291818],
+     quaternion: [-0.7136672658642331, 0.12142460171972955, -0.6652055498846356, 0.18285698273173626]}
+seed: 0
+"""
+
+
+def test_oc_keeps_the_slider_where_no_release_leaves_the_cable_clear(tmp_path, planned):
+    """At a last goal whose tail points away from the balancer, the cable
+    let go would straighten through the tool itself (and the slider slide
+    into it): O+C plans the goals with the cable held behind the tail to the
+    end, A_cc within the threshold, and says that the slider is still held.
+    Where the straightened cable is clear (the start pose, the paper's
+    benchmark 1), the slider is let go as before."""
+    from tetherplan.planners.cell import build_cell
+    from tetherplan.planners.cell import SLIDER_OBJECT
+    from tetherplan.planners.cmms.planner import slider_rest_pose
+    from tetherplan.planners.cmms.release import release_meets_the_tool
+
+    path = task_file(tmp_path, TAIL_AWAY_FROM_THE_BALANCER)
+    task = tp.load_task(path)
+    cell = build_cell(task)
+    cell.scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
+    assert release_meets_the_tool(cell, task, task.goals[-1][1]) == "the cable let go would straighten through the tool"
+    assert release_meets_the_tool(cell, task, task.initial_tool_pose) is None
+    result = planned(path, "omms+cmms")
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    assert s["slider_held_at_end"]
+    assert s["max_acc_deg"] <= 30.0
+    assert result["states"][-1]["slider_arm"] == "left"
+    assert "release" not in {state["phase"] for state in result["states"]}
+    assert check_result(result).ok
+    result["summary"]["slider_held_at_end"] = False
+    assert any("slider_held_at_end False but the last state holds the slider" in p
+               for p in check_result(result, collisions=False).problems)
+    from tetherplan.paper import task_path
+
+    bench1 = planned(task_path(1), "omms+cmms")["summary"]
+    assert bench1["success"] and not bench1["slider_held_at_end"]
+
+
 def test_an_oc_plan_whose_release_winds_the_cable_past_the_threshold_is_not_kept():
     """O+C bounds A_cc over the whole plan, release included: the attempt's
     failure names the first state over the threshold and its phase."""

@@ -187,3 +187,28 @@ def test_a_slider_far_from_its_straight_line_is_guided_most_of_the_way():
     for p in out:   # on the way from the held place to T -> B
         np.testing.assert_allclose(np.cross(p - held, released - held), 0.0, atol=1e-12)
     assert guided_positions(held, held + [0.0, 0.0, 0.8 * GUIDED_SLIDE]) == []
+
+
+def test_a_let_go_slider_swings_on_its_arc_about_the_tail(cell_and_task):
+    """Let go, the slider keeps its length of cable from T (the balancer
+    keeps it taut), so it swings about T onto T -> B, in steps of at most 5
+    degrees, and ends on that line: a chord from the held place would pass
+    the tail at half the distance on a 120-degree swing, into the tool."""
+    from tetherplan.geometry.transforms import frame_along
+    from tetherplan.planners.cmms.release import straightening
+
+    cell, task = cell_and_task
+    pose = task.initial_tool_pose
+    tail = cell.tail_world(pose)
+    up = (cell.anchor - tail) / np.linalg.norm(cell.anchor - tail)
+    side = np.cross(up, [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side)
+    held = tail + 0.12 * (np.cos(np.radians(120)) * up + np.sin(np.radians(120)) * side)
+    poses = straightening(cell, pose, frame_along(held, up))
+    points = np.array([p[:3, 3] for p in poses])
+    np.testing.assert_allclose(np.linalg.norm(points - tail, axis=1), 0.12, atol=1e-9)
+    np.testing.assert_allclose(points[-1], tail + 0.12 * up, atol=1e-9)
+    directions = np.vstack([held, points]) - tail
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    steps = np.degrees(np.arccos(np.clip(np.sum(directions[1:] * directions[:-1], axis=1), -1, 1)))
+    assert steps.max() <= 5.0 + 1e-9 and len(poses) >= 24

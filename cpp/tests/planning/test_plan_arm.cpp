@@ -96,3 +96,37 @@ TEST(Motion, FailuresSayWhy) {
   EXPECT_EQ(r.status, PlanStatus::NoPath);
   EXPECT_NE(r.reason.find(" tree nodes / 1e-09 s (RRT-Connect)"), std::string::npos) << r.reason;
 }
+
+TEST(Motion, TheCableBehindTheToolMayTakeAnyOfItsStretches) {
+  // A crate where the stretch along the tail normal ends at the start: that
+  // stretch alone blocks the start; with a sideways stretch besides, one of
+  // the two is clear and the motion is planned; a lowest slider height above
+  // both stretches' ends blocks the start again, and the reason says so.
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  PlanRequest request;
+  request.arm = "right";
+  request.all_arms = home();
+  request.start.assign(request.all_arms.begin(), request.all_arms.begin() + 6);
+  request.goal = request.start;
+  request.goal[0] += 0.15;
+  request.goal[1] -= 0.1;
+  request.goal[2] += 0.1;
+  request.cable_length = 0.12;
+  request.cable_tail_in_tcp = Eigen::Vector3d(0.0, 0.0, 0.05);
+  request.cable_normal_in_tcp = Eigen::Vector3d::UnitZ();
+  const Eigen::Isometry3d tcp = scene.model().arm("right").fk(request.start.data());
+  request.cable_anchor = tcp.translation() + Eigen::Vector3d(0.0, 0.0, 0.6);
+  scene.addObject("crate", {Shape::box(Eigen::Vector3d(0.05, 0.05, 0.05))}, {Eigen::Isometry3d::Identity()},
+                  Eigen::Isometry3d(Eigen::Translation3d(tcp * Eigen::Vector3d(0.0, 0.0, 0.17))));
+  PlanResult r = planArm(scene, request);
+  EXPECT_EQ(r.status, PlanStatus::StartInCollision);
+  EXPECT_NE(r.reason.find("crate"), std::string::npos) << r.reason;
+  request.cable_alternatives_in_tcp = {Eigen::Vector3d(0.0, 0.12, 0.0)};
+  r = planArm(scene, request);
+  ASSERT_TRUE(r.success) << r.reason;
+  request.cable_min_slider_z = 5.0;
+  r = planArm(scene, request);
+  EXPECT_EQ(r.status, PlanStatus::StartInCollision);
+  EXPECT_NE(r.reason.find("below the slider's lowest height"), std::string::npos) << r.reason;
+}

@@ -316,6 +316,10 @@ def check_acc(result, report):
         report.add(f"summary: mean_acc_deg {summary['mean_acc_deg']} but the states give {np.degrees(acc_all.mean())}")
     if summary.get("max_acc_deg") is not None and abs(np.degrees(acc_all.max()) - summary["max_acc_deg"]) > 1e-6:
         report.add(f"summary: max_acc_deg {summary['max_acc_deg']} but the states give {np.degrees(acc_all.max())}")
+    held_at_end = bool(states[-1].get("slider_arm"))
+    if "slider_held_at_end" in summary and summary["slider_held_at_end"] != held_at_end:
+        report.add(f"summary: slider_held_at_end {summary['slider_held_at_end']} but the last state "
+                   f"{'holds' if held_at_end else 'does not hold'} the slider")
     report.checked["acc_states"] = len(held)
 
 

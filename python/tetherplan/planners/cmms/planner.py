@@ -6,7 +6,9 @@ Sequence: the cable arm takes the slider where it rests on the cable; the
 tool arm picks the tool (the slider held still meanwhile); both arms move
 together through the goals, the slider placed by the CMMS stages
 (candidates.py, connect.py); the cable arm releases the slider at the end
-(release.py: it clamps the cable there) and goes home; assemble.py puts
+(release.py: it clamps the cable there) and goes home, or, where the
+cable let go at the last goal would straighten through the tool itself,
+keeps holding it (the summary's slider_held_at_end); assemble.py puts
 the pieces' states together. If the CMMS fails for an
 OMMS, alpha_s is reduced by 20% and tried once more, then the next common
 grasp of the tool is tried, a bounded number of times, and every failure is
@@ -49,7 +51,7 @@ from .omms_room import (
     slider_rest_pose,
     without_resting_slider,
 )
-from .release import clear_last_goal, plan_release, straightened_cable_meets_the_tool
+from .release import clear_last_goal, plan_release, release_meets_the_tool
 
 MAX_OMMS_TRIES = 4       # common tool grasps whose OMMS is planned and the CMMS tried on it
 # Common tool grasps looked at. Most that fail do so at once (no IK for the
@@ -292,10 +294,11 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         candidates, clear_of_rest = _common_grasps_beside_the_resting_slider(cell, task, arm, poses, clock)
     except PlanningError as exc:
         return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
-    # A last goal whose straightened cable would run through the tool
-    # leaves no release that is clear: the cable arm then keeps the slider
-    # at the end, the cable still held behind the tail (the summary says so).
-    hold_at_end = straightened_cable_meets_the_tool(cell, task, task.goals[-1][1])
+    # A last goal whose straightened cable would run through the tool, or
+    # put the slider into it, leaves no release that is clear: the cable arm
+    # then keeps the slider at the end, the cable still held behind the tail
+    # (the summary says so).
+    hold_at_end = release_meets_the_tool(cell, task, task.goals[-1][1]) is not None
     if hold_at_end:
         clock.count("slider_held_at_the_end")
     try:

@@ -47,23 +47,33 @@ class Release:
     carry: np.ndarray | None = None  # (M, dof) the cable arm carrying the slider there first (fixed end), start excluded
 
 
-def straightened_cable_meets_the_tool(cell: WorkCell, task, tool_pose: np.ndarray) -> bool:
-    """With a balancer: whether the cable, let go with the tool at
-    `tool_pose`, would straighten onto T -> B through the tool itself (a
-    tail pointing away from the balancer). No release can then leave the
-    cable clear: it would bend round the tool's own end, and the slider
-    would slide into the tool, whatever the hand does."""
+def release_meets_the_tool(cell: WorkCell, task, tool_pose: np.ndarray) -> str | None:
+    """With a balancer: what of the release would run into the tool itself
+    with the tool at `tool_pose`, or None. Let go, the cable straightens
+    onto T -> B and the slider slides onto that line alpha_s from T (where
+    the CMMS holds it); where the line runs through the tool (a tail
+    pointing away from the balancer), or the slider would come to rest in
+    the tool, no release can leave the cable clear, whatever the hand does."""
     if cell.cable_mode != "balancer":
-        return False
+        return None
     robot, scene = cell.robot, cell.scene
+    home = {a: robot.home(a) for a in robot.arms}
     scene.move_object(TOOL_OBJECT, tool_pose)
     scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
     try:
-        pairs = scene.state_collisions({a: robot.home(a) for a in robot.arms}, cell.straight_cable(tool_pose[None])[0])
+        pairs = scene.state_collisions(home, cell.straight_cable(tool_pose[None])[0])
+        if any(set(p) == {"cable", TOOL_OBJECT} for p in pairs):
+            return "the cable let go would straighten through the tool"
+        if SLIDER_OBJECT in scene.objects:
+            scene.move_object(SLIDER_OBJECT, slider_on_cable(cell, tool_pose, task.planner["alpha_s"]))
+            if any(set(p) == {SLIDER_OBJECT, TOOL_OBJECT} for p in scene.state_collisions(home)):
+                return "the slider let go would slide into the tool"
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-    return any(set(p) == {"cable", TOOL_OBJECT} for p in pairs)
+        if SLIDER_OBJECT in scene.objects:
+            scene.move_object(SLIDER_OBJECT, frame_along(task.slider_rest_position(), task.slider_rest_direction()))
+    return None
 
 
 def slider_on_cable(cell: WorkCell, tool_pose: np.ndarray, length: float) -> np.ndarray:
@@ -94,7 +104,10 @@ def released_cable(cell: WorkCell, tool_pose: np.ndarray, slider_position: np.nd
 def straightening(cell, final_pose, held_pose) -> list[np.ndarray]:
     """Slider poses after the release, in steps small enough for A_cc to
     follow (5 degrees of cable direction at T at most): with a balancer the
-    cable straightens onto T -> B; with a fixed end nothing moves."""
+    cable straightens onto T -> B; with a fixed end nothing moves. The
+    clamped slider keeps its length of cable from T, which the balancer
+    keeps taut: it swings on the arc about T, not along the chord (which
+    would cut past the tail, through the tool, on a wide swing)."""
     if cell.cable_mode == "fixed":
         return []
     released = released_slider_pose(cell, final_pose, held_pose)
@@ -105,7 +118,12 @@ def straightening(cell, final_pose, held_pose) -> list[np.ndarray]:
     poses = []
     for t in np.linspace(0.0, 1.0, max(1, int(np.ceil(turn / np.radians(5.0)))) + 1)[1:]:
         pose = released.copy()
-        pose[:3, 3] = (1 - t) * held_s + t * free_s
+        if 1e-9 < turn < np.pi - 1e-6:
+            direction = (np.sin((1 - t) * turn) * a / np.linalg.norm(a) + np.sin(t * turn) * b / np.linalg.norm(b)) \
+                / np.sin(turn)
+            pose[:3, 3] = tail + ((1 - t) * np.linalg.norm(a) + t * np.linalg.norm(b)) * direction
+        else:
+            pose[:3, 3] = (1 - t) * held_s + t * free_s
         poses.append(pose)
     return poses
 
