@@ -21,7 +21,7 @@ from contextlib import contextmanager, nullcontext
 
 import numpy as np
 
-from ...errors import MotionEndInvalid, PlanningError
+from ...errors import MotionEndInvalid, PlanningError, TimeBudgetSpent
 from ...geometry.transforms import frame_along
 from ...world.scene import TABLE_TOP
 from ..cell import SLIDER_OBJECT, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
@@ -151,6 +151,8 @@ def _transfer_with_room(cell, task, holder, q_from, q_to, q_other, seed, clock, 
                 return plan_transfer(cell, task, holder, q_from, q_to, q_other, seed, clock, stage=stage)
             except MotionEndInvalid:
                 continue  # known at once, before any search
+            except TimeBudgetSpent:
+                raise
             except PlanningError:
                 searched += 1
                 if searched == ROOM_SEARCHES:
@@ -159,6 +161,8 @@ def _transfer_with_room(cell, task, holder, q_from, q_to, q_other, seed, clock, 
         try:
             return _transfer_with_turning_room(cell, task, holder, q_from, q_to, q_other, seed, clock, stage,
                                                options, bounds)
+        except TimeBudgetSpent:
+            raise
         except PlanningError:
             pass
     clock.count("transfers_without_tail_room")
@@ -169,9 +173,9 @@ def _transfer_with_turning_room(cell, task, holder, q_from, q_to, q_other, seed,
     """The transfer with, at every state, the straight cable T -> T +
     offset -> balancer clear along one of `options` at least, the slider
     end within `bounds` and the cable its margin off the robot (the CMMS's
-    own tests for a placement): the room may turn from
-    one stretch to another along the way, where no one stretch is clear at
-    both ends. No stub: the slider's own room is left to the CMMS."""
+    own tests for a placement): the room may turn from one stretch to
+    another along the way, where no one stretch is clear at both ends. No
+    stub: the slider's own room is left to the CMMS."""
     object_in_tcp = cell.grasps[holder.arm].object_in_tcp[holder.grasp]
     rotation = object_in_tcp[:3, :3]
     offsets = np.array([length * (rotation @ d) for length, d in options])
