@@ -252,7 +252,7 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     real = cmms._try_omms
     calls = []
 
-    def failing(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
+    def failing(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False):
         calls.append((k, round(alpha_s, 6)))
         raise PlanningError("injected")
 
@@ -266,11 +266,11 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
 
     calls.clear()
 
-    def first_alpha_fails(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
+    def first_alpha_fails(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False):
         calls.append((k, round(alpha_s, 6)))
         if alpha_s == task.planner["alpha_s"]:
             raise PlanningError("injected")
-        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room)
+        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room, hold_at_end)
 
     monkeypatch.setattr(cmms, "_try_omms", first_alpha_fails)
     result = plan_task(task_file(tmp_path, SMALL, "again.yaml"), "omms+cmms")
@@ -283,7 +283,7 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     # the shorter alpha_s and does not use up one of the CMMS tries.
     calls.clear()
 
-    def odd_omms_fail(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None):
+    def odd_omms_fail(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False):
         calls.append((k, round(alpha_s, 6)))
         if len({g for g, _ in calls}) % 2:
             raise cmms.OmmsNotPlanned("injected OMMS")
