@@ -68,7 +68,7 @@ class WorkCell:
             samples = np.random.default_rng(0).uniform(lo, hi, (REACH_SAMPLES, len(lo)))
             tcp = robot.fk_batch(arm, samples)[:, :3, 3]
             database = grasp_database(self.slider, robot, arm)
-            offset = max(float(np.linalg.norm(np.linalg.inv(f)[:3, 3])) for f in database.tcp_in_object)
+            offset = float(np.linalg.norm(np.linalg.inv(database.tcp_in_object)[:, :3, 3], axis=1).max())
             self._reach[arm] = (centre, (1.0 + REACH_MARGIN) * float(np.linalg.norm(tcp - centre, axis=1).max()) + offset)
         return self._reach[arm]
 

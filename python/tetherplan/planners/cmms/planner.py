@@ -104,7 +104,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
     rest = slider_rest_pose(cell, task)
     try:
         segments = plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s,
-                                                        derive_seed(seed, 0), room)
+                                                       derive_seed(seed, 0), room)
     except PlanningError as exc:
         raise OmmsNotPlanned(str(exc)) from None
     omms_states, uses = segments_to_states(cell, segments, task.initial_tool_pose)
@@ -294,10 +294,9 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         candidates, clear_of_rest = _common_grasps_beside_the_resting_slider(cell, task, arm, poses, clock)
     except PlanningError as exc:
         return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
-    # A last goal whose straightened cable would run through the tool, or
-    # put the slider into it, leaves no release that is clear: the cable arm
-    # then keeps the slider at the end, the cable still held behind the tail
-    # (the summary says so).
+    # A last goal whose straightened cable would run through the tool
+    # leaves no release that is clear: the cable arm then keeps the slider
+    # at the end, the cable still held behind the tail (the summary says so).
     hold_at_end = release_meets_the_tool(cell, task, task.goals[-1][1]) is not None
     if hold_at_end:
         clock.count("slider_held_at_the_end")

@@ -50,29 +50,21 @@ class Release:
 def release_meets_the_tool(cell: WorkCell, task, tool_pose: np.ndarray) -> str | None:
     """With a balancer: what of the release would run into the tool itself
     with the tool at `tool_pose`, or None. Let go, the cable straightens
-    onto T -> B and the slider slides onto that line alpha_s from T (where
-    the CMMS holds it); where the line runs through the tool (a tail
-    pointing away from the balancer), or the slider would come to rest in
-    the tool, no release can leave the cable clear, whatever the hand does."""
+    onto T -> B; where that line runs through the tool (a tail pointing
+    away from the balancer), no release can leave the cable clear, whatever
+    the hand does."""
     if cell.cable_mode != "balancer":
         return None
     robot, scene = cell.robot, cell.scene
-    home = {a: robot.home(a) for a in robot.arms}
     scene.move_object(TOOL_OBJECT, tool_pose)
     scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
     try:
-        pairs = scene.state_collisions(home, cell.straight_cable(tool_pose[None])[0])
-        if any(set(p) == {"cable", TOOL_OBJECT} for p in pairs):
-            return "the cable let go would straighten through the tool"
-        if SLIDER_OBJECT in scene.objects:
-            scene.move_object(SLIDER_OBJECT, slider_on_cable(cell, tool_pose, task.planner["alpha_s"]))
-            if any(set(p) == {SLIDER_OBJECT, TOOL_OBJECT} for p in scene.state_collisions(home)):
-                return "the slider let go would slide into the tool"
+        pairs = scene.state_collisions({a: robot.home(a) for a in robot.arms}, cell.straight_cable(tool_pose[None])[0])
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-        if SLIDER_OBJECT in scene.objects:
-            scene.move_object(SLIDER_OBJECT, frame_along(task.slider_rest_position(), task.slider_rest_direction()))
+    if any(set(p) == {"cable", TOOL_OBJECT} for p in pairs):
+        return "the cable let go would straighten through the tool"
     return None
 
 
