@@ -87,6 +87,23 @@ def test_robot_contact_states_counts_links_only():
                    "cable_contact_links": {"RARM_JOINT4_Link": 1, "RARM_JOINT5_Link": 2}}
 
 
+def test_held_turns_name_the_fold_and_bend_where_the_replay_strays_most():
+    # T at the origin; S 0.1 m below it; the balancer straight above: a
+    # cable folded back 180 deg at S. Then S 0.1 m beside T: a right angle
+    # and the lean of S -> B off the vertical, atan(0.1 / 1).
+    def state(slider, bending):
+        return {"slider": slider, "bending": bending, "cable": [[0, 0, 0], slider, [0, 0, 1.0]]}
+    result = {"states": [state([0, 0, -0.1], 0.0), state([0.1, 0, 0], np.radians(30)), state([0.1, 0, 0], 0.2)]}
+    report = {"states": [{"index": 0, "slider": "held", "deviation_m": 0.01},
+                         {"index": 1, "slider": "held", "deviation_m": 0.04},
+                         {"index": 2, "slider": "released", "deviation_m": 0.09}]}
+    out = replay_summary.held_turns(result, report)
+    assert out == {"max_fold_held_deg": 180.0, "max_bend_held_deg": 30.0, "worst_held_state": 1,
+                   "fold_at_worst_held_deg": round(90.0 + np.degrees(np.arctan(0.1)), 1),
+                   "bend_at_worst_held_deg": 30.0}
+    assert replay_summary.held_turns(result, {"states": report["states"][2:]})["worst_held_state"] is None
+
+
 def test_bench_sim_quick_writes_the_table(planned, tmp_path, monkeypatch, capsys):
     """`bench sim --quick`: benchmark 4's O+C and O plans (the session's
     cached plans) replayed for their first states; sim.json's rows and
@@ -103,7 +120,8 @@ def test_bench_sim_quick_writes_the_table(planned, tmp_path, monkeypatch, capsys
         assert r["planned"] and r["states"] == len(result["states"]) and r["states_simulated"] == 60
         assert not r["replayed_whole"]           # 60 of its states only
         assert {"max_deviation_held_m", "max_deviation_m", "cable_contact_states", "release_cable_contact_states",
-                "model_cable_contact_states", "cable_contact_links"} <= set(r)
+                "model_cable_contact_states", "cable_contact_links", "max_fold_held_deg",
+                "fold_at_worst_held_deg", "bend_at_worst_held_deg"} <= set(r)
         assert r["model_cable_contact_states"] == replay_summary.model_contact_states(result)
     table = (tmp_path / "sim.md").read_text()
     assert "| 4 | O+C |" in table and "| 4 | O |" in table
