@@ -1,0 +1,68 @@
+"""The slack-cable deviation measure (analysis.slack_deviation) on cables
+whose distances are known by hand."""
+
+import numpy as np
+import pytest
+
+from tetherplan.analysis import slack_deviation as sd
+
+RADIUS = 0.004
+FLOOR = sd.TABLE_TOP + RADIUS   # a cable lying on the table has its centre here
+
+
+def _cable(lifted_end, lying_end):
+    """T above S, a straight drop from S to the table, then a straight run on it."""
+    s = np.array([0.4, 0.0, 1.2])
+    return np.array([[0.4, 0.0, 1.35], s, [lifted_end, 0.0, FLOOR], [lying_end, 0.0, FLOOR]]), s
+
+
+def test_a_cable_against_itself_deviates_nowhere():
+    cable, s = _cable(0.5, 0.8)
+    out = sd.state_deviation(cable, cable, s, RADIUS)
+    assert out["lifted_m"] == pytest.approx(0.0, abs=1e-12) and out["lying_m"] == pytest.approx(0.0, abs=1e-12)
+    assert 0.0 < out["sim_lying_share"] == out["plan_lying_share"] < 1.0
+
+
+def test_a_cable_laid_aside_deviates_in_its_lying_part_by_the_offset():
+    planned, s = _cable(0.5, 0.8)
+    simulated = planned.copy()
+    simulated[3, 1] = 0.03          # the far end of the lying run 3 cm aside
+    out = sd.state_deviation(simulated, planned, s, RADIUS)
+    assert out["lying_m"] == pytest.approx(0.03, abs=1e-6)
+    # The lifted drop is the same in both; near where it touches down the
+    # lying run has barely moved.
+    assert out["lifted_m"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_cable_hanging_further_out_deviates_in_both_parts_by_hand_computed_distances():
+    planned, s = _cable(0.5, 0.8)
+    simulated, _ = _cable(0.55, 0.8)   # touches down 5 cm further out
+    out = sd.state_deviation(simulated, planned, s, RADIUS)
+    # In the x-z plane: the simulated drop runs from S (0.4, 1.2) to its
+    # foot (0.55, FLOOR). The planned cable lies on the table from 0.5 on,
+    # so its point (0.5, FLOOR) is the lying part's farthest from the
+    # simulated cable: its distance to the simulated drop's line.
+    drop = np.array([0.15, FLOOR - 1.2])
+    normal = np.array([-drop[1], drop[0]]) / np.linalg.norm(drop)
+    assert out["lying_m"] == pytest.approx(abs(np.array([0.1, FLOOR - 1.2]) @ normal), abs=1e-3)
+    # The simulated drop's lowest lifted points, just above the lying band
+    # near x = 0.55, are farthest from the planned drop and about the band
+    # above the planned lying run: a lifted deviation between the two.
+    assert sd.LYING_BAND < out["lifted_m"] < out["lying_m"] + 1e-3
+
+
+def test_only_the_cable_beyond_the_slider_counts():
+    planned, s = _cable(0.5, 0.8)
+    simulated = planned.copy()
+    simulated[0] = [0.5, 0.0, 1.35]      # T -> S strays 10 cm: not the slack cable's business
+    out = sd.state_deviation(simulated, planned, s, RADIUS)
+    assert out["lifted_m"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_balancer_result_is_refused_and_summaries_count_states_over_the_bounds():
+    with pytest.raises(ValueError, match="balancer"):
+        sd.deviations({"cable": {"mode": "balancer"}, "states": []}, [])
+    rows = [{"lifted_m": 0.01, "lying_m": 0.06}, {"lifted_m": 0.04, "lying_m": 0.02}, {"lifted_m": 0.02, "lying_m": 0.0}]
+    out = sd.summarise(rows)
+    assert out["states"] == 3 and out["max_lifted_m"] == 0.04 and out["median_lying_m"] == 0.02
+    assert out["lifted_over_bound_states"] == 1 and out["lying_over_bound_states"] == 1
