@@ -64,5 +64,59 @@ def test_a_balancer_result_is_refused_and_summaries_count_states_over_the_bounds
         sd.deviations({"cable": {"mode": "balancer"}, "states": []}, [])
     rows = [{"lifted_m": 0.01, "lying_m": 0.06}, {"lifted_m": 0.04, "lying_m": 0.02}, {"lifted_m": 0.02, "lying_m": 0.0}]
     out = sd.summarise(rows)
-    assert out["states"] == 3 and out["max_lifted_m"] == 0.04 and out["median_lying_m"] == 0.02
+    assert out["states_measured"] == 3 and out["max_lifted_m"] == 0.04 and out["median_lying_m"] == 0.02
     assert out["lifted_over_bound_states"] == 1 and out["lying_over_bound_states"] == 1
+
+
+def test_the_laid_model_follows_the_simulated_cable_closer_than_the_per_state_models(planned, tmp_path):
+    """Table II's first trial, O+C, its first 300 states replayed (the
+    slider taken, the tool picked, the first stretch carried): on the same
+    motion the laid cable strays less from the simulated one than the
+    catenary of each state, and that less than the straight line."""
+    from tetherplan.paper.table2 import sample_boxes, task_text
+
+    task = tmp_path / "trial01.yaml"
+    task.write_text(task_text(1, sample_boxes(1)[0]))
+    result = planned(task, "omms+cmms")
+    assert result["summary"]["success"], result["summary"]["failure_reason"]
+    report, frames = sd.replay_frames(result, 300)
+    assert report["ok"] and len(frames) == 300, report["fault"]
+    out = {model: sd.summarise(sd.deviations(result, frames, model)) for model in ("plan", "catenary", "laid")}
+    assert out["laid"]["states_measured"] == 300
+    for part in ("lifted", "lying"):
+        assert out["laid"][f"median_{part}_m"] < out["catenary"][f"median_{part}_m"] < out["plan"][f"median_{part}_m"]
+    # Laid, the lying part is within its bound in most states; the plan's
+    # own straight line is off by decimetres.
+    assert out["laid"]["median_lying_m"] <= sd.LYING_BOUND_M < out["plan"]["median_lying_m"]
+
+
+def test_lay_states_lays_every_state_with_the_slider_on_the_cable_from_the_resting_layout():
+    from types import SimpleNamespace
+
+    from tetherplan.cable.laid import lay_states, resting_cable
+
+    floor = FLOOR + 1e-3
+    anchor = np.array([0.79, -0.45, 0.907])
+    cell = SimpleNamespace(cable_length=1.1, anchor=anchor, cable_shape=SimpleNamespace(floor_z=floor))
+
+    def state(tail, slider):
+        pose = np.eye(4)
+        pose[:3, 3] = slider
+        pose[:3, 2] = [0.0, 0.0, 1.0]   # the bore upright
+        return SimpleNamespace(slider_pose=pose, cable=np.array([tail, slider, anchor]))
+
+    states = [state([0.45, 0.0, 1.30], [0.45, 0.0, 1.45]), state([0.45, 0.0, 1.30], [0.40, -0.05, 1.40]),
+              SimpleNamespace(slider_pose=None, cable=np.array([[0.4, 0.0, 1.2], anchor]))]
+    lay_states(cell, states)
+    for s in states[:2]:
+        assert np.allclose(s.cable[0], [0.45, 0.0, 1.30]) and np.allclose(s.cable[1], s.slider_pose[:3, 3])
+        assert np.allclose(s.cable[-1], anchor) and s.cable[:, 2].min() >= floor - 1e-9
+        assert np.linalg.norm(np.diff(s.cable, axis=0), axis=1).sum() <= 1.1 + 1e-6
+    assert len(states[2].cable) == 2                  # no slider on the cable: left as it was
+    # At the start the laid cable lies where the replay lays it out (to
+    # within what resampling it evenly takes off the rise to F, 5 mm above
+    # the lying cable).
+    start = resting_cable(np.array([[0.45, 0.0, 1.30], [0.45, 0.0, 1.45], anchor]), states[0].slider_pose, 1.1,
+                          anchor, floor)
+    lying = start[start[:, 2] <= floor + 1e-6]
+    assert sd.point_to_polyline(lying, states[0].cable).max() < 3e-3

@@ -10,6 +10,7 @@
 #include "bindings.hpp"
 #include "tetherplan/cable/angle_accumulation.hpp"
 #include "tetherplan/cable/cable_shape.hpp"
+#include "tetherplan/cable/laid_cable.hpp"
 #include "tetherplan/cable/cmms_candidates.hpp"
 
 namespace tetherplan::bindings {
@@ -232,6 +233,29 @@ void bindCableShape(py::module_& m) {
     return out;
   }, py::arg("tails"), py::arg("sliders"), py::arg("anchor"), py::arg("options"),
      "Per state, whether the cable runs T -> S -> anchor at all (always with a balancer).");
+  m.def("lay_cable", [](const Array& tails, const Array& sliders, const Array& exits, const Array& lying,
+                        double length, double floor_z, double exit_length, double tail_slack, int points) {
+    const auto rows = [](const Array& a, const std::string& what) {
+      if (a.ndim() != 2 || a.shape(1) != 3) throw py::value_error(what + ": expected an (N, 3) array");
+      std::vector<Eigen::Vector3d> out;
+      for (py::ssize_t i = 0; i < a.shape(0); ++i) out.emplace_back(a.at(i, 0), a.at(i, 1), a.at(i, 2));
+      return out;
+    };
+    const auto t = rows(tails, "tails"), s = rows(sliders, "sliders"), e = rows(exits, "exits");
+    const auto l = rows(lying, "lying");
+    LaidCableOptions options{floor_z, exit_length, tail_slack, points};
+    std::vector<std::vector<Eigen::Vector3d>> laid;
+    {
+      py::gil_scoped_release release;
+      laid = layCable(t, s, e, l, length, options);
+    }
+    const py::ssize_t n = static_cast<py::ssize_t>(laid.size()), k = points + 1;
+    Array out({n, k, py::ssize_t(3)});
+    for (py::ssize_t i = 0; i < n; ++i) writePoints(laid[static_cast<size_t>(i)], out.mutable_data() + i * k * 3);
+    return out;
+  }, py::arg("tails"), py::arg("sliders"), py::arg("exits"), py::arg("lying"), py::arg("length"),
+     py::arg("floor_z"), py::arg("exit_length") = 0.03, py::arg("tail_slack") = 0.03, py::arg("points") = 60,
+     "The fixed-end cable T -> S -> F laid along a whole motion (slack_model laid): (N, points + 1, 3).");
 }
 
 }  // namespace

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _core
+from ..cable.laid import lay
 from ..sim import simulate
 from ..sim.measure import densify, point_to_polyline
 from ..verify.bullet_world import TABLE_TOP
@@ -55,25 +57,57 @@ def state_deviation(simulated, planned, slider, cable_radius: float) -> dict:
             "sim_lying_share": float(sim_lying.mean()), "plan_lying_share": float(plan_lying.mean())}
 
 
-def deviations(result: dict, frames) -> list[dict]:
-    """Per state with the slider on the cable (held, resting or clamped),
-    given the simulated cable T -> F of each state (`frames`, in order)."""
+MODELS = ("plan", "straight", "catenary", "laid")
+
+
+def on_cable(result: dict) -> list[int]:
+    """The states with the slider on the cable (held, resting or clamped)."""
+    return [i for i, s in enumerate(result["states"]) if s.get("slider_pose") is not None]
+
+
+def model_cables(result: dict, model: str) -> np.ndarray:
+    """The cable T -> S -> F at each state of `on_cable(result)` as `model`
+    has it: "plan", the result's own polylines; "straight" and "catenary",
+    state by state (the core's cable through the slider); "laid", laid
+    along the whole motion (cable.laid)."""
     if result["cable"]["mode"] != "fixed":
         raise ValueError("slack deviation: the result's cable has a balancer; the slack cable is the fixed end's")
+    states = [result["states"][i] for i in on_cable(result)]
+    cable = result["cable"]
+    anchor, floor = np.asarray(cable["anchor"], float), TABLE_TOP + float(cable["radius"]) + 1e-3
+    tails = np.array([s["cable"][0] for s in states], float)
+    poses = np.array([s["slider_pose"] for s in states], float)
+    if model == "plan":
+        return np.array([np.asarray(s["cable"], float) for s in states], dtype=object)
+    if model in ("straight", "catenary"):
+        options = _core.CableShapeOptions(fixed_end=True, catenary=model == "catenary", length=float(cable["length"]),
+                                          floor_z=floor)
+        return np.asarray(_core.cables_through_slider(tails, poses[:, :3, 3], anchor, options))
+    if model == "laid":
+        return lay(result["states"][0]["cable"], tails, poses, float(cable["length"]), anchor, floor)
+    raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
+
+
+def deviations(result: dict, frames, model: str = "plan") -> list[dict]:
+    """Per state with the slider on the cable, `model`'s cable against the
+    simulated cable T -> F of each state (`frames`, in order; the states
+    past the last frame are left out)."""
+    cables = model_cables(result, model)
     radius = float(result["cable"]["radius"])
     rows = []
-    for i, (state, simulated) in enumerate(zip(result["states"], frames)):
-        if state.get("slider") is None:
-            continue
+    for i, cable in zip(on_cable(result), cables):
+        if i >= len(frames):
+            break
+        state = result["states"][i]
         rows.append({"index": i, "phase": state["phase"],
-                     **state_deviation(simulated, state["cable"], state["slider"], radius)})
+                     **state_deviation(frames[i], cable, np.asarray(state["slider_pose"], float)[:3, 3], radius)})
     return rows
 
 
 def summarise(rows: list[dict]) -> dict:
     """Largest, median and 90th percentile of each part's deviation, and the
     states over each bound."""
-    out = {"states": len(rows)}
+    out = {"states_measured": len(rows)}
     for part, bound in (("lifted", LIFTED_BOUND_M), ("lying", LYING_BOUND_M)):
         values = np.array([r[f"{part}_m"] for r in rows]) if rows else np.zeros(0)
         out.update({f"max_{part}_m": round(float(values.max()), 4) if len(values) else None,
@@ -83,15 +117,13 @@ def summarise(rows: list[dict]) -> dict:
     return out
 
 
-def replay_deviations(result: dict, replay_states: int | None = None) -> tuple[dict, list[dict]]:
-    """Replay the plan (its first `replay_states` states, if given) and
-    measure its slack model against the simulated cable: (the replay's
-    report, per-state rows)."""
+def replay_frames(result: dict, replay_states: int | None = None) -> tuple[dict, list[np.ndarray]]:
+    """Replay the plan (its first `replay_states` states, if given): the
+    report and the simulated cable T -> F after each state."""
     replayed = result if replay_states is None else dict(result, states=result["states"][:replay_states])
     frames = []
 
     def record(replay):
         return lambda i: frames.append(replay.active_cable().copy())
 
-    report = simulate(replayed, record=record)
-    return report, deviations(replayed, frames)
+    return simulate(replayed, record=record), frames

@@ -38,7 +38,10 @@ class WorkCell:
     cable_mode: str
     cable_radius: float
     cable_length: float
-    slack_model: str = "catenary"  # fixed end, S -> F: catenary | straight
+    # Fixed end, S -> F: catenary | straight | laid. "laid" plans each state
+    # with the straight line and lays the cable along the whole plan after
+    # (cable.laid), where the plan is checked again.
+    slack_model: str = "catenary"
     # m the held cable keeps from robot links beyond its radius while the
     # CMMS places and moves the slider (planner.cable_robot_clearance).
     held_cable_robot_margin: float = 0.0

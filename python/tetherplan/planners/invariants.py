@@ -94,15 +94,25 @@ def cable_robot_contacts(cell: WorkCell, states) -> str:
     """The states whose modelled cable touches the robot (as recorded in
     their cable contacts), named with the first state and link; empty when
     none does."""
+    return _cable_contacts(states, set(cell.robot.link_names), "the robot")
+
+
+def cable_obstacle_contacts(cell: WorkCell, states) -> str:
+    """The same for the task's obstacles (the table included)."""
     links = set(cell.robot.link_names)
-    touching = [(i, sorted({n for pair in s.cable_contacts for n in pair if n in links}))
+    others = {n for s in states for pair in s.cable_contacts for n in pair} - links - {"cable", "tool", "slider"}
+    return _cable_contacts(states, others, "an obstacle")
+
+
+def _cable_contacts(states, names: set, what: str) -> str:
+    touching = [(i, sorted({n for pair in s.cable_contacts for n in pair if n in names}))
                 for i, s in enumerate(states)]
     touching = [(i, names) for i, names in touching if names]
     if not touching:
         return ""
     first, names = touching[0]
     every = sorted({n for _, ns in touching for n in ns})
-    return (f"the modelled cable touches the robot in {len(touching)} of {len(states)} states, first at state "
+    return (f"the modelled cable touches {what} in {len(touching)} of {len(states)} states, first at state "
             f"{first} ({states[first].phase}: {', '.join(names)}; in all: {', '.join(every)})")
 
 

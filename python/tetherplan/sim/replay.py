@@ -21,8 +21,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .. import _core
-from ..geometry.transforms import frame_along
+from ..cable.laid import CableTooShort, resting_cable
 from ..verify.bullet_world import DEFAULT_MASS, PARKED, TABLE_TOP, bullet_world, quat
 from ..verify.placement_check import tool_points
 from .balancer import Balancer
@@ -42,7 +41,6 @@ MASKS = {CABLE: ROBOT | TOOL | OBSTACLE | GUIDE, ROBOT: CABLE, TOOL: CABLE, OBST
 RESTING_TOOL_MASK = CABLE | OBSTACLE   # a tool put down on the table stands on it
 BORE_ESCAPE = 0.03         # m: a cable this far from the bore's centre has left it
 STRAIN_RELIEF_MASS = 0.03  # kg, the cable's first segment at T (the tool weighs 0.6 kg, a segment 2 g)
-BORE_EXIT = 0.03           # m the starting cable runs on past the resting slider before it turns
 BALANCER_RESERVE = 0.15    # m of cable simulated in the balancer beyond the plan's longest reach
 
 CABLE_COLOUR = (0.1, 0.1, 0.1, 1.0)
@@ -211,33 +209,19 @@ class Replay:
 
     def _starting_cable(self) -> np.ndarray:
         """The cable laid out at the start: with a balancer, the plan's first
-        polyline. With a fixed end, the whole cable: from T (and through the
-        resting slider, out of its bore along its axis and over its lip, as
-        a real cable leaves it, not folded at its centre where it slipped
-        out of the ring; the part falling back must not pass the ring too)
-        hanging to F with the length left, a catenary lying on the table
-        where it would sink (the planner's model; a plan without the slider
-        records the fixed-end cable as the straight T -> F)."""
+        polyline. With a fixed end, the whole cable from T through the
+        resting slider to F (`cable.laid.resting_cable`, the layout the
+        planner's laid model starts from; a plan without the slider records
+        the fixed-end cable as the straight T -> F)."""
         planned = np.asarray(self.result["states"][0]["cable"], float)
         if self.balancer:
             return planned
-        head = planned[:1]
-        if self.uses_slider and len(planned) >= 3:
-            pose = self._first_slider_pose()
-            if np.linalg.norm(planned[1] - pose[:3, 3]) < 1e-6:
-                axis = pose[:3, 2] * np.sign(pose[:3, 2] @ (planned[1] - planned[0]) or 1.0)
-                side = planned[2] - planned[1]
-                side -= (side @ axis) * axis
-                side = side / np.linalg.norm(side) if np.linalg.norm(side) > 1e-9 else frame_along(np.zeros(3), axis)[:3, 0]
-                exit_point = planned[1] + BORE_EXIT * axis
-                head = np.vstack([planned[:2], exit_point, exit_point + 2 * BORE_EXIT * side])
-        rest = float(self.result["cable"]["length"]) - length(head)
-        if rest <= np.linalg.norm(self.anchor - head[-1]) + 1e-6:
-            raise SimFault(f"state 0: the cable ({self.result['cable']['length']} m) does not reach its fixed end "
-                           f"{self.anchor.tolist()} through the resting slider")
+        pose = self._first_slider_pose() if self.uses_slider else None
         floor = TABLE_TOP + float(self.result["cable"]["radius"]) + 1e-3
-        slack = np.asarray(_core.catenary(head[-1], self.anchor, rest, 40, floor), float)
-        return np.vstack([head, slack[1:]])
+        try:
+            return resting_cable(planned, pose, float(self.result["cable"]["length"]), self.anchor, floor)
+        except CableTooShort as exc:
+            raise SimFault(f"state 0: {exc}") from None
 
     def _guide(self, pose, radius):
         guide = Guide(self.p, self.client, pose, radius)

@@ -24,10 +24,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...cable.laid import lay_states
 from ...errors import PlanningError
 from ...grasps.database import grasp_database
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
-from ..invariants import cable_robot_contacts, checked
+from ..invariants import cable_obstacle_contacts, cable_robot_contacts, checked
 from ..measure import measure_acc, record_collisions
 from ..omms import (
     PRE_GRASP_DISTANCE,
@@ -166,8 +167,14 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
         motion = CmmsMotion(arm, slider_arm, grasp, rest, slider_in_tcp, [to_pre, in_], q_rest, pick, synced,
                             release)
         states = assemble(cell, task, motion)
+        if cell.cable_mode == "fixed" and cell.slack_model == "laid":
+            lay_states(cell, states)
         record_collisions(cell, states, uses[:1], task.initial_tool_pose, clock)
         touching = cable_robot_contacts(cell, states)
+        if not touching and cell.slack_model == "laid" and cell.cable_mode == "fixed":
+            # Laid along the whole plan, the cable may lie where no state's
+            # own model put it.
+            touching = cable_obstacle_contacts(cell, states)
         if touching:
             failures.append(f"slider grasp {g}: {touching}")
             scene.move_object(SLIDER_OBJECT, rest)

@@ -1,0 +1,100 @@
+"""The fixed-end slack cable: how far each model of the cable beyond the
+slider (S -> F) is from the simulated cable, over whole O+C plans of Table
+II's trials (SPEC §6.4; `tetherplan.analysis.slack_deviation`). Each trial
+is planned once with O+C (the straight model, which plans them) and
+replayed in PyBullet; then, for the same motion, each model's cable is
+compared with the simulated one: "straight" (the plan's own), "catenary"
+(state by state) and "laid" (laid along the motion). Per trial and model:
+the lifted and the lying parts' largest, median and 90th percentile
+deviations, the states over their bounds (0.03 m lifted, 0.05 m lying), and
+the states whose cable touches the trial's box, beside the simulation's.
+Prints a table and writes JSON; numbers are reported, never asserted.
+
+    python benchmarks/slack_cable.py --trials 2 --out out/slack
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tetherplan.analysis.slack_deviation import (LIFTED_BOUND_M, LYING_BOUND_M, deviations, model_cables,
+                                                 replay_frames, summarise)
+from tetherplan.paper.table2 import box_distance, densify, sample_boxes, task_text
+from tetherplan.planners.registry import plan_task
+
+MODELS = ("straight", "catenary", "laid")
+
+
+def box_states(cables, box: dict, radius: float) -> int:
+    return sum(1 for cable in cables if box_distance(densify(np.asarray(cable, float)), box).min() <= radius)
+
+
+def trial_rows(index: int, box: dict, folder: Path, replay_states: int | None) -> list[dict]:
+    """Trial `index` planned with O+C, replayed, and every model measured on its motion."""
+    task = folder / f"trial{index:02d}.yaml"
+    task.write_text(task_text(index, box))
+    started = time.perf_counter()
+    result = plan_task(task, "omms+cmms", quiet=True)
+    head = {"trial": index, "planned": result["summary"]["success"],
+            "failure_reason": result["summary"]["failure_reason"], "planning_s": round(time.perf_counter() - started, 1)}
+    if not head["planned"]:
+        return [head]
+    report, frames = replay_frames(result, replay_states)
+    head.update({"states": len(result["states"]), "states_simulated": report["totals"]["states_simulated"],
+                 "replay_fault": report["fault"], "sim_box_states": report["totals"]["contacts"].get("box", 0)})
+    radius = float(result["cable"]["radius"])
+    rows = []
+    for model in MODELS:
+        cables = model_cables(result, model)[:len(frames)]
+        rows.append({**head, "model": model, **summarise(deviations(result, frames, model if model != "straight"
+                                                                    else "plan")),
+                     "model_box_states": box_states(cables, box, radius)})
+    return rows
+
+
+def markdown(rows) -> str:
+    lines = [f"| trial | model | states | lifted max / median / p90 (m) | over {LIFTED_BOUND_M} m | "
+             f"lying max / median / p90 (m) | over {LYING_BOUND_M} m | on the box: model / sim |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if not r["planned"]:
+            lines.append(f"| {r['trial']} | - | no plan: {r['failure_reason'][:120]} | - | - | - | - | - |")
+            continue
+        part = {p: f"{r[f'max_{p}_m']} / {r[f'median_{p}_m']} / {r[f'p90_{p}_m']}" for p in ("lifted", "lying")}
+        lines.append(f"| {r['trial']} | {r['model']} | {r['states_measured']} | {part['lifted']} | "
+                     f"{r['lifted_over_bound_states']} | {part['lying']} | {r['lying_over_bound_states']} | "
+                     f"{r['model_box_states']} / {r['sim_box_states']} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=2, help="Table II's first trials (default 2)")
+    parser.add_argument("--replay-states", type=int, default=None, help="replay each plan's first states only")
+    parser.add_argument("--out", default="out/slack", help="folder for slack_cable.json and slack_cable.md")
+    args = parser.parse_args(argv)
+    if args.trials < 1:
+        parser.error(f"--trials: at least 1, got {args.trials}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for index, box in enumerate(sample_boxes(args.trials), start=1):
+            for row in trial_rows(index, box, Path(tmp), args.replay_states):
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+    (out / "slack_cable.json").write_text(json.dumps({"rows": rows}, indent=1) + "\n")
+    table = markdown(rows)
+    (out / "slack_cable.md").write_text(table)
+    print(table)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
