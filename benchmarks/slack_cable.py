@@ -3,8 +3,9 @@ slider (S -> F) is from the simulated cable, over whole O+C plans of Table
 II's trials (SPEC §6.4; `tetherplan.analysis.slack_deviation`). Each trial
 is planned once with O+C (the straight model, which plans them) and
 replayed in PyBullet; then, for the same motion, each model's cable is
-compared with the simulated one: "straight" (the plan's own), "catenary"
-(state by state) and "laid" (laid along the motion). Per trial and model:
+compared with the simulated one: "plan" (the plan's own, Table II's
+straight line), "catenary" (state by state) and "laid" (laid along the
+motion). Per trial and model:
 the lifted and the lying parts' largest, median and 90th percentile
 deviations, the states over their bounds (0.03 m lifted, 0.05 m lying), and
 the states whose cable touches the trial's box, beside the simulation's.
@@ -28,7 +29,7 @@ from tetherplan.analysis.slack_deviation import (LIFTED_BOUND_M, LYING_BOUND_M, 
 from tetherplan.paper.table2 import box_distance, densify, sample_boxes, task_text
 from tetherplan.planners.registry import plan_task
 
-MODELS = ("straight", "catenary", "laid")
+MODELS = ("plan", "catenary", "laid")
 
 
 def box_states(cables, box: dict, radius: float) -> int:
@@ -52,8 +53,8 @@ def trial_rows(index: int, box: dict, folder: Path, replay_states: int | None) -
     rows = []
     for model in MODELS:
         cables = model_cables(result, model)[:len(frames)]
-        rows.append({**head, "model": model, **summarise(deviations(result, frames, model if model != "straight"
-                                                                    else "plan")),
+        label = f"plan ({result['task']['cable'].get('slack_model')})" if model == "plan" else model
+        rows.append({**head, "model": label, **summarise(deviations(result, frames, model)),
                      "model_box_states": box_states(cables, box, radius)})
     return rows
 
