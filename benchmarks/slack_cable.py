@@ -22,18 +22,12 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 from tetherplan.analysis.slack_deviation import (LIFTED_BOUND_M, LYING_BOUND_M, deviations, model_cables,
                                                  replay_frames, summarise)
-from tetherplan.paper.table2 import box_distance, densify, sample_boxes, task_text
+from tetherplan.paper.table2 import cables_touching, sample_boxes, task_text
 from tetherplan.planners.registry import plan_task
 
 MODELS = ("plan", "catenary", "laid")
-
-
-def box_states(cables, box: dict, radius: float) -> int:
-    return sum(1 for cable in cables if box_distance(densify(np.asarray(cable, float)), box).min() <= radius)
 
 
 def trial_rows(index: int, box: dict, folder: Path, replay_states: int | None) -> list[dict]:
@@ -55,7 +49,7 @@ def trial_rows(index: int, box: dict, folder: Path, replay_states: int | None) -
         cables = model_cables(result, model)[:len(frames)]
         label = f"plan ({result['task']['cable'].get('slack_model')})" if model == "plan" else model
         rows.append({**head, "model": label, **summarise(deviations(result, frames, model)),
-                     "model_box_states": box_states(cables, box, radius)})
+                     "model_box_states": cables_touching(cables, box, radius)})
     return rows
 
 

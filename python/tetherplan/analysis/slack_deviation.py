@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _core
-from ..cable.laid import lay
+from ..cable.laid import lay, lying_height
 from ..sim import simulate
 from ..sim.measure import densify, point_to_polyline
 from ..verify.bullet_world import TABLE_TOP
@@ -74,7 +74,7 @@ def model_cables(result: dict, model: str) -> np.ndarray:
         raise ValueError("slack deviation: the result's cable has a balancer; the slack cable is the fixed end's")
     states = [result["states"][i] for i in on_cable(result)]
     cable = result["cable"]
-    anchor, floor = np.asarray(cable["anchor"], float), TABLE_TOP + float(cable["radius"]) + 1e-3
+    anchor, floor = np.asarray(cable["anchor"], float), lying_height(TABLE_TOP, cable["radius"])
     tails = np.array([s["cable"][0] for s in states], float)
     poses = np.array([s["slider_pose"] for s in states], float)
     if model == "plan":

@@ -13,6 +13,7 @@ BORE_EXIT = 0.03          # m the resting cable runs on past the slider's bore b
 RESTING_POINTS = 40       # points of the resting cable's slack part
 EXIT_LENGTH = 0.03        # m a held cable runs on along the bore before it hangs (the core's exit_length)
 TAIL_SLACK = 0.03         # m of slack T -> S keeps where T comes nearer (the core's tail_slack)
+FLOOR_MARGIN = 0.001      # m between a cable lying on the table and the table top
 
 
 class CableTooShort(ValueError):
@@ -44,6 +45,12 @@ def resting_cable(first_cable, slider_pose, length: float, anchor, floor_z: floa
                             f"resting slider")
     slack = np.asarray(_core.catenary(head[-1], anchor, rest, RESTING_POINTS, floor_z), float)
     return np.vstack([head, slack[1:]])
+
+
+def lying_height(table_top: float, cable_radius: float) -> float:
+    """The height of a cable's centre where it lies on the table: the
+    planner's floor for the modelled cable and the replay's for its layout."""
+    return float(table_top) + float(cable_radius) + FLOOR_MARGIN
 
 
 def lying_part(cable, floor_z: float, anchor) -> np.ndarray:

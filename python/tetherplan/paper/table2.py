@@ -103,10 +103,14 @@ def densify(polyline: np.ndarray, step: float = 0.005) -> np.ndarray:
     return np.vstack(points)
 
 
+def cables_touching(cables, box: dict, radius: float) -> int:
+    """How many of the cable polylines (with their radius) touch the box."""
+    return sum(1 for cable in cables if box_distance(densify(np.asarray(cable, float)), box).min() < radius)
+
+
 def model_touches(result: dict, box: dict) -> int:
     """States whose modelled cable (the result's polyline, with its radius) touches the box."""
-    radius = float(result["cable"]["radius"])
-    return sum(1 for s in result["states"] if box_distance(densify(np.asarray(s["cable"], float)), box).min() < radius)
+    return cables_touching([s["cable"] for s in result["states"]], box, float(result["cable"]["radius"]))
 
 
 def _start_geometry():

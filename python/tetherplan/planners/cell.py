@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _core
+from ..cable.laid import lying_height
 from ..geometry.transforms import frame_along
 from ..grasps.database import GraspSet, grasp_database
 from ..model.robot import Robot
@@ -22,7 +23,6 @@ TAIL_STUB_START = 0.03   # m from T: the stub starts where the cable checks do (
 TAIL_STUB_RADIUS = 0.03   # m, the slider and the fingers around it
 PARKED = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, -10.0], [0, 0, 0, 1.0]])  # far below the floor
 SLACK_POINTS = 12      # points of the modelled slack cable S -> F (fixed end)
-FLOOR_MARGIN = 0.001   # m between a cable lying on the table and the table top
 REACH_SAMPLES = 20000  # arm configurations sampled for WorkCell.slider_reach
 REACH_MARGIN = 0.03    # of the farthest sample: the samples miss the true farthest reach a little
 
@@ -96,14 +96,14 @@ class WorkCell:
         """The core's options for the cable through a held slider."""
         return _core.CableShapeOptions(fixed_end=self.cable_mode == "fixed", catenary=self.slack_model == "catenary",
                                        length=self.cable_length,
-                                       floor_z=TABLE_TOP + self.cable_radius + FLOOR_MARGIN,
+                                       floor_z=lying_height(TABLE_TOP, self.cable_radius),
                                        slack_points=SLACK_POINTS)
 
     def hanging_cable(self, start: np.ndarray, length: float) -> np.ndarray:
         """(SLACK_POINTS, 3) a cable of `length` hanging from `start` to the
         fixed end, lying on the table where it touches (SPEC §6.4)."""
         return np.asarray(_core.catenary(np.asarray(start, float), self.anchor, float(length), SLACK_POINTS,
-                                         TABLE_TOP + self.cable_radius + FLOOR_MARGIN))
+                                         lying_height(TABLE_TOP, self.cable_radius)))
 
     def cables_through(self, tails: np.ndarray, sliders: np.ndarray) -> np.ndarray:
         """(N, K, 3) cables T -> S -> anchor, the part beyond S as the mode

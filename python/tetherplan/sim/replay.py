@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..cable.laid import CableTooShort, resting_cable
+from ..cable.laid import CableTooShort, lying_height, resting_cable
 from ..verify.bullet_world import DEFAULT_MASS, PARKED, TABLE_TOP, bullet_world, quat
 from ..verify.placement_check import tool_points
 from .balancer import Balancer
@@ -217,7 +217,7 @@ class Replay:
         if self.balancer:
             return planned
         pose = self._first_slider_pose() if self.uses_slider else None
-        floor = TABLE_TOP + float(self.result["cable"]["radius"]) + 1e-3
+        floor = lying_height(TABLE_TOP, self.result["cable"]["radius"])
         try:
             return resting_cable(planned, pose, float(self.result["cable"]["length"]), self.anchor, floor)
         except CableTooShort as exc:

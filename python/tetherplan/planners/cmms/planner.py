@@ -167,11 +167,12 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
         motion = CmmsMotion(arm, slider_arm, grasp, rest, slider_in_tcp, [to_pre, in_], q_rest, pick, synced,
                             release)
         states = assemble(cell, task, motion)
-        if cell.cable_mode == "fixed" and cell.slack_model == "laid":
+        laid = cell.cable_mode == "fixed" and cell.slack_model == "laid"
+        if laid:
             lay_states(cell, states)
         record_collisions(cell, states, uses[:1], task.initial_tool_pose, clock)
         touching = cable_robot_contacts(cell, states)
-        if not touching and cell.slack_model == "laid" and cell.cable_mode == "fixed":
+        if not touching and laid:
             # Laid along the whole plan, the cable may lie where no state's
             # own model put it.
             touching = cable_obstacle_contacts(cell, states)
