@@ -11,6 +11,7 @@ import numpy as np
 from .. import _core
 from ..cable.laid import lying_height
 from ..geometry.transforms import frame_along
+from ..grasps.cable_exit import clear_of_cable_exit
 from ..grasps.database import GraspSet, grasp_database
 from ..model.robot import Robot
 from ..world.objects import RigidObject, Tool, load_object, load_tool
@@ -137,7 +138,8 @@ def build_cell(task, robot: Robot | None = None) -> WorkCell:
     task.add_obstacles(scene)
     scene.add_object(TOOL_OBJECT, tool.shapes, task.initial_tool_pose, offsets=tool.offsets)
     scene.set_cable(radius=task.cable.radius)
-    grasps = {arm: grasp_database(tool, robot, arm) for arm in robot.arms}
+    grasps = {arm: clear_of_cable_exit(grasp_database(tool, robot, arm), tool, robot, arm, task.cable.radius)
+              for arm in robot.arms}
     return WorkCell(robot, scene, tool, slider, grasps, np.asarray(task.cable.anchor, float),
                     task.cable.mode, task.cable.radius, task.cable.length, task.cable.slack_model,
                     float(task.planner.get("cable_robot_clearance", 0.0)))

@@ -84,11 +84,18 @@ class RigidObject:
         return h.hexdigest()[:16]
 
 
+# m the cable runs straight out of the tail (its strain relief) before it
+# can bend: a gripper on that stretch would pinch the cable at the tail or
+# bend it hard against the palm, so no grasp may hold the tool there.
+CABLE_EXIT = 0.05
+
+
 @dataclass
 class Tool(RigidObject):
     tail: np.ndarray = None         # T in the tool frame
     tail_normal: np.ndarray = None  # unit υ in the tool frame
     center_of_mass: np.ndarray = None  # in the tool frame
+    cable_exit: float = CABLE_EXIT  # m of straight cable behind T that grasps keep clear of (0: none)
 
     def __post_init__(self):
         if self.center_of_mass is None:
@@ -97,7 +104,7 @@ class Tool(RigidObject):
     def describe(self) -> dict:
         return {"name": self.name, "source": self.source, "tail": self.tail.tolist(),
                 "tail_normal": self.tail_normal.tolist(), "mass": self.mass,
-                "center_of_mass": self.center_of_mass.tolist()}
+                "center_of_mass": self.center_of_mass.tolist(), "cable_exit": self.cable_exit}
 
 
 def body_centroid(mesh) -> np.ndarray:
@@ -245,8 +252,12 @@ def load_tool(name_or_path="screwdriver") -> Tool:
     if np.linalg.norm(normal) < 1e-9:
         _fail(path, "tail_normal", "must not be zero")
     com = _point(path, doc["center_of_mass"], "center_of_mass") if doc.get("center_of_mass") is not None else None
+    exit_length = doc.get("cable_exit", CABLE_EXIT)
+    if isinstance(exit_length, bool) or exit_length != 0:
+        exit_length = _length(path, exit_length, "cable_exit")
     tool = Tool(str(doc.get("name", path.stem)), shapes, offsets, _positive(path, doc.get("mass", 0.5), "mass"),
-                str(path), tail=tail, tail_normal=normal / np.linalg.norm(normal), center_of_mass=com)
+                str(path), tail=tail, tail_normal=normal / np.linalg.norm(normal), center_of_mass=com,
+                cable_exit=float(exit_length))
     hull = tool.mesh().convex_hull
     if com is not None and hull.volume > 0 and not hull.contains([com])[0]:
         _fail(path, "center_of_mass", f"{com.tolist()} lies outside the tool's body (its convex hull)")
