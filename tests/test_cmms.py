@@ -143,6 +143,20 @@ def test_out_of_reach_is_discarded_for_no_ik(planned):
     assert (c.verdict == int(Verdict.no_ik)).all(), c.reasons()
 
 
+def test_a_slider_grasp_that_cannot_hold_the_last_state_ranks_nothing(planned):
+    """The motion must end with the slider held, so a grasp that keeps
+    every probe but the last counts 0, and the ranking says none is usable."""
+    import copy
+    task, cell, plan, held, sg = planned
+    ranked = rank_slider_grasps(cell, held, plan.grasps[0], "left", samples=4, grasps=6)
+    assert ranked[0][0] == 4
+    away = copy.copy(held[-1])
+    away.tool_pose = held[-1].tool_pose.copy()
+    away.tool_pose[:3, 3] += [0.0, -1.5, 0.0]   # the tail out of the left arm's reach
+    ranked = rank_slider_grasps(cell, held[:-1] + [away], plan.grasps[0], "left", samples=4, grasps=6)
+    assert all(kept == 0 for kept, _ in ranked), ranked
+
+
 def test_obstacle_at_the_slider_is_an_arm_collision(planned):
     task, cell, plan, held, sg = planned
     k = len(held) // 2

@@ -89,6 +89,24 @@ seed: 1
     assert not omms["summary"]["success"]
 
 
+def test_oc_says_at_once_when_the_slider_cannot_be_held_at_the_last_goal(tmp_path):
+    """A last goal whose tail points away from the cable arm, out of its
+    reach: no tool grasp can help, so O+C fails before planning any motion,
+    naming the goal and why."""
+    text = """format: tetherplan.task/1
+name: tail_out_of_reach
+goals:
+  - {name: far_right, position: [0.40, -0.40, 1.10], rotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]}
+seed: 0
+"""
+    summary = plan_task(task_file(tmp_path, text), "omms+cmms")["summary"]
+    assert not summary["success"]
+    reason = summary["failure_reason"]
+    assert reason.startswith("at the last goal (far_right) the cable arm cannot hold the slider"), reason
+    assert "no IK solution" in reason
+    assert summary["counts"].get("rrt_queries", 0) == 0
+
+
 def test_unreachable_goal_is_a_reported_failure(tmp_path, capsys):
     text = SMALL.replace("[0.45, -0.05, 1.20]", "[1.40, -0.05, 1.20]")
     out = tmp_path / "r.json"
@@ -228,12 +246,14 @@ def test_cmms_fixed_end_inside_an_obstacle_is_a_reported_failure(tmp_path):
 
 def test_handover_back_and_forth(tmp_path):
     """Far left, then far right: each arm reaches only its own side, so the
-    tool changes hands on the way (handover pre-grasps are checked up front)."""
-    text = f"""format: tetherplan.task/1
+    tool changes hands on the way (handover pre-grasps are checked up front).
+    The tool lies along y, its tail to the right: pointing down, the only
+    hand-over left a hand closing over the cable's exit, which no grasp may."""
+    text = """format: tetherplan.task/1
 name: across
 goals:
-  - {{name: far_left, position: [0.45, 0.45, 1.10], rotation: {DOWN}}}
-  - {{name: far_right, position: [0.45, -0.45, 1.10], rotation: {DOWN}}}
+  - {name: far_left, position: [0.45, 0.45, 1.10], rotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]}
+  - {name: far_right, position: [0.45, -0.45, 1.10], rotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]}
 """
     result = plan_task(task_file(tmp_path, text), "handover")
     assert result["summary"]["success"], result["summary"]["failure_reason"]

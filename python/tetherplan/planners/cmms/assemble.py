@@ -61,7 +61,9 @@ def pick_states(cell: WorkCell, task, m: CmmsMotion) -> list[PlanState]:
     home_arm = robot.home(m.tool_arm)
     to_pre, in_ = m.slider_approach
     states = states_for_arm_path(cell, m.slider_arm, to_pre, home_arm, start, "approach", slider_pose=rest)
-    states += states_for_arm_path(cell, m.slider_arm, in_[1:], home_arm, start, "approach", slider_pose=rest)
+    # The approach's last configuration is the grasp itself, the next state,
+    # where the hand holds the slider with the cable running through it.
+    states += states_for_arm_path(cell, m.slider_arm, in_[1:-1], home_arm, start, "approach", slider_pose=rest)
     rest_s = rest[:3, 3]
     states += states_for_arm_path(cell, m.slider_arm, [m.q_slider_grasp], home_arm, start, "grasp", rest_s, rest,
                                   m.slider_arm)

@@ -166,9 +166,12 @@ def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse,
     """(kept count, slider grasp) over an even subsample of the slider's
     grasps, judged at `samples` evenly spaced states, best first (ties by
     index): a cheap first cut before running the candidates over the whole
-    path. With `wanted`, the subsample is judged in index order only until
-    that many grasps keep every probe state: no later grasp can rank above
-    them, so the first `wanted` entries are the same as the whole ranking's."""
+    path. A grasp that cannot hold the slider at the last state counts 0
+    (the motion must end with the slider held: connect.py), however many
+    others it keeps. With `wanted`, the subsample is judged in index order
+    only until that many grasps keep every probe state: no later grasp can
+    rank above them, so the first `wanted` entries are the same as the
+    whole ranking's."""
     database = grasp_database(cell.slider, cell.robot, slider_arm)
     tried = np.unique(np.linspace(0, len(database) - 1, min(grasps, len(database))).astype(int))
     probe = [states[i] for i in np.unique(np.linspace(0, len(states) - 1, samples).astype(int))]
@@ -176,8 +179,13 @@ def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse,
     for g in tried:
         if clock is not None:
             clock.require("ranking the slider grasps")
+        # The last state first: most grasps that fail it are found out there alone.
+        if not slider_candidates(cell, probe[-1:], grasp, slider_arm, slider_grasp=int(g), max_skip=1,
+                                 **options).kept[0]:
+            ranked.append((0, int(g)))
+            continue
         c = slider_candidates(cell, probe, grasp, slider_arm, slider_grasp=int(g), max_skip=1, **options)
-        ranked.append((int(c.kept.sum()), int(g)))
+        ranked.append((int(c.kept.sum()) if c.kept[-1] else 0, int(g)))
         if wanted is not None and sum(kept == len(probe) for kept, _ in ranked) >= wanted:
             break
     ranked.sort(key=lambda item: (-item[0], item[1]))

@@ -52,6 +52,7 @@ from .omms_room import (
     slider_rest_pose,
     without_resting_slider,
 )
+from .last_goal import holdable_last_goal, holdable_with_the_tool_free
 from .release import clear_last_goal, plan_release, release_meets_the_tool
 
 MAX_OMMS_TRIES = 4       # common tool grasps whose OMMS is planned and the CMMS tried on it
@@ -61,6 +62,7 @@ MAX_OMMS_TRIES = 4       # common tool grasps whose OMMS is planned and the CMMS
 # planned; the time budget, not this, bounds a long search.
 MAX_TOOL_GRASPS_SEEN = 64
 RELEASE_JUDGED = 16  # tool grasps whose released cable is judged clear before the rest are taken unjudged
+HOLD_JUDGED = 24     # tool grasps judged for a slider hold at the last goal before the rest are taken unjudged
 SLIDER_GRASPS_TRIED = 3  # best-ranked slider grasps tried per OMMS and alpha_s
 FIXED_END_LIFTS = (0.05, 0.10, 0.20)  # m, slider raises tried with a fixed cable end
 CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps tried first
@@ -94,8 +96,29 @@ def slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
                 in_ = plan_motion(cell, slider_arm, q_pre, q[v], q_other, derive_seed(seed, 1), task, clock)
         except PlanningError:
             continue
+        if _approach_meets_the_cable(cell, task, slider_arm, np.vstack([to_pre, in_[:-1]]), rest):
+            clock.count("slider_approaches_onto_the_cable")
+            continue
         return to_pre, in_, q[v], q_pre
     raise PlanningError("the cable arm cannot reach the resting slider with this slider grasp")
+
+
+def _approach_meets_the_cable(cell, task, slider_arm, path, rest) -> bool:
+    """Does the cable hand, on its way to the resting slider (the grasp
+    itself left out: there it holds the slider), touch the cable that runs
+    through it? The plan's states are judged the same way: only the slider
+    may touch the cable before the hand holds it."""
+    robot, scene = cell.robot, cell.scene
+    cable = cell.cables_through(cell.tail_world(task.initial_tool_pose), rest[:3, 3])[0]
+    q_other = robot.home(other_arm(robot, slider_arm))
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
+    try:
+        with tool_held(cell, None, False, task.initial_tool_pose):
+            ok, _ = scene.check_states(arms_at(robot, slider_arm, path, np.repeat(q_other[None], len(path), axis=0)),
+                                       np.repeat(cable[None], len(path), axis=0))
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+    return not np.all(ok)
 
 
 def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False):
@@ -181,7 +204,8 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
             scene.move_object(SLIDER_OBJECT, rest)
             continue
         return states, uses
-    raise PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the path")
+    raise PlanningError("; ".join(failures) or "no slider grasp ranked holds the slider at the end of the path "
+                        "(the last goal) and along it")
 
 
 def _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock):
@@ -270,9 +294,36 @@ def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candid
     # in the cable hand there) but go last, behind the rest in the same order.
     candidates = [c for c in candidates if c[0] in clear_of_rest] + \
                  [c for c in candidates if c[0] not in clear_of_rest]
-    if hold_at_end:
-        return candidates, rooms
-    return _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock), rooms
+    if not hold_at_end:
+        candidates = _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock)
+    # Where the last configuration (the release's choice among IK branches)
+    # leaves the cable arm no hold, another branch may: the release then
+    # judges its cable as it does any other.
+    return _holdable_at_the_last_goal_first(cell, task, arm, slider_arm, candidates, clock), rooms
+
+
+def _holdable_at_the_last_goal_first(cell, task, arm, slider_arm, candidates, clock):
+    """The tool grasps at whose last goal the cable arm can hold the slider
+    (last_goal.py), in their order, judged until MAX_OMMS_TRIES are found
+    or HOLD_JUDGED are judged; then those not judged. PlanningError, naming
+    the goal, when none judged allows it: judging a grasp costs a fraction
+    of a second, trying one its OMMS and the slider-grasp ranking (seconds),
+    to the same end."""
+    holdable, unjudged, judged = [], [], 0
+    for n, (k, q_goals) in enumerate(candidates):
+        if len(holdable) >= MAX_OMMS_TRIES or n >= HOLD_JUDGED:
+            unjudged.append((k, q_goals))
+            continue
+        q = holdable_last_goal(cell, task, arm, slider_arm, k, q_goals, task.planner["alpha_s"], clock)
+        judged += 1
+        if q is not None:
+            holdable.append((k, q))
+    clock.count("tool_grasps_with_no_slider_hold_at_the_last_goal", judged - len(holdable))
+    if not holdable:
+        raise PlanningError(f"at the last goal ({task.goals[-1][0]}) the cable arm can hold the slider (Eq. 5 "
+                            f"or a relaxed placement, the cable clear) with none of the first {judged} of the "
+                            f"{len(candidates)} common tool grasps, nor in another IK branch of the tool arm there")
+    return holdable + unjudged
 
 
 def _acc_over_threshold(states, threshold: float) -> str | None:
@@ -297,6 +348,18 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     if blocked:
         return Plan("omms+cmms", False, f"the cable through the resting slider already touches {', '.join(blocked)} "
                     "at the start; no slider motion can start from there", [], [], clock.seconds, clock.counts)
+    # Where the cable arm could not hold the slider at the last goal even
+    # with the tool standing there alone, no tool grasp can help.
+    try:
+        free, reasons = holdable_with_the_tool_free(cell, task, slider_arm, clock)
+    except PlanningError as exc:
+        return Plan("omms+cmms", False, clock.explain(str(exc)), [], [], clock.seconds, clock.counts)
+    if not free:
+        why = ", ".join(f"{r}: {n}" for r, n in reasons.items())
+        return Plan("omms+cmms", False, f"at the last goal ({task.goals[-1][0]}) the cable arm cannot hold the "
+                    "slider behind the tail (Eq. 5 or a relaxed placement) whatever grasp the tool arm uses, even "
+                    f"with the tool standing there alone and the tool arm at home ({why} of the slider grasps "
+                    "tried)", [], [], clock.seconds, clock.counts)
     poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
     try:
         candidates, clear_of_rest = _common_grasps_beside_the_resting_slider(cell, task, arm, poses, clock)
@@ -312,10 +375,11 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         candidates, rooms = _ordered_tool_grasps(cell, task, arm, slider_arm, candidates, clear_of_rest, clock,
                                                  hold_at_end)
     except PlanningError as exc:
-        return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
+        return Plan("omms+cmms", False, clock.explain(str(exc)), [], [], clock.seconds, clock.counts)
     failures = []
     alpha = task.planner["alpha_s"]
     tried = seen = 0
+    unplanned = []  # tool grasps whose own motion could not be planned: quick, and told apart
     for attempt, (k, q_goals) in enumerate(candidates[:MAX_TOOL_GRASPS_SEEN]):
         if tried == MAX_OMMS_TRIES or clock.remaining() <= 0:
             break
@@ -328,7 +392,7 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
             except OmmsNotPlanned as exc:
                 # Neither alpha_s helps a tool motion that cannot be planned
                 # (the tail room falls back to the plain OMMS): next grasp.
-                failures.append(f"tool grasp {k}: {exc}")
+                unplanned.append(f"tool grasp {k}: {exc}")
                 break
             except PlanningError as exc:
                 failures.append(f"tool grasp {k}, alpha_s {alpha_s:.3f}: {exc}")
@@ -349,8 +413,11 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
             return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts),
                            cable_clear=True)
     # Each attempt's own reason says what stopped it (an IK, a motion, a
-    # slider placement, A_cc); the summary line claims none of them.
+    # slider placement, A_cc); the summary line claims none of them. The
+    # CMMS attempts come first: they are where the time went.
+    shown = failures[:8] + unplanned[:max(2, 8 - len(failures))]
+    more = len(failures) + len(unplanned) - len(shown)
     reason = (f"no O+C plan (A_cc within {task.planner['threshold_deg']} deg, the cable clear) with the first "
-              f"{seen} of {len(candidates)} common tool grasps: "
-              + " | ".join(failures[:8]))
+              f"{seen} of {len(candidates)} common tool grasps: " + " | ".join(shown)
+              + (f" | and {more} more (of which {len(unplanned)} tool motions not planned)" if more > 0 else ""))
     return Plan("omms+cmms", False, clock.explain(reason), [], [], clock.seconds, clock.counts)

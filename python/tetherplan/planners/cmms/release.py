@@ -171,17 +171,39 @@ def _final_cable_links(cell, arm, slider_arm, tool_in_tcp, q_tool, slider_positi
     return robot_links_touched(cell, q, cable, margin=RELEASE_MARGIN)
 
 
+def _release_problems(cell, task, arm, slider_arm, tool_in_tcp, q_tool, alpha_s) -> list[str]:
+    """What the release at the last goal would leave on the robot: the links
+    its cable touches (_final_cable_links) and, with a balancer, those the
+    let-go slider meets as it swings from Eq. 5's place (alpha_s along υ)
+    onto T -> B (the slider back at rest after)."""
+    touched = _final_cable_links(cell, arm, slider_arm, tool_in_tcp, q_tool, None, alpha_s)
+    if cell.cable_mode == "fixed":
+        return touched
+    robot, scene = cell.robot, cell.scene
+    tool_pose = robot.fk(arm, q_tool) @ tool_in_tcp
+    tail, normal = cell.tail_world(tool_pose), tool_pose[:3, :3] @ cell.tool.tail_normal
+    q = arms_at(robot, arm, q_tool, robot.home(slider_arm))
+    links, under = set(robot.link_names), set()
+    try:
+        for pose in straightening(cell, tool_pose, frame_along(tail + alpha_s * normal, normal)):
+            scene.move_object(SLIDER_OBJECT, pose)
+            under |= {n for pair in scene.state_collisions(q) if SLIDER_OBJECT in pair for n in pair if n in links}
+    finally:
+        scene.move_object(SLIDER_OBJECT, frame_along(task.slider_rest_position(), task.slider_rest_direction()))
+    return touched + [f"{n} (in the let-go slider's way)" for n in sorted(under)]
+
+
 def clear_last_goal(cell, task, arm, slider_arm, tool_in_tcp, q_goals, alpha_s, clock) -> tuple[np.ndarray, list[str]]:
     """The goal configurations with the last one replaced, where needed, by
-    another IK solution of the same goal pose whose released cable is clear
-    of the robot (the tool arm then ends the OMMS in that branch, the goal
-    pose kept). Returns (q_goals, []) when one is clear, else (q_goals
-    unchanged, the links the released cable meets)."""
+    another IK solution of the same goal pose whose release leaves the
+    cable and the let-go slider clear of the robot (the tool arm then ends
+    the OMMS in that branch, the goal pose kept). Returns (q_goals, []) when
+    one is clear, else (q_goals unchanged, the links the release meets)."""
     robot, scene = cell.robot, cell.scene
     q_last = q_goals[-1]
     scene.attach(TOOL_OBJECT, arm, tool_in_tcp)
     try:
-        touched = _final_cable_links(cell, arm, slider_arm, tool_in_tcp, q_last, None, alpha_s)
+        touched = _release_problems(cell, task, arm, slider_arm, tool_in_tcp, q_last, alpha_s)
         if not touched:
             return q_goals, []
         tcp = robot.fk(arm, q_last)
@@ -196,7 +218,7 @@ def clear_last_goal(cell, task, arm, slider_arm, tool_in_tcp, q_goals, alpha_s, 
             seen.append(q)
             if not scene.state_valid(arms_at(robot, arm, q, robot.home(slider_arm))):
                 continue
-            if not _final_cable_links(cell, arm, slider_arm, tool_in_tcp, q, None, alpha_s):
+            if not _release_problems(cell, task, arm, slider_arm, tool_in_tcp, q, alpha_s):
                 out = np.array(q_goals, copy=True)
                 out[-1] = q
                 return out, []

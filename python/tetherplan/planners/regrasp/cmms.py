@@ -464,8 +464,8 @@ class RegraspCmms:
                     break
                 if blamed is not None:
                     blamed_steps.append(blamed)
-        error = PlanningError("; ".join(failures) or "no slider grasp keeps any slider placement along the first "
-                              "stretch")
+        error = PlanningError("; ".join(failures) or "no slider grasp ranked holds the slider at the end of the "
+                              "first stretch and along it")
         if blamed_steps:
             error.step = max(blamed_steps, key=blamed_steps.count)
         raise error

@@ -1,0 +1,147 @@
+"""Whether the cable arm can hold the slider at the last goal, judged per
+tool grasp before its OMMS is planned. The CMMS's motion must end with the
+slider held there (connect.py), whether the plan then lets it go or keeps
+it: a tool grasp whose last configuration leaves the cable arm no slider
+placement costs its whole OMMS, the slider-grasp ranking and a candidate
+run over the path before that is found out, twice (two alpha_s).
+
+Where the configuration the grasp selection found does not allow it,
+other IK branches of the same last goal pose are tried: the tool arm's
+elbow decides how much room the cable arm has behind the tail.
+
+Before any of that, once per task: whether the cable arm could hold the
+slider there at all, with the tool standing free at the last goal and the
+tool arm at home. Where it cannot (a tail pointing into the table or at
+the robot's chest), no tool grasp can, and O+C says so at once."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ... import _core
+from ...grasps.database import grasp_database
+from ...world.scene import TABLE_TOP
+from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
+from ..measure import grasp_use
+from ..sequence import arms_at
+from ..types import PlanState
+from .candidates import VERDICTS, Verdict, slider_candidates, slider_placements, turned_grasp
+from .omms_room import slider_rest_pose
+from .release import BRANCH_SEEDS
+
+# Slider grasps, evenly over its database, tried at the last goal: each is
+# tried in every turn about the cable and every relaxed placement, so a
+# few cover the ways a hand can hold it there.
+PROBED_SLIDER_GRASPS = 12
+BRANCHES_TRIED = 2  # other IK branches of the last goal judged per tool grasp
+PROBED_WITH_THE_TOOL_FREE = 16  # slider grasps tried once per task, the tool free at the last goal
+
+
+def holdable_with_the_tool_free(cell: WorkCell, task, slider_arm: str, clock) -> tuple[bool, dict]:
+    """Could the cable arm hold the slider at the last goal (Eq. 5 or a
+    relaxed placement, arm and cable clear) were the tool standing there by
+    itself, the tool arm at home? Returns (answer, {reason: count}) over
+    the slider grasps tried. A_cc is not judged: it depends on the grasp."""
+    robot, scene = cell.robot, cell.scene
+    pose = task.goals[-1][1]
+    database = grasp_database(cell.slider, robot, slider_arm)
+    placements, lift_z = slider_placements(cell.tool.tail_normal, task.planner["alpha_s"], relaxed=True)
+    gripper = robot.gripper(slider_arm)
+    touch = list(gripper.finger_links + gripper.body_links)
+    all_arms = np.concatenate([robot.home(a) for a in robot.arms])[None]
+    if SLIDER_OBJECT not in scene.objects:
+        scene.add_object(SLIDER_OBJECT, cell.slider.shapes, np.eye(4), offsets=cell.slider.offsets)
+    reasons = {}
+    scene.move_object(TOOL_OBJECT, pose)
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch, robot_margin=cell.held_cable_robot_margin)
+    try:
+        for g in np.unique(np.linspace(0, len(database) - 1, PROBED_WITH_THE_TOOL_FREE).astype(int)):
+            clock.require("judging where the slider can be held at the last goal")
+            out = _core.slider_candidates(
+                scene.core, slider_arm, SLIDER_OBJECT, touch, pose[None], all_arms, cell.tool.tail,
+                cell.tool.tail_normal, cell.anchor, placements, lift_z,
+                TABLE_TOP + float(task.planner.get("slider_clearance", 0.05)), turned_grasp(database.tcp_in_object[g]),
+                np.linalg.inv(database.tcp_in_object[g]), robot.home(slider_arm), cell.cable_shape, max_skip=1)
+            clock.count("ik_calls", int(out.ik_calls))
+            verdict = Verdict(int(out.verdict[0]))
+            if verdict == Verdict.kept:
+                return True, reasons
+            reasons[VERDICTS[verdict]] = reasons.get(VERDICTS[verdict], 0) + 1
+        return False, reasons
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+        scene.detach(SLIDER_OBJECT)
+        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+        scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
+
+
+def _held_at(cell: WorkCell, arm: str, slider_arm: str, q_tool: np.ndarray, pose: np.ndarray) -> PlanState:
+    robot = cell.robot
+    return PlanState(arms_at(robot, arm, q_tool, robot.home(slider_arm)), pose, arm, 0, None,
+                     cell.straight_cable(pose[None])[0], "transfer")
+
+
+def slider_holdable(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_tool: np.ndarray,
+                    alpha_s: float, clock) -> bool:
+    """Can the cable arm hold the slider (Eq. 5 or a relaxed placement, A_cc
+    within the threshold, the cable clear) with the tool arm at `q_tool`
+    holding tool grasp k at the last goal?"""
+    robot, scene = cell.robot, cell.scene
+    pose = task.goals[-1][1]
+    state = _held_at(cell, arm, slider_arm, q_tool, pose)
+    use = grasp_use(cell, arm, k)
+    database = grasp_database(cell.slider, robot, slider_arm)
+    probed = np.unique(np.linspace(0, len(database) - 1, PROBED_SLIDER_GRASPS).astype(int))
+    try:
+        for g in probed:
+            clock.require("judging where the slider can be held at the last goal")
+            c = slider_candidates(cell, [state], use, slider_arm, slider_grasp=int(g), alpha_s=alpha_s,
+                                  threshold=np.radians(task.planner["threshold_deg"]),
+                                  clearance=task.planner.get("slider_clearance", 0.05), relaxed=True, max_skip=1)
+            clock.count("ik_calls", c.ik_calls)
+            if c.kept[0]:
+                return True
+        return False
+    finally:
+        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+        scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
+
+
+def holdable_last_goal(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_goals: np.ndarray,
+                       alpha_s: float, clock) -> np.ndarray | None:
+    """`q_goals`, with the last configuration replaced by another IK branch
+    of the same pose where needed, such that the cable arm can hold the
+    slider at the last goal; None when none tried allows it."""
+    if slider_holdable(cell, task, arm, slider_arm, k, q_goals[-1], alpha_s, clock):
+        return q_goals
+    robot, scene = cell.robot, cell.scene
+    tcp = robot.fk(arm, q_goals[-1])
+    lo, hi = robot.limits(arm)
+    rng = np.random.default_rng(k)
+    seen, judged = [q_goals[-1]], 0
+    scene.attach(TOOL_OBJECT, arm, cell.grasps[arm].object_in_tcp[k])
+    try:
+        for seed in range(BRANCH_SEEDS):
+            if judged == BRANCHES_TRIED:
+                break
+            q = robot.ik(arm, tcp, seed=rng.uniform(lo, hi), rng_seed=seed)
+            clock.count("ik_calls")
+            if q is None or any(np.abs(q - s).max() < 1e-2 for s in seen):
+                continue
+            seen.append(q)
+            if not scene.state_valid(arms_at(robot, arm, q, robot.home(slider_arm))):
+                continue
+            judged += 1
+            scene.detach(TOOL_OBJECT)
+            try:
+                holdable = slider_holdable(cell, task, arm, slider_arm, k, q, alpha_s, clock)
+            finally:
+                scene.attach(TOOL_OBJECT, arm, cell.grasps[arm].object_in_tcp[k])
+            if holdable:
+                out = np.array(q_goals, copy=True)
+                out[-1] = q
+                return out
+        return None
+    finally:
+        scene.detach(TOOL_OBJECT)
+        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
