@@ -26,6 +26,7 @@ from ..measure import grasp_use
 from ..sequence import arms_at
 from ..types import PlanState
 from .candidates import VERDICTS, Verdict, slider_candidates, slider_placements, turned_grasp
+from .laid_cable import arm_links
 from .omms_room import slider_rest_pose
 from .release import BRANCH_SEEDS
 
@@ -37,12 +38,18 @@ BRANCHES_TRIED = 2  # other IK branches of the last goal judged per tool grasp
 PROBED_WITH_THE_TOOL_FREE = 16  # slider grasps tried once per task, the tool free at the last goal
 
 
-def holdable_with_the_tool_free(cell: WorkCell, task, slider_arm: str, clock) -> tuple[bool, dict]:
+def holdable_with_the_tool_free(cell: WorkCell, task, arm: str, slider_arm: str, clock) -> tuple[bool, dict]:
     """Could the cable arm hold the slider at the last goal (Eq. 5 or a
     relaxed placement, arm and cable clear) were the tool standing there by
-    itself, the tool arm at home? Returns (answer, {reason: count}) over
-    the slider grasps tried. A_cc is not judged: it depends on the grasp."""
+    itself, the tool arm (`arm`) out of the way? Returns (answer, {reason:
+    count}) over the slider grasps tried. A_cc is not judged: it depends on
+    the grasp."""
     robot, scene = cell.robot, cell.scene
+    # The tool arm is left in the scene at home but nothing may meet it: at
+    # home it could stand where the tool or the cable arm would be.
+    tool_arm_links = arm_links(robot, arm)
+    others = [TOOL_OBJECT, SLIDER_OBJECT] + arm_links(robot, slider_arm)
+    allowed = [(a, b) for a in tool_arm_links for b in others]
     pose = task.goals[-1][1]
     database = grasp_database(cell.slider, robot, slider_arm)
     placements, lift_z = slider_placements(cell.tool.tail_normal, task.planner["alpha_s"], relaxed=True)
@@ -53,7 +60,10 @@ def holdable_with_the_tool_free(cell: WorkCell, task, slider_arm: str, clock) ->
         scene.add_object(SLIDER_OBJECT, cell.slider.shapes, np.eye(4), offsets=cell.slider.offsets)
     reasons = {}
     scene.move_object(TOOL_OBJECT, pose)
-    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch, robot_margin=cell.held_cable_robot_margin)
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + touch + tool_arm_links,
+                    robot_margin=cell.held_cable_robot_margin)
+    for a, b in allowed:
+        scene.allow_collision(a, b)
     try:
         for g in np.unique(np.linspace(0, len(database) - 1, PROBED_WITH_THE_TOOL_FREE).astype(int)):
             clock.require("judging where the slider can be held at the last goal")
@@ -69,6 +79,8 @@ def holdable_with_the_tool_free(cell: WorkCell, task, slider_arm: str, clock) ->
             reasons[VERDICTS[verdict]] = reasons.get(VERDICTS[verdict], 0) + 1
         return False, reasons
     finally:
+        for a, b in allowed:
+            scene.disallow_collision(a, b)
         scene.set_cable(radius=cell.cable_radius)
         scene.detach(SLIDER_OBJECT)
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)

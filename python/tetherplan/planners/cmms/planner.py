@@ -351,14 +351,14 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     # Where the cable arm could not hold the slider at the last goal even
     # with the tool standing there alone, no tool grasp can help.
     try:
-        free, reasons = holdable_with_the_tool_free(cell, task, slider_arm, clock)
+        free, reasons = holdable_with_the_tool_free(cell, task, arm, slider_arm, clock)
     except PlanningError as exc:
         return Plan("omms+cmms", False, clock.explain(str(exc)), [], [], clock.seconds, clock.counts)
     if not free:
         why = ", ".join(f"{r}: {n}" for r, n in reasons.items())
         return Plan("omms+cmms", False, f"at the last goal ({task.goals[-1][0]}) the cable arm cannot hold the "
                     "slider behind the tail (Eq. 5 or a relaxed placement) whatever grasp the tool arm uses, even "
-                    f"with the tool standing there alone and the tool arm at home ({why} of the slider grasps "
+                    f"with the tool standing there alone and the tool arm out of the way ({why} of the slider grasps "
                     "tried)", [], [], clock.seconds, clock.counts)
     poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
     try:
