@@ -258,15 +258,29 @@ def test_a_state_is_blamed_on_the_step_whose_motion_it_is_on():
     assert steps == [("pick", 1)] * 3 + [("stay", 1, 1)] * 3 + [("stay", 2, 1)]
 
 
+# Random fixed-end task 1 of seed 0 (regrasp_tasks.py), with its cable (1.1
+# m, straight beyond the slider). REGRASP_TASK's goals no longer plan with
+# O+C since grasps over the cable's exit are left out: its stretches are
+# ones no timed bridge crosses.
+REGRASP_OC_TASK = """format: tetherplan.task/1
+name: regrasp_oc
+description: three goals no single grasp of the right hand reaches (random fixed-end task 1 of seed 0)
+cable: {mode: fixed, anchor: [0.79, -0.45, 0.907], length: 1.1, slack_model: straight}
+goals:
+  - {name: r1, position: [0.50705, 0.14859, 1.26265], quaternion: [0.18652, -0.19597, 0.95005, 0.15562]}
+  - {name: r2, position: [0.38893, -0.02783, 1.03133], quaternion: [0.79039, 0.46454, 0.34527, 0.20066]}
+  - {name: r3, position: [0.40825, 0.17900, 1.41233], quaternion: [0.75803, -0.36901, 0.19500, 0.50119]}
+seed: 0
+planner: {time_budget: 600}
+"""
+
+
 @pytest.fixture(scope="module")
 def regrasped_with_the_slider(tmp_path_factory, planned):
-    # The same goals with the regrasp benchmark's cable (1.1 m, straight
-    # beyond the slider): the 1.5 m catenary lies on the tool at the start.
     # The plan's work is bounded by node budgets; the 60 s default budget
     # would make the test a wall-clock limit (it ran out on a slow machine).
-    path = tmp_path_factory.mktemp("regrasp_oc") / "regrasp_small_oc.yaml"
-    path.write_text(REGRASP_TASK.replace("length: 1.5}", "length: 1.1, slack_model: straight}")
-                    .replace("seed: 0", "seed: 0\nplanner: {time_budget: 600}"))
+    path = tmp_path_factory.mktemp("regrasp_oc") / "regrasp_oc.yaml"
+    path.write_text(REGRASP_OC_TASK)
     return planned(tp.load_task(path), "omms+cmms")
 
 
