@@ -16,6 +16,8 @@ the robot's chest), no tool grasp can, and O+C says so at once."""
 
 from __future__ import annotations
 
+from itertools import islice
+
 import numpy as np
 
 from ... import _core
@@ -28,7 +30,7 @@ from ..types import PlanState
 from .candidates import VERDICTS, Verdict, slider_candidates, slider_placements, turned_grasp
 from .laid_cable import arm_links
 from .omms_room import slider_rest_pose
-from .release import BRANCH_SEEDS
+from .release import other_branches
 
 # Slider grasps, evenly over its database, tried at the last goal: each is
 # tried in every turn about the cable and every relaxed placement, so a
@@ -126,24 +128,11 @@ def holdable_last_goal(cell: WorkCell, task, arm: str, slider_arm: str, k: int, 
     slider at the last goal; None when none tried allows it."""
     if slider_holdable(cell, task, arm, slider_arm, k, q_goals[-1], alpha_s, clock):
         return q_goals
-    robot, scene = cell.robot, cell.scene
-    tcp = robot.fk(arm, q_goals[-1])
-    lo, hi = robot.limits(arm)
-    rng = np.random.default_rng(k)
-    seen, judged = [q_goals[-1]], 0
+    scene = cell.scene
     scene.attach(TOOL_OBJECT, arm, cell.grasps[arm].object_in_tcp[k])
     try:
-        for seed in range(BRANCH_SEEDS):
-            if judged == BRANCHES_TRIED:
-                break
-            q = robot.ik(arm, tcp, seed=rng.uniform(lo, hi), rng_seed=seed)
-            clock.count("ik_calls")
-            if q is None or any(np.abs(q - s).max() < 1e-2 for s in seen):
-                continue
-            seen.append(q)
-            if not scene.state_valid(arms_at(robot, arm, q, robot.home(slider_arm))):
-                continue
-            judged += 1
+        for q in islice(other_branches(cell, arm, slider_arm, q_goals[-1], clock, rng_seed=k), BRANCHES_TRIED):
+            # slider_candidates attaches the tool itself.
             scene.detach(TOOL_OBJECT)
             try:
                 holdable = slider_holdable(cell, task, arm, slider_arm, k, q, alpha_s, clock)

@@ -37,7 +37,6 @@ from ..omms import (
     common_grasps,
     plan_motion,
     plan_pick,
-    plan_sequence,
 )
 from ..seeds import derive_seed
 from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool_held

@@ -193,31 +193,40 @@ def _release_problems(cell, task, arm, slider_arm, tool_in_tcp, q_tool, alpha_s)
     return touched + [f"{n} (in the let-go slider's way)" for n in sorted(under)]
 
 
+def other_branches(cell, arm, slider_arm, q_last, clock, rng_seed: int = 0):
+    """Other IK solutions of the tool arm's TCP pose at `q_last`, each new
+    one (not within 0.01 rad of one seen) and valid with the cable arm at
+    home, as BRANCH_SEEDS random restarts find them; the scene must hold
+    the tool as the states do whenever the next one is asked for."""
+    robot = cell.robot
+    tcp = robot.fk(arm, q_last)
+    lo, hi = robot.limits(arm)
+    rng = np.random.default_rng(rng_seed)
+    seen = [q_last]
+    for k in range(BRANCH_SEEDS):
+        q = robot.ik(arm, tcp, seed=rng.uniform(lo, hi), rng_seed=k)
+        clock.count("ik_calls")
+        if q is None or any(np.abs(q - s).max() < 1e-2 for s in seen):
+            continue
+        seen.append(q)
+        if cell.scene.state_valid(arms_at(robot, arm, q, robot.home(slider_arm))):
+            yield q
+
+
 def clear_last_goal(cell, task, arm, slider_arm, tool_in_tcp, q_goals, alpha_s, clock) -> tuple[np.ndarray, list[str]]:
     """The goal configurations with the last one replaced, where needed, by
     another IK solution of the same goal pose whose release leaves the
     cable and the let-go slider clear of the robot (the tool arm then ends
     the OMMS in that branch, the goal pose kept). Returns (q_goals, []) when
     one is clear, else (q_goals unchanged, the links the release meets)."""
-    robot, scene = cell.robot, cell.scene
+    scene = cell.scene
     q_last = q_goals[-1]
     scene.attach(TOOL_OBJECT, arm, tool_in_tcp)
     try:
         touched = _release_problems(cell, task, arm, slider_arm, tool_in_tcp, q_last, alpha_s)
         if not touched:
             return q_goals, []
-        tcp = robot.fk(arm, q_last)
-        lo, hi = robot.limits(arm)
-        rng = np.random.default_rng(0)
-        seen = [q_last]
-        for k in range(BRANCH_SEEDS):
-            q = robot.ik(arm, tcp, seed=rng.uniform(lo, hi), rng_seed=k)
-            clock.count("ik_calls")
-            if q is None or any(np.abs(q - s).max() < 1e-2 for s in seen):
-                continue
-            seen.append(q)
-            if not scene.state_valid(arms_at(robot, arm, q, robot.home(slider_arm))):
-                continue
+        for q in other_branches(cell, arm, slider_arm, q_last, clock):
             if not _release_problems(cell, task, arm, slider_arm, tool_in_tcp, q, alpha_s):
                 out = np.array(q_goals, copy=True)
                 out[-1] = q
