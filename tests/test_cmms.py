@@ -10,7 +10,14 @@ import pytest
 import tetherplan as tp
 from tetherplan import _core
 from tetherplan.planners.cell import build_cell
-from tetherplan.planners.cmms.candidates import rank_slider_grasps, slider_candidates
+from tetherplan.planners.cmms.candidates import (
+    AZIMUTHS,
+    STEEP_TILTS_DEG,
+    TILTS_DEG,
+    rank_slider_grasps,
+    slider_candidates,
+    slider_placements,
+)
 from tetherplan.planners.omms import plan_omms
 from tetherplan.planners.types import GraspUse
 
@@ -141,6 +148,21 @@ def test_out_of_reach_is_discarded_for_no_ik(planned):
     task, cell, plan, held, sg = planned
     c = slider_candidates(cell, held[:10], plan.grasps[0], "left", slider_grasp=sg, alpha_s=1.5)
     assert (c.verdict == int(Verdict.no_ik)).all(), c.reasons()
+
+
+def test_steep_tilts_come_only_when_asked_and_after_the_gentle_ones():
+    """The steep tilts are a last resort: absent unless asked for, and
+    then after every gentle placement, each alpha_s from T at its angle."""
+    v = np.array([0.0, 0.0, 1.0])
+    gentle, _ = slider_placements(v, 0.12, relaxed=True)
+    steep, lifts = slider_placements(v, 0.12, relaxed=True, steep=True)
+    assert len(steep) == len(gentle) + len(STEEP_TILTS_DEG) * AZIMUTHS and not lifts.any()
+    np.testing.assert_allclose(steep[:len(gentle)], gentle)
+    angles = np.degrees(np.arccos(steep @ v / np.linalg.norm(steep, axis=1)))
+    assert angles[:len(gentle)].max() <= TILTS_DEG[-1] + 1e-9
+    added = steep[len(gentle):]
+    np.testing.assert_allclose(np.linalg.norm(added, axis=1), 0.12)
+    assert sorted(set(np.round(angles[len(gentle):], 6))) == list(STEEP_TILTS_DEG)
 
 
 def test_a_slider_grasp_that_cannot_hold_the_last_state_ranks_nothing(planned):

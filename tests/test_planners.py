@@ -96,7 +96,7 @@ def test_oc_says_at_once_when_the_slider_cannot_be_held_at_the_last_goal(tmp_pat
     text = """format: tetherplan.task/1
 name: tail_out_of_reach
 goals:
-  - {name: far_right, position: [0.40, -0.40, 1.10], rotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]}
+  - {name: far_right, position: [0.40, -0.45, 1.10], rotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]}
 seed: 0
 """
     summary = plan_task(task_file(tmp_path, text), "omms+cmms")["summary"]
@@ -105,6 +105,29 @@ seed: 0
     assert reason.startswith("at the last goal (far_right) the cable arm cannot hold the slider"), reason
     assert "no IK solution" in reason
     assert summary["counts"].get("rrt_queries", 0) == 0
+
+
+def test_oc_holds_the_slider_on_a_steep_tilt_where_nothing_gentler_holds(tmp_path):
+    """A last goal with the tail pointing down 5 cm above the table: the
+    slider cannot go behind the tail (Eq. 5 is under the table top and the
+    gentle tilts run into it), so the cable arm holds it off to the side, the
+    cable bent steeply at the tail but away from the hand, A_cc within 30
+    deg, and the independent checker agrees."""
+    text = """format: tetherplan.task/1
+name: tail_down_near_the_table
+goals:
+  - {name: low, position: [0.44, -0.10, 1.06], quaternion: [-0.44096, -0.62242, -0.32491, 0.55909]}
+seed: 0
+"""
+    result = plan_task(task_file(tmp_path, text), "omms+cmms")
+    summary = result["summary"]
+    assert summary["success"], summary["failure_reason"]
+    assert summary["counts"]["tool_grasps_held_at_the_last_goal_only_with_steep_tilts"] >= 1
+    assert summary["max_acc_deg"] <= 30.0
+    last_held = [s for s in result["states"] if s["slider_arm"] is not None][-1]
+    assert np.degrees(last_held["bending"]) > 45.0
+    report = check_result(result)
+    assert report.ok, report.problems
 
 
 def test_unreachable_goal_is_a_reported_failure(tmp_path, capsys):
@@ -272,7 +295,8 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     real = cmms._try_omms
     calls = []
 
-    def failing(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False):
+    def failing(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False,
+                steep=False):
         calls.append((k, round(alpha_s, 6)))
         raise PlanningError("injected")
 
@@ -286,11 +310,12 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
 
     calls.clear()
 
-    def first_alpha_fails(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False):
+    def first_alpha_fails(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False,
+                steep=False):
         calls.append((k, round(alpha_s, 6)))
         if alpha_s == task.planner["alpha_s"]:
             raise PlanningError("injected")
-        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room, hold_at_end)
+        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room, hold_at_end, steep)
 
     monkeypatch.setattr(cmms, "_try_omms", first_alpha_fails)
     result = plan_task(task_file(tmp_path, SMALL, "again.yaml"), "omms+cmms")
@@ -303,7 +328,8 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     # the shorter alpha_s and does not use up one of the CMMS tries.
     calls.clear()
 
-    def odd_omms_fail(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False):
+    def odd_omms_fail(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False,
+                steep=False):
         calls.append((k, round(alpha_s, 6)))
         if len({g for g, _ in calls}) % 2:
             raise cmms.OmmsNotPlanned("injected OMMS")
@@ -316,6 +342,21 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     assert [a for k, a in calls if k in grasps[0::2]] == [0.12] * cmms.MAX_OMMS_TRIES
     assert [a for k, a in calls if k in grasps[1::2]] == [0.12, 0.096] * cmms.MAX_OMMS_TRIES
     assert "injected OMMS" in result["summary"]["failure_reason"]
+
+    # A stretch no slider motion crossed is tried once more, with the steep
+    # tilts, after both alpha_s.
+    calls.clear()
+
+    def unbridged(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False,
+                  steep=False):
+        calls.append((k, round(alpha_s, 6), steep))
+        raise cmms.NoSliderMotion("injected stretch", unbridged=True)
+
+    monkeypatch.setattr(cmms, "_try_omms", unbridged)
+    result = plan_task(task_file(tmp_path, SMALL, "fourth.yaml"), "omms+cmms")
+    assert not result["summary"]["success"]
+    assert [(a, steep) for _, a, steep in calls] == [(0.12, False), (0.096, False), (0.12, True)] * cmms.MAX_OMMS_TRIES
+    assert "alpha_s 0.120, steep tilts: injected stretch" in result["summary"]["failure_reason"]
 
 
 @pytest.mark.parametrize("planner", ["omms", "omms+cmms", "handover"])

@@ -34,9 +34,12 @@ def plan_task(task_or_path, planner: str = "omms", quiet: bool = True, allow_lar
         bar.update(1)
 
     try:
-        on_stage("work cell and grasps")
-        cell = build_cell(task)
+        # The budget is for the whole plan: building the work cell (its
+        # grasp databases) counts too.
         clock = StageClock(on_stage, budget=task.planner.get("time_budget"))
+        on_stage("work cell and grasps")
+        with clock.stage("work_cell"):
+            cell = build_cell(task)
         if planner not in PLANNERS:
             raise TaskError(f"planner: {planner!r} is not available (known: {', '.join(PLANNERS)})")
         plan = PLANNERS[planner](cell, task, clock)

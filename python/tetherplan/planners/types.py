@@ -60,24 +60,33 @@ class Plan:
         return np.array([s.acc for s in self.states])
 
 
+QUERY_RESERVE = 1.5  # s at the end of a time budget in which no query starts (StageClock)
+
+
 class StageClock:
     """Accumulates wall time per named stage and simple counters; `on_stage`
     (if given) is told each time a stage starts, for a progress display.
     With a `budget` (seconds for the whole plan), `require` refuses to start
     more work once it is spent and `limit` caps a query's own time limit by
-    what is left; without one both leave everything as it is."""
+    what is left; without one both leave everything as it is. The budget's
+    last QUERY_RESERVE seconds (at most 5 % of it) start nothing: a query
+    already under way (a candidate run over a long path, about a second)
+    and the result's assembly finish in them, so that the plan ends within
+    its budget."""
 
     def __init__(self, on_stage=None, budget: float | None = None):
         self.seconds: dict[str, float] = {}
         self.counts: dict[str, int] = {}
         self.on_stage = on_stage
         self.budget = budget
+        self.reserve = 0.0 if budget is None else min(QUERY_RESERVE, 0.05 * budget)
         self.started = time.perf_counter()
 
     def remaining(self) -> float:
+        """Seconds in which work may still start."""
         if self.budget is None:
             return float("inf")
-        return self.budget - (time.perf_counter() - self.started)
+        return self.budget - self.reserve - (time.perf_counter() - self.started)
 
     def require(self, what: str) -> None:
         """Raise TimeBudgetSpent if the budget is spent before `what`."""

@@ -36,8 +36,17 @@ VERDICTS = {
 KEPT = int(Verdict.kept)  # verdict arrays hold int(Verdict.x), so numpy masks compare with these
 # Relaxed placements (slider_placements): tilts of the cable away from υ,
 # and scales of alpha_s, tried when Eq. 5 itself cannot be held. A tilt
-# bends the cable at T by that angle, kept below the A_cc threshold.
+# bends the cable at T by that angle, up to 28 deg: below the A_cc
+# threshold whichever way it bends.
 TILTS_DEG = (12.0, 20.0, 28.0)
+# Steep tilts, only where those leave the cable arm no hold (a tail pointing
+# at the robot's chest, or down close to the table): they pass A_cc (judged
+# on every candidate) bent away from the hand, where up to 90 deg adds
+# nothing, or towards it by no more than beta plus the threshold. Tried
+# everywhere, they cost a median random task's candidates up to four times
+# as much, and bend the cable hard at the tail where a gentler placement
+# would have done a few states later.
+STEEP_TILTS_DEG = (45.0, 65.0, 85.0)
 AZIMUTHS = 8
 SCALES = (0.75, 1.3, 1.8)
 MAX_SKIP = 16  # states; an orientation's runs of states it cannot hold are mostly wrist limits, tens of states long
@@ -80,11 +89,12 @@ def turned_grasp(tcp_in_slider: np.ndarray, turns: int = TURNS) -> np.ndarray:
 
 
 def slider_placements(tail_normal: np.ndarray, alpha_s: float, relaxed: bool = False,
-                      lifts=()) -> tuple[np.ndarray, np.ndarray]:
+                      lifts=(), steep: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(V, 3) T -> S offsets in the tool frame and (V,) world-z lifts: Eq. 5
     (alpha_s υ) first; with `relaxed`, also alpha_s scaled and the cable
-    tilted away from υ (TILTS_DEG, AZIMUTHS directions); each `lift` raises
-    every one of those (to carry the cable over an obstacle)."""
+    tilted away from υ (TILTS_DEG, and with `steep` STEEP_TILTS_DEG, in
+    AZIMUTHS directions); each `lift` raises every one of those (to carry
+    the cable over an obstacle)."""
     v = np.asarray(tail_normal, float) / np.linalg.norm(tail_normal)
     offsets = [alpha_s * v]
     if relaxed:
@@ -92,7 +102,7 @@ def slider_placements(tail_normal: np.ndarray, alpha_s: float, relaxed: bool = F
         e1 = np.cross(v, [1.0, 0.0, 0.0] if abs(v[0]) < 0.9 else [0.0, 1.0, 0.0])
         e1 /= np.linalg.norm(e1)
         e2 = np.cross(v, e1)
-        for tilt in np.radians(TILTS_DEG):
+        for tilt in np.radians(TILTS_DEG + (STEEP_TILTS_DEG if steep else ())):
             for az in 2 * np.pi * np.arange(AZIMUTHS) / AZIMUTHS:
                 side = np.cos(az) * e1 + np.sin(az) * e2
                 offsets.append(alpha_s * (np.cos(tilt) * v + np.sin(tilt) * side))
@@ -104,12 +114,14 @@ def slider_placements(tail_normal: np.ndarray, alpha_s: float, relaxed: bool = F
 def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
                       slider_grasp: int = 0, alpha_s: float = 0.12, threshold: float = acc_metric.ACC_THRESHOLD,
                       clearance: float = 0.05, relaxed: bool = False, lifts=(),
-                      seed: np.ndarray | None = None, turns=None, max_skip: int = MAX_SKIP) -> SliderCandidateSet:
+                      seed: np.ndarray | None = None, turns=None, max_skip: int = MAX_SKIP,
+                      steep: bool = False) -> SliderCandidateSet:
     """Candidates for `states` (all held by `grasp`), the slider held by
     `slider_arm` with grasp `slider_grasp` of its database throughout (the
     hand does not regrasp; it may turn the slider about the cable), the
     other arm following the states' own joints. Only Eq. 5 unless `relaxed`
-    or `lifts` add placements (slider_placements) tried where it fails.
+    or `lifts` add placements (slider_placements, `steep` its steep tilts)
+    tried where it fails.
     `seed`: the cable arm's joints before the path (home by default), where
     its motion starts. `turns`: which of the TURNS orientations about the
     cable the hand may use (all by default)."""
@@ -129,7 +141,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
         scene.add_object(SLIDER_OBJECT, cell.slider.shapes, np.eye(4), offsets=cell.slider.offsets)
     if not alpha_s > 0:
         raise ValueError(f"alpha_s: expected a positive distance along the tail normal, got {alpha_s}")
-    placements, lift_z = slider_placements(cell.tool.tail_normal, alpha_s, relaxed, lifts)
+    placements, lift_z = slider_placements(cell.tool.tail_normal, alpha_s, relaxed, lifts, steep)
     tool_poses = np.array([s.tool_pose for s in states])
     all_arms = np.array([np.concatenate([s.q[a] for a in robot.arms]) for s in states])
     scene.attach(TOOL_OBJECT, grasp.arm, grasp.tool_in_tcp)

@@ -54,7 +54,7 @@ def holdable_with_the_tool_free(cell: WorkCell, task, arm: str, slider_arm: str,
     allowed = [(a, b) for a in tool_arm_links for b in others]
     pose = task.goals[-1][1]
     database = grasp_database(cell.slider, robot, slider_arm)
-    placements, lift_z = slider_placements(cell.tool.tail_normal, task.planner["alpha_s"], relaxed=True)
+    placements, lift_z = slider_placements(cell.tool.tail_normal, task.planner["alpha_s"], relaxed=True, steep=True)
     gripper = robot.gripper(slider_arm)
     touch = list(gripper.finger_links + gripper.body_links)
     all_arms = np.concatenate([robot.home(a) for a in robot.arms])[None]
@@ -96,10 +96,10 @@ def _held_at(cell: WorkCell, arm: str, slider_arm: str, q_tool: np.ndarray, pose
 
 
 def slider_holdable(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_tool: np.ndarray,
-                    alpha_s: float, clock) -> bool:
-    """Can the cable arm hold the slider (Eq. 5 or a relaxed placement, A_cc
-    within the threshold, the cable clear) with the tool arm at `q_tool`
-    holding tool grasp k at the last goal?"""
+                    alpha_s: float, clock, steep: bool = False) -> bool:
+    """Can the cable arm hold the slider (Eq. 5 or a relaxed placement, with
+    `steep` its steep tilts too, A_cc within the threshold, the cable clear)
+    with the tool arm at `q_tool` holding tool grasp k at the last goal?"""
     robot, scene = cell.robot, cell.scene
     pose = task.goals[-1][1]
     state = _held_at(cell, arm, slider_arm, q_tool, pose)
@@ -111,7 +111,8 @@ def slider_holdable(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_t
             clock.require("judging where the slider can be held at the last goal")
             c = slider_candidates(cell, [state], use, slider_arm, slider_grasp=int(g), alpha_s=alpha_s,
                                   threshold=np.radians(task.planner["threshold_deg"]),
-                                  clearance=task.planner.get("slider_clearance", 0.05), relaxed=True, max_skip=1)
+                                  clearance=task.planner.get("slider_clearance", 0.05), relaxed=True, max_skip=1,
+                                  steep=steep)
             clock.count("ik_calls", c.ik_calls)
             if c.kept[0]:
                 return True
@@ -122,27 +123,29 @@ def slider_holdable(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_t
 
 
 def holdable_last_goal(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_goals: np.ndarray,
-                       alpha_s: float, clock) -> np.ndarray | None:
-    """`q_goals`, with the last configuration replaced by another IK branch
-    of the same pose where needed, such that the cable arm can hold the
-    slider at the last goal; None when none tried allows it."""
-    if slider_holdable(cell, task, arm, slider_arm, k, q_goals[-1], alpha_s, clock):
-        return q_goals
+                       alpha_s: float, clock) -> tuple[np.ndarray, bool] | None:
+    """(`q_goals`, with the last configuration replaced by another IK branch
+    of the same pose where needed, and whether the hold there needs the
+    steep tilts) such that the cable arm can hold the slider at the last
+    goal; None when none tried allows it. Every branch is tried without the
+    steep tilts before any with them: a branch that leaves the cable
+    straighter behind the tail is the better hold."""
     scene = cell.scene
-    scene.attach(TOOL_OBJECT, arm, cell.grasps[arm].object_in_tcp[k])
-    try:
-        for q in islice(other_branches(cell, arm, slider_arm, q_goals[-1], clock, rng_seed=k), BRANCHES_TRIED):
-            # slider_candidates attaches the tool itself.
-            scene.detach(TOOL_OBJECT)
+    branches = None
+    for steep in (False, True):
+        if slider_holdable(cell, task, arm, slider_arm, k, q_goals[-1], alpha_s, clock, steep):
+            return q_goals, steep
+        if branches is None:
+            scene.attach(TOOL_OBJECT, arm, cell.grasps[arm].object_in_tcp[k])
             try:
-                holdable = slider_holdable(cell, task, arm, slider_arm, k, q, alpha_s, clock)
+                branches = list(islice(other_branches(cell, arm, slider_arm, q_goals[-1], clock, rng_seed=k),
+                                       BRANCHES_TRIED))
             finally:
-                scene.attach(TOOL_OBJECT, arm, cell.grasps[arm].object_in_tcp[k])
-            if holdable:
+                scene.detach(TOOL_OBJECT)
+                scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+        for q in branches:
+            if slider_holdable(cell, task, arm, slider_arm, k, q, alpha_s, clock, steep):
                 out = np.array(q_goals, copy=True)
                 out[-1] = q
-                return out
-        return None
-    finally:
-        scene.detach(TOOL_OBJECT)
-        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+                return out, steep
+    return None

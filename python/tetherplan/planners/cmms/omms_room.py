@@ -28,7 +28,7 @@ from ..cell import SLIDER_OBJECT, TAIL_STUB_OBJECT, TOOL_OBJECT, WorkCell
 from ..omms import plan_pick, plan_sequence, plan_transfer
 from ..seeds import derive_seed
 from ..sequence import Holder, arms_at, other_arm
-from .candidates import slider_placements
+from .candidates import TILTS_DEG, slider_placements
 
 # Shorter rooms a transfer falls back to (fractions of alpha_s): the
 # slider's relaxed placements scale alpha_s down to 0.75 too.
@@ -47,11 +47,22 @@ def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
 
 def room_directions(cell: WorkCell, alpha_s: float) -> np.ndarray:
     """(D, 3) unit directions in the tool frame the cable may leave the tail
-    in: υ (Eq. 5) first, then the tilts of the relaxed placements."""
-    offsets, _ = slider_placements(cell.tool.tail_normal, alpha_s, relaxed=True)
+    in: υ (Eq. 5) first, then the tilts of the relaxed placements, the
+    steep ones last."""
+    offsets, _ = slider_placements(cell.tool.tail_normal, alpha_s, relaxed=True, steep=True)
     directions = offsets / np.linalg.norm(offsets, axis=1, keepdims=True)
     keep = [0] + [i for i in range(1, len(directions)) if np.linalg.norm(directions[i] - directions[0]) > 1e-9]
     return directions[keep]
+
+
+def steep_room(cell: WorkCell, direction) -> bool:
+    """Is `direction` (a room's, tool frame; None for no room) one of the
+    steep tilts (candidates.STEEP_TILTS_DEG)? The slider is then to be held
+    along it, and its placements must include them."""
+    if direction is None:
+        return False
+    v = cell.tool.tail_normal / np.linalg.norm(cell.tool.tail_normal)
+    return float(np.degrees(np.arccos(np.clip(direction @ v, -1.0, 1.0)))) > TILTS_DEG[-1] + 1.0
 
 
 def cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> list[int | None]:

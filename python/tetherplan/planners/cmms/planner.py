@@ -48,6 +48,7 @@ from .omms_room import (
     cable_room_at_goals,
     plan_omms_with_room_behind_the_tail,
     room_directions,
+    steep_room,
     slider_rest_pose,
     without_resting_slider,
 )
@@ -69,6 +70,16 @@ CLEAR_OF_TAIL = 0.08     # m from the tail point along the tool, for tool grasps
 
 class OmmsNotPlanned(PlanningError):
     """The tool arm's own motion for a tool grasp could not be planned."""
+
+
+class NoSliderMotion(PlanningError):
+    """No slider grasp tried gave a slider motion along the tool's path;
+    `unbridged`: a stretch of the path no timed bridge crossed was among
+    the reasons."""
+
+    def __init__(self, reason: str, unbridged: bool):
+        super().__init__(reason)
+        self.unbridged = unbridged
 
 
 def slider_pick(cell, task, slider_arm, tcp_in_slider, rest, clock, seed):
@@ -120,9 +131,11 @@ def _approach_meets_the_cable(cell, task, slider_arm, path, rest) -> bool:
     return not np.all(ok)
 
 
-def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False):
+def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False,
+              steep=False):
     """One OMMS (tool grasp k) with the CMMS on top; PlanningError if not.
-    `hold_at_end`: no release (the cable arm keeps the slider)."""
+    `hold_at_end`: no release (the cable arm keeps the slider). `steep`:
+    the slider's placements include the steep tilts."""
     robot, scene = cell.robot, cell.scene
     rest = slider_rest_pose(cell, task)
     try:
@@ -141,7 +154,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
     lifts = FIXED_END_LIFTS if cell.cable_mode == "fixed" else ()
     with clock.stage("slider_grasp_ranking"):
         ranked = rank_slider_grasps(cell, held, grasp, slider_arm, alpha_s=alpha_s, threshold=threshold,
-                                    clearance=clearance, relaxed=True, lifts=lifts, clock=clock,
+                                    clearance=clearance, relaxed=True, lifts=lifts, steep=steep, clock=clock,
                                     wanted=SLIDER_GRASPS_TRIED)
     scene.move_object(SLIDER_OBJECT, rest)
     failures, stretches = [], []
@@ -156,7 +169,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
             with clock.stage("cmms_candidates"):
                 candidates = slider_candidates(cell, held, grasp, slider_arm, slider_grasp=g, alpha_s=alpha_s,
                                                threshold=threshold, clearance=clearance, relaxed=True,
-                                               lifts=lifts, seed=q_rest)
+                                               lifts=lifts, seed=q_rest, steep=steep)
             scene.move_object(SLIDER_OBJECT, rest)
             clock.count("ik_calls", candidates.ik_calls)
             clock.count("collision_checks", candidates.collision_checks)
@@ -203,8 +216,8 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
             scene.move_object(SLIDER_OBJECT, rest)
             continue
         return states, uses
-    raise PlanningError("; ".join(failures) or "no slider grasp ranked holds the slider at the end of the path "
-                        "(the last goal) and along it")
+    raise NoSliderMotion("; ".join(failures) or "no slider grasp ranked holds the slider at the end of the path "
+                         "(the last goal) and along it", unbridged=bool(stretches))
 
 
 def _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock):
@@ -298,31 +311,38 @@ def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candid
     # Where the last configuration (the release's choice among IK branches)
     # leaves the cable arm no hold, another branch may: the release then
     # judges its cable as it does any other.
-    return _holdable_at_the_last_goal_first(cell, task, arm, slider_arm, candidates, clock), rooms
+    candidates, steep = _holdable_at_the_last_goal_first(cell, task, arm, slider_arm, candidates, clock)
+    return candidates, rooms, steep
 
 
 def _holdable_at_the_last_goal_first(cell, task, arm, slider_arm, candidates, clock):
     """The tool grasps at whose last goal the cable arm can hold the slider
     (last_goal.py), in their order, judged until MAX_OMMS_TRIES are found
-    or HOLD_JUDGED are judged; then those not judged. PlanningError, naming
-    the goal, when none judged allows it: judging a grasp costs a fraction
-    of a second, trying one its OMMS and the slider-grasp ranking (seconds),
-    to the same end."""
-    holdable, unjudged, judged = [], [], 0
+    or HOLD_JUDGED are judged; then those not judged; and the set of those
+    held there only with the steep tilts. PlanningError, naming the goal,
+    when none judged allows it: judging a grasp costs a fraction of a
+    second, trying one its OMMS and the slider-grasp ranking (seconds), to
+    the same end."""
+    holdable, unjudged, judged, steep = [], [], 0, set()
     for n, (k, q_goals) in enumerate(candidates):
         if len(holdable) >= MAX_OMMS_TRIES or n >= HOLD_JUDGED:
             unjudged.append((k, q_goals))
             continue
-        q = holdable_last_goal(cell, task, arm, slider_arm, k, q_goals, task.planner["alpha_s"], clock)
+        held = holdable_last_goal(cell, task, arm, slider_arm, k, q_goals, task.planner["alpha_s"], clock)
         judged += 1
-        if q is not None:
-            holdable.append((k, q))
+        if held is not None:
+            holdable.append((k, held[0]))
+            if held[1]:
+                steep.add(k)
     clock.count("tool_grasps_with_no_slider_hold_at_the_last_goal", judged - len(holdable))
     if not holdable:
         raise PlanningError(f"at the last goal ({task.goals[-1][0]}) the cable arm can hold the slider (Eq. 5 "
                             f"or a relaxed placement, the cable clear) with none of the first {judged} of the "
                             f"{len(candidates)} common tool grasps, nor in another IK branch of the tool arm there")
-    return holdable + unjudged
+    clock.count("tool_grasps_held_at_the_last_goal_only_with_steep_tilts", len(steep))
+    # The straighter holds first.
+    holdable = [c for c in holdable if c[0] not in steep] + [c for c in holdable if c[0] in steep]
+    return holdable + unjudged, steep
 
 
 def _acc_over_threshold(states, threshold: float) -> str | None:
@@ -371,7 +391,7 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     if hold_at_end:
         clock.count("slider_held_at_the_end")
     try:
-        candidates, rooms = _ordered_tool_grasps(cell, task, arm, slider_arm, candidates, clear_of_rest, clock,
+        candidates, rooms, steep = _ordered_tool_grasps(cell, task, arm, slider_arm, candidates, clear_of_rest, clock,
                                                  hold_at_end)
     except PlanningError as exc:
         return Plan("omms+cmms", False, clock.explain(str(exc)), [], [], clock.seconds, clock.counts)
@@ -383,20 +403,28 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         if tried == MAX_OMMS_TRIES or clock.remaining() <= 0:
             break
         seen += 1
-        for alpha_s in (alpha, 0.8 * alpha):
+        # alpha_s, the steep tilts, the seed's index: a stretch no slider
+        # motion crossed is tried once more with the steep tilts, which may
+        # hold the slider on the far side of what blocked it.
+        steep_k = k in steep or steep_room(cell, rooms.get(k))
+        tries = [(alpha, steep_k, 0), (0.8 * alpha, steep_k, 1)]
+        for alpha_s, steep_tilts, index in tries:
             try:
                 states, uses = _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock,
-                                         derive_seed(task.seed, 300 + 10 * attempt + (alpha_s != alpha)),
-                                         room=rooms.get(k), hold_at_end=hold_at_end)
+                                         derive_seed(task.seed, 300 + 10 * attempt + index),
+                                         room=rooms.get(k), hold_at_end=hold_at_end, steep=steep_tilts)
             except OmmsNotPlanned as exc:
                 # Neither alpha_s helps a tool motion that cannot be planned
                 # (the tail room falls back to the plain OMMS): next grasp.
                 unplanned.append(f"tool grasp {k}: {exc}")
                 break
             except PlanningError as exc:
-                failures.append(f"tool grasp {k}, alpha_s {alpha_s:.3f}: {exc}")
+                failures.append(f"tool grasp {k}, alpha_s {alpha_s:.3f}{', steep tilts' if steep_tilts else ''}: "
+                                f"{exc}")
                 clock.count("cmms_retries")
-                tried += alpha_s == alpha
+                tried += index == 0
+                if getattr(exc, "unbridged", False) and not any(t[1] for t in tries):
+                    tries.append((alpha, True, 2))
                 continue
             grasps = uses[:1]
             measure_acc(cell, states, grasps, clock)
@@ -407,7 +435,7 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
                 # and the cable arm's way home can still wind the cable.
                 failures.append(f"tool grasp {k}, alpha_s {alpha_s:.3f}: {over}")
                 clock.count("cmms_retries")
-                tried += alpha_s == alpha
+                tried += index == 0
                 continue
             return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts),
                            cable_clear=True)
