@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 RIGID_TOLERANCE = 1e-6
+_BOTTOM_ROW = np.array([0.0, 0.0, 0.0, 1.0])
 
 
 def real_array(value, name: str, expected: str) -> np.ndarray:
@@ -43,7 +44,9 @@ def joint_matrix(value, dof: int, name: str) -> np.ndarray:
 def _rigid_problem(m: np.ndarray) -> str | None:
     if not np.all(np.isfinite(m)):
         return "contains NaN or inf"
-    if not np.allclose(m[3], [0.0, 0.0, 0.0, 1.0], atol=1e-9, rtol=0.0):
+    # Plain arithmetic, not np.allclose: this runs on every pose the scene
+    # is given, thousands of times per plan.
+    if np.abs(m[3] - _BOTTOM_ROW).max() > 1e-9:
         return f"bottom row must be [0, 0, 0, 1], got {m[3].tolist()}"
     r = m[:3, :3]
     if np.abs(r.T @ r - np.eye(3)).max() > RIGID_TOLERANCE:

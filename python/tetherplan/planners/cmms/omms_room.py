@@ -45,11 +45,11 @@ def slider_rest_pose(cell: WorkCell, task) -> np.ndarray:
     return frame_along(task.slider_rest_position(), task.slider_rest_direction())
 
 
-def room_directions(cell: WorkCell, alpha_s: float) -> np.ndarray:
+def room_directions(cell: WorkCell, alpha_s: float, steep: bool = True) -> np.ndarray:
     """(D, 3) unit directions in the tool frame the cable may leave the tail
     in: υ (Eq. 5) first, then the tilts of the relaxed placements, the
-    steep ones last."""
-    offsets, _ = slider_placements(cell.tool.tail_normal, alpha_s, relaxed=True, steep=True)
+    steep ones last (with `steep`)."""
+    offsets, _ = slider_placements(cell.tool.tail_normal, alpha_s, relaxed=True, steep=steep)
     directions = offsets / np.linalg.norm(offsets, axis=1, keepdims=True)
     keep = [0] + [i for i in range(1, len(directions)) if np.linalg.norm(directions[i] - directions[0]) > 1e-9]
     return directions[keep]
@@ -72,6 +72,7 @@ def cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> li
     at home), or None."""
     robot, scene = cell.robot, cell.scene
     directions = room_directions(cell, alpha_s)
+    gentle = len(room_directions(cell, alpha_s, steep=False))
     home = robot.home(slider_arm)
     out = []
     scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
@@ -81,24 +82,38 @@ def cable_room_at_goals(cell, arm, slider_arm, candidates, alpha_s, clock) -> li
             goals = q_goals[1:]
             tools = robot.fk_batch(arm, goals) @ object_in_tcp
             tails = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail) + tools[:, :3, 3]
-            # Every direction at every goal in one batch: (D * G) states.
-            d_count, g_count = len(directions), len(goals)
-            stretch = tails[None] + alpha_s * np.einsum("gij,dj->dgi", tools[:, :3, :3], directions)
-            cables = np.stack([np.broadcast_to(tails, stretch.shape), stretch,
-                               np.broadcast_to(cell.anchor, stretch.shape)], axis=2).reshape(-1, 3, 3)
-            joints = np.tile(goals, (d_count, 1))
-            scene.attach(TOOL_OBJECT, arm, object_in_tcp)
-            try:
-                ok, _ = scene.check_states(arms_at(robot, arm, joints, np.repeat(home[None], len(joints), axis=0)),
-                                           cables)
-            finally:
-                scene.detach(TOOL_OBJECT)
-            clock.count("collision_checks", len(joints))
-            clear = np.asarray(ok).reshape(d_count, g_count).all(axis=1)
-            out.append(int(np.argmax(clear)) if clear.any() else None)
+            found = None
+            # The gentle directions first, the steep ones only for a grasp
+            # with no room along those (the first clear one either way).
+            for first, last in ((0, gentle), (gentle, len(directions))):
+                clear = _clear_at_every_goal(cell, arm, object_in_tcp, goals, tools, tails, directions[first:last],
+                                             alpha_s, home, clock)
+                if clear.any():
+                    found = first + int(np.argmax(clear))
+                    break
+            out.append(found)
     finally:
         scene.set_cable(radius=cell.cable_radius)
     return out
+
+
+def _clear_at_every_goal(cell, arm, object_in_tcp, goals, tools, tails, directions, alpha_s, home, clock):
+    """(D,) whether the cable T -> T + alpha_s d -> anchor is clear at every
+    goal, for each direction d; every direction at every goal in one batch
+    of D * G states."""
+    robot, scene = cell.robot, cell.scene
+    d_count, g_count = len(directions), len(goals)
+    stretch = tails[None] + alpha_s * np.einsum("gij,dj->dgi", tools[:, :3, :3], directions)
+    cables = np.stack([np.broadcast_to(tails, stretch.shape), stretch,
+                       np.broadcast_to(cell.anchor, stretch.shape)], axis=2).reshape(-1, 3, 3)
+    joints = np.tile(goals, (d_count, 1))
+    scene.attach(TOOL_OBJECT, arm, object_in_tcp)
+    try:
+        ok, _ = scene.check_states(arms_at(robot, arm, joints, np.repeat(home[None], len(joints), axis=0)), cables)
+    finally:
+        scene.detach(TOOL_OBJECT)
+    clock.count("collision_checks", len(joints))
+    return np.asarray(ok).reshape(d_count, g_count).all(axis=1)
 
 
 def plan_omms_with_room_behind_the_tail(cell, task, arm, clock, k, q_goals, alpha_s, seed, direction=None):
