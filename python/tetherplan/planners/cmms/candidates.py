@@ -13,6 +13,7 @@ of kept states into a motion is cmms_connect.py."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import islice
 
 import numpy as np
 
@@ -172,33 +173,41 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
                               out.cables)
 
 
-def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
-                       samples: int = 5, grasps: int = 64, clock: StageClock | None = None, wanted: int | None = None,
-                       **options) -> list[tuple[int, int]]:
+def ranked_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
+                         samples: int = 5, grasps: int = 64, clock: StageClock | None = None, **options):
     """(kept count, slider grasp) over an even subsample of the slider's
     grasps, judged at `samples` evenly spaced states, best first (ties by
-    index): a cheap first cut before running the candidates over the whole
-    path. A grasp that cannot hold the slider at the last state counts 0
-    (the motion must end with the slider held: connect.py), however many
-    others it keeps. With `wanted`, the subsample is judged in index order
-    only until that many grasps keep every probe state: no later grasp can
-    rank above them, so the first `wanted` entries are the same as the
-    whole ranking's."""
+    index), as a generator: a cheap first cut before running the candidates
+    over the whole path. A grasp that cannot hold the slider at the last
+    state counts 0 (the motion must end with the slider held: connect.py),
+    however many others it keeps. The subsample is judged in index order,
+    and a grasp keeping every probe state is given at once (no later grasp
+    can rank above it), so a caller whose first grasp works judges no more;
+    the others follow, best first, once all are judged."""
     database = grasp_database(cell.slider, cell.robot, slider_arm)
     tried = np.unique(np.linspace(0, len(database) - 1, min(grasps, len(database))).astype(int))
     probe = [states[i] for i in np.unique(np.linspace(0, len(states) - 1, samples).astype(int))]
-    ranked = []
+    partial = []
     for g in tried:
         if clock is not None:
             clock.require("ranking the slider grasps")
         # The last state first: most grasps that fail it are found out there alone.
         if not slider_candidates(cell, probe[-1:], grasp, slider_arm, slider_grasp=int(g), max_skip=1,
                                  **options).kept[0]:
-            ranked.append((0, int(g)))
+            partial.append((0, int(g)))
             continue
         c = slider_candidates(cell, probe, grasp, slider_arm, slider_grasp=int(g), max_skip=1, **options)
-        ranked.append((int(c.kept.sum()) if c.kept[-1] else 0, int(g)))
-        if wanted is not None and sum(kept == len(probe) for kept, _ in ranked) >= wanted:
-            break
-    ranked.sort(key=lambda item: (-item[0], item[1]))
-    return ranked
+        kept = int(c.kept.sum()) if c.kept[-1] else 0
+        if kept == len(probe):
+            yield kept, int(g)
+        else:
+            partial.append((kept, int(g)))
+    yield from sorted(partial, key=lambda item: (-item[0], item[1]))
+
+
+def rank_slider_grasps(cell: WorkCell, states: list[PlanState], grasp: GraspUse, slider_arm: str,
+                       samples: int = 5, grasps: int = 64, clock: StageClock | None = None, wanted: int | None = None,
+                       **options) -> list[tuple[int, int]]:
+    """ranked_slider_grasps as a list: the first `wanted` entries, or all."""
+    return list(islice(ranked_slider_grasps(cell, states, grasp, slider_arm, samples, grasps, clock, **options),
+                       wanted))

@@ -22,10 +22,12 @@ held (nothing pulls the cable straight)."""
 
 from __future__ import annotations
 
+from itertools import islice
+
 import numpy as np
 
 from ...cable.laid import lay_states
-from ...errors import PlanningError
+from ...errors import PlanningError, TimeBudgetSpent
 from ...grasps.database import grasp_database
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..invariants import cable_obstacle_contacts, cable_robot_contacts, checked
@@ -42,7 +44,7 @@ from ..seeds import derive_seed
 from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool_held
 from ..types import Plan, StageClock
 from .assemble import CmmsMotion, assemble
-from .candidates import rank_slider_grasps, slider_candidates, turned_grasp
+from .candidates import ranked_slider_grasps, slider_candidates, turned_grasp
 from .connect import UnbridgedStretch, connect
 from .omms_room import (
     cable_room_at_goals,
@@ -152,13 +154,14 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
     # A fixed end's slack cable may lie across an obstacle: raising the
     # slider shortens the slack and carries the cable over it.
     lifts = FIXED_END_LIFTS if cell.cable_mode == "fixed" else ()
-    with clock.stage("slider_grasp_ranking"):
-        ranked = rank_slider_grasps(cell, held, grasp, slider_arm, alpha_s=alpha_s, threshold=threshold,
-                                    clearance=clearance, relaxed=True, lifts=lifts, steep=steep, clock=clock,
-                                    wanted=SLIDER_GRASPS_TRIED)
-    scene.move_object(SLIDER_OBJECT, rest)
+    # Ranked as they are tried: where the first works, no other is judged.
+    spent = []
+    ranked = _timed(clock, "slider_grasp_ranking", lambda: scene.move_object(SLIDER_OBJECT, rest),
+                    ranked_slider_grasps(cell, held, grasp, slider_arm, alpha_s=alpha_s, threshold=threshold,
+                                         clearance=clearance, relaxed=True, lifts=lifts, steep=steep, clock=clock),
+                    spent)
     failures, stretches = [], []
-    for kept, g in ranked[:SLIDER_GRASPS_TRIED]:
+    for kept, g in islice(ranked, SLIDER_GRASPS_TRIED):
         if kept == 0:
             break
         try:
@@ -216,8 +219,26 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
             scene.move_object(SLIDER_OBJECT, rest)
             continue
         return states, uses
-    raise NoSliderMotion("; ".join(failures) or "no slider grasp ranked holds the slider at the end of the path "
-                         "(the last goal) and along it", unbridged=bool(stretches))
+    raise NoSliderMotion("; ".join(failures + spent) or "no slider grasp ranked holds the slider at the end of "
+                         "the path (the last goal) and along it", unbridged=bool(stretches))
+
+
+def _timed(clock, stage: str, after, items, spent: list):
+    """`items` (an iterator), each one's making timed as `stage` and
+    followed by `after()`; a spent time budget ends it, put in `spent` for
+    the caller's reason (what was tried before it stays told)."""
+    while True:
+        try:
+            with clock.stage(stage):
+                item = next(items, None)
+        except TimeBudgetSpent as exc:
+            spent.append(str(exc))
+            item = None
+        finally:
+            after()
+        if item is None:
+            return
+        yield item
 
 
 def _released_cable_clear_first(cell, task, arm, slider_arm, candidates, clock):
