@@ -204,16 +204,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
             continue
         motion = CmmsMotion(arm, slider_arm, grasp, rest, slider_in_tcp, [to_pre, in_], q_rest, pick, synced,
                             release)
-        states = assemble(cell, task, motion)
-        laid = cell.cable_mode == "fixed" and cell.slack_model == "laid"
-        if laid:
-            lay_states(cell, states)
-        record_collisions(cell, states, uses[:1], task.initial_tool_pose, clock)
-        touching = cable_robot_contacts(cell, states)
-        if not touching and laid:
-            # Laid along the whole plan, the cable may lie where no state's
-            # own model put it.
-            touching = cable_obstacle_contacts(cell, states)
+        states, touching = _assembled(cell, task, motion, uses, clock)
         if touching:
             failures.append(f"slider grasp {g}: {touching}")
             scene.move_object(SLIDER_OBJECT, rest)
@@ -221,6 +212,23 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
         return states, uses
     raise NoSliderMotion("; ".join(failures + spent) or "no slider grasp ranked holds the slider at the end of "
                          "the path (the last goal) and along it", unbridged=bool(stretches))
+
+
+def _assembled(cell, task, motion: CmmsMotion, uses, clock):
+    """The plan's states from `motion`, their collisions recorded, and where
+    the modelled cable touches the robot (or, laid along the whole plan, an
+    obstacle): (states, the contacts told, empty when none)."""
+    states = assemble(cell, task, motion)
+    laid = cell.cable_mode == "fixed" and cell.slack_model == "laid"
+    if laid:
+        lay_states(cell, states)
+    record_collisions(cell, states, uses[:1], task.initial_tool_pose, clock)
+    touching = cable_robot_contacts(cell, states)
+    if not touching and laid:
+        # Laid along the whole plan, the cable may lie where no state's
+        # own model put it.
+        touching = cable_obstacle_contacts(cell, states)
+    return states, touching
 
 
 def _timed(clock, stage: str, after, items, spent: list):
@@ -377,6 +385,37 @@ def _acc_over_threshold(states, threshold: float) -> str | None:
             f"{np.degrees(acc.max()):.1f} deg at state {int(np.argmax(acc))}")
 
 
+def _tool_grasps_to_try(cell: WorkCell, task, arm: str, slider_arm: str, clock: StageClock):
+    """(the common tool grasps in the order O+C tries them, their rooms, the
+    set of those held at the last goal only with the steep tilts, whether
+    the plan ends with the slider held); PlanningError where no tool grasp
+    can work, saying why."""
+    blocked = rest_cable_blocked(cell, task)
+    if blocked:
+        raise PlanningError(f"the cable through the resting slider already touches {', '.join(blocked)} at the "
+                            "start; no slider motion can start from there")
+    # Where the cable arm could not hold the slider at the last goal even
+    # with the tool standing there alone, no tool grasp can help.
+    free, reasons = holdable_with_the_tool_free(cell, task, arm, slider_arm, clock)
+    if not free:
+        why = ", ".join(f"{r}: {n}" for r, n in reasons.items())
+        raise PlanningError(f"at the last goal ({task.goals[-1][0]}) the cable arm cannot hold the slider behind "
+                            "the tail (Eq. 5 or a relaxed placement) whatever grasp the tool arm uses, even with the "
+                            f"tool standing there alone and the tool arm out of the way ({why} of the slider grasps "
+                            "tried)")
+    poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
+    candidates, clear_of_rest = _common_grasps_beside_the_resting_slider(cell, task, arm, poses, clock)
+    # A last goal whose straightened cable would run through the tool
+    # leaves no release that is clear: the cable arm then keeps the slider
+    # at the end, the cable still held behind the tail (the summary says so).
+    hold_at_end = release_meets_the_tool(cell, task, task.goals[-1][1]) is not None
+    if hold_at_end:
+        clock.count("slider_held_at_the_end")
+    candidates, rooms, steep = _ordered_tool_grasps(cell, task, arm, slider_arm, candidates, clear_of_rest, clock,
+                                                    hold_at_end)
+    return candidates, rooms, steep, hold_at_end
+
+
 def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     clock = clock or StageClock()
     robot, scene = cell.robot, cell.scene
@@ -384,36 +423,8 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     slider_arm = other_arm(robot, arm)
     if SLIDER_OBJECT not in scene.objects:
         scene.add_object(SLIDER_OBJECT, cell.slider.shapes, slider_rest_pose(cell, task), offsets=cell.slider.offsets)
-    blocked = rest_cable_blocked(cell, task)
-    if blocked:
-        return Plan("omms+cmms", False, f"the cable through the resting slider already touches {', '.join(blocked)} "
-                    "at the start; no slider motion can start from there", [], [], clock.seconds, clock.counts)
-    # Where the cable arm could not hold the slider at the last goal even
-    # with the tool standing there alone, no tool grasp can help.
     try:
-        free, reasons = holdable_with_the_tool_free(cell, task, arm, slider_arm, clock)
-    except PlanningError as exc:
-        return Plan("omms+cmms", False, clock.explain(str(exc)), [], [], clock.seconds, clock.counts)
-    if not free:
-        why = ", ".join(f"{r}: {n}" for r, n in reasons.items())
-        return Plan("omms+cmms", False, f"at the last goal ({task.goals[-1][0]}) the cable arm cannot hold the "
-                    "slider behind the tail (Eq. 5 or a relaxed placement) whatever grasp the tool arm uses, even "
-                    f"with the tool standing there alone and the tool arm out of the way ({why} of the slider grasps "
-                    "tried)", [], [], clock.seconds, clock.counts)
-    poses = [("start", task.initial_tool_pose)] + [(name, pose) for name, pose in task.goals]
-    try:
-        candidates, clear_of_rest = _common_grasps_beside_the_resting_slider(cell, task, arm, poses, clock)
-    except PlanningError as exc:
-        return Plan("omms+cmms", False, str(exc), [], [], clock.seconds, clock.counts)
-    # A last goal whose straightened cable would run through the tool
-    # leaves no release that is clear: the cable arm then keeps the slider
-    # at the end, the cable still held behind the tail (the summary says so).
-    hold_at_end = release_meets_the_tool(cell, task, task.goals[-1][1]) is not None
-    if hold_at_end:
-        clock.count("slider_held_at_the_end")
-    try:
-        candidates, rooms, steep = _ordered_tool_grasps(cell, task, arm, slider_arm, candidates, clear_of_rest, clock,
-                                                 hold_at_end)
+        candidates, rooms, steep, hold_at_end = _tool_grasps_to_try(cell, task, arm, slider_arm, clock)
     except PlanningError as exc:
         return Plan("omms+cmms", False, clock.explain(str(exc)), [], [], clock.seconds, clock.counts)
     failures = []
