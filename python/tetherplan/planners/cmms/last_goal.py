@@ -115,8 +115,10 @@ def slider_holdable(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_t
                                   steep=steep)
             clock.count("ik_calls", c.ik_calls)
             if c.kept[0]:
-                return True
-        return False
+                tail = pose[:3, :3] @ cell.tool.tail + pose[:3, 3]
+                along = pose[:3, :3].T @ (c.positions[0] - tail)
+                return along / np.linalg.norm(along)
+        return None
     finally:
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
         scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
@@ -133,8 +135,9 @@ def holdable_last_goal(cell: WorkCell, task, arm: str, slider_arm: str, k: int, 
     scene = cell.scene
     branches = None
     for steep in (False, True):
-        if slider_holdable(cell, task, arm, slider_arm, k, q_goals[-1], alpha_s, clock, steep):
-            return q_goals, steep
+        along = slider_holdable(cell, task, arm, slider_arm, k, q_goals[-1], alpha_s, clock, steep)
+        if along is not None:
+            return q_goals, steep, along
         if branches is None:
             scene.attach(TOOL_OBJECT, arm, cell.grasps[arm].object_in_tcp[k])
             try:
@@ -144,8 +147,9 @@ def holdable_last_goal(cell: WorkCell, task, arm: str, slider_arm: str, k: int, 
                 scene.detach(TOOL_OBJECT)
                 scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
         for q in branches:
-            if slider_holdable(cell, task, arm, slider_arm, k, q, alpha_s, clock, steep):
+            along = slider_holdable(cell, task, arm, slider_arm, k, q, alpha_s, clock, steep)
+            if along is not None:
                 out = np.array(q_goals, copy=True)
                 out[-1] = q
-                return out, steep
+                return out, steep, along
     return None

@@ -50,8 +50,8 @@ from .omms_room import (
     cable_room_at_goals,
     plan_omms_with_room_behind_the_tail,
     room_directions,
-    steep_room,
     slider_rest_pose,
+    steep_room,
     without_resting_slider,
 )
 from .last_goal import holdable_last_goal, holdable_with_the_tool_free
@@ -352,7 +352,7 @@ def _holdable_at_the_last_goal_first(cell, task, arm, slider_arm, candidates, cl
     when none judged allows it: judging a grasp costs a fraction of a
     second, trying one its OMMS and the slider-grasp ranking (seconds), to
     the same end."""
-    holdable, unjudged, judged, steep = [], [], 0, set()
+    holdable, unjudged, judged, steep = [], [], 0, {}
     for n, (k, q_goals) in enumerate(candidates):
         if len(holdable) >= MAX_OMMS_TRIES or n >= HOLD_JUDGED:
             unjudged.append((k, q_goals))
@@ -362,7 +362,7 @@ def _holdable_at_the_last_goal_first(cell, task, arm, slider_arm, candidates, cl
         if held is not None:
             holdable.append((k, held[0]))
             if held[1]:
-                steep.add(k)
+                steep[k] = held[2]
     clock.count("tool_grasps_with_no_slider_hold_at_the_last_goal", judged - len(holdable))
     if not holdable:
         raise PlanningError(f"at the last goal ({task.goals[-1][0]}) the cable arm can hold the slider (Eq. 5 "
@@ -439,6 +439,8 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         # motion crossed is tried once more with the steep tilts, which may
         # hold the slider on the far side of what blocked it.
         steep_k = k in steep or steep_room(cell, rooms.get(k))
+        if k in steep:
+            rooms[k] = steep[k]
         tries = [(alpha, steep_k, 0), (0.8 * alpha, steep_k, 1)]
         for alpha_s, steep_tilts, index in tries:
             try:
