@@ -96,10 +96,12 @@ def _held_at(cell: WorkCell, arm: str, slider_arm: str, q_tool: np.ndarray, pose
 
 
 def slider_holdable(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_tool: np.ndarray,
-                    alpha_s: float, clock, steep: bool = False) -> bool:
+                    alpha_s: float, clock, steep: bool = False) -> np.ndarray | None:
     """Can the cable arm hold the slider (Eq. 5 or a relaxed placement, with
     `steep` its steep tilts too, A_cc within the threshold, the cable clear)
-    with the tool arm at `q_tool` holding tool grasp k at the last goal?"""
+    with the tool arm at `q_tool` holding tool grasp k at the last goal?
+    The unit direction T -> S in the tool frame of the first hold found, or
+    None."""
     robot, scene = cell.robot, cell.scene
     pose = task.goals[-1][1]
     state = _held_at(cell, arm, slider_arm, q_tool, pose)
@@ -125,11 +127,12 @@ def slider_holdable(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_t
 
 
 def holdable_last_goal(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_goals: np.ndarray,
-                       alpha_s: float, clock) -> tuple[np.ndarray, bool] | None:
+                       alpha_s: float, clock) -> tuple[np.ndarray, bool, np.ndarray] | None:
     """(`q_goals`, with the last configuration replaced by another IK branch
-    of the same pose where needed, and whether the hold there needs the
-    steep tilts) such that the cable arm can hold the slider at the last
-    goal; None when none tried allows it. Every branch is tried without the
+    of the same pose where needed, whether the hold there needs the steep
+    tilts, and its direction T -> S in the tool frame) such that the cable
+    arm can hold the slider at the last goal; None when none tried allows
+    it. Every branch is tried without the
     steep tilts before any with them: a branch that leaves the cable
     straighter behind the tail is the better hold."""
     scene = cell.scene

@@ -347,8 +347,9 @@ def _ordered_tool_grasps(cell: WorkCell, task, arm: str, slider_arm: str, candid
 def _holdable_at_the_last_goal_first(cell, task, arm, slider_arm, candidates, clock):
     """The tool grasps at whose last goal the cable arm can hold the slider
     (last_goal.py), in their order, judged until MAX_OMMS_TRIES are found
-    or HOLD_JUDGED are judged; then those not judged; and the set of those
-    held there only with the steep tilts. PlanningError, naming the goal,
+    or HOLD_JUDGED are judged; then those not judged; and, for those held
+    there only with the steep tilts, the direction T -> S (tool frame) of
+    that hold. PlanningError, naming the goal,
     when none judged allows it: judging a grasp costs a fraction of a
     second, trying one its OMMS and the slider-grasp ranking (seconds), to
     the same end."""
@@ -440,6 +441,9 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         # hold the slider on the far side of what blocked it.
         steep_k = k in steep or steep_room(cell, rooms.get(k))
         if k in steep:
+            # The room the OMMS keeps is along the one hold the last goal
+            # allows: a slider held on another side until then must cross
+            # round the tail there, which no timed bridge did (random0_18).
             rooms[k] = steep[k]
         tries = [(alpha, steep_k, 0), (0.8 * alpha, steep_k, 1)]
         for alpha_s, steep_tilts, index in tries:
