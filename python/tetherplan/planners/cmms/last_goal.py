@@ -117,8 +117,7 @@ def slider_holdable(cell: WorkCell, task, arm: str, slider_arm: str, k: int, q_t
                                   steep=steep)
             clock.count("ik_calls", c.ik_calls)
             if c.kept[0]:
-                tail = pose[:3, :3] @ cell.tool.tail + pose[:3, 3]
-                along = pose[:3, :3].T @ (c.positions[0] - tail)
+                along = pose[:3, :3].T @ (c.positions[0] - cell.tail_world(pose))
                 return along / np.linalg.norm(along)
         return None
     finally:

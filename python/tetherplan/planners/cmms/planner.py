@@ -349,10 +349,9 @@ def _holdable_at_the_last_goal_first(cell, task, arm, slider_arm, candidates, cl
     (last_goal.py), in their order, judged until MAX_OMMS_TRIES are found
     or HOLD_JUDGED are judged; then those not judged; and, for those held
     there only with the steep tilts, the direction T -> S (tool frame) of
-    that hold. PlanningError, naming the goal,
-    when none judged allows it: judging a grasp costs a fraction of a
-    second, trying one its OMMS and the slider-grasp ranking (seconds), to
-    the same end."""
+    that hold. PlanningError, naming the goal, when none judged allows it:
+    judging a grasp costs a fraction of a second, trying one its OMMS and
+    the slider-grasp ranking (seconds), to the same end."""
     holdable, unjudged, judged, steep = [], [], 0, {}
     for n, (k, q_goals) in enumerate(candidates):
         if len(holdable) >= MAX_OMMS_TRIES or n >= HOLD_JUDGED:
@@ -388,9 +387,9 @@ def _acc_over_threshold(states, threshold: float) -> str | None:
 
 def _tool_grasps_to_try(cell: WorkCell, task, arm: str, slider_arm: str, clock: StageClock):
     """(the common tool grasps in the order O+C tries them, their rooms, the
-    set of those held at the last goal only with the steep tilts, whether
-    the plan ends with the slider held); PlanningError where no tool grasp
-    can work, saying why."""
+    direction of the hold for those held at the last goal only with the
+    steep tilts, whether the plan ends with the slider held); PlanningError
+    where no tool grasp can work, saying why."""
     blocked = rest_cable_blocked(cell, task)
     if blocked:
         raise PlanningError(f"the cable through the resting slider already touches {', '.join(blocked)} at the "
@@ -440,17 +439,16 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
         # motion crossed is tried once more with the steep tilts, which may
         # hold the slider on the far side of what blocked it.
         steep_k = k in steep or steep_room(cell, rooms.get(k))
-        if k in steep:
-            # The room the OMMS keeps is along the one hold the last goal
-            # allows: a slider held on another side until then must cross
-            # round the tail there, which no timed bridge did (random0_18).
-            rooms[k] = steep[k]
+        # Held at the last goal only on a steep tilt, the OMMS keeps its room
+        # along that one hold: a slider held on another side until then must
+        # cross round the tail there, which no timed bridge did (random0_18).
+        room = steep[k] if k in steep else rooms.get(k)
         tries = [(alpha, steep_k, 0), (0.8 * alpha, steep_k, 1)]
         for alpha_s, steep_tilts, index in tries:
             try:
                 states, uses = _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock,
                                          derive_seed(task.seed, 300 + 10 * attempt + index),
-                                         room=rooms.get(k), hold_at_end=hold_at_end, steep=steep_tilts)
+                                         room=room, hold_at_end=hold_at_end, steep=steep_tilts)
             except OmmsNotPlanned as exc:
                 # Neither alpha_s helps a tool motion that cannot be planned
                 # (the tail room falls back to the plain OMMS): next grasp.
