@@ -45,6 +45,7 @@ add_library(tetherplan_core STATIC
   cpp/src/cable/laid_cable.cpp
   cpp/src/planning/plan_arm.cpp
   cpp/src/planning/timed_bridge.cpp
+  cpp/src/planning/dual_bridge.cpp
 )
 target_include_directories(tetherplan_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include

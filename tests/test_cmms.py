@@ -318,9 +318,10 @@ def test_connect_bridges_within_the_tight_bend_first_then_the_grasp_bound(planne
         asked.clear()
         monkeypatch.setattr(cc, "timed_bridge", lambda *a, r=refuse_tight: spy(*a, refuse_tight=r))
         # The straight motion over the gap is refused, so that it is bridged.
-        def valid(self, right, left, source, start=gap.start):
-            ok, pairs = real_valid(self, right, left, source)
-            return (ok & False, pairs) if start in source and not asked else (ok, pairs)
+        def valid(self, right, left, start=held[gap.start].q["right"]):
+            ok, pairs = real_valid(self, right, left)
+            at_gap = (np.abs(right - start).max(axis=1) == 0).any()
+            return (ok & False, pairs) if at_gap and not asked else (ok, pairs)
 
         monkeypatch.setattr(cc._Connector, "valid", valid)
         path, slider_in_tcp = _connect(planned, c)
@@ -389,6 +390,131 @@ def test_timed_bridge_states_are_timed_valid_and_reproducible(planned):
                 scene.remove("on_goal")
 
 
+def _bend_deg(cell, tools, sliders):
+    tails = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail) + tools[:, :3, 3]
+    normals = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail_normal)
+    out = (sliders - tails) / np.linalg.norm(sliders - tails, axis=1)[:, None]
+    return np.degrees(np.arccos(np.clip((out * normals).sum(axis=1), -1, 1)))
+
+
+def test_dual_bridge_moves_both_arms_validly_round_an_obstacle_and_reproducibly(planned):
+    """Both arms from one held state to one 40 states on, a sphere where the
+    straight motion of both takes the tool: the motion ends at the goal, no
+    joint of either arm steps more than the resolution, every state is
+    valid (re-checked here with the tool, the slider and the cable), the
+    cable's bend at T stays within the bound, and the same seed gives the
+    same motion; a goal the sphere occupies is refused with the reason."""
+    from tetherplan.errors import PlanningError
+    from tetherplan.grasps.database import grasp_database
+    from tetherplan.planners.cmms.repair import dual_bridge
+
+    task, cell, plan, held, sg = planned
+    c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
+    first, last = 5, len(held) - 5
+    start = np.concatenate([held[first].q["right"], c.q[first]])
+    goal = np.concatenate([held[last].q["right"], c.q[last]])
+    slider_in_tcp = np.linalg.inv(grasp_database(cell.slider, cell.robot, "left").tcp_in_object[sg])
+    tool_in_tcp = plan.grasps[0].tool_in_tcp
+
+    def cables_of(q):
+        tools = cell.robot.fk_batch("right", q[:, :6]) @ tool_in_tcp
+        sliders = (cell.robot.fk_batch("left", q[:, 6:]) @ slider_in_tcp)[:, :3, 3]
+        tails = np.einsum("nij,j->ni", tools[:, :3, :3], cell.tool.tail) + tools[:, :3, 3]
+        return tools, sliders, cell.cables_through(tails, sliders)
+
+    # On the cable above the slider where the straight motion of both arms
+    # has it halfway, clear of where it runs at the start and the goal.
+    _, _, ends = cables_of(np.array([start, goal]))
+    middle_cable = cables_of(0.5 * (start + goal)[None])[2][0]
+    middle = middle_cable[1] + 0.3 * (middle_cable[2] - middle_cable[1])
+    for cable in ends:
+        t = np.clip((middle - cable[1]) @ (cable[2] - cable[1]) / np.sum((cable[2] - cable[1]) ** 2), 0, 1)
+        assert np.linalg.norm(cable[1] + t * (cable[2] - cable[1]) - middle) > 0.03
+    args = (cell, "right", "left", start, goal, tool_in_tcp, slider_in_tcp, np.radians(60), 0.02, 20.0, 5)
+    with _held_in_scene(cell, task, plan, slider_in_tcp) as scene:
+        try:
+            scene.add_sphere("in_the_way", middle, 0.015)
+            q, _ = dual_bridge(*args)
+            again, _ = dual_bridge(*args)
+            np.testing.assert_array_equal(q, again)
+            assert np.allclose(q[-1], goal)
+            assert np.abs(np.diff(np.vstack([start, q]), axis=0)).max() <= 0.02 + 1e-12
+            tools, sliders, cables = cables_of(q)
+            ok, pairs = scene.check_path(q[:, :6], q[:, 6:], cables)
+            assert ok.all(), [p for p in pairs if p][:3]
+            assert _bend_deg(cell, tools, sliders).max() <= 60 + 1e-9
+            # The straight motion of both arms was not valid: the bridge went round.
+            straight = np.linspace(start, goal, 200)
+            assert not scene.check_path(straight[:, :6], straight[:, 6:], cables_of(straight)[2])[0].all()
+            scene.remove("in_the_way")
+            on_goal = ends[1][1] + 0.3 * (ends[1][2] - ends[1][1])
+            assert np.linalg.norm(np.cross(on_goal - ends[0][1], ends[0][2] - ends[0][1])) / \
+                np.linalg.norm(ends[0][2] - ends[0][1]) > 0.03
+            scene.add_sphere("on_goal", on_goal, 0.015)
+            with pytest.raises(PlanningError, match="the goal is invalid: the arms, the tool"):
+                dual_bridge(*args)
+        finally:
+            for name in ("in_the_way", "on_goal"):
+                if name in scene.objects:
+                    scene.remove(name)
+
+
+def test_repair_windows_stop_at_goals():
+    from tetherplan.planners.cmms.repair import repair_window
+
+    kept = np.array([0, 1, 2, 5, 6, 7, 9, 10, 14, 15, 30])
+    # The gap 7 -> 9 (kept[6] = 9), 6 back and 6 ahead: from 1 (the first kept at or after 7 - 6) to 15 (the last at or before 9 + 6).
+    assert repair_window(kept, 6, 7, [], 6, 6, 30) == (1, 15)
+    # A goal at 5 and one at 10: the window starts at 5 and ends at 10, never beyond.
+    assert repair_window(kept, 6, 7, [5, 10], 6, 6, 30) == (5, 10)
+    # The gap that starts the path starts at the cable arm's own start (-1).
+    assert repair_window(kept, 0, -1, [], 6, 6, 30) == (-1, 6)
+
+
+def test_connect_repairs_a_stretch_no_timed_bridge_crosses(planned, monkeypatch):
+    """With every timed bridge refused over a gap of discarded states, both
+    arms are planned round it: the tool arm leaves its OMMS path only
+    inside the repair (source -1 there), the held states before and after
+    are followed exactly, every state is valid with the tool, the slider
+    and the cable, and A_cc stays within the threshold."""
+    import tetherplan.planners.cmms.connect as cc
+    from tetherplan.errors import PlanningError
+
+    task, cell, plan, held, sg = planned
+
+    def refused(*args, **kw):
+        raise cc.BridgeError(_core.PlanStatus.no_path, "refused for the test")
+
+    c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg)
+    gap = slice(len(held) // 3, len(held) // 3 + 25)
+    c.verdict[gap] = int(Verdict.cable_collides)
+    c.q[gap] = np.nan
+    monkeypatch.setattr(cc, "timed_bridge", refused)
+    real_valid = cc._Connector.valid
+
+    def valid(self, right, left, start=held[gap.start].q["right"], end=held[gap.stop].q["right"]):
+        ok, pairs = real_valid(self, right, left)
+        crosses = (np.abs(right - start).max(axis=1) == 0).any() and (np.abs(right - end).max(axis=1) == 0).any()
+        return (ok & False, pairs) if crosses and len(right) < 40 else (ok, pairs)
+
+    monkeypatch.setattr(cc._Connector, "valid", valid)
+    path, slider_in_tcp = _connect(planned, c)
+    detour = path.source < 0
+    assert detour.any()
+    assert path.source[-1] == len(held) - 1
+    np.testing.assert_array_equal(path.q["right"][~detour], np.array([held[i].q["right"] for i in path.source[~detour]]))
+    for q in (path.q["right"], path.q["left"]):
+        assert np.abs(np.diff(q, axis=0)).max() <= task.planner["resolution"] + 1e-12
+    with _held_in_scene(cell, task, plan, slider_in_tcp) as scene:
+        ok, pairs = scene.check_path(path.q["right"], path.q["left"], path.cables)
+    assert ok.all(), [p for p in pairs if p][:3]
+    assert path.acc.max() <= np.radians(30)
+    # With the repair refused too, the stretch is reported as before.
+    monkeypatch.setattr(cc, "dual_bridge", lambda *a, **k: (_ for _ in ()).throw(PlanningError("refused")))
+    with pytest.raises(cc.UnbridgedStretch, match="no valid slider motion over states"):
+        _connect(planned, c)
+
+
 def test_cable_too_short_for_the_fixed_end_is_discarded(planned):
     import dataclasses
 
@@ -428,7 +554,7 @@ def test_connect_refuses_a_straight_slider_motion_the_fixed_cable_cannot_follow(
     fixed = dataclasses.replace(cell, cable_mode="fixed", anchor=anchor, cable_length=length)
     connector = _Connector(fixed, held, plan.grasps[0], "left", slider_in_tcp, task, StageClock())
     with _held_in_scene(fixed, task, plan, slider_in_tcp):
-        ok, pairs = connector.valid(right, c.q[kept], kept)
+        ok, pairs = connector.valid(right, c.q[kept])
     too_short = np.array([("cable", "too short to reach the fixed end") in p for p in pairs])
     np.testing.assert_array_equal(too_short, needed > length)
     assert too_short.sum() == 5 and not np.asarray(ok)[too_short].any()

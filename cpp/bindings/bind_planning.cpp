@@ -1,5 +1,5 @@
-// planning/: plan_arm (RRT-Connect for one arm) and the timed bridge over a
-// CMMS gap.
+// planning/: plan_arm (RRT-Connect for one arm), the timed bridge over a
+// CMMS gap and the dual bridge over a stretch no timed bridge crosses.
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "tetherplan/planning/dual_bridge.hpp"
 #include "tetherplan/planning/plan_arm.hpp"
 #include "tetherplan/planning/timed_bridge.hpp"
 
@@ -30,6 +31,14 @@ struct TimedBridgeArrays {
   std::string reason;
   IntArray index;  // (M,) the other arm's state index per planned state (start excluded)
   Array q;         // (M, dof) the moving arm's joints
+  long validity_checks = 0;
+  int nodes = 0;
+};
+
+struct DualBridgeArrays {
+  PlanStatus status = PlanStatus::NoPath;
+  std::string reason;
+  Array q;  // (M, tool dof + cable dof) both arms' joints per planned state (start excluded)
   long validity_checks = 0;
   int nodes = 0;
 };
@@ -142,6 +151,38 @@ TimedBridgeArrays timedBridgeArg(CollisionScene& scene, const std::string& arm, 
                            result.validity_checks, result.nodes};
 }
 
+DualBridgeArrays dualBridgeArg(CollisionScene& scene, const std::string& tool_arm, const std::string& cable_arm,
+                               const Array& start, const Array& goal, const Array& all_arms, const Array& tool_in_tcp,
+                               const Array& tail, const Array& tail_normal, const Array& anchor,
+                               const Array& slider_in_tcp, const CableShapeOptions& cable, double max_bend,
+                               double resolution, double time_limit, std::uint64_t seed, int max_nodes) {
+  DualBridgeRequest r;
+  r.tool_arm = tool_arm;
+  r.cable_arm = cable_arm;
+  const int dof = scene.model().arm(tool_arm).dof() + scene.model().arm(cable_arm).dof();
+  r.start = jointCopy(start, dof, "start");
+  r.goal = jointCopy(goal, dof, "goal");
+  r.all_arms = jointCopy(all_arms, scene.totalArmDof(), "all_arms");
+  r.tool_in_tcp = poseArg(tool_in_tcp, "tool_in_tcp");
+  r.tail = vec3(tail, "tail");
+  r.tail_normal = vec3(tail_normal, "tail_normal");
+  r.anchor = vec3(anchor, "anchor");
+  r.slider_in_tcp = poseArg(slider_in_tcp, "slider_in_tcp");
+  r.cable = cable;
+  r.max_bend = max_bend;
+  r.resolution = resolution;
+  r.time_limit = time_limit;
+  r.max_nodes = max_nodes;
+  r.seed = seed;
+  DualBridgeResult result;
+  {
+    py::gil_scoped_release release;
+    result = planDualBridge(scene, r);
+  }
+  return DualBridgeArrays{result.status, result.reason, rowsArray(result.q, dof), result.validity_checks,
+                          result.nodes};
+}
+
 void bindResults(py::module_& m) {
   py::class_<PlanArmResult>(m, "PlanArmResult", "One plan_arm query: its status, reason and path.")
       .def_readonly("status", &PlanArmResult::status)
@@ -170,6 +211,17 @@ void bindResults(py::module_& m) {
         return Repr("TimedBridge").field("status", std::string("PlanStatus.") + statusName(r.status))
             .text("reason", r.reason).array("q", r.q).integer("nodes", r.nodes).str();
       });
+  py::class_<DualBridgeArrays>(m, "DualBridge", "Both arms over a CMMS stretch: its status, reason and states.")
+      .def_readonly("status", &DualBridgeArrays::status)
+      .def_property_readonly("success", [](const DualBridgeArrays& r) { return r.status == PlanStatus::Ok; })
+      .def_readonly("reason", &DualBridgeArrays::reason)
+      .def_readonly("q", &DualBridgeArrays::q)
+      .def_readonly("validity_checks", &DualBridgeArrays::validity_checks)
+      .def_readonly("nodes", &DualBridgeArrays::nodes)
+      .def("__repr__", [](const DualBridgeArrays& r) {
+        return Repr("DualBridge").field("status", std::string("PlanStatus.") + statusName(r.status))
+            .text("reason", r.reason).array("q", r.q).integer("nodes", r.nodes).str();
+      });
 }
 
 }  // namespace
@@ -186,6 +238,11 @@ void bindPlanning(py::module_& m) {
         py::arg("slider_in_tcp"), py::arg("cable"), py::arg("max_bend"), py::arg("resolution"),
         py::arg("time_limit"), py::arg("seed"), py::arg("max_nodes") = TimedBridgeRequest().max_nodes,
         "The slider arm over a CMMS gap: a TimedBridge.");
+  m.def("dual_bridge", &dualBridgeArg, py::arg("scene"), py::arg("tool_arm"), py::arg("cable_arm"), py::arg("start"),
+        py::arg("goal"), py::arg("all_arms"), py::arg("tool_in_tcp"), py::arg("tail"), py::arg("tail_normal"),
+        py::arg("anchor"), py::arg("slider_in_tcp"), py::arg("cable"), py::arg("max_bend"), py::arg("resolution"),
+        py::arg("time_limit"), py::arg("seed"), py::arg("max_nodes") = DualBridgeRequest().max_nodes,
+        "Both arms (tool arm's joints, then the cable arm's) over a CMMS stretch: a DualBridge.");
 }
 
 }  // namespace tetherplan::bindings

@@ -26,6 +26,7 @@ from ..seeds import derive_seed
 from ..sequence import arms_at
 from ..types import GraspUse, PlanState, StageClock
 from .candidates import SliderCandidateSet
+from .repair import REPAIR_WINDOWS, dual_bridge, goal_states, repair_window
 
 BRIDGE_BEND = np.radians(35.0)  # rad at T that a timed bridge keeps to when it can
 # Tree nodes a bridge may grow, within BRIDGE_BEND and then within the grasp
@@ -43,7 +44,8 @@ BRIDGE_NODES = (2500, 25000)
 @dataclass
 class SyncedPath:
     q: dict[str, np.ndarray]  # (M, dof) per arm name, both arms state by state
-    source: np.ndarray       # (M,) index of the held state each synchronised state shows (waits repeat it)
+    source: np.ndarray       # (M,) index of the held state each synchronised state shows (waits repeat
+                             # it; -1 on a repair's detour, where the tool arm is off its OMMS path)
     slider: np.ndarray       # (M, 3) slider centres S
     cables: np.ndarray       # (M, 3, 3) T, S, anchor
     acc: np.ndarray          # (M,) A_cc through the slider
@@ -82,16 +84,21 @@ class _Connector:
         self.tool_q_all = np.array([s.q[grasp.arm] for s in held])
         self.tool_poses = np.array([s.tool_pose for s in held])
 
-    def cables(self, source, cable_q):
+    def tool_poses_of(self, tool_q):
+        """The tool's poses with the tool arm at `tool_q`: the held states'
+        own, and those of a repair's detour (repair.py)."""
+        return self.cell.robot.fk_batch(self.tool_arm, tool_q) @ self.grasp.tool_in_tcp
+
+    def cables(self, tool_q, cable_q):
         robot = self.cell.robot
-        tool = self.tool_poses[source]
+        tool = self.tool_poses_of(tool_q)
         tails = np.einsum("nij,j->ni", tool[:, :3, :3], self.cell.tool.tail) + tool[:, :3, 3]
         sliders = (robot.fk_batch(self.arm, cable_q) @ self.slider_in_tcp)[:, :3, 3]
         return self.cell.cables_through(tails, sliders)
 
-    def valid(self, tool_q, cable_q, source):
+    def valid(self, tool_q, cable_q):
         scene = self.cell.scene
-        cables = self.cables(source, cable_q)
+        cables = self.cables(tool_q, cable_q)
         ok, pairs = scene.check_states({self.tool_arm: tool_q, self.arm: cable_q}, cables)
         self.clock.count("collision_checks", len(tool_q))
         # A slider moved away from T takes cable from beyond it: past the
@@ -165,18 +172,79 @@ def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend
         ends = {_core.PlanStatus.invalid_start: (start, prev_q), _core.PlanStatus.invalid_goal: (indices[-1], q_to)}
         if status in ends:
             at, q = ends[status]
-            _, pairs = c.valid(c.tool_q_all[[at]], q[None], np.array([at]))
+            _, pairs = c.valid(c.tool_q_all[[at]], q[None])
             reason += f" ({', '.join('-'.join(p) for p in pairs[0]) or 'the cable bends more than the threshold at T'})"
         raise UnbridgedStretch(int(indices[0]), int(indices[-1]), reason) from None
     finally:
         c.clock.count("rrt_queries")
     source = gap[index]
     tool_q = c.tool_q_all[source]
-    ok, pairs = c.valid(tool_q, cable_q, source)
+    ok, pairs = c.valid(tool_q, cable_q)
     if not ok.all():
         raise PlanningError(f"the timed bridge over states {indices[0]}-{indices[-1]} fails re-validation: "
                             f"{pairs[int(np.argmax(~ok))]}")
     return tool_q, cable_q, source
+
+
+def _cross(c: _Connector, prev_index, prev_q, index, q_to, bends, seed):
+    """The gap from kept state prev_index (-1: before the path) to kept
+    state `index`: the straight motion laid onto its states when valid,
+    else a timed bridge within each bend in turn; UnbridgedStretch when
+    none is found."""
+    indices = np.arange(prev_index + 1, index + 1)
+    tool_q, cable_q, source = _lay([prev_q, q_to], c.tool_q_all[indices], indices, c.resolution)
+    ok, _ = c.valid(tool_q, cable_q)
+    if ok.all():
+        return tool_q, cable_q, source
+    for k, (bend, budget) in enumerate(zip(bends, BRIDGE_NODES[-len(bends):])):
+        try:
+            return _bridge_gap(c, prev_index, prev_q, q_to, indices, seed, bend, budget)
+        except PlanningError:
+            if k == len(bends) - 1:
+                raise
+
+
+def _repaired(c: _Connector, parts, kept, position, prev_index, goals, candidates, q_start, bends, seed,
+              unbridged: UnbridgedStretch):
+    """The stretch `unbridged` crossed by both arms (repair.py) from a kept
+    state before it to one after, in the first window and bend that plan:
+    the crossings after the repair's start are dropped from `parts`, and
+    (the position in `kept` of the state it ends at, its part) returned.
+    Re-raises `unbridged`, the reason a repair was wanted, when none plans."""
+    n = len(c.held)
+    tried = []
+    for back, ahead in REPAIR_WINDOWS:
+        s, e = repair_window(kept, position, prev_index, goals, back, ahead, n - 1)
+        if (s, e) in tried:
+            continue
+        tried.append((s, e))
+        q_from = np.concatenate([c.tool_q_all[max(s, 0)], q_start if s < 0 else candidates.q[s]])
+        q_to = np.concatenate([c.tool_q_all[e], candidates.q[e]])
+        for k, bend in enumerate(bends):
+            c.clock.require(f"a motion of both arms over states {s + 1}-{e}")
+            try:
+                with c.clock.stage("repair"):
+                    q, checks = dual_bridge(c.cell, c.tool_arm, c.arm, q_from, q_to, c.grasp.tool_in_tcp,
+                                            c.slider_in_tcp, bend, c.resolution,
+                                            c.clock.limit(c.task.planner["time_limit"]), derive_seed(seed, k))
+                c.clock.count("collision_checks", checks)
+            except PlanningError:
+                continue
+            finally:
+                c.clock.count("repair_queries")
+            dof = len(c.tool_q_all[0])
+            tool_q, cable_q = q[:, :dof], q[:, dof:]
+            ok, pairs = c.valid(tool_q, cable_q)
+            if not ok.all():
+                raise PlanningError(f"the motion of both arms over states {s + 1}-{e} fails re-validation: "
+                                    f"{pairs[int(np.argmax(~ok))]}")
+            while parts and parts[-1][0] > s:
+                parts.pop()
+            source = np.full(len(q), -1)
+            source[-1] = e
+            c.clock.count("repairs")
+            return int(np.flatnonzero(kept == e)[0]), (tool_q, cable_q, source)
+    raise unbridged
 
 
 def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candidates: SliderCandidateSet,
@@ -206,38 +274,36 @@ def connect(cell: WorkCell, task, held: list[PlanState], grasp: GraspUse, candid
     # each bridge is first tried within BRIDGE_BEND.
     loosest = min(grasp.beta, np.pi / 2) + threshold
     bends = sorted({min(BRIDGE_BEND, loosest), loosest})
-    tool_parts, cable_parts, sources = [], [], []
+    goals = goal_states(held, task.goal_poses)
+    parts: list[tuple] = []   # (last held index, tool-arm states, cable-arm states, source) per crossing
     try:
         prev_index, prev_q = -1, np.asarray(q_start, float)
-        for n_gap, index in enumerate(kept):
-            indices = np.arange(prev_index + 1, index + 1)
-            q_to = candidates.q[index]
-            tool_q, cable_q, source = _lay([prev_q, q_to], c.tool_q_all[indices], indices, c.resolution)
-            ok, _ = c.valid(tool_q, cable_q, source)
-            for k, (bend, budget) in enumerate(zip(bends, BRIDGE_NODES[-len(bends):]) if not ok.all() else []):
-                try:
-                    tool_q, cable_q, source = _bridge_gap(c, prev_index, prev_q, q_to, indices,
-                                                          derive_seed(seed, n_gap), bend, budget)
-                    break
-                except PlanningError:
-                    if k == len(bends) - 1:
-                        raise
-            tool_parts.append(tool_q)
-            cable_parts.append(cable_q)
-            sources.append(source)
-            prev_index, prev_q = index, q_to
+        position = 0
+        while position < len(kept):
+            index = kept[position]
+            try:
+                part = _cross(c, prev_index, prev_q, index, candidates.q[index], bends, derive_seed(seed, position))
+            except UnbridgedStretch as exc:
+                position, part = _repaired(c, parts, kept, position, prev_index, goals, candidates, q_start, bends,
+                                           derive_seed(seed, 1000 + position), exc)
+                index = kept[position]
+            parts.append((index, *part))
+            prev_index, prev_q = index, candidates.q[index]
+            position += 1
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.detach(SLIDER_OBJECT)
         scene.detach(TOOL_OBJECT)
         scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
-    tool_q, cable_q, source = np.vstack(tool_parts), np.vstack(cable_parts), np.concatenate(sources)
-    cables = c.cables(source, cable_q)
+    tool_q, cable_q = np.vstack([p[1] for p in parts]), np.vstack([p[2] for p in parts])
+    source = np.concatenate([p[3] for p in parts])
+    cables = c.cables(tool_q, cable_q)
     with clock.stage("acc"):
-        acc = acc_metric.angle_accumulation(c.tool_poses[source], cables[:, 1], cell.tool.tail,
+        acc = acc_metric.angle_accumulation(c.tool_poses_of(tool_q), cables[:, 1], cell.tool.tail,
                                             cell.tool.tail_normal, grasp.u, grasp.beta).acc
     if acc.max() > threshold:
         worst = int(np.argmax(acc))
+        where = f"held state {source[worst]}" if source[worst] >= 0 else "a detour of the tool arm"
         raise PlanningError(f"A_cc reaches {np.degrees(acc.max()):.1f} deg (threshold {np.degrees(threshold):.0f}) "
-                            f"at held state {source[worst]} along the connected slider motion")
+                            f"at {where} along the connected slider motion")
     return SyncedPath({grasp.arm: tool_q, slider_arm: cable_q}, source, cables[:, 1], cables, acc)

@@ -1,0 +1,73 @@
+"""A stretch of the CMMS that no timed bridge crosses, crossed by moving the
+tool arm differently (core dual_bridge): both arms planned together from
+a kept state before the stretch to one after it, the tool in one hand and
+the slider in the other, the cable T -> S -> anchor clear and its bend at
+T bounded. The timed bridge (connect.py) moves only the cable arm against
+the tool arm's OMMS motion; where that motion turns the tail through
+every place the slider could be (the tool arm's own hand sweeping where
+the cable was a state before), no slider motion exists at all, and the
+tool must take another way between the two states. The window never
+spans a goal: the tool still reaches every goal where the OMMS put it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ... import _core
+from ...errors import PlanningError
+from ..cell import WorkCell
+
+# (held states back, held states ahead) of the stretch a repair starts and
+# ends at, tried in turn: a short detour first, then room for a longer one.
+REPAIR_WINDOWS = ((6, 6), (20, 20))
+# Tree nodes per repair: a budget of work, not of time (the same plan on a
+# quiet machine and a loaded one), as for the timed bridges.
+REPAIR_NODES = 20000
+GOAL_TOLERANCE = 1e-4   # m (and rad) a held state's tool pose is from a goal's to be at that goal
+
+
+def dual_bridge(cell: WorkCell, tool_arm: str, cable_arm: str, start, goal, tool_in_tcp, slider_in_tcp,
+                max_bend: float, resolution: float, time_limit: float, seed: int, max_nodes: int = REPAIR_NODES):
+    """Both arms from `start` to `goal` ((tool arm's joints, cable arm's)
+    each): (M, dof_tool + dof_cable) states after the start, or
+    PlanningError with the reason. The scene must hold the tool and the
+    slider attached to their hands."""
+    robot = cell.robot
+    all_arms = np.concatenate([robot.home(a) for a in robot.arms])
+    out = _core.dual_bridge(cell.scene.core, tool_arm, cable_arm, np.asarray(start, float), np.asarray(goal, float),
+                            all_arms, np.asarray(tool_in_tcp, float), cell.tool.tail, cell.tool.tail_normal,
+                            cell.anchor, np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend),
+                            float(resolution), float(time_limit), int(seed), int(max_nodes))
+    if out.status != _core.PlanStatus.ok:
+        raise PlanningError(out.reason)
+    return out.q, int(out.validity_checks)
+
+
+def goal_states(held, goals) -> list[int]:
+    """Indices of the held states at which the tool is at one of `goals`
+    (4x4 poses): the states a repair may start or end at, never cross."""
+    poses = np.array([s.tool_pose for s in held])
+    at = set()
+    for g in goals:
+        near = (np.linalg.norm(poses[:, :3, 3] - g[:3, 3], axis=1) < GOAL_TOLERANCE) & \
+               (np.abs(poses[:, :3, :3] - g[:3, :3]).max(axis=(1, 2)) < GOAL_TOLERANCE)
+        at.update(int(i) for i in np.flatnonzero(near))
+    return sorted(at)
+
+
+def repair_window(kept: np.ndarray, position: int, prev_index: int, goals: list[int], back: int, ahead: int,
+                  last: int) -> tuple[int, int]:
+    """(s, e): the kept states (s -1: the cable arm where it held the slider
+    before the path) a repair over the gap that ends at kept[position]
+    starts and ends at: about `back` states before the gap and `ahead`
+    after it, with no goal state strictly between."""
+    index = kept[position]
+    floor = max([g for g in goals if g <= prev_index], default=-1)
+    ceiling = min([g for g in goals if g >= index], default=last)
+    before = kept[:position]
+    starts = before[(before >= max(prev_index - back, floor))]
+    s = int(starts[0]) if len(starts) else -1   # none before: the gap starts the path
+    after = kept[position:]
+    ends = after[after <= min(index + ahead, ceiling)]
+    e = int(ends[-1]) if len(ends) else int(index)
+    return s, e
