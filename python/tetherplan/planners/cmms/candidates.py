@@ -116,7 +116,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
                       slider_grasp: int = 0, alpha_s: float = 0.12, threshold: float = acc_metric.ACC_THRESHOLD,
                       clearance: float = 0.05, relaxed: bool = False, lifts=(),
                       seed: np.ndarray | None = None, turns=None, max_skip: int = MAX_SKIP,
-                      steep: bool = False) -> SliderCandidateSet:
+                      steep: bool = False, slider_in_tcp: np.ndarray | None = None) -> SliderCandidateSet:
     """Candidates for `states` (all held by `grasp`), the slider held by
     `slider_arm` with grasp `slider_grasp` of its database throughout (the
     hand does not regrasp; it may turn the slider about the cable), the
@@ -125,7 +125,10 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     tried where it fails.
     `seed`: the cable arm's joints before the path (home by default), where
     its motion starts. `turns`: which of the TURNS orientations about the
-    cable the hand may use (all by default)."""
+    cable the hand may use (all by default). `slider_in_tcp`: the slider in
+    the hand as the hand really holds it (the grasp turned as it was taken
+    at rest), with which the slider's collisions are judged, as the connect
+    stage judges them; the grasp's own by default."""
     robot, scene = cell.robot, cell.scene
     if any(s.holding_arm != grasp.arm for s in states):
         raise ValueError("states: every state must hold the tool with the given grasp")
@@ -135,7 +138,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     tcp_in_slider = turned_grasp(database.tcp_in_object[slider_grasp])
     if turns is not None:
         tcp_in_slider = tcp_in_slider[np.asarray(turns, int)]
-    slider_in_tcp = np.linalg.inv(database.tcp_in_object[slider_grasp])
+    if slider_in_tcp is None:
+        slider_in_tcp = np.linalg.inv(database.tcp_in_object[slider_grasp])
     gripper = robot.gripper(slider_arm)
     touch = list(gripper.finger_links + gripper.body_links)
     if SLIDER_OBJECT not in scene.objects:

@@ -172,7 +172,7 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
             with clock.stage("cmms_candidates"):
                 candidates = slider_candidates(cell, held, grasp, slider_arm, slider_grasp=g, alpha_s=alpha_s,
                                                threshold=threshold, clearance=clearance, relaxed=True,
-                                               lifts=lifts, seed=q_rest, steep=steep)
+                                               lifts=lifts, seed=q_rest, steep=steep, slider_in_tcp=slider_in_tcp)
             scene.move_object(SLIDER_OBJECT, rest)
             clock.count("ik_calls", candidates.ik_calls)
             clock.count("collision_checks", candidates.collision_checks)

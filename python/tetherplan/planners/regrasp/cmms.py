@@ -375,7 +375,7 @@ class RegraspCmms:
             clock.require(f"the slider candidates of stretch {i}")
             with clock.stage("cmms_candidates"):
                 candidates = slider_candidates(cell, held, use, self.slider_arm, slider_grasp=g, seed=q_s,
-                                               **self.options)
+                                               slider_in_tcp=slider_in_tcp, **self.options)
             scene.move_object(SLIDER_OBJECT, self.rest)
             clock.count("ik_calls", candidates.ik_calls)
             clock.count("collision_checks", candidates.collision_checks)
