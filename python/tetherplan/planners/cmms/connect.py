@@ -8,7 +8,9 @@ the gap has, the tool arm waits, its state repeated, so that no joint moves
 more than the resolution between two states), or along a timed bridge (core
 timed_bridge) planned against the tool arm's states one by one, waits
 included, the cable's bend at T bounded by BRIDGE_BEND where that can be
-planned. Every synchronised state is re-validated with the tool, the slider
+planned. A stretch no timed bridge crosses is crossed by both arms
+together (repair.py), the tool arm leaving its OMMS path between two kept
+states. Every synchronised state is re-validated with the tool, the slider
 and the cable T -> S -> anchor, and A_cc over the whole sequence is checked
 against the threshold. Failures raise PlanningError naming the states."""
 
