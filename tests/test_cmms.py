@@ -469,6 +469,8 @@ def test_repair_windows_stop_at_goals():
     assert repair_window(kept, 6, 7, [5, 10], 6, 6, 30) == (5, 10)
     # The gap that starts the path starts at the cable arm's own start (-1).
     assert repair_window(kept, 0, -1, [], 6, 6, 30) == (-1, 6)
+    # A goal inside the gap itself (8, between kept 7 and 9): no window.
+    assert repair_window(kept, 6, 7, [8], 6, 6, 30) is None
 
 
 def test_connect_repairs_a_stretch_no_timed_bridge_crosses(planned, monkeypatch):

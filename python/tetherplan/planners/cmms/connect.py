@@ -216,10 +216,13 @@ def _repaired(c: _Connector, parts, kept, position, prev_index, goals, candidate
     n = len(c.held)
     tried = []
     for back, ahead in REPAIR_WINDOWS:
-        s, e = repair_window(kept, position, prev_index, goals, back, ahead, n - 1)
-        if (s, e) in tried:
+        window = repair_window(kept, position, prev_index, goals, back, ahead, n - 1)
+        if window is None:
+            break
+        if window in tried:
             continue
-        tried.append((s, e))
+        tried.append(window)
+        s, e = window
         q_from = np.concatenate([c.tool_q_all[max(s, 0)], q_start if s < 0 else candidates.q[s]])
         q_to = np.concatenate([c.tool_q_all[e], candidates.q[e]])
         for k, bend in enumerate(bends):

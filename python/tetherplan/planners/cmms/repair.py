@@ -23,7 +23,11 @@ REPAIR_WINDOWS = ((6, 6), (20, 20))
 # Tree nodes per repair: a budget of work, not of time (the same plan on a
 # quiet machine and a loaded one), as for the timed bridges.
 REPAIR_NODES = 20000
-GOAL_TOLERANCE = 1e-4   # m (and rad) a held state's tool pose is from a goal's to be at that goal
+# A held state whose tool pose is within this of a goal's (largest entry of
+# the 4x4 difference) is at that goal: ten times the checker's own
+# tolerance (invariants.GOAL_TOLERANCE), so that no state the checker
+# counts as reaching a goal is taken for one a repair may cross.
+GOAL_TOLERANCE = 1e-3
 
 
 def dual_bridge(cell: WorkCell, tool_arm: str, cable_arm: str, start, goal, tool_in_tcp, slider_in_tcp,
@@ -49,19 +53,21 @@ def goal_states(held, goals) -> list[int]:
     poses = np.array([s.tool_pose for s in held])
     at = set()
     for g in goals:
-        near = (np.linalg.norm(poses[:, :3, 3] - g[:3, 3], axis=1) < GOAL_TOLERANCE) & \
-               (np.abs(poses[:, :3, :3] - g[:3, :3]).max(axis=(1, 2)) < GOAL_TOLERANCE)
-        at.update(int(i) for i in np.flatnonzero(near))
+        at.update(int(i) for i in np.flatnonzero(np.abs(poses - g).max(axis=(1, 2)) < GOAL_TOLERANCE))
     return sorted(at)
 
 
 def repair_window(kept: np.ndarray, position: int, prev_index: int, goals: list[int], back: int, ahead: int,
-                  last: int) -> tuple[int, int]:
+                  last: int) -> tuple[int, int] | None:
     """(s, e): the kept states (s -1: the cable arm where it held the slider
     before the path) a repair over the gap that ends at kept[position]
     starts and ends at: about `back` states before the gap and `ahead`
-    after it, with no goal state strictly between."""
+    after it, with no goal state strictly between. None when a goal lies
+    inside the gap itself: the tool must reach it there, where the slider
+    has no hold to plan both arms to."""
     index = kept[position]
+    if any(prev_index < g < index for g in goals):
+        return None
     floor = max([g for g in goals if g <= prev_index], default=-1)
     ceiling = min([g for g in goals if g >= index], default=last)
     before = kept[:position]
