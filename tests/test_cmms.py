@@ -463,14 +463,18 @@ def test_repair_windows_stop_at_goals():
     from tetherplan.planners.cmms.repair import repair_window
 
     kept = np.array([0, 1, 2, 5, 6, 7, 9, 10, 14, 15, 30])
-    # The gap 7 -> 9 (kept[6] = 9), 6 back and 6 ahead: from 1 (the first kept at or after 7 - 6) to 15 (the last at or before 9 + 6).
-    assert repair_window(kept, 6, 7, [], 6, 6, 30) == (1, 15)
+    done, ahead = kept[:6], kept[6:]   # the gap 7 -> 9
+    # 6 back and 6 ahead: from 1 (the first crossing's end at or after 7 - 6) to 15 (the last kept at or before 9 + 6).
+    assert repair_window(done, ahead, 7, 9, [], 6, 6, 30) == (1, 15)
     # A goal at 5 and one at 10: the window starts at 5 and ends at 10, never beyond.
-    assert repair_window(kept, 6, 7, [5, 10], 6, 6, 30) == (5, 10)
+    assert repair_window(done, ahead, 7, 9, [5, 10], 6, 6, 30) == (5, 10)
+    # Only where the motion so far passes with the slider on a candidate:
+    # after a repair from 0 to 7, the kept states between are not on it.
+    assert repair_window(np.array([0, 7]), ahead, 7, 9, [], 6, 6, 30) == (7, 15)
     # The gap that starts the path starts at the cable arm's own start (-1).
-    assert repair_window(kept, 0, -1, [], 6, 6, 30) == (-1, 6)
+    assert repair_window(kept[:0], kept, -1, 0, [], 6, 6, 30) == (-1, 6)
     # A goal inside the gap itself (8, between kept 7 and 9): no window.
-    assert repair_window(kept, 6, 7, [8], 6, 6, 30) is None
+    assert repair_window(done, ahead, 7, 9, [8], 6, 6, 30) is None
 
 
 def test_connect_repairs_a_stretch_no_timed_bridge_crosses(planned, monkeypatch):

@@ -216,7 +216,8 @@ def _repaired(c: _Connector, parts, kept, position, prev_index, goals, candidate
     n = len(c.held)
     tried = []
     for back, ahead in REPAIR_WINDOWS:
-        window = repair_window(kept, position, prev_index, goals, back, ahead, n - 1)
+        window = repair_window([p[0] for p in parts], kept[position:], prev_index, kept[position], goals, back,
+                               ahead, n - 1)
         if window is None:
             break
         if window in tried:

@@ -57,23 +57,25 @@ def goal_states(held, goals) -> list[int]:
     return sorted(at)
 
 
-def repair_window(kept: np.ndarray, position: int, prev_index: int, goals: list[int], back: int, ahead: int,
-                  last: int) -> tuple[int, int] | None:
-    """(s, e): the kept states (s -1: the cable arm where it held the slider
-    before the path) a repair over the gap that ends at kept[position]
-    starts and ends at: about `back` states before the gap and `ahead`
-    after it, with no goal state strictly between. None when a goal lies
-    inside the gap itself: the tool must reach it there, where the slider
-    has no hold to plan both arms to."""
-    index = kept[position]
+def repair_window(starts: np.ndarray, ends: np.ndarray, prev_index: int, index: int, goals: list[int],
+                  back: int, ahead: int, last: int) -> tuple[int, int] | None:
+    """(s, e): where a repair over the gap prev_index -> index (kept states;
+    prev_index -1: the cable arm where it held the slider before the path)
+    starts and ends: s one of `starts` (the held states the motion so far
+    passes through with the slider on a candidate, the ends of its
+    crossings) or -1, about `back` states before the gap; e one of `ends`
+    (the kept states from `index` on), about `ahead` after it; no goal
+    state strictly between. None when a goal lies inside the gap itself:
+    the tool must reach it there, where the slider has no hold to plan
+    both arms to."""
     if any(prev_index < g < index for g in goals):
         return None
     floor = max([g for g in goals if g <= prev_index], default=-1)
     ceiling = min([g for g in goals if g >= index], default=last)
-    before = kept[:position]
-    starts = before[(before >= max(prev_index - back, floor))]
+    starts = np.asarray(starts, int)
+    starts = starts[(starts >= max(prev_index - back, floor)) & (starts <= prev_index)]
     s = int(starts[0]) if len(starts) else -1   # none before: the gap starts the path
-    after = kept[position:]
-    ends = after[after <= min(index + ahead, ceiling)]
+    ends = np.asarray(ends, int)
+    ends = ends[(ends >= index) & (ends <= min(index + ahead, ceiling))]
     e = int(ends[-1]) if len(ends) else int(index)
     return s, e
