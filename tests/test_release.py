@@ -230,3 +230,30 @@ def test_a_let_go_slider_swings_on_its_arc_about_the_tail(cell_and_task):
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
     steps = np.degrees(np.arccos(np.clip(np.sum(directions[1:] * directions[:-1], axis=1), -1, 1)))
     assert steps.max() <= 5.0 + 1e-9 and len(poses) >= 24
+
+
+def test_where_no_release_leaves_the_cable_clear_the_cable_arm_keeps_the_slider(cell_and_task, monkeypatch):
+    """Every release refused (as where each way off the let-go slider meets
+    the robot): O+C still plans, the cable arm keeping the slider at the
+    end, the summary saying so, and the result passes the checker; with the
+    releases allowed the same task ends released."""
+    import tetherplan.planners.cmms.planner as cmms_planner
+    from tetherplan.errors import PlanningError
+    from tetherplan.planners.registry import plan_task
+    from tetherplan.verify.check import check_result
+
+    _, task = cell_and_task
+    released = plan_task(task, "omms+cmms")["summary"]
+    assert released["success"] and not released["slider_held_at_end"]
+
+    def refused(*args, **kwargs):
+        raise PlanningError("no way off the released slider (refused for the test)")
+
+    monkeypatch.setattr(cmms_planner, "plan_release", refused)
+    result = plan_task(task, "omms+cmms")
+    summary = result["summary"]
+    assert summary["success"], summary["failure_reason"]
+    assert summary["slider_held_at_end"] and summary["counts"]["slider_held_at_the_end"] == 1
+    assert summary["max_acc_deg"] <= 30.0
+    report = check_result(result)
+    assert report.ok, report.problems[:3]

@@ -134,10 +134,13 @@ def _approach_meets_the_cable(cell, task, slider_arm, path, rest) -> bool:
 
 
 def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False,
-              steep=False):
+              steep=False, held_fallback: list | None = None):
     """One OMMS (tool grasp k) with the CMMS on top; PlanningError if not.
     `hold_at_end`: no release (the cable arm keeps the slider). `steep`:
-    the slider's placements include the steep tilts."""
+    the slider's placements include the steep tilts. `held_fallback`: where
+    no release leaves the cable clear, the first such motion with the cable
+    arm keeping the slider at the end is put there (states, uses), for the
+    planner to fall back on when nothing releases."""
     robot, scene = cell.robot, cell.scene
     rest = slider_rest_pose(cell, task)
     try:
@@ -187,8 +190,21 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
             finally:
                 scene.detach(SLIDER_OBJECT, arms_at(robot, slider_arm, q_rest, robot.home(arm)))
                 scene.move_object(SLIDER_OBJECT, rest)
-            release = None if hold_at_end else plan_release(cell, task, arm, slider_arm, grasp, synced,
-                                                            slider_in_tcp, clock)
+            if hold_at_end:
+                release = None
+            else:
+                try:
+                    release = plan_release(cell, task, arm, slider_arm, grasp, synced, slider_in_tcp, clock)
+                except TimeBudgetSpent:
+                    raise
+                except PlanningError:
+                    if held_fallback is not None and not held_fallback:
+                        motion = CmmsMotion(arm, slider_arm, grasp, rest, slider_in_tcp, [to_pre, in_], q_rest,
+                                            pick, synced, None)
+                        states, touching = _assembled(cell, task, motion, uses, clock)
+                        if not touching:
+                            held_fallback.append((states, uses))
+                    raise
         except UnbridgedStretch as exc:
             failures.append(f"slider grasp {g}: {exc}")
             scene.move_object(SLIDER_OBJECT, rest)
@@ -428,6 +444,7 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
     except PlanningError as exc:
         return Plan("omms+cmms", False, clock.explain(str(exc)), [], [], clock.seconds, clock.counts)
     failures = []
+    held_fallback = []   # a motion whose every release met the robot, the slider kept at the end
     alpha = task.planner["alpha_s"]
     tried = seen = 0
     unplanned = []  # tool grasps whose own motion could not be planned: quick, and told apart
@@ -448,7 +465,8 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
             try:
                 states, uses = _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock,
                                          derive_seed(task.seed, 300 + 10 * attempt + index),
-                                         room=room, hold_at_end=hold_at_end, steep=steep_tilts)
+                                         room=room, hold_at_end=hold_at_end, steep=steep_tilts,
+                                         held_fallback=held_fallback)
             except OmmsNotPlanned as exc:
                 # Neither alpha_s helps a tool motion that cannot be planned
                 # (the tail room falls back to the plain OMMS): next grasp.
@@ -473,6 +491,17 @@ def plan_cmms(cell: WorkCell, task, clock: StageClock | None = None) -> Plan:
                 clock.count("cmms_retries")
                 tried += index == 0
                 continue
+            return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts),
+                           cable_clear=True)
+    if held_fallback:
+        # No release left the cable clear: the cable arm keeps the slider,
+        # the cable still held behind the tail (the summary's counts say so).
+        states, uses = held_fallback[0]
+        grasps = uses[:1]
+        measure_acc(cell, states, grasps, clock)
+        scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
+        if not _acc_over_threshold(states, np.radians(task.planner["threshold_deg"])):
+            clock.count("slider_held_at_the_end")
             return checked(cell, task, Plan("omms+cmms", True, None, states, grasps, clock.seconds, clock.counts),
                            cable_clear=True)
     # Each attempt's own reason says what stopped it (an IK, a motion, a
