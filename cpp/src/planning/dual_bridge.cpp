@@ -177,8 +177,7 @@ DualBridgeResult planDualBridge(CollisionScene& scene, const DualBridgeRequest& 
     const int a = iteration % 2, b = 1 - a;
     for (int j = 0; j < dof; ++j) target[j] = rng.uniform(space.lower(j), space.upper(j));
     const int from = nearest(trees[a], target);
-    const auto [tip, reached] = extend(space, trees[a], from, target, kExtendSteps);
-    (void)reached;
+    const int tip = extend(space, trees[a], from, target, kExtendSteps).first;
     if (tip == from) continue;
     // The other tree straight towards the new node, as far as it is valid.
     const Eigen::VectorXd tip_q = trees[a][tip].q;
