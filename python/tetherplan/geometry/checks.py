@@ -3,6 +3,8 @@ ValueErrors that name the argument before anything reaches the C++ core."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 RIGID_TOLERANCE = 1e-6
@@ -42,16 +44,22 @@ def joint_matrix(value, dof: int, name: str) -> np.ndarray:
 
 
 def _rigid_problem(m: np.ndarray) -> str | None:
-    if not np.all(np.isfinite(m)):
+    # On the 16 numbers as Python floats, not numpy calls: this runs on
+    # every pose the scene is given, thousands of times per plan, and a
+    # handful of numpy reductions on a 4x4 cost ten times the arithmetic.
+    v = m.ravel().tolist()
+    if not all(math.isfinite(x) for x in v):
         return "contains NaN or inf"
-    # Plain arithmetic, not np.allclose: this runs on every pose the scene
-    # is given, thousands of times per plan.
-    if np.abs(m[3] - _BOTTOM_ROW).max() > 1e-9:
-        return f"bottom row must be [0, 0, 0, 1], got {m[3].tolist()}"
-    r = m[:3, :3]
-    if np.abs(r.T @ r - np.eye(3)).max() > RIGID_TOLERANCE:
-        return "rotation part is not orthonormal"
-    if np.linalg.det(r) < 0.0:
+    if max(abs(v[12]), abs(v[13]), abs(v[14]), abs(v[15] - 1.0)) > 1e-9:
+        return f"bottom row must be [0, 0, 0, 1], got {v[12:16]}"
+    columns = (v[0:9:4], v[1:10:4], v[2:11:4])   # (r0j, r1j, r2j) for j = 0, 1, 2
+    for i in range(3):
+        for j in range(i, 3):
+            dot = sum(a * b for a, b in zip(columns[i], columns[j]))
+            if abs(dot - (1.0 if i == j else 0.0)) > RIGID_TOLERANCE:
+                return "rotation part is not orthonormal"
+    (a, d, g), (b, e, h), (c, f, k) = columns
+    if a * (e * k - f * h) - b * (d * k - f * g) + c * (d * h - e * g) < 0.0:
         return "rotation part has determinant -1 (a reflection)"
     return None
 
