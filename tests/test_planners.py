@@ -296,7 +296,7 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     calls = []
 
     def failing(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False,
-                steep=False):
+                steep=False, held_fallback=None):
         calls.append((k, round(alpha_s, 6)))
         raise PlanningError("injected")
 
@@ -311,11 +311,11 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     calls.clear()
 
     def first_alpha_fails(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False,
-                steep=False):
+                steep=False, held_fallback=None):
         calls.append((k, round(alpha_s, 6)))
         if alpha_s == task.planner["alpha_s"]:
             raise PlanningError("injected")
-        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room, hold_at_end, steep)
+        return real(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room, hold_at_end, steep, held_fallback)
 
     monkeypatch.setattr(cmms, "_try_omms", first_alpha_fails)
     result = plan_task(task_file(tmp_path, SMALL, "again.yaml"), "omms+cmms")
@@ -329,7 +329,7 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     calls.clear()
 
     def odd_omms_fail(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False,
-                steep=False):
+                steep=False, held_fallback=None):
         calls.append((k, round(alpha_s, 6)))
         if len({g for g, _ in calls}) % 2:
             raise cmms.OmmsNotPlanned("injected OMMS")
@@ -348,7 +348,7 @@ def test_cmms_retries_with_a_shorter_alpha_s_then_the_next_grasp(tmp_path, monke
     calls.clear()
 
     def unbridged(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, room=None, hold_at_end=False,
-                  steep=False):
+                  steep=False, held_fallback=None):
         calls.append((k, round(alpha_s, 6), steep))
         raise cmms.NoSliderMotion("injected stretch", unbridged=True)
 
