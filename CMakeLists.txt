@@ -46,6 +46,7 @@ add_library(tetherplan_core STATIC
   cpp/src/planning/plan_arm.cpp
   cpp/src/planning/timed_bridge.cpp
   cpp/src/planning/dual_bridge.cpp
+  cpp/src/planning/held_cable.cpp
 )
 target_include_directories(tetherplan_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include

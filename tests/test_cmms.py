@@ -256,12 +256,16 @@ def _held_in_scene(cell, task, plan, slider_in_tcp):
         scene.move_object("tool", task.initial_tool_pose)
 
 
-def _assert_synchronised_and_valid(planned, path, slider_in_tcp):
+def _assert_synchronised_and_valid(planned, path, slider_in_tcp, detours=False):
+    """`detours`: the tool arm may leave the OMMS states where a repair
+    planned both arms (source -1 there), and must do so somewhere."""
     task, cell, plan, held, sg = planned
     assert path.q["right"].shape == path.q["left"].shape and len(path.source) == len(path.q["left"])
-    assert np.all(np.diff(path.source) >= 0) and path.source[-1] == len(held) - 1
+    on_path = path.source >= 0
+    assert on_path.all() != detours
+    assert np.all(np.diff(path.source[on_path]) >= 0) and path.source[-1] == len(held) - 1
     # Waiting repeats a held state; otherwise the tool arm follows the OMMS states exactly.
-    np.testing.assert_array_equal(path.q["right"], np.array([held[i].q["right"] for i in path.source]))
+    np.testing.assert_array_equal(path.q["right"][on_path], np.array([held[i].q["right"] for i in path.source[on_path]]))
     for q in (path.q["right"], path.q["left"]):
         assert np.abs(np.diff(q, axis=0)).max() <= task.planner["resolution"] + 1e-12
     # Independent re-check of every synchronised state with tool, slider and cable.
@@ -505,16 +509,7 @@ def test_connect_repairs_a_stretch_no_timed_bridge_crosses(planned, monkeypatch)
 
     monkeypatch.setattr(cc._Connector, "valid", valid)
     path, slider_in_tcp = _connect(planned, c)
-    detour = path.source < 0
-    assert detour.any()
-    assert path.source[-1] == len(held) - 1
-    np.testing.assert_array_equal(path.q["right"][~detour], np.array([held[i].q["right"] for i in path.source[~detour]]))
-    for q in (path.q["right"], path.q["left"]):
-        assert np.abs(np.diff(q, axis=0)).max() <= task.planner["resolution"] + 1e-12
-    with _held_in_scene(cell, task, plan, slider_in_tcp) as scene:
-        ok, pairs = scene.check_path(path.q["right"], path.q["left"], path.cables)
-    assert ok.all(), [p for p in pairs if p][:3]
-    assert path.acc.max() <= np.radians(30)
+    _assert_synchronised_and_valid(planned, path, slider_in_tcp, detours=True)
     # With the repair refused too, the stretch is reported as before.
     monkeypatch.setattr(cc, "dual_bridge", lambda *a, **k: (_ for _ in ()).throw(PlanningError("refused")))
     with pytest.raises(cc.UnbridgedStretch, match="no valid slider motion over states"):

@@ -117,6 +117,17 @@ PlanArmResult planArmArg(CollisionScene& scene, const std::string& arm, const Ar
                        r.nodes, r.seconds};
 }
 
+// The held cable's arrays into a bridge request's HeldCable part.
+void heldCableArg(HeldCable& held, const Array& tail, const Array& tail_normal, const Array& anchor,
+                  const Array& slider_in_tcp, const CableShapeOptions& cable, double max_bend) {
+  held.tail = vec3(tail, "tail");
+  held.tail_normal = vec3(tail_normal, "tail_normal");
+  held.anchor = vec3(anchor, "anchor");
+  held.slider_in_tcp = poseArg(slider_in_tcp, "slider_in_tcp");
+  held.cable = cable;
+  held.max_bend = max_bend;
+}
+
 TimedBridgeArrays timedBridgeArg(CollisionScene& scene, const std::string& arm, const Array& start,
                                  const Array& goal, const Array& others, const Array& tool_poses, const Array& tail,
                                  const Array& tail_normal, const Array& anchor, const Array& slider_in_tcp,
@@ -132,12 +143,7 @@ TimedBridgeArrays timedBridgeArg(CollisionScene& scene, const std::string& arm, 
   const py::ssize_t n = others.shape(0);
   for (py::ssize_t i = 0; i < n; ++i) r.others.emplace_back(others.data() + i * total, others.data() + (i + 1) * total);
   r.tool_poses = poseStack(tool_poses, "tool_poses", n);
-  r.tail = vec3(tail, "tail");
-  r.tail_normal = vec3(tail_normal, "tail_normal");
-  r.anchor = vec3(anchor, "anchor");
-  r.slider_in_tcp = poseArg(slider_in_tcp, "slider_in_tcp");
-  r.cable = cable;
-  r.max_bend = max_bend;
+  heldCableArg(r, tail, tail_normal, anchor, slider_in_tcp, cable, max_bend);
   r.resolution = resolution;
   r.time_limit = time_limit;
   r.max_nodes = max_nodes;
@@ -164,12 +170,7 @@ DualBridgeArrays dualBridgeArg(CollisionScene& scene, const std::string& tool_ar
   r.goal = jointCopy(goal, dof, "goal");
   r.all_arms = jointCopy(all_arms, scene.totalArmDof(), "all_arms");
   r.tool_in_tcp = poseArg(tool_in_tcp, "tool_in_tcp");
-  r.tail = vec3(tail, "tail");
-  r.tail_normal = vec3(tail_normal, "tail_normal");
-  r.anchor = vec3(anchor, "anchor");
-  r.slider_in_tcp = poseArg(slider_in_tcp, "slider_in_tcp");
-  r.cable = cable;
-  r.max_bend = max_bend;
+  heldCableArg(r, tail, tail_normal, anchor, slider_in_tcp, cable, max_bend);
   r.resolution = resolution;
   r.time_limit = time_limit;
   r.max_nodes = max_nodes;

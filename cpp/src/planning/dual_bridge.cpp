@@ -37,19 +37,14 @@ class DualSpace {
     const double* c = q.data() + tool_dof_;
     if (!tool_.withinLimits(t)) return "the tool arm is outside its joint limits";
     if (!cable_.withinLimits(c)) return "the cable arm is outside its joint limits";
-    const Eigen::Isometry3d tool = tool_.fk(t) * r_.tool_in_tcp;
-    const Eigen::Vector3d tail = tool * r_.tail;
     const Eigen::Vector3d slider = (cable_.fk(c) * r_.slider_in_tcp).translation();
-    const Eigen::Vector3d out = (slider - tail).normalized();
-    const Eigen::Vector3d normal = (tool.linear() * r_.tail_normal).normalized();
-    if (std::acos(std::clamp(out.dot(normal), -1.0, 1.0)) > r_.max_bend) return "the cable bends too far at T";
-    if (!cableReaches(tail, slider, r_.anchor, r_.cable)) return "the cable is too short to reach its fixed end";
-    const std::vector<double> flat = flattenPoints(cableThroughSlider(tail, slider, r_.anchor, r_.cable));
+    const char* why = nullptr;
+    if (!heldCablePolyline(r_, tool_.fk(t) * r_.tool_in_tcp, slider, flat_, why)) return why;
     all_ = r_.all_arms;
     std::copy(t, t + tool_dof_, all_.begin() + tool_offset_);
     std::copy(c, c + (dof_ - tool_dof_), all_.begin() + cable_offset_);
     ++checks_;
-    if (!scene_.isValid(all_.data(), CablePolyline{flat.data(), static_cast<int>(flat.size() / 3)})) {
+    if (!scene_.isValid(all_.data(), CablePolyline{flat_.data(), static_cast<int>(flat_.size() / 3)})) {
       return "the arms, the tool, the slider or the cable collide";
     }
     return "";
@@ -77,7 +72,7 @@ class DualSpace {
   const ArmChain& cable_;
   const int tool_dof_, dof_, tool_offset_, cable_offset_;
   long checks_ = 0;
-  std::vector<double> all_;
+  std::vector<double> all_, flat_;
 };
 
 int nearest(const std::vector<Node>& tree, const Eigen::VectorXd& q) {

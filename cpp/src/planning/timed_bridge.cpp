@@ -32,19 +32,13 @@ class Bridge {
   // The moving arm at q while the other arm is at gap state `index`.
   bool valid(const Eigen::VectorXd& q, int index) {
     if (!arm_.withinLimits(q.data())) return false;
-    const Eigen::Isometry3d& tool = r_.tool_poses[index];
-    const Eigen::Vector3d tail = tool * r_.tail;
     const Eigen::Vector3d slider = (arm_.fk(q.data()) * r_.slider_in_tcp).translation();
-    const Eigen::Vector3d out = (slider - tail).normalized();
-    const Eigen::Vector3d normal = (tool.linear() * r_.tail_normal).normalized();
-    if (std::acos(std::clamp(out.dot(normal), -1.0, 1.0)) > r_.max_bend) return false;
-    if (!cableReaches(tail, slider, r_.anchor, r_.cable)) return false;
-    const std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail, slider, r_.anchor, r_.cable);
-    const std::vector<double> flat = flattenPoints(cable);
+    const char* why = nullptr;
+    if (!heldCablePolyline(r_, r_.tool_poses[index], slider, flat_, why)) return false;
     all_ = r_.others[index];
     std::copy(q.data(), q.data() + dof_, all_.begin() + offset_);
     ++checks_;
-    return scene_.isValid(all_.data(), CablePolyline{flat.data(), static_cast<int>(cable.size())});
+    return scene_.isValid(all_.data(), CablePolyline{flat_.data(), static_cast<int>(flat_.size() / 3)});
   }
 
   // Steps from (a, i) that reach (b, j), j >= i: the arm moves evenly, the
@@ -73,7 +67,7 @@ class Bridge {
   const ArmChain& arm_;
   const int dof_, offset_, last_;
   long checks_ = 0;
-  std::vector<double> all_;
+  std::vector<double> all_, flat_;
 };
 
 // Shortcuts: replace the stretch between two random states of the path by

@@ -15,24 +15,18 @@
 
 #include <Eigen/Geometry>
 
-#include "tetherplan/cable/cable_shape.hpp"
 #include "tetherplan/collision/scene.hpp"
+#include "tetherplan/planning/held_cable.hpp"
 #include "tetherplan/util/status.hpp"
 
 namespace tetherplan {
 
-struct DualBridgeRequest {
+struct DualBridgeRequest : HeldCable {
   std::string tool_arm, cable_arm;
   // The tool arm's joints, then the cable arm's, at the start and the goal.
   std::vector<double> start, goal;
   std::vector<double> all_arms;  // every arm's joints (the two moving arms' entries are replaced)
   Eigen::Isometry3d tool_in_tcp = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d tail = Eigen::Vector3d(-0.11, 0, 0);
-  Eigen::Vector3d tail_normal = Eigen::Vector3d(-1, 0, 0);
-  Eigen::Vector3d anchor = Eigen::Vector3d(0.45, 0, 1.80);
-  Eigen::Isometry3d slider_in_tcp = Eigen::Isometry3d::Identity();
-  CableShapeOptions cable;
-  double max_bend = 0.5235987755982988;  // rad between υ and T -> S
   double resolution = 0.02;              // max joint step of either arm between states (rad)
   double time_limit = 1.0;               // s
   int max_nodes = 20000;

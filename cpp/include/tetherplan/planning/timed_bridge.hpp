@@ -15,25 +15,19 @@
 
 #include <Eigen/Geometry>
 
-#include "tetherplan/cable/cable_shape.hpp"
 #include "tetherplan/collision/scene.hpp"
+#include "tetherplan/planning/held_cable.hpp"
 #include "tetherplan/util/status.hpp"
 
 namespace tetherplan {
 
-struct TimedBridgeRequest {
+struct TimedBridgeRequest : HeldCable {
   std::string arm;                              // the arm that moves (it holds the slider)
   std::vector<double> start, goal;              // its joints at gap state 0 and at the last gap state
   // Gap states 0..G, each a full all-arms vector (the moving arm's entries
   // are replaced), and the tool's pose at each.
   std::vector<std::vector<double>> others;
   std::vector<Eigen::Isometry3d> tool_poses;
-  Eigen::Vector3d tail = Eigen::Vector3d(-0.11, 0, 0);
-  Eigen::Vector3d tail_normal = Eigen::Vector3d(-1, 0, 0);
-  Eigen::Vector3d anchor = Eigen::Vector3d(0.45, 0, 1.80);
-  Eigen::Isometry3d slider_in_tcp = Eigen::Isometry3d::Identity();
-  CableShapeOptions cable;
-  double max_bend = 0.5235987755982988;  // rad between υ and T -> S
   double resolution = 0.02;              // max joint step between states (rad)
   double time_limit = 1.0;               // s
   int max_nodes = 50000;
