@@ -43,6 +43,7 @@ add_library(tetherplan_core STATIC
   cpp/src/cable/cable_shape.cpp
   cpp/src/cable/cmms_candidates.cpp
   cpp/src/cable/laid_cable.cpp
+  cpp/src/cable/rope_cable.cpp
   cpp/src/planning/plan_arm.cpp
   cpp/src/planning/timed_bridge.cpp
   cpp/src/planning/dual_bridge.cpp
@@ -94,6 +95,7 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/cable/test_cable_shape.cpp
     cpp/tests/cable/test_cmms_candidates.cpp
     cpp/tests/cable/test_laid_cable.cpp
+    cpp/tests/cable/test_rope_cable.cpp
     cpp/tests/util/test_checks.cpp
     cpp/tests/util/test_status.cpp)
   target_link_libraries(tetherplan_tests PRIVATE tetherplan_core GTest::gtest GTest::gtest_main)

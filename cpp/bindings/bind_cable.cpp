@@ -11,6 +11,7 @@
 #include "tetherplan/cable/angle_accumulation.hpp"
 #include "tetherplan/cable/cable_shape.hpp"
 #include "tetherplan/cable/laid_cable.hpp"
+#include "tetherplan/cable/rope_cable.hpp"
 #include "tetherplan/cable/cmms_candidates.hpp"
 
 namespace tetherplan::bindings {
@@ -211,6 +212,14 @@ void bindAcc(py::module_& m) {
   m.attr("MIN_GRASP_ANGLE") = kMinGraspAngle;
 }
 
+// (N, 3) points, one per row.
+std::vector<Eigen::Vector3d> pointRows(const Array& a, const std::string& what) {
+  if (a.ndim() != 2 || a.shape(1) != 3) throw py::value_error(what + ": expected an (N, 3) array");
+  std::vector<Eigen::Vector3d> out;
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) out.emplace_back(a.at(i, 0), a.at(i, 1), a.at(i, 2));
+  return out;
+}
+
 void bindCableShape(py::module_& m) {
   m.def("catenary", [](const Array& from, const Array& to, double length, int points, double floor_z) {
     return pointsArray(catenary(vec3(from, "from"), vec3(to, "to"), length, points, floor_z));
@@ -235,14 +244,8 @@ void bindCableShape(py::module_& m) {
      "Per state, whether the cable runs T -> S -> anchor at all (always with a balancer).");
   m.def("lay_cable", [](const Array& tails, const Array& sliders, const Array& exits, const Array& lying,
                         double length, double floor_z, double exit_length, double tail_slack, int points) {
-    const auto rows = [](const Array& a, const std::string& what) {
-      if (a.ndim() != 2 || a.shape(1) != 3) throw py::value_error(what + ": expected an (N, 3) array");
-      std::vector<Eigen::Vector3d> out;
-      for (py::ssize_t i = 0; i < a.shape(0); ++i) out.emplace_back(a.at(i, 0), a.at(i, 1), a.at(i, 2));
-      return out;
-    };
-    const auto t = rows(tails, "tails"), s = rows(sliders, "sliders"), e = rows(exits, "exits");
-    const auto l = rows(lying, "lying");
+    const auto t = pointRows(tails, "tails"), s = pointRows(sliders, "sliders"), e = pointRows(exits, "exits");
+    const auto l = pointRows(lying, "lying");
     LaidCableOptions options{floor_z, exit_length, tail_slack, points};
     std::vector<std::vector<Eigen::Vector3d>> laid;
     {
@@ -258,6 +261,63 @@ void bindCableShape(py::module_& m) {
      "The fixed-end cable T -> S -> F laid along a whole motion (slack_model laid): (N, points + 1, 3).");
 }
 
+void bindRope(py::module_& m) {
+  py::class_<RopeOptions>(m, "RopeOptions", "How the rope model carries a fixed-end cable (slack_model rope).")
+      .def(py::init<>())
+      .def_readwrite("state_seconds", &RopeOptions::state_seconds)
+      .def_readwrite("substeps", &RopeOptions::substeps)
+      .def_readwrite("iterations", &RopeOptions::iterations)
+      .def_readwrite("settle_seconds", &RopeOptions::settle_seconds)
+      .def_readwrite("linear_density", &RopeOptions::linear_density)
+      .def_readwrite("slider_mass", &RopeOptions::slider_mass)
+      .def_readwrite("radius", &RopeOptions::radius)
+      .def_readwrite("friction", &RopeOptions::friction)
+      .def_readwrite("bore_clearance", &RopeOptions::bore_clearance)
+      .def_readwrite("ring_tube", &RopeOptions::ring_tube)
+      .def_readwrite("damping", &RopeOptions::damping);
+  m.def("carry_rope", [](const Array& layout, double segment, const Array& tails, const Array& slider_poses,
+                         const IntArray& slider_modes, const Array& box_poses, const Array& box_halves,
+                         const RopeOptions& options) {
+    RopeMotion motion;
+    motion.tails = pointRows(tails, "tails");
+    const auto n = static_cast<py::ssize_t>(motion.tails.size());
+    motion.sliders = poseStack(slider_poses, "slider_poses", n);
+    if (slider_modes.ndim() != 1 || slider_modes.shape(0) != n) {
+      throw py::value_error("slider_modes: expected (" + std::to_string(n) + ",), one per state");
+    }
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const int mode = slider_modes.at(i);
+      if (mode < 0 || mode > 2) {
+        throw py::value_error("slider_modes[" + std::to_string(i) + "]: expected 0 (none), 1 (bore) or 2 (clamped), got " +
+                              std::to_string(mode));
+      }
+      motion.slider_modes.push_back(static_cast<RopeSlider>(mode));
+    }
+    const auto poses = poseStack(box_poses, "box_poses");
+    const auto halves = pointRows(box_halves, "box_halves");
+    if (halves.size() != poses.size()) throw py::value_error("box_poses, box_halves: expected one of each per box");
+    std::vector<RopeBox> boxes;
+    for (size_t b = 0; b < poses.size(); ++b) boxes.push_back({poses[b], halves[b]});
+    const auto path = pointRows(layout, "layout");
+    RopeResult carried;
+    {
+      py::gil_scoped_release release;
+      carried = carryRope(path, segment, motion, boxes, options);
+    }
+    const py::ssize_t k = static_cast<py::ssize_t>(carried.points.front().size());
+    Array points({n, k, py::ssize_t(3)});
+    IntArray contacts(n);
+    for (py::ssize_t i = 0; i < n; ++i) {
+      writePoints(carried.points[static_cast<size_t>(i)], points.mutable_data() + i * k * 3);
+      contacts.mutable_data()[i] = carried.box_contacts[static_cast<size_t>(i)];
+    }
+    return py::make_tuple(points, contacts);
+  }, py::arg("layout"), py::arg("segment"), py::arg("tails"), py::arg("slider_poses"), py::arg("slider_modes"),
+     py::arg("box_poses"), py::arg("box_halves"), py::arg("options"),
+     "The fixed-end cable carried through a whole motion as a rope (slack_model rope): (points (N, K, 3) from T "
+     "to F, box_contacts (N,): points resting on a box other than the first, the table).");
+}
+
 }  // namespace
 
 void bindCable(py::module_& m) {
@@ -270,6 +330,7 @@ void bindCable(py::module_& m) {
         py::arg("anchor"), py::arg("placements"), py::arg("lifts"), py::arg("z_min"), py::arg("tcp_in_slider"),
         py::arg("slider_in_tcp"), py::arg("seed"), py::arg("cable"), py::arg("max_attempts") = 20,
         py::arg("max_skip") = 16);
+  bindRope(m);
 }
 
 }  // namespace tetherplan::bindings

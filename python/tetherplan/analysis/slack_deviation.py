@@ -11,6 +11,7 @@ import numpy as np
 
 from .. import _core
 from ..cable.laid import lay, lying_height
+from ..cable.rope import carry, slider_modes
 from ..sim import simulate
 from ..sim.measure import densify, point_to_polyline
 from ..verify.bullet_world import TABLE_TOP
@@ -57,7 +58,7 @@ def state_deviation(simulated, planned, slider, cable_radius: float) -> dict:
             "sim_lying_share": float(sim_lying.mean()), "plan_lying_share": float(plan_lying.mean())}
 
 
-MODELS = ("plan", "straight", "catenary", "laid")
+MODELS = ("plan", "straight", "catenary", "laid", "rope")
 
 
 def on_cable(result: dict) -> list[int]:
@@ -69,7 +70,8 @@ def model_cables(result: dict, model: str) -> np.ndarray:
     """The cable T -> S -> F at each state of `on_cable(result)` as `model`
     has it: "plan", the result's own polylines; "straight" and "catenary",
     state by state (the core's cable through the slider); "laid", laid
-    along the whole motion (cable.laid)."""
+    along the whole motion (cable.laid); "rope", carried through the whole
+    motion as a rope (cable.rope)."""
     if result["cable"]["mode"] != "fixed":
         raise ValueError("slack deviation: the result's cable has a balancer; the slack cable is the fixed end's")
     states = [result["states"][i] for i in on_cable(result)]
@@ -85,6 +87,12 @@ def model_cables(result: dict, model: str) -> np.ndarray:
         return np.asarray(_core.cables_through_slider(tails, poses[:, :3, 3], anchor, options))
     if model == "laid":
         return lay(result["states"][0]["cable"], tails, poses, float(cable["length"]), anchor, floor)
+    if model == "rope":
+        poses_all, modes = slider_modes(result["states"])
+        carried, _ = carry(result["states"][0]["cable"], [s["cable"][0] for s in result["states"]], poses_all, modes,
+                           float(cable["length"]), anchor, float(cable["radius"]), float(result["slider"]["mass"]),
+                           result["task"].get("obstacles") or [])
+        return carried[on_cable(result)]
     raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
 
 

@@ -170,7 +170,7 @@ class Cable:
     anchor: np.ndarray        # B (balancer) or F (fixed end), world frame
     length: float             # total cable length (fixed mode)
     radius: float
-    slack_model: str          # fixed mode, S -> F: catenary | straight | laid
+    slack_model: str          # fixed mode, S -> F: catenary | straight | laid | rope
 
     def to_dict(self) -> dict:
         return {"mode": self.mode, "anchor": [float(v) for v in self.anchor], "length": self.length,

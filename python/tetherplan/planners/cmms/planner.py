@@ -26,7 +26,7 @@ from itertools import islice
 
 import numpy as np
 
-from ...cable.laid import lay_states
+from ...cable.carried import CARRIED_MODELS, carry_states
 from ...errors import PlanningError, TimeBudgetSpent
 from ...grasps.database import grasp_database
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
@@ -235,9 +235,9 @@ def _assembled(cell, task, motion: CmmsMotion, uses, clock):
     the modelled cable touches the robot (or, laid along the whole plan, an
     obstacle): (states, the contacts told, empty when none)."""
     states = assemble(cell, task, motion)
-    laid = cell.cable_mode == "fixed" and cell.slack_model == "laid"
+    laid = cell.cable_mode == "fixed" and cell.slack_model in CARRIED_MODELS
     if laid:
-        lay_states(cell, states)
+        carry_states(cell, task, states)
     record_collisions(cell, states, uses[:1], task.initial_tool_pose, clock)
     touching = cable_robot_contacts(cell, states)
     if not touching and laid:

@@ -18,7 +18,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from ...cable.laid import lay_states
+from ...cable.carried import CARRIED_MODELS, carry_states
 from ...errors import PlanningError
 from ...geometry.transforms import segment_pose
 from ...grasps.database import grasp_database
@@ -505,14 +505,16 @@ def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> 
                   + (" | ".join(failures[:4]) or "no sequence of grasps and table placements reaches every goal"))
         return Plan(PLANNER, False, clock.explain(reason), [], [], clock.seconds, clock.counts)
     keys, (states, uses) = planned
-    if cell.slack_model == "laid":
-        lay_states(cell, states)
+    carried = cell.slack_model in CARRIED_MODELS
+    if carried:
+        carry_states(cell, task, states)
     measure_acc(cell, states, uses, clock)
     record_collisions(cell, states, uses, task.initial_tool_pose, clock)
     scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
-    lies_on = cable_obstacle_contacts(cell, states) if cell.slack_model == "laid" else ""
+    lies_on = cable_obstacle_contacts(cell, states) if carried else ""
     if lies_on:
-        return Plan(PLANNER, False, clock.explain(f"no O+C plan with regrasps: laid along the plan, {lies_on}"),
+        return Plan(PLANNER, False, clock.explain(f"no O+C plan with regrasps: carried through the plan "
+                                                  f"({cell.slack_model}), {lies_on}"),
                     [], [], clock.seconds, clock.counts)
     clock.count("regrasps", sum(1 for key in keys if key[0] == "regrasp"))
     return checked(cell, task, Plan(PLANNER, True, None, states, uses, clock.seconds, clock.counts,

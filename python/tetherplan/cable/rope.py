@@ -1,0 +1,98 @@
+"""The fixed-end cable carried through a whole motion as a rope of point
+masses (`slack_model: rope`, SPEC §6.4; the rule is the core's
+`carry_rope`): it starts from the layout the replay starts from
+(`cable.laid.resting_cable`), lies on the table held by friction, hangs
+from the slider's bore and carries the weight of a slider let go. The
+physical constants are the simulated cable's (sim.cable, sim.guide), so
+that the model and the replay describe one cable."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import _core
+from ..sim.cable import LINEAR_DENSITY, LINK_LENGTH
+from ..sim.guide import CLEARANCE, ROD_RADIUS
+from ..verify.bullet_world import TABLE
+from .laid import CableTooShort, lying_height, resting_cable
+
+NONE, BORE, CLAMPED = 0, 1, 2
+# Coulomb coefficient between the cable and the table: PyBullet combines two
+# bodies' friction as their product, the simulated cable's 0.5 and the
+# table's default 0.5.
+TABLE_FRICTION = 0.25
+STATE_SECONDS = 0.05      # the replay's default time per state
+SUBSTEPS = 24             # the replay's steps per state (1/480 s)
+SETTLE_SECONDS = 1.0      # the replay's settling at the first state
+# 1/s: a limp chain's swinging dies out within a second or so, as the
+# simulated cable's joint friction makes it.
+DAMPING = 2.0
+
+
+def slider_modes(states) -> tuple[np.ndarray, np.ndarray]:
+    """Per state, the slider's pose ((N, 4, 4), identity where it has none)
+    and mode: BORE where a hand holds it or it rests in its holder before a
+    hand first takes it, CLAMPED where a hand has let it go, NONE without
+    a slider."""
+    poses, modes, taken = [], [], False
+    for s in states:
+        pose = s.get("slider_pose") if isinstance(s, dict) else s.slider_pose
+        arm = s.get("slider_arm") if isinstance(s, dict) else s.slider_arm
+        taken = taken or bool(arm)
+        poses.append(np.eye(4) if pose is None else np.asarray(pose, float))
+        modes.append(NONE if pose is None else BORE if arm or not taken else CLAMPED)
+    return np.array(poses), np.array(modes, dtype=np.int32)
+
+
+def rope_options(radius: float, slider_mass: float) -> "_core.RopeOptions":
+    options = _core.RopeOptions()
+    options.state_seconds, options.substeps, options.settle_seconds = STATE_SECONDS, SUBSTEPS, SETTLE_SECONDS
+    options.linear_density, options.slider_mass, options.radius = LINEAR_DENSITY, float(slider_mass), float(radius)
+    options.friction, options.bore_clearance, options.damping = TABLE_FRICTION, CLEARANCE, DAMPING
+    options.ring_tube = ROD_RADIUS
+    return options
+
+
+def boxes(obstacles) -> tuple[np.ndarray, np.ndarray]:
+    """The table first, then each box obstacle ({"center", "size", "yaw"}),
+    as (B, 4, 4) poses and (B, 3) half extents. Other shapes are not
+    obstacles of the rope."""
+    poses, halves = [], []
+    for box in [TABLE, *obstacles]:
+        if box.get("type", "box") != "box":
+            continue
+        yaw = float(box.get("yaw", 0.0))
+        pose = np.eye(4)
+        pose[:3, :3] = [[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]]
+        pose[:3, 3] = box["center"]
+        poses.append(pose)
+        halves.append(np.asarray(box["size"], float) / 2)
+    return np.array(poses), np.array(halves)
+
+
+def carry(first_cable, tails, poses, modes, length: float, anchor, radius: float, slider_mass: float,
+          obstacles=()) -> tuple[np.ndarray, np.ndarray]:
+    """(N, K, 3) the cable from T to F at each state and (N,) its points
+    resting on an obstacle, carried from the layout at the start."""
+    first_pose = next((p for p, m in zip(poses, modes) if m != NONE), None)
+    floor = lying_height(TABLE["center"][2] + TABLE["size"][2] / 2, radius)
+    layout = resting_cable(first_cable, first_pose, length, anchor, floor)
+    box_poses, box_halves = boxes(obstacles)
+    points, contacts = _core.carry_rope(np.asarray(layout, float), LINK_LENGTH, np.asarray(tails, float),
+                                        np.asarray(poses, float), np.asarray(modes, np.int32), box_poses,
+                                        box_halves, rope_options(radius, slider_mass))
+    return np.asarray(points), np.asarray(contacts)
+
+
+
+def rope_states(cell, states, obstacles) -> None:
+    """Each state's cable T -> F carried through the motion as a rope, from
+    the layout at the start (the replay's), for a plan whose slider is on
+    the cable throughout (held, resting or clamped); `obstacles`, the task's."""
+    if not states or any(s.slider_pose is None for s in states):
+        return
+    poses, modes = slider_modes(states)
+    cables, _ = carry(states[0].cable, [s.cable[0] for s in states], poses, modes, cell.cable_length, cell.anchor,
+                      cell.cable_radius, cell.slider.mass, obstacles)
+    for state, cable in zip(states, cables):
+        state.cable = cable
