@@ -4,11 +4,15 @@ II's trials (SPEC §6.4; `tetherplan.analysis.slack_deviation`). Each trial
 is planned once with O+C (the straight model, which plans them) and
 replayed in PyBullet; then, for the same motion, each model's cable is
 compared with the simulated one: "plan" (the plan's own, Table II's
-straight line), "catenary" (state by state) and "laid" (laid along the
-motion). Per trial and model:
-the lifted and the lying parts' largest, median and 90th percentile
-deviations, the states over their bounds (0.03 m lifted, 0.05 m lying), and
-the states whose cable touches the trial's box, beside the simulation's.
+straight line), "catenary" (state by state), "laid" (laid along the
+motion) and "rope" (carried through the motion as a rope). Per trial and
+model: the lifted and the lying parts' largest, median and 90th percentile
+deviations, the states over their bounds (0.03 m lifted, 0.05 m lying), the
+same over the states whose simulated cable touches nothing but the table
+("clear": where the robot, the tool or the box deflects the simulated
+cable, no model that leaves them out can follow it, and a plan whose
+carried cable touches them is refused), and the states whose cable touches
+the trial's box, beside the simulation's.
 Prints a table and writes JSON; numbers are reported, never asserted.
 
     python benchmarks/slack_cable.py --trials 2 --out out/slack
@@ -27,7 +31,7 @@ from tetherplan.analysis.slack_deviation import (LIFTED_BOUND_M, LYING_BOUND_M, 
 from tetherplan.paper.table2 import cables_touching, sample_boxes, task_text
 from tetherplan.planners.registry import plan_task
 
-MODELS = ("plan", "catenary", "laid")
+MODELS = ("plan", "catenary", "laid", "rope")
 
 
 def trial_rows(index: int, box: dict, folder: Path, replay_states: int | None) -> list[dict]:
@@ -48,22 +52,27 @@ def trial_rows(index: int, box: dict, folder: Path, replay_states: int | None) -
     for model in MODELS:
         cables = model_cables(result, model)[:len(frames)]
         label = f"plan ({result['task']['cable'].get('slack_model')})" if model == "plan" else model
-        rows.append({**head, "model": label, **summarise(deviations(result, frames, model)),
+        measured = deviations(result, frames, model)
+        clear = [r for r in measured if not report["states"][r["index"]]["contacts"]]
+        rows.append({**head, "model": label, **summarise(measured),
+                     **{f"clear_{k}": v for k, v in summarise(clear).items()},
                      "model_box_states": cables_touching(cables, box, radius)})
     return rows
 
 
 def markdown(rows) -> str:
     lines = [f"| trial | model | states | lifted max / median / p90 (m) | over {LIFTED_BOUND_M} m | "
-             f"lying max / median / p90 (m) | over {LYING_BOUND_M} m | on the box: model / sim |",
-             "|---|---|---|---|---|---|---|---|"]
+             f"lying max / median / p90 (m) | over {LYING_BOUND_M} m | clear states: lifted / lying max (m) | "
+             "on the box: model / sim |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if not r["planned"]:
-            lines.append(f"| {r['trial']} | - | no plan: {r['failure_reason'][:120]} | - | - | - | - | - |")
+            lines.append(f"| {r['trial']} | - | no plan: {r['failure_reason'][:120]} | - | - | - | - | - | - |")
             continue
         part = {p: f"{r[f'max_{p}_m']} / {r[f'median_{p}_m']} / {r[f'p90_{p}_m']}" for p in ("lifted", "lying")}
         lines.append(f"| {r['trial']} | {r['model']} | {r['states_measured']} | {part['lifted']} | "
                      f"{r['lifted_over_bound_states']} | {part['lying']} | {r['lying_over_bound_states']} | "
+                     f"{r['clear_states_measured']}: {r['clear_max_lifted_m']} / {r['clear_max_lying_m']} | "
                      f"{r['model_box_states']} / {r['sim_box_states']} |")
     return "\n".join(lines) + "\n"
 

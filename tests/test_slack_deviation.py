@@ -68,11 +68,12 @@ def test_a_balancer_result_is_refused_and_summaries_count_states_over_the_bounds
     assert out["lifted_over_bound_states"] == 1 and out["lying_over_bound_states"] == 1
 
 
-def test_the_laid_model_follows_the_simulated_cable_closer_than_the_per_state_models(planned, tmp_path):
+def test_the_carried_models_follow_the_simulated_cable_closer_than_the_per_state_models(planned, tmp_path):
     """Table II's first trial, O+C, its first 300 states replayed (the
     slider taken, the tool picked, the first stretch carried): on the same
     motion the laid cable strays less from the simulated one than the
-    catenary of each state, and that less than the straight line."""
+    catenary of each state, and that less than the straight line; the rope
+    stays within the bounds the slack model is held to in every state."""
     from tetherplan.paper.table2 import sample_boxes, task_text
 
     task = tmp_path / "trial01.yaml"
@@ -81,13 +82,20 @@ def test_the_laid_model_follows_the_simulated_cable_closer_than_the_per_state_mo
     assert result["summary"]["success"], result["summary"]["failure_reason"]
     report, frames = sd.replay_frames(result, 300)
     assert report["ok"] and len(frames) == 300, report["fault"]
-    out = {model: sd.summarise(sd.deviations(result, frames, model)) for model in ("plan", "catenary", "laid")}
+    out = {model: sd.summarise(sd.deviations(result, frames, model))
+           for model in ("plan", "catenary", "laid", "rope")}
     assert out["laid"]["states_measured"] == 300
     for part in ("lifted", "lying"):
         assert out["laid"][f"median_{part}_m"] < out["catenary"][f"median_{part}_m"] < out["plan"][f"median_{part}_m"]
     # Laid, the lying part is within its bound in most states; the plan's
     # own straight line is off by decimetres.
     assert out["laid"]["median_lying_m"] <= sd.LYING_BOUND_M < out["plan"]["median_lying_m"]
+    # The rope (carried through the same motion as the simulated cable is)
+    # within both bounds throughout, and nearer than the laid cable.
+    assert out["rope"]["states_measured"] == 300
+    assert out["rope"]["max_lifted_m"] <= sd.LIFTED_BOUND_M and out["rope"]["max_lying_m"] <= sd.LYING_BOUND_M
+    for part in ("lifted", "lying"):
+        assert out["rope"][f"median_{part}_m"] < out["laid"][f"median_{part}_m"]
 
 
 def test_lay_states_lays_every_state_with_the_slider_on_the_cable_from_the_resting_layout():

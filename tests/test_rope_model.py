@@ -1,0 +1,61 @@
+"""The rope model's Python side (cable.rope): the slider's mode per state,
+the obstacles it is given, and a plan's states carried from the replay's
+layout at the start."""
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from tetherplan.cable import rope
+from tetherplan.cable.laid import lying_height, resting_cable
+from tetherplan.verify.bullet_world import TABLE_TOP
+
+ANCHOR = np.array([0.79, -0.45, 0.907])
+
+
+def _pose(position):
+    pose = np.eye(4)
+    pose[:3, 3] = position
+    return pose
+
+
+def test_the_slider_is_in_its_bore_until_a_hand_that_took_it_lets_go():
+    rest, held = _pose([0.45, 0.0, 1.45]), _pose([0.40, 0.0, 1.40])
+    states = [{"slider_pose": rest, "slider_arm": None}, {"slider_pose": rest, "slider_arm": "left"},
+              {"slider_pose": held, "slider_arm": "left"}, {"slider_pose": held, "slider_arm": None},
+              {"slider_pose": None, "slider_arm": None}]
+    poses, modes = rope.slider_modes(states)
+    assert modes.tolist() == [rope.BORE, rope.BORE, rope.BORE, rope.CLAMPED, rope.NONE]
+    assert np.allclose(poses[2], held) and np.allclose(poses[4], np.eye(4))
+
+
+def test_the_obstacles_are_the_table_then_the_tasks_boxes_turned_by_their_yaw():
+    poses, halves = rope.boxes([{"name": "box", "type": "box", "center": [0.5, -0.2, 0.93], "size": [0.1, 0.06, 0.05],
+                                 "yaw": np.pi / 2},
+                                {"name": "post", "type": "cylinder", "center": [0.3, 0.2, 1.0], "radius": 0.02,
+                                 "length": 0.2}])
+    assert len(poses) == 2 and np.isclose(poses[0][2, 3] + halves[0][2], TABLE_TOP)
+    assert np.allclose(halves[1], [0.05, 0.03, 0.025])
+    assert np.allclose(poses[1][:3, 0], [0.0, 1.0, 0.0], atol=1e-12)   # x turned onto y
+
+
+def test_a_still_plan_keeps_the_cable_where_the_replay_lays_it_out():
+    """The resting slider and a still tool for 4 s: the rope settles from
+    the replay's layout (a catenary resting on the table), keeps its length
+    and stays on or above the table."""
+    tail, slider = np.array([0.45, 0.0, 1.30]), _pose([0.45, 0.0, 1.45])
+    first = np.array([tail, slider[:3, 3], ANCHOR])
+    states = [SimpleNamespace(slider_pose=slider, slider_arm=None, cable=first) for _ in range(80)]
+    cell = SimpleNamespace(cable_length=1.1, anchor=ANCHOR, cable_radius=0.004, slider=SimpleNamespace(mass=0.05))
+    rope.rope_states(cell, states, [])
+    layout = resting_cable(first, slider, 1.1, ANCHOR, lying_height(TABLE_TOP, 0.004))
+    cables = np.array([s.cable for s in states])
+    assert np.allclose(cables[:, 0], tail) and np.allclose(cables[:, -1], ANCHOR)
+    lengths = np.linalg.norm(np.diff(cables, axis=1), axis=2).sum(axis=1)
+    assert np.all(np.abs(lengths - lengths[0]) < 1e-5) and abs(lengths[0] - 1.1) < 0.01
+    # Settled: what still swings after the replay's second of settling dies
+    # out (under half a millimetre a state over the last second).
+    assert np.abs(np.diff(cables[-20:], axis=0)).max() < 5e-4
+    from tetherplan.sim.measure import point_to_polyline
+    assert point_to_polyline(cables[0], layout).max() < 0.05            # near the layout it started from
+    assert cables[:, :, 2].min() >= lying_height(TABLE_TOP, 0.004) - 1e-3
