@@ -39,23 +39,35 @@ def test_the_obstacles_are_the_table_then_the_tasks_boxes_turned_by_their_yaw():
     assert np.allclose(poses[1][:3, 0], [0.0, 1.0, 0.0], atol=1e-12)   # x turned onto y
 
 
-def test_a_still_plan_keeps_the_cable_where_the_replay_lays_it_out():
+def test_a_still_plan_keeps_the_cable_threaded_on_the_table_and_through_s():
     """The resting slider and a still tool for 4 s: the rope settles from
-    the replay's layout (a catenary resting on the table), keeps its length
-    and stays on or above the table."""
+    the replay's layout (a catenary resting on the table), keeps its length,
+    stays threaded through the bore and on or above the table; the plan's
+    cable is the rope with S put on it."""
+    from tetherplan.sim.guide import CLEARANCE
+    from tetherplan.sim.measure import point_to_polyline
+
     tail, slider = np.array([0.45, 0.0, 1.30]), _pose([0.45, 0.0, 1.45])
     first = np.array([tail, slider[:3, 3], ANCHOR])
-    states = [SimpleNamespace(slider_pose=slider, slider_arm=None, cable=first) for _ in range(80)]
-    cell = SimpleNamespace(cable_length=1.1, anchor=ANCHOR, cable_radius=0.004, slider=SimpleNamespace(mass=0.05))
-    rope.rope_states(cell, states, [])
-    layout = resting_cable(first, slider, 1.1, ANCHOR, lying_height(TABLE_TOP, 0.004))
-    cables = np.array([s.cable for s in states])
-    assert np.allclose(cables[:, 0], tail) and np.allclose(cables[:, -1], ANCHOR)
+    poses, modes = np.repeat(slider[None], 80, axis=0), np.full(80, rope.BORE, np.int32)
+    cables, contacts = rope.carry(first, np.repeat(tail[None], 80, axis=0), poses, modes, 1.1, ANCHOR, 0.004, 0.05)
+    floor = lying_height(TABLE_TOP, 0.004)
+    layout = resting_cable(first, slider, 1.1, ANCHOR, floor)
+    assert np.allclose(cables[:, 0], tail) and np.allclose(cables[:, -1], ANCHOR) and not contacts.any()
     lengths = np.linalg.norm(np.diff(cables, axis=1), axis=2).sum(axis=1)
     assert np.all(np.abs(lengths - lengths[0]) < 1e-5) and abs(lengths[0] - 1.1) < 0.01
     # Settled: what still swings after the replay's second of settling dies
     # out (under half a millimetre a state over the last second).
     assert np.abs(np.diff(cables[-20:], axis=0)).max() < 5e-4
-    from tetherplan.sim.measure import point_to_polyline
-    assert point_to_polyline(cables[0], layout).max() < 0.05            # near the layout it started from
-    assert cables[:, :, 2].min() >= lying_height(TABLE_TOP, 0.004) - 1e-3
+    assert point_to_polyline(slider[:3, 3][None], cables[-1])[0] < CLEARANCE + 1e-3
+    assert point_to_polyline(cables[-1][-5:], layout).max() < 2e-3     # resting where laid near F
+    assert cables[:, :, 2].min() >= floor - 1e-3
+
+    states = [SimpleNamespace(slider_pose=slider, slider_arm=None, slider=slider[:3, 3], cable=first)
+              for _ in range(3)]
+    cell = SimpleNamespace(cable_length=1.1, anchor=ANCHOR, cable_radius=0.004, slider=SimpleNamespace(mass=0.05))
+    rope.rope_states(cell, states, [])
+    for s in states:
+        assert (np.linalg.norm(s.cable - slider[:3, 3], axis=1) < 1e-12).any()
+        length = np.linalg.norm(np.diff(s.cable, axis=0), axis=1).sum()
+        assert length <= 1.1 + rope.length_allowance("rope")

@@ -125,7 +125,7 @@ class Rope {
     int count = 0;
     for (size_t j = 1; j + 1 < x_.size(); ++j) {
       for (size_t b = 1; b < boxes_.size(); ++b) {
-        if (penetration(j, boxes_[b], nullptr) > -kTouching) {
+        if (penetration(j, boxes_[b], 0.0, nullptr) > -kTouching) {
           ++count;
           break;
         }
@@ -187,6 +187,10 @@ class Rope {
     const double ring = o_.bore_clearance + o_.radius + o_.ring_tube;  // the rods' centre line
     const double reach = o_.ring_tube + o_.radius;                   // nearest the cable's centre may come
     for (size_t k = 0; k + 1 < p_.size(); ++k) {
+      // A link whose middle is further from the ring than half its length
+      // beyond the rods' reach cannot touch them.
+      const double half = 0.5 * (p_[k + 1] - p_[k]).norm();
+      if ((0.5 * (p_[k] + p_[k + 1]) - bore.centre).norm() > ring + reach + half) continue;
       double deepest = 0.0, at = 0.0;
       Vec3 push = Vec3::Zero();
       for (int sample = 0; sample <= kRingSamples; ++sample) {
@@ -208,33 +212,33 @@ class Rope {
 
   // How far point j is inside `box` grown by the cable's radius (negative:
   // outside by that much), and the way out.
-  double penetration(size_t j, const RopeBox& box, Vec3* out) const {
-    const Vec3 local = box.pose.inverse() * p_[j];
+  double penetration(size_t j, const RopeBox& box, double gap, Vec3* out) const {
+    const Vec3 local = box.pose.linear().transpose() * (p_[j] - box.pose.translation());
     double least = 1e300;
     int axis = 0;
     for (int a = 0; a < 3; ++a) {
-      const double inside = box.half[a] + o_.radius - std::abs(local[a]);
+      const double inside = box.half[a] + o_.radius + gap - std::abs(local[a]);
       if (inside < least) least = inside, axis = a;
     }
     if (least <= 0.0) {
       // Outside: the distance to the grown box's surface, by the parts of
       // the point beyond each face.
       Vec3 beyond = Vec3::Zero();
-      for (int a = 0; a < 3; ++a) beyond[a] = std::max(std::abs(local[a]) - box.half[a] - o_.radius, 0.0);
+      for (int a = 0; a < 3; ++a) beyond[a] = std::max(std::abs(local[a]) - box.half[a] - o_.radius - gap, 0.0);
       return -beyond.norm();
     }
     if (out != nullptr) {
       Vec3 moved = local;
-      moved[axis] = std::copysign(box.half[axis] + o_.radius, local[axis] == 0.0 ? 1.0 : local[axis]);
+      moved[axis] = std::copysign(box.half[axis] + o_.radius + gap, local[axis] == 0.0 ? 1.0 : local[axis]);
       *out = box.pose * moved;
     }
     return least;
   }
 
   void outOfBoxes(size_t j) {
-    for (const RopeBox& box : boxes_) {
+    for (size_t b = 0; b < boxes_.size(); ++b) {
       Vec3 out;
-      const double inside = penetration(j, box, &out);
+      const double inside = penetration(j, boxes_[b], b == 0 ? o_.table_gap : 0.0, &out);
       if (inside <= 0.0) continue;
       normal_[j] = (out - p_[j]) / inside;
       depth_[j] += inside;

@@ -20,25 +20,35 @@ class CableTooShort(ValueError):
     """The cable cannot run from T through the resting slider to F."""
 
 
-def resting_cable(first_cable, slider_pose, length: float, anchor, floor_z: float) -> np.ndarray:
+def resting_cable(first_cable, slider_pose, length: float, anchor, floor_z: float,
+                  over_lip_towards_anchor: bool = False) -> np.ndarray:
     """The whole cable at the start, from T through the resting slider: out
     of its bore along its axis and over its lip (as a real cable leaves it,
     not folded at its centre), then hanging to F with the length left, a
     catenary resting on the table where it would sink. `first_cable`: the
-    plan's first polyline T -> S -> ..., `slider_pose` the resting slider's
-    (None: no slider on the cable, the cable hangs from T)."""
+    plan's first polyline T -> ... S -> ..., `slider_pose` the resting
+    slider's (None: no slider on the cable, the cable hangs from T). The
+    cable turns over the lip the way the polyline leaves S, or towards F
+    with `over_lip_towards_anchor` (a rope's plan, whose polyline leaves S
+    the way the rope settled, or passes beside it): then only T, the
+    slider's pose and F decide the layout."""
     planned = np.asarray(first_cable, float)
     anchor = np.asarray(anchor, float)
     head = planned[:1]
     if slider_pose is not None and len(planned) >= 3:
         pose = np.asarray(slider_pose, float)
-        if np.linalg.norm(planned[1] - pose[:3, 3]) < 1e-6:
-            axis = pose[:3, 2] * np.sign(pose[:3, 2] @ (planned[1] - planned[0]) or 1.0)
-            side = planned[2] - planned[1]
+        # S is the polyline's second point in the per-state models, a later
+        # one in a rope's (which has points of its own between T and S).
+        at = np.flatnonzero(np.linalg.norm(planned[1:-1] - pose[:3, 3], axis=1) < 1e-6)
+        if len(at) or over_lip_towards_anchor:
+            j = int(at[0]) + 1 if len(at) else None
+            s = pose[:3, 3]
+            axis = pose[:3, 2] * np.sign(pose[:3, 2] @ (s - planned[0]) or 1.0)
+            side = (anchor if over_lip_towards_anchor else planned[j + 1]) - s
             side -= (side @ axis) * axis
             side = side / np.linalg.norm(side) if np.linalg.norm(side) > 1e-9 else frame_along(np.zeros(3), axis)[:3, 0]
-            exit_point = planned[1] + BORE_EXIT * axis
-            head = np.vstack([planned[:2], exit_point, exit_point + 2 * BORE_EXIT * side])
+            exit_point = s + BORE_EXIT * axis
+            head = np.vstack([planned[0], s, exit_point, exit_point + 2 * BORE_EXIT * side])
     rest = float(length) - float(np.linalg.norm(np.diff(head, axis=0), axis=1).sum())
     if rest <= np.linalg.norm(anchor - head[-1]) + 1e-6:
         raise CableTooShort(f"the cable ({length} m) does not reach its fixed end {anchor.tolist()} through the "

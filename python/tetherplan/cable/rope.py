@@ -2,31 +2,29 @@
 masses (`slack_model: rope`, SPEC §6.4; the rule is the core's
 `carry_rope`): it starts from the layout the replay starts from
 (`cable.laid.resting_cable`), lies on the table held by friction, hangs
-from the slider's bore and carries the weight of a slider let go. The
-physical constants are the simulated cable's (sim.cable, sim.guide), so
-that the model and the replay describe one cable."""
+from the slider's bore and carries the weight of a slider let go. Its
+physical constants are the simulated cable's (cable.physical)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from .. import _core
-from ..sim.cable import LINEAR_DENSITY, LINK_LENGTH
-from ..sim.guide import CLEARANCE, ROD_RADIUS
+from .physical import BORE_CLEARANCE, LINEAR_DENSITY, LINK_LENGTH, RING_ROD_RADIUS, TABLE_FRICTION
 from ..verify.bullet_world import TABLE
-from .laid import CableTooShort, lying_height, resting_cable
+from .laid import FLOOR_MARGIN, lying_height, resting_cable
 
 NONE, BORE, CLAMPED = 0, 1, 2
-# Coulomb coefficient between the cable and the table: PyBullet combines two
-# bodies' friction as their product, the simulated cable's 0.5 and the
-# table's default 0.5.
-TABLE_FRICTION = 0.25
 STATE_SECONDS = 0.05      # the replay's default time per state
 SUBSTEPS = 24             # the replay's steps per state (1/480 s)
 SETTLE_SECONDS = 1.0      # the replay's settling at the first state
 # 1/s: a limp chain's swinging dies out within a second or so, as the
 # simulated cable's joint friction makes it.
 DAMPING = 2.0
+# m a rope's polyline may exceed the cable's length where S is put on it:
+# S is at most the bore's clearance off the rope, and the detour to it and
+# back at most twice that.
+THROUGH_S_ALLOWANCE = 2 * BORE_CLEARANCE
 
 
 def slider_modes(states) -> tuple[np.ndarray, np.ndarray]:
@@ -48,8 +46,8 @@ def rope_options(radius: float, slider_mass: float) -> "_core.RopeOptions":
     options = _core.RopeOptions()
     options.state_seconds, options.substeps, options.settle_seconds = STATE_SECONDS, SUBSTEPS, SETTLE_SECONDS
     options.linear_density, options.slider_mass, options.radius = LINEAR_DENSITY, float(slider_mass), float(radius)
-    options.friction, options.bore_clearance, options.damping = TABLE_FRICTION, CLEARANCE, DAMPING
-    options.ring_tube = ROD_RADIUS
+    options.friction, options.bore_clearance, options.damping = TABLE_FRICTION, BORE_CLEARANCE, DAMPING
+    options.ring_tube, options.table_gap = RING_ROD_RADIUS, FLOOR_MARGIN
     return options
 
 
@@ -76,7 +74,9 @@ def carry(first_cable, tails, poses, modes, length: float, anchor, radius: float
     resting on an obstacle, carried from the layout at the start."""
     first_pose = next((p for p, m in zip(poses, modes) if m != NONE), None)
     floor = lying_height(TABLE["center"][2] + TABLE["size"][2] / 2, radius)
-    layout = resting_cable(first_cable, first_pose, length, anchor, floor)
+    # Laid out as the replay lays out a rope's plan: over the bore's lip
+    # towards F (cable.laid.resting_cable).
+    layout = resting_cable(first_cable, first_pose, length, anchor, floor, over_lip_towards_anchor=True)
     box_poses, box_halves = boxes(obstacles)
     points, contacts = _core.carry_rope(np.asarray(layout, float), LINK_LENGTH, np.asarray(tails, float),
                                         np.asarray(poses, float), np.asarray(modes, np.int32), box_poses,
@@ -88,11 +88,55 @@ def carry(first_cable, tails, poses, modes, length: float, anchor, radius: float
 def rope_states(cell, states, obstacles) -> None:
     """Each state's cable T -> F carried through the motion as a rope, from
     the layout at the start (the replay's), for a plan whose slider is on
-    the cable throughout (held, resting or clamped); `obstacles`, the task's."""
+    the cable throughout (held, resting or clamped); `obstacles`, the
+    task's. A slider let go goes where the rope carries it: its states'
+    slider is the middle of the link it clamped (the core's rule)."""
     if not states or any(s.slider_pose is None for s in states):
         return
     poses, modes = slider_modes(states)
     cables, _ = carry(states[0].cable, [s.cable[0] for s in states], poses, modes, cell.cable_length, cell.anchor,
                       cell.cable_radius, cell.slider.mass, obstacles)
-    for state, cable in zip(states, cables):
-        state.cable = cable
+    clamped = None
+    for i, (state, cable) in enumerate(zip(states, cables)):
+        if modes[i] == CLAMPED:
+            if clamped is None:
+                clamped = _nearest_link(cables[i - 1], poses[i - 1][:3, 3]) if i else 0
+            middle = 0.5 * (cable[clamped] + cable[clamped + 1])
+            state.slider_pose = np.array(state.slider_pose, float)
+            state.slider_pose[:3, 3] = middle
+            if state.slider is not None:
+                state.slider = middle
+        else:
+            clamped = None
+        state.cable = through_slider(cable, state.slider)
+
+
+def _nearest_link(cable: np.ndarray, point) -> int:
+    """The link of a polyline nearest a point."""
+    p = np.asarray(point, float)
+    a, b = cable[:-1], cable[1:]
+    d = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-15), 0.0, 1.0)
+    return int(np.argmin(np.linalg.norm(a + t[:, None] * d - p, axis=1)))
+
+
+def through_slider(cable: np.ndarray, slider) -> np.ndarray:
+    """The rope's points with the slider's centre S put in where the rope
+    passes it (within the bore's clearance): the plan's cable runs through
+    S, as every model's does. That detour makes the polyline up to
+    THROUGH_S_ALLOWANCE longer than the rope."""
+    if slider is None:
+        return cable
+    k = _nearest_link(cable, slider)
+    return np.vstack([cable[:k + 1], np.asarray(slider, float)[None], cable[k + 1:]])
+
+
+def slack_model(result: dict) -> str | None:
+    """A result's fixed-end cable model (older results record it in their task only)."""
+    return result["cable"].get("slack_model") or (result.get("task") or {}).get("cable", {}).get("slack_model")
+
+
+def length_allowance(slack_model) -> float:
+    """How much longer than the cable a plan's polyline may be: a rope's
+    detour through S (twice the bore's clearance), nothing for the others."""
+    return THROUGH_S_ALLOWANCE if slack_model == "rope" else 0.0

@@ -91,7 +91,7 @@ def result_dict(plan: Plan, task, cell) -> dict:
                  "tail": _list(cell.tool.tail), "tail_normal": _list(cell.tool.tail_normal),
                  "shapes": [_shape(s) for s in cell.tool.shapes], "offsets": [_list(o) for o in cell.tool.offsets]},
         "cable": {"mode": cell.cable_mode, "anchor": _list(cell.anchor), "radius": cell.cable_radius,
-                  "length": cell.cable_length},
+                  "length": cell.cable_length, "slack_model": cell.slack_model},
         "grasps": [{"arm": g.arm, "tool_in_tcp": _list(g.tool_in_tcp), "beta": g.beta, "u": _list(g.u)}
                    for g in plan.grasps],
         # Where the tool is put down on the table (states name them by index).

@@ -96,7 +96,7 @@ class WorkCell:
     @property
     def cable_shape(self):
         """The core's options for the cable through a held slider."""
-        return _core.CableShapeOptions(fixed_end=self.cable_mode == "fixed", catenary=self.slack_model == "catenary",
+        return _core.CableShapeOptions(fixed_end=self.cable_mode == "fixed", catenary=self.slack_model in ("catenary", "rope"),
                                        length=self.cable_length,
                                        floor_z=lying_height(TABLE_TOP, self.cable_radius),
                                        slack_points=SLACK_POINTS)

@@ -9,6 +9,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..cable.rope import length_allowance
 from .cell import WorkCell
 from .types import Plan
 
@@ -83,7 +84,7 @@ def _cable(cell: WorkCell, plan: Plan) -> list[str]:
         elif s.slider is not None and not (np.linalg.norm(cable - s.slider, axis=1) < POSE_TOLERANCE).any():
             out.append(f"state {i}: the cable does not pass through the slider")
         elif fixed and len(cable) > 2 and (length := np.linalg.norm(np.diff(cable, axis=0), axis=1).sum()) > \
-                cell.cable_length + POSE_TOLERANCE:
+                cell.cable_length + length_allowance(cell.slack_model) + POSE_TOLERANCE:
             out.append(f"state {i}: the modelled cable is {length:.3f} m, longer than the cable ({cell.cable_length} m)")
         if len(out) == MAX_LISTED:
             break
@@ -124,7 +125,14 @@ def structural_problems(cell: WorkCell, task, plan: Plan) -> list[str]:
             if np.abs(plan.states[0].q[a] - cell.robot.home(a)).max() > 1e-9]
     return (home + _continuity(cell, plan, task.planner["resolution"])
             + _tool_in_hand(cell, plan, task.initial_tool_pose)
-            + _goals_in_order(plan, task.goals) + _cable(cell, plan))
+            + _goals_in_order(plan, task.goals) + _cable(cell, plan) + _recorded_collisions(plan))
+
+
+def _recorded_collisions(plan: Plan) -> list[str]:
+    """States whose own recorded collisions are not empty (the checker
+    refuses them too): a cable carried through the plan after it was
+    planned can carry a let-go slider onto the tool."""
+    return [f"state {i}: collisions {s.collisions}" for i, s in enumerate(plan.states) if s.collisions][:MAX_LISTED]
 
 
 def checked(cell: WorkCell, task, plan: Plan, cable_clear: bool = False) -> Plan:

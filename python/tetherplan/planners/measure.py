@@ -51,8 +51,12 @@ def measure_acc(cell: WorkCell, states: list[PlanState], grasps: list[GraspUse],
             run = states[start:end]
             grasp = grasps[run[0].grasp]
             poses = np.array([s.tool_pose for s in run])
-            # The cable's first point after T: the slider when it is on the cable, else the anchor.
-            anchors = np.array([s.cable[1] for s in run])
+            # The first cable anchor after T: the slider when it is on the
+            # cable, else the anchor (SPEC §4; a rope has points of its own
+            # between T and S or F).
+            carried = cell.cable_mode == "fixed" and cell.slack_model == "rope"
+            anchors = np.array([s.slider if s.slider is not None else cell.anchor if carried else s.cable[1]
+                                for s in run])
             r = acc_metric.angle_accumulation(poses, anchors, cell.tool.tail, cell.tool.tail_normal,
                                               grasp.u, grasp.beta)
             for s, b, phi, a, ee, tool in zip(run, r.bending, r.phi_unwrapped, r.acc, r.acc_ee, r.acc_tool):
@@ -78,7 +82,12 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
             # Resting or clamped, the slider sits on the cable: the cable
             # through its hole is no contact.
             scene.move_object(SLIDER_OBJECT, states[idx[0]].slider_pose)
-            scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
+            extra = []
+            if cell.slack_model == "rope":
+                for a in robot.arms:
+                    g = robot.gripper(a)
+                    extra += list(g.finger_links + g.body_links)
+            scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + extra)
         if slider_arm is not None:
             g = robot.gripper(slider_arm)
             touch = list(g.finger_links + g.body_links)

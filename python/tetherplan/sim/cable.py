@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..cable.physical import CABLE_FRICTION, LINEAR_DENSITY, LINK_LENGTH
 from ..geometry.transforms import frame_along
 from ..verify.bullet_world import quat
 
-LINK_LENGTH = 0.02        # m, target length of one segment
-LINEAR_DENSITY = 0.08     # kg/m: a light power cable
 # A real cable's internal friction stops it swinging within a second or so.
 # Here a zero-velocity motor of bounded torque at every joint: the solver
 # treats it implicitly, so it stays stable where PyBullet's explicit joint
@@ -129,7 +128,7 @@ class SimCable:
         self.straight[body] = [list(quat(rotations[k + 1].T @ rotations[k])) for k in range(n)]
         for link in range(-1, n):
             inertia = np.maximum(p.getDynamicsInfo(body, link, physicsClientId=client)[2], INERTIA_FLOOR)
-            p.changeDynamics(body, link, localInertiaDiagonal=inertia.tolist(), lateralFriction=0.5,
+            p.changeDynamics(body, link, localInertiaDiagonal=inertia.tolist(), lateralFriction=CABLE_FRICTION,
                              physicsClientId=client)
         return body
 

@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..cable.physical import BORE_CLEARANCE, RING_ROD_RADIUS
 from ..verify.bullet_world import quat
 from .driver import Driver
 
 SIDES = 12
-ROD_RADIUS = 0.008       # m: a rounded lip; thin rods let a cable bent 100 degrees at the slider pop through
+ROD_RADIUS = RING_ROD_RADIUS
 RING_MASS = 0.05       # kg, the slider's
-CLEARANCE = 0.011      # m between the cable and the ring (inner diameter 30 mm)
+CLEARANCE = BORE_CLEARANCE
 
 
 class Guide:

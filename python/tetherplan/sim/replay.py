@@ -22,6 +22,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..cable.laid import CableTooShort, lying_height, resting_cable
+from ..cable.rope import slack_model
 from ..verify.bullet_world import DEFAULT_MASS, PARKED, TABLE_TOP, bullet_world, quat
 from ..verify.placement_check import tool_points
 from .balancer import Balancer
@@ -219,7 +220,8 @@ class Replay:
         pose = self._first_slider_pose() if self.uses_slider else None
         floor = lying_height(TABLE_TOP, self.result["cable"]["radius"])
         try:
-            return resting_cable(planned, pose, float(self.result["cable"]["length"]), self.anchor, floor)
+            return resting_cable(planned, pose, float(self.result["cable"]["length"]), self.anchor, floor,
+                                 over_lip_towards_anchor=slack_model(self.result) == "rope")
         except CableTooShort as exc:
             raise SimFault(f"state 0: {exc}") from None
 

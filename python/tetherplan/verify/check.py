@@ -12,6 +12,7 @@ import numpy as np
 from ..errors import TaskError
 from ..geometry.bounds import coordinate_problem, size_problem
 from ..io.result import validate_result
+from ..cable.rope import length_allowance, slack_model
 from .acc_reference import reference_acc
 from .bullet_world import PARKED, TABLE_TOP, bullet_world, quat
 from .placement_check import check_placements
@@ -222,7 +223,7 @@ def check_tool_and_cable(result, report):
         if result["cable"]["mode"] == "fixed" and len(cable) > 2:
             # A fixed-end cable cannot be longer than it is, nor sink into the table.
             length = float(np.linalg.norm(np.diff(cable, axis=0), axis=1).sum())
-            if length > result["cable"]["length"] + 1e-6:
+            if length > result["cable"]["length"] + length_allowance(slack_model(result)) + 1e-6:
                 report.add(f"state {i}: the modelled cable is {length:.3f} m, longer than the cable "
                            f"({result['cable']['length']} m)")
             if cable[:, 2].min() < TABLE_TOP - 1e-9:
@@ -295,7 +296,11 @@ def check_acc(result, report):
         idx = [i for i in held if states[i]["grasp"] == g]
         grasp = result["grasps"][g]
         poses = np.array([states[i]["tool_pose"] for i in idx])
-        anchors = np.array([states[i]["cable"][1] for i in idx])  # the first point after T
+        # The first cable anchor after T: the slider when it is on the cable, else the cable's next point
+        # (a rope's anchor F: its next point is 2 cm along it).
+        rope = result["cable"]["mode"] == "fixed" and slack_model(result) == "rope"
+        anchors = np.array([states[i]["slider"] if states[i].get("slider") is not None else
+                            result["cable"]["anchor"] if rope else states[i]["cable"][1] for i in idx])
         bending, phi, acc, acc_ee, acc_tool, sparse = reference_acc(
             poses, anchors, result["tool"]["tail"], result["tool"]["tail_normal"], grasp["u"], grasp["beta"])
         for k in sparse[:5]:

@@ -51,6 +51,9 @@ struct RopeOptions {
   double friction = 0.25;        // Coulomb coefficient between the cable and a box (the table)
   double bore_clearance = 0.011; // m between the cable and the bore's ring, the cable centred in it
   double ring_tube = 0.008;      // m, the radius of the ring's rods
+  // m the cable lying on the table (the first box) keeps above it: the
+  // height the planner's scene takes for a cable resting on it, clear.
+  double table_gap = 0.001;
   double damping = 2.0;          // 1/s, velocity decay of the free points
 };
 

@@ -512,6 +512,14 @@ def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> 
     record_collisions(cell, states, uses, task.initial_tool_pose, clock)
     scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
     lies_on = cable_obstacle_contacts(cell, states) if carried else ""
+    if carried and not lies_on:
+        # Carried through the plan, the cable (and a slider let go on it)
+        # may wind round the tool where the planned one did not.
+        threshold = np.radians(task.planner["threshold_deg"])
+        over = next((i for i, s in enumerate(states) if s.acc > threshold + 1e-9), None)
+        if over is not None:
+            lies_on = (f"A_cc passes {task.planner['threshold_deg']:.0f} deg at state {over} "
+                       f"(phase {states[over].phase})")
     if lies_on:
         return Plan(PLANNER, False, clock.explain(f"no O+C plan with regrasps: carried through the plan "
                                                   f"({cell.slack_model}), {lies_on}"),
