@@ -15,7 +15,14 @@ carried cable touches them is refused), and the states whose cable touches
 the trial's box, beside the simulation's.
 Prints a table and writes JSON; numbers are reported, never asserted.
 
+`--tasks fixed-bench` measures instead the plans the rope model itself
+judged: the paper benchmarks' goal sequences with the fixed-end defaults
+(`cable: {mode: fixed, slack_model: rope}`), O+C carrying the rope through
+each plan and refusing one it does not keep clear; the "plan" row is then
+the rope as planned.
+
     python benchmarks/slack_cable.py --trials 2 --out out/slack
+    python benchmarks/slack_cable.py --tasks fixed-bench --out out/slack-rope
 """
 
 from __future__ import annotations
@@ -26,18 +33,33 @@ import tempfile
 import time
 from pathlib import Path
 
+import yaml
+
 from tetherplan.analysis.slack_deviation import (LIFTED_BOUND_M, LYING_BOUND_M, deviations, model_cables,
                                                  replay_frames, summarise)
+from tetherplan.paper import task_path
 from tetherplan.paper.table2 import cables_touching, sample_boxes, task_text
 from tetherplan.planners.registry import plan_task
 
 MODELS = ("plan", "catenary", "laid", "rope")
 
 
-def trial_rows(index: int, box: dict, folder: Path, replay_states: int | None) -> list[dict]:
-    """Trial `index` planned with O+C, replayed, and every model measured on its motion."""
+def fixed_bench_text(number: int) -> str:
+    """Paper benchmark `number`'s task with the fixed-end defaults, planned with the rope."""
+    path = Path(task_path(number))
+    body = yaml.safe_load(path.read_text())
+    body["name"] = f"fixed-bench{number}-rope"
+    body["cable"] = {"mode": "fixed", "slack_model": "rope"}
+    if "goal_set" in body:
+        body["goal_set"] = str((path.parent / body["goal_set"]).resolve())
+    return yaml.safe_dump(body, sort_keys=False)
+
+
+def trial_rows(index: int, box: dict | None, folder: Path, replay_states: int | None) -> list[dict]:
+    """Trial `index` planned with O+C, replayed, and every model measured on
+    its motion (`box` None: paper benchmark `index` with a fixed end)."""
     task = folder / f"trial{index:02d}.yaml"
-    task.write_text(task_text(index, box))
+    task.write_text(task_text(index, box) if box is not None else fixed_bench_text(index))
     started = time.perf_counter()
     result = plan_task(task, "omms+cmms", quiet=True)
     head = {"trial": index, "planned": result["summary"]["success"],
@@ -56,7 +78,7 @@ def trial_rows(index: int, box: dict, folder: Path, replay_states: int | None) -
         clear = [r for r in measured if not report["states"][r["index"]]["contacts"]]
         rows.append({**head, "model": label, **summarise(measured),
                      **{f"clear_{k}": v for k, v in summarise(clear).items()},
-                     "model_box_states": cables_touching(cables, box, radius)})
+                     "model_box_states": cables_touching(cables, box, radius) if box is not None else 0})
     return rows
 
 
@@ -80,6 +102,8 @@ def markdown(rows) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=2, help="Table II's first trials (default 2)")
+    parser.add_argument("--tasks", choices=("table2", "fixed-bench"), default="table2",
+                        help="Table II's trials, or the paper benchmarks with a fixed end planned with the rope")
     parser.add_argument("--replay-states", type=int, default=None, help="replay each plan's first states only")
     parser.add_argument("--out", default="out/slack", help="folder for slack_cable.json and slack_cable.md")
     args = parser.parse_args(argv)
@@ -89,7 +113,9 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for index, box in enumerate(sample_boxes(args.trials), start=1):
+        tasks = enumerate(sample_boxes(args.trials), start=1) if args.tasks == "table2" else \
+            ((n, None) for n in range(1, 7))
+        for index, box in tasks:
             for row in trial_rows(index, box, Path(tmp), args.replay_states):
                 rows.append(row)
                 print(json.dumps(row), flush=True)

@@ -22,6 +22,7 @@ held (nothing pulls the cable straight)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from itertools import islice
 
 import numpy as np
@@ -221,6 +222,13 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
         motion = CmmsMotion(arm, slider_arm, grasp, rest, slider_in_tcp, [to_pre, in_], q_rest, pick, synced,
                             release)
         states, touching = _assembled(cell, task, motion, uses, clock)
+        if release is not None and held_fallback is not None and not held_fallback and _carried(cell):
+            # Carried through the plan, a let-go slider falls with the cable
+            # and may wind it round the tool (A_cc is judged later): the
+            # same motion with the slider kept is the fallback.
+            kept, kept_touching = _assembled(cell, task, replace(motion, release=None), uses, clock)
+            if not kept_touching:
+                held_fallback.append((kept, uses))
         if touching:
             failures.append(f"slider grasp {g}: {touching}")
             scene.move_object(SLIDER_OBJECT, rest)
@@ -230,12 +238,17 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
                          "the path (the last goal) and along it", unbridged=bool(stretches))
 
 
+def _carried(cell) -> bool:
+    """Whether the plan's cable is carried through it after assembly."""
+    return cell.cable_mode == "fixed" and cell.slack_model in CARRIED_MODELS
+
+
 def _assembled(cell, task, motion: CmmsMotion, uses, clock):
     """The plan's states from `motion`, their collisions recorded, and where
     the modelled cable touches the robot (or, laid along the whole plan, an
     obstacle): (states, the contacts told, empty when none)."""
     states = assemble(cell, task, motion)
-    laid = cell.cable_mode == "fixed" and cell.slack_model in CARRIED_MODELS
+    laid = _carried(cell)
     if laid:
         carry_states(cell, task, states)
     record_collisions(cell, states, uses[:1], task.initial_tool_pose, clock)
