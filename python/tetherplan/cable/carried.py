@@ -1,8 +1,8 @@
 """The fixed-end models that carry the cable through a whole plan rather
 than state by state (SPEC §6.4): `laid` (cable.laid) and `rope`
-(cable.rope). O+C plans each state with the straight line S -> F, then
-carries the cable through the whole plan with one of these and checks it
-again."""
+(cable.rope). O+C plans each state with the straight line S -> F (laid)
+or the catenary (rope), then carries the cable through the whole plan
+with one of these and checks it again."""
 
 from __future__ import annotations
 

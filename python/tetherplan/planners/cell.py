@@ -39,10 +39,10 @@ class WorkCell:
     cable_mode: str
     cable_radius: float
     cable_length: float
-    # Fixed end, S -> F: catenary | straight | laid | rope. "laid" and
-    # "rope" plan each state with the straight line and carry the cable
-    # through the whole plan after (cable.carried), where the plan is
-    # checked again.
+    # Fixed end, S -> F: catenary | straight | laid | rope. "laid" plans
+    # each state with the straight line, "rope" with the catenary (a rope's
+    # hanging part is one), and both carry the cable through the whole
+    # plan after (cable.carried), where the plan is checked again.
     slack_model: str = "catenary"
     # m the held cable keeps from robot links beyond its radius while the
     # CMMS places and moves the slider (planner.cable_robot_clearance).
