@@ -275,8 +275,7 @@ void bindRope(py::module_& m) {
       .def_readwrite("bore_clearance", &RopeOptions::bore_clearance)
       .def_readwrite("ring_tube", &RopeOptions::ring_tube)
       .def_readwrite("table_gap", &RopeOptions::table_gap)
-      .def_readwrite("damping", &RopeOptions::damping)
-      .def_readwrite("joint_friction", &RopeOptions::joint_friction);
+      .def_readwrite("damping", &RopeOptions::damping);
   m.def("carry_rope", [](const Array& layout, double segment, const Array& tails, const Array& slider_poses,
                          const IntArray& slider_modes, const Array& box_poses, const Array& box_halves,
                          const RopeOptions& options) {

@@ -96,9 +96,6 @@ class Rope {
   // One position step of length h: T moved to `tail`, the bore (if any) at `bore`.
   void step(double h, const Vec3& tail, const Bore* bore) {
     const size_t n = x_.size();
-    // The bend a torque can change a light joint by in a step: the force at
-    // a link's end, over the point's mass, times h^2.
-    bend_hold_ = o_.joint_friction > 0.0 ? o_.joint_friction / link_ / (o_.linear_density * link_) * h * h : 0.0;
     const double keep = std::max(0.0, 1.0 - o_.damping * h);
     for (size_t j = 1; j + 1 < n; ++j) {
       v_[j] = keep * (v_[j] + h * kGravity);
@@ -113,7 +110,6 @@ class Rope {
       // deep is pushed out in the next step.
       if (bore != nullptr) throughBore(*bore);
       for (size_t j = 1; j + 1 < n; ++j) outOfBoxes(j);
-      if (bend_hold_ > 0.0) holdBends();
       keepLengths();
     }
     for (size_t j = 1; j + 1 < n; ++j) {
@@ -121,29 +117,6 @@ class Rope {
       v_[j] = (p_[j] - x_[j]) / h;
     }
     x_ = p_;
-  }
-
-  // Joint friction: each joint's bend (the second difference of its
-  // points) keeps what it was at the step's start, to within what the
-  // friction torque can hold in one step, so that a cable holds short
-  // stretches straight and keeps the shape of a loop as the simulated
-  // chain's friction motors make it.
-  void holdBends() {
-    const size_t n = p_.size();
-    for (size_t j = 1; j + 1 < n; ++j) {
-      const Vec3 now = p_[j - 1] + p_[j + 1] - 2.0 * p_[j];
-      const Vec3 before = x_[j - 1] + x_[j + 1] - 2.0 * x_[j];
-      Vec3 change = now - before;
-      const double size = change.norm();
-      if (size < 1e-15) continue;
-      if (size > bend_hold_) change *= bend_hold_ / size;
-      const double wa = inverseMass(j - 1), wb = inverseMass(j), wc = inverseMass(j + 1);
-      const double total = wa + 4.0 * wb + wc;
-      if (total <= 0.0) continue;
-      p_[j - 1] -= wa / total * change;
-      p_[j] += 2.0 * wb / total * change;
-      p_[j + 1] -= wc / total * change;
-    }
   }
 
   const std::vector<Vec3>& points() const { return x_; }
@@ -288,7 +261,6 @@ class Rope {
   std::vector<RopeBox> boxes_;
   RopeOptions o_;
   double link_ = 0.0;
-  double bend_hold_ = 0.0;
   int clamped_ = -1;
 };
 

@@ -13,7 +13,3 @@ RING_ROD_RADIUS = 0.008
 # table's default 0.5.
 CABLE_FRICTION = 0.5
 TABLE_FRICTION = CABLE_FRICTION * 0.5
-# N m: the simulated cable's joints resist turning with this much (a
-# zero-velocity motor of bounded torque), as a real cable's stiffness and
-# internal friction hold short stretches straight.
-JOINT_FRICTION = 1e-3

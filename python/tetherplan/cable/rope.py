@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _core
-from .physical import BORE_CLEARANCE, JOINT_FRICTION, LINEAR_DENSITY, LINK_LENGTH, RING_ROD_RADIUS, TABLE_FRICTION
+from .physical import BORE_CLEARANCE, LINEAR_DENSITY, LINK_LENGTH, RING_ROD_RADIUS, TABLE_FRICTION
 from ..verify.bullet_world import TABLE
 from .laid import FLOOR_MARGIN, lying_height, resting_cable
 
@@ -48,7 +48,6 @@ def rope_options(radius: float, slider_mass: float) -> "_core.RopeOptions":
     options.linear_density, options.slider_mass, options.radius = LINEAR_DENSITY, float(slider_mass), float(radius)
     options.friction, options.bore_clearance, options.damping = TABLE_FRICTION, BORE_CLEARANCE, DAMPING
     options.ring_tube, options.table_gap = RING_ROD_RADIUS, FLOOR_MARGIN
-    options.joint_friction = JOINT_FRICTION
     return options
 
 

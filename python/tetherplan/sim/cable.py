@@ -11,16 +11,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..cable.physical import CABLE_FRICTION, JOINT_FRICTION, LINEAR_DENSITY, LINK_LENGTH
+from ..cable.physical import CABLE_FRICTION, LINEAR_DENSITY, LINK_LENGTH
 from ..geometry.transforms import frame_along
 from ..verify.bullet_world import quat
 
 # A real cable's internal friction stops it swinging within a second or so.
-# Here a zero-velocity motor of bounded torque at every joint
-# (cable.physical's JOINT_FRICTION): the solver treats it implicitly, so it
-# stays stable where PyBullet's explicit joint and body damping made the
-# light chain blow up in our trials. 1e-3 N m settles a 0.9 m chain below
-# 2 mm/s in 4 s.
+# Here a zero-velocity motor of bounded torque at every joint: the solver
+# treats it implicitly, so it stays stable where PyBullet's explicit joint
+# and body damping made the light chain blow up in our trials. 1e-3 N m
+# settles a 0.9 m chain below 2 mm/s in 4 s.
+JOINT_FRICTION = 1e-3     # N m
 # The segments' own inertia about their axis (~2e-8 kg m^2) is too small for
 # a 1/240 s step; a floor on it changes the cable's resting shape not at all.
 INERTIA_FLOOR = 1e-6      # kg m^2

@@ -55,7 +55,6 @@ struct RopeOptions {
   // height the planner's scene takes for a cable resting on it, clear.
   double table_gap = 0.001;
   double damping = 2.0;          // 1/s, velocity decay of the free points
-  double joint_friction = 0.0;   // N m each joint between links can hold against bending
 };
 
 struct RopeMotion {
