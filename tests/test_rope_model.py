@@ -71,3 +71,36 @@ def test_a_still_plan_keeps_the_cable_threaded_on_the_table_and_through_s():
         assert (np.linalg.norm(s.cable - slider[:3, 3], axis=1) < 1e-12).any()
         length = np.linalg.norm(np.diff(s.cable, axis=0), axis=1).sum()
         assert length <= 1.1 + rope.length_allowance("rope")
+
+
+def test_o_plus_c_carries_the_rope_through_its_plan_and_the_checker_agrees(planned, tmp_path):
+    """Benchmark 4's goals with the fixed-end defaults and `slack_model:
+    rope`: O+C plans it (each state with the catenary, then the rope carried
+    through the whole plan and judged); every state's cable is the rope,
+    from T through S to F, within the length the detour through S allows,
+    and the independent checker passes the result."""
+    import yaml
+
+    from tetherplan.paper import task_path
+    from tetherplan.verify.check import check_result
+
+    path = task_path(4)
+    body = yaml.safe_load(path.read_text())
+    body["cable"] = {"mode": "fixed", "slack_model": "rope"}
+    if "goal_set" in body:
+        body["goal_set"] = str((path.parent / body["goal_set"]).resolve())
+    task = tmp_path / "bench4-rope.yaml"
+    task.write_text(yaml.safe_dump(body, sort_keys=False))
+    result = planned(task, "omms+cmms")
+    assert result["summary"]["success"], result["summary"]["failure_reason"]
+    assert result["cable"]["slack_model"] == "rope"
+    limit = result["cable"]["length"] + rope.length_allowance("rope") + 1e-9
+    for s in result["states"]:
+        cable = np.asarray(s["cable"], float)
+        assert len(cable) > 50                                   # a rope's points, not a per-state model's
+        assert np.linalg.norm(np.diff(cable, axis=0), axis=1).sum() <= limit
+        if s["slider"] is not None:
+            assert (np.linalg.norm(cable - np.asarray(s["slider"]), axis=1) < 1e-9).any()
+    assert result["summary"]["max_acc_deg"] <= 30.0 + 1e-6
+    report = check_result(result)
+    assert report.ok, report.problems[:5]
