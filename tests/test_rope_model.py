@@ -87,6 +87,8 @@ def test_o_plus_c_carries_the_rope_through_its_plan_and_the_checker_agrees(plann
     path = task_path(4)
     body = yaml.safe_load(path.read_text())
     body["cable"] = {"mode": "fixed", "slack_model": "rope"}
+    # A budget no loaded machine reaches: the plan is the task's, not the clock's.
+    body["planner"] = {**(body.get("planner") or {}), "time_budget": 600}
     if "goal_set" in body:
         body["goal_set"] = str((path.parent / body["goal_set"]).resolve())
     task = tmp_path / "bench4-rope.yaml"

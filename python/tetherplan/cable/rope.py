@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _core
-from .physical import BORE_CLEARANCE, LINEAR_DENSITY, LINK_LENGTH, RING_ROD_RADIUS, TABLE_FRICTION
 from ..verify.bullet_world import TABLE
 from .laid import FLOOR_MARGIN, lying_height, resting_cable
+from .physical import BORE_CLEARANCE, LINEAR_DENSITY, LINK_LENGTH, RING_ROD_RADIUS, TABLE_FRICTION
 
 NONE, BORE, CLAMPED = 0, 1, 2
 STATE_SECONDS = 0.05      # the replay's default time per state
@@ -53,8 +53,9 @@ def rope_options(radius: float, slider_mass: float) -> "_core.RopeOptions":
 
 def boxes(obstacles) -> tuple[np.ndarray, np.ndarray]:
     """The table first, then each box obstacle ({"center", "size", "yaw"}),
-    as (B, 4, 4) poses and (B, 3) half extents. Other shapes are not
-    obstacles of the rope."""
+    as (B, 4, 4) poses and (B, 3) half extents. The rope passes through
+    other shapes; a plan's check of the carried cable against the scene
+    still finds it there."""
     poses, halves = [], []
     for box in [TABLE, *obstacles]:
         if box.get("type", "box") != "box":

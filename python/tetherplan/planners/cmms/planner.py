@@ -257,6 +257,12 @@ def _assembled(cell, task, motion: CmmsMotion, uses, clock):
         # Laid along the whole plan, the cable may lie where no state's
         # own model put it.
         touching = cable_obstacle_contacts(cell, states)
+    if not touching and laid:
+        # A rope carries a let-go slider where the plan did not put it.
+        hit = next((i for i, s in enumerate(states) if s.collisions), None)
+        if hit is not None:
+            touching = (f"carried through the plan, state {hit} ({states[hit].phase}) collides: "
+                        f"{', '.join('-'.join(p) for p in states[hit].collisions)}")
     return states, touching
 
 
