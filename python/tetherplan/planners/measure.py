@@ -63,6 +63,21 @@ def measure_acc(cell: WorkCell, states: list[PlanState], grasps: list[GraspUse],
                 s.bending, s.phi_unwrapped, s.acc, s.acc_ee, s.acc_tool = map(float, (b, phi, a, ee, tool))
 
 
+def _taking_hand(cell: WorkCell, states: list[PlanState], idx: list[int]) -> list[str]:
+    """The gripper links of the hand that takes the resting slider, for
+    states before it does, with a rope: a limp cable leaves the bore and
+    bends at once, and the fingers closing round the slider meet it there,
+    as they do the cable through it once they hold it. Empty otherwise (the
+    other hand, and every state after the take, are checked in full)."""
+    if cell.cable_mode != "fixed" or cell.slack_model != "rope":
+        return []
+    first = next((i for i, s in enumerate(states) if s.slider_arm is not None), None)
+    if first is None or idx[-1] >= first:
+        return []
+    g = cell.robot.gripper(states[first].slider_arm)
+    return list(g.finger_links + g.body_links)
+
+
 def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[GraspUse],
                       start_pose: np.ndarray, clock: StageClock) -> None:
     """Named collisions (robot, tool, environment) and cable contacts outside
@@ -82,12 +97,7 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
             # Resting or clamped, the slider sits on the cable: the cable
             # through its hole is no contact.
             scene.move_object(SLIDER_OBJECT, states[idx[0]].slider_pose)
-            extra = []
-            if cell.slack_model == "rope":
-                for a in robot.arms:
-                    g = robot.gripper(a)
-                    extra += list(g.finger_links + g.body_links)
-            scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + extra)
+            scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + _taking_hand(cell, states, idx))
         if slider_arm is not None:
             g = robot.gripper(slider_arm)
             touch = list(g.finger_links + g.body_links)
