@@ -44,6 +44,7 @@ add_library(tetherplan_core STATIC
   cpp/src/cable/cmms_candidates.cpp
   cpp/src/cable/laid_cable.cpp
   cpp/src/cable/rope_cable.cpp
+  cpp/src/cable/polyline.cpp
   cpp/src/planning/plan_arm.cpp
   cpp/src/planning/timed_bridge.cpp
   cpp/src/planning/dual_bridge.cpp

@@ -50,10 +50,10 @@ def test_a_still_plan_keeps_the_cable_threaded_on_the_table_and_through_s():
     tail, slider = np.array([0.45, 0.0, 1.30]), _pose([0.45, 0.0, 1.45])
     first = np.array([tail, slider[:3, 3], ANCHOR])
     poses, modes = np.repeat(slider[None], 80, axis=0), np.full(80, rope.BORE, np.int32)
-    cables, contacts = rope.carry(first, np.repeat(tail[None], 80, axis=0), poses, modes, 1.1, ANCHOR, 0.004, 0.05)
+    cables, clamped = rope.carry(first, np.repeat(tail[None], 80, axis=0), poses, modes, 1.1, ANCHOR, 0.004, 0.05)
     floor = lying_height(TABLE_TOP, 0.004)
     layout = resting_cable(first, slider, 1.1, ANCHOR, floor)
-    assert np.allclose(cables[:, 0], tail) and np.allclose(cables[:, -1], ANCHOR) and not contacts.any()
+    assert np.allclose(cables[:, 0], tail) and np.allclose(cables[:, -1], ANCHOR) and (clamped == -1).all()
     lengths = np.linalg.norm(np.diff(cables, axis=1), axis=2).sum(axis=1)
     assert np.all(np.abs(lengths - lengths[0]) < 1e-5) and abs(lengths[0] - 1.1) < 0.01
     # Settled: what still swings after the replay's second of settling dies

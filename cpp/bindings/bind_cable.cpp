@@ -307,16 +307,16 @@ void bindRope(py::module_& m) {
     }
     const py::ssize_t k = static_cast<py::ssize_t>(carried.points.front().size());
     Array points({n, k, py::ssize_t(3)});
-    IntArray contacts(n);
+    IntArray clamped(n);
     for (py::ssize_t i = 0; i < n; ++i) {
       writePoints(carried.points[static_cast<size_t>(i)], points.mutable_data() + i * k * 3);
-      contacts.mutable_data()[i] = carried.box_contacts[static_cast<size_t>(i)];
+      clamped.mutable_data()[i] = carried.clamped_link[static_cast<size_t>(i)];
     }
-    return py::make_tuple(points, contacts);
+    return py::make_tuple(points, clamped);
   }, py::arg("layout"), py::arg("segment"), py::arg("tails"), py::arg("slider_poses"), py::arg("slider_modes"),
      py::arg("box_poses"), py::arg("box_halves"), py::arg("options"),
      "The fixed-end cable carried through a whole motion as a rope (slack_model rope): (points (N, K, 3) from T "
-     "to F, box_contacts (N,): points resting on a box other than the first, the table).");
+     "to F, clamped_link (N,): the link a let-go slider grips, -1 where none does).");
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "tetherplan/cable/cable_shape.hpp"
+#include "tetherplan/cable/polyline.hpp"
 
 namespace tetherplan {
 
@@ -52,24 +53,6 @@ Vec2 pointAlong(const std::vector<Vec2>& points, double s, size_t& segment) {
     s -= step;
   }
   return points.front();
-}
-
-std::vector<Eigen::Vector3d> resampled(const std::vector<Eigen::Vector3d>& polyline, int count) {
-  std::vector<double> at(polyline.size(), 0.0);
-  for (size_t k = 1; k < polyline.size(); ++k) at[k] = at[k - 1] + (polyline[k] - polyline[k - 1]).norm();
-  std::vector<Eigen::Vector3d> out;
-  out.reserve(static_cast<size_t>(count));
-  size_t k = 1;
-  for (int j = 0; j < count; ++j) {
-    const double s = at.back() * j / (count - 1);
-    while (k + 1 < polyline.size() && at[k] < s) ++k;
-    const double step = at[k] - at[k - 1];
-    const double t = step > 1e-15 ? std::clamp((s - at[k - 1]) / step, 0.0, 1.0) : 1.0;
-    out.push_back(polyline[k - 1] + t * (polyline[k] - polyline[k - 1]));
-  }
-  out.front() = polyline.front();
-  out.back() = polyline.back();
-  return out;
 }
 
 // The lying cable carried from state to state.
@@ -247,7 +230,7 @@ std::vector<std::vector<Eigen::Vector3d>> layCable(const std::vector<Eigen::Vect
     for (const Eigen::Vector3d& p : cable.hang(from, beyond)) polyline.push_back(p);
     polyline.back() = lying.back();  // F itself, which may sit a little above the lying cable's height
     std::vector<Eigen::Vector3d> state{tails[i]};
-    for (const Eigen::Vector3d& p : resampled(polyline, options.points)) state.push_back(p);
+    for (const Eigen::Vector3d& p : evenlySpaced(polyline, options.points)) state.push_back(p);
     out.push_back(std::move(state));
   }
   return out;

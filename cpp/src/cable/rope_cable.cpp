@@ -1,5 +1,7 @@
 #include "tetherplan/cable/rope_cable.hpp"
 
+#include "tetherplan/cable/polyline.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -12,31 +14,11 @@ namespace {
 using Vec3 = Eigen::Vector3d;
 
 const Vec3 kGravity(0.0, 0.0, -9.81);
-// A point this close to a box (beyond the cable's radius) rests on it.
-constexpr double kTouching = 5e-4;  // m
 // Points per link tested against the bore's ring.
 constexpr int kRingSamples = 8;
 
 void requireFinite(const Vec3& v, const std::string& what, size_t i) {
   if (!v.allFinite()) throw std::invalid_argument(what + "[" + std::to_string(i) + "]: must be finite");
-}
-
-std::vector<Vec3> evenlySpaced(const std::vector<Vec3>& polyline, double segment) {
-  std::vector<double> at(polyline.size(), 0.0);
-  for (size_t k = 1; k < polyline.size(); ++k) at[k] = at[k - 1] + (polyline[k] - polyline[k - 1]).norm();
-  const int links = std::max(1, static_cast<int>(std::ceil(at.back() / segment - 1e-9)));
-  std::vector<Vec3> out;
-  size_t k = 1;
-  for (int j = 0; j <= links; ++j) {
-    const double s = at.back() * j / links;
-    while (k + 1 < polyline.size() && at[k] < s) ++k;
-    const double step = at[k] - at[k - 1];
-    const double t = step > 1e-15 ? std::clamp((s - at[k - 1]) / step, 0.0, 1.0) : 1.0;
-    out.push_back(polyline[k - 1] + t * (polyline[k] - polyline[k - 1]));
-  }
-  out.front() = polyline.front();
-  out.back() = polyline.back();
-  return out;
 }
 
 struct Bore {
@@ -121,18 +103,8 @@ class Rope {
 
   const std::vector<Vec3>& points() const { return x_; }
 
-  int boxContacts() const {
-    int count = 0;
-    for (size_t j = 1; j + 1 < x_.size(); ++j) {
-      for (size_t b = 1; b < boxes_.size(); ++b) {
-        if (penetration(j, boxes_[b], 0.0, nullptr) > -kTouching) {
-          ++count;
-          break;
-        }
-      }
-    }
-    return count;
-  }
+  int clampedLink() const { return clamped_; }
+
 
  private:
   double inverseMass(size_t j) const { return j == 0 || j + 1 == x_.size() ? 0.0 : 1.0 / mass_[j]; }
@@ -302,12 +274,15 @@ void validate(const std::vector<Vec3>& layout, double segment, const RopeMotion&
 RopeResult carryRope(const std::vector<Vec3>& layout, double segment, const RopeMotion& motion,
                      const std::vector<RopeBox>& boxes, const RopeOptions& options) {
   validate(layout, segment, motion, boxes, options);
-  Rope rope(evenlySpaced(layout, segment), boxes, options);
+  double total = 0.0;
+  for (size_t k = 1; k < layout.size(); ++k) total += (layout[k] - layout[k - 1]).norm();
+  const int links = std::max(1, static_cast<int>(std::ceil(total / segment - 1e-9)));
+  Rope rope(evenlySpaced(layout, links + 1), boxes, options);
   const double h = options.state_seconds / options.substeps;
   RopeResult out;
   const size_t n = motion.tails.size();
   out.points.reserve(n);
-  out.box_contacts.reserve(n);
+  out.clamped_link.reserve(n);
   const auto boreAt = [&](size_t i) { return boreBetween(motion.sliders[i], motion.sliders[i], 0.0); };
   {
     const Bore bore = boreAt(0);
@@ -315,7 +290,7 @@ RopeResult carryRope(const std::vector<Vec3>& layout, double segment, const Rope
     const int settle = static_cast<int>(std::round(options.settle_seconds / h));
     for (int k = 0; k < settle; ++k) rope.step(h, motion.tails[0], held ? &bore : nullptr);
     out.points.push_back(rope.points());
-    out.box_contacts.push_back(rope.boxContacts());
+    out.clamped_link.push_back(rope.clampedLink());
   }
   for (size_t i = 1; i < n; ++i) {
     const RopeSlider before = motion.slider_modes[i - 1], after = motion.slider_modes[i];
@@ -331,7 +306,7 @@ RopeResult carryRope(const std::vector<Vec3>& layout, double segment, const Rope
     }
     if (before == RopeSlider::kClamped && after != RopeSlider::kClamped) rope.unclamp();
     out.points.push_back(rope.points());
-    out.box_contacts.push_back(rope.boxContacts());
+    out.clamped_link.push_back(rope.clampedLink());
   }
   return out;
 }

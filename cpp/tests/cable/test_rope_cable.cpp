@@ -63,7 +63,7 @@ TEST(RopeCable, AHangingChainSettlesIntoTheCatenaryOfItsLength) {
   EXPECT_NEAR(length(settled), cable, 1e-3);
   const auto expected = catenary(tail, anchor, cable, 200, -1e9);
   for (const Vector3d& p : settled) EXPECT_LT(distanceToPolyline(p, expected), 2e-3);
-  EXPECT_EQ(out.box_contacts.back(), 0);
+  for (int link : out.clamped_link) EXPECT_EQ(link, -1);  // no slider on it
 }
 
 TEST(RopeCable, FrictionHoldsTheLyingCableWhereLiftingTheEndPullsLessThanItHolds) {
@@ -124,11 +124,13 @@ TEST(RopeCable, TheCableRunsThroughTheBoreWithinItsClearance) {
 
 TEST(RopeCable, ALetGoSliderWeighsTheCableDown) {
   const Vector3d tail(0.3, 0.0, 1.3), anchor(0.9, 0.0, 1.3);
-  const std::vector<Vector3d> layout{tail, Vector3d(0.6, 0.0, 1.1), anchor};
+  // Threaded through the bore at 1.25, slack hanging on both sides of it.
+  const std::vector<Vector3d> layout{tail, Vector3d(0.45, 0.0, 1.1), Vector3d(0.6, 0.0, 1.25),
+                                     Vector3d(0.75, 0.0, 1.1), anchor};
   RopeMotion motion = still(tail, 60);
   Eigen::Isometry3d bore = Eigen::Isometry3d::Identity();
   bore.linear() = Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitY()).toRotationMatrix();
-  bore.translation() = Vector3d(0.6, 0.0, 1.2);
+  bore.translation() = Vector3d(0.6, 0.0, 1.25);
   for (size_t i = 0; i < motion.tails.size(); ++i) {
     motion.sliders[i] = bore;
     motion.slider_modes[i] = i < 20 ? RopeSlider::kBore : RopeSlider::kClamped;
@@ -140,14 +142,22 @@ TEST(RopeCable, ALetGoSliderWeighsTheCableDown) {
     return z;
   };
   // Let go, the slider's weight (about the cable's own) pulls the middle
-  // down towards the bottom of a V, which the cable's length over the
-  // 0.6 m gap puts 0.2 m below T and F: lower than the cable alone hangs
-  // (its catenary), and lower than the bore held it.
+  // down towards the bottom of the V the cable's length makes over the
+  // 0.6 m gap: lower than the cable alone hangs (its catenary), and lower
+  // than the bore held it.
   const double cable = length(layout), v_bottom = 1.3 - std::sqrt(0.25 * cable * cable - 0.09);
   const double alone = lowest(catenary(tail, anchor, cable, 400, -1e9));
   EXPECT_LT(lowest(held.points.back()), alone - 0.005);
   EXPECT_GT(lowest(held.points.back()), v_bottom - 1e-3);
   EXPECT_GT(lowest(held.points[19]), lowest(held.points.back()) + 0.01);
+  // Clamped on the link through the bore, the same one from the release on.
+  EXPECT_EQ(held.clamped_link[19], -1);
+  const int link = held.clamped_link[20];
+  ASSERT_GE(link, 0);
+  for (size_t i = 20; i < held.clamped_link.size(); ++i) EXPECT_EQ(held.clamped_link[i], link);
+  const auto& at_release = held.points[19];
+  const Vector3d middle = 0.5 * (at_release[link] + at_release[link + 1]);
+  EXPECT_LT((middle - bore.translation()).norm(), 0.03);
 }
 
 TEST(RopeCable, RefusesMismatchedOrNonFiniteInput) {

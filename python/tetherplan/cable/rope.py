@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _core
-from ..verify.bullet_world import TABLE
+from ..verify.bullet_world import TABLE, TABLE_TOP
 from .laid import FLOOR_MARGIN, lying_height, resting_cable
 from .physical import BORE_CLEARANCE, LINEAR_DENSITY, LINK_LENGTH, RING_ROD_RADIUS, TABLE_FRICTION
 
@@ -71,19 +71,19 @@ def boxes(obstacles) -> tuple[np.ndarray, np.ndarray]:
 
 def carry(first_cable, tails, poses, modes, length: float, anchor, radius: float, slider_mass: float,
           obstacles=()) -> tuple[np.ndarray, np.ndarray]:
-    """(N, K, 3) the cable from T to F at each state and (N,) its points
-    resting on an obstacle, carried from the layout at the start."""
+    """(N, K, 3) the cable from T to F at each state and (N,) the link a
+    let-go slider grips (-1 where none does), carried from the layout at
+    the start."""
     first_pose = next((p for p, m in zip(poses, modes) if m != NONE), None)
-    floor = lying_height(TABLE["center"][2] + TABLE["size"][2] / 2, radius)
+    floor = lying_height(TABLE_TOP, radius)
     # Laid out as the replay lays out a rope's plan: over the bore's lip
     # towards F (cable.laid.resting_cable).
     layout = resting_cable(first_cable, first_pose, length, anchor, floor, over_lip_towards_anchor=True)
     box_poses, box_halves = boxes(obstacles)
-    points, contacts = _core.carry_rope(np.asarray(layout, float), LINK_LENGTH, np.asarray(tails, float),
+    points, clamped = _core.carry_rope(np.asarray(layout, float), LINK_LENGTH, np.asarray(tails, float),
                                         np.asarray(poses, float), np.asarray(modes, np.int32), box_poses,
                                         box_halves, rope_options(radius, slider_mass))
-    return np.asarray(points), np.asarray(contacts)
-
+    return np.asarray(points), np.asarray(clamped)
 
 
 def rope_states(cell, states, obstacles) -> None:
@@ -91,24 +91,19 @@ def rope_states(cell, states, obstacles) -> None:
     the layout at the start (the replay's), for a plan whose slider is on
     the cable throughout (held, resting or clamped); `obstacles`, the
     task's. A slider let go goes where the rope carries it: its states'
-    slider is the middle of the link it clamped (the core's rule)."""
+    slider is the middle of the link the core has it grip."""
     if not states or any(s.slider_pose is None for s in states):
         return
     poses, modes = slider_modes(states)
-    cables, _ = carry(states[0].cable, [s.cable[0] for s in states], poses, modes, cell.cable_length, cell.anchor,
-                      cell.cable_radius, cell.slider.mass, obstacles)
-    clamped = None
-    for i, (state, cable) in enumerate(zip(states, cables)):
-        if modes[i] == CLAMPED:
-            if clamped is None:
-                clamped = _nearest_link(cables[i - 1], poses[i - 1][:3, 3]) if i else 0
-            middle = 0.5 * (cable[clamped] + cable[clamped + 1])
+    cables, clamped = carry(states[0].cable, [s.cable[0] for s in states], poses, modes, cell.cable_length,
+                            cell.anchor, cell.cable_radius, cell.slider.mass, obstacles)
+    for state, cable, link in zip(states, cables, clamped):
+        if link >= 0:
+            middle = 0.5 * (cable[link] + cable[link + 1])
             state.slider_pose = np.array(state.slider_pose, float)
             state.slider_pose[:3, 3] = middle
             if state.slider is not None:
                 state.slider = middle
-        else:
-            clamped = None
         state.cable = through_slider(cable, state.slider)
 
 

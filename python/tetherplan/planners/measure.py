@@ -63,18 +63,15 @@ def measure_acc(cell: WorkCell, states: list[PlanState], grasps: list[GraspUse],
                 s.bending, s.phi_unwrapped, s.acc, s.acc_ee, s.acc_tool = map(float, (b, phi, a, ee, tool))
 
 
-def _taking_hand(cell: WorkCell, states: list[PlanState], idx: list[int]) -> list[str]:
+def _taking_hand(cell: WorkCell, states: list[PlanState], idx: list[int], first_take: int | None) -> list[str]:
     """The gripper links of the hand that takes the resting slider, for
     states before it does, with a rope: a limp cable leaves the bore and
     bends at once, and the fingers closing round the slider meet it there,
     as they do the cable through it once they hold it. Empty otherwise (the
     other hand, and every state after the take, are checked in full)."""
-    if cell.cable_mode != "fixed" or cell.slack_model != "rope":
+    if cell.cable_mode != "fixed" or cell.slack_model != "rope" or first_take is None or idx[-1] >= first_take:
         return []
-    first = next((i for i, s in enumerate(states) if s.slider_arm is not None), None)
-    if first is None or idx[-1] >= first:
-        return []
-    g = cell.robot.gripper(states[first].slider_arm)
+    g = cell.robot.gripper(states[first_take].slider_arm)
     return list(g.finger_links + g.body_links)
 
 
@@ -91,13 +88,14 @@ def record_collisions(cell: WorkCell, states: list[PlanState], grasps: list[Gras
         free_slider = None if s.slider_pose is None or s.slider_arm is not None else tuple(np.round(s.slider_pose, 9).ravel())
         # A free tool rests where its state puts it: at the start, or on a table placement.
         groups.setdefault((s.grasp, s.both_hands, s.slider_arm, free_slider, len(s.cable), s.placement), []).append(i)
+    first_take = next((i for i, s in enumerate(states) if s.slider_arm is not None), None)
     for (grasp_id, both, slider_arm, free_slider, *_), idx in groups.items():
         allowed = []
         if free_slider is not None:
             # Resting or clamped, the slider sits on the cable: the cable
             # through its hole is no contact.
             scene.move_object(SLIDER_OBJECT, states[idx[0]].slider_pose)
-            scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + _taking_hand(cell, states, idx))
+            scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT] + _taking_hand(cell, states, idx, first_take))
         if slider_arm is not None:
             g = robot.gripper(slider_arm)
             touch = list(g.finger_links + g.body_links)

@@ -65,14 +65,14 @@ struct RopeMotion {
 
 struct RopeResult {
   std::vector<std::vector<Eigen::Vector3d>> points;  // per state, the cable's points from T to F
-  std::vector<int> box_contacts;                     // per state, points resting on a box other than the first
+  std::vector<int> clamped_link;                     // per state, the link a let-go slider grips (-1: none)
 };
 
 // The cable laid out as `layout` (a polyline from T to F, its length the
 // cable's) carried through `motion`: its points every `segment` of length
-// (the layout resampled evenly), per state. `boxes[0]` is the table, on
-// which the cable may lie; a point resting on any other box counts in
-// box_contacts. Throws std::invalid_argument for arrays of different
+// (the layout resampled evenly), per state, and the link a let-go slider
+// grips. `boxes[0]` is the table, whose friction holds the lying cable
+// (with `table_gap`); the others are obstacles it rests on. Throws std::invalid_argument for arrays of different
 // lengths, non-finite input or options out of range.
 RopeResult carryRope(const std::vector<Eigen::Vector3d>& layout, double segment, const RopeMotion& motion,
                      const std::vector<RopeBox>& boxes, const RopeOptions& options);

@@ -245,19 +245,20 @@ def _carried(cell) -> bool:
 
 def _assembled(cell, task, motion: CmmsMotion, uses, clock):
     """The plan's states from `motion`, their collisions recorded, and where
-    the modelled cable touches the robot (or, laid along the whole plan, an
-    obstacle): (states, the contacts told, empty when none)."""
+    the modelled cable touches the robot (or, carried through the whole
+    plan, an obstacle, or carries a let-go slider into a collision):
+    (states, the contacts told, empty when none)."""
     states = assemble(cell, task, motion)
-    laid = _carried(cell)
-    if laid:
+    carried = _carried(cell)
+    if carried:
         carry_states(cell, task, states)
     record_collisions(cell, states, uses[:1], task.initial_tool_pose, clock)
     touching = cable_robot_contacts(cell, states)
-    if not touching and laid:
+    if not touching and carried:
         # Laid along the whole plan, the cable may lie where no state's
         # own model put it.
         touching = cable_obstacle_contacts(cell, states)
-    if not touching and laid:
+    if not touching and carried:
         # A rope carries a let-go slider where the plan did not put it.
         hit = next((i for i, s in enumerate(states) if s.collisions), None)
         if hit is not None:
