@@ -87,20 +87,29 @@ def test_robot_contact_states_counts_links_only():
                    "cable_contact_links": {"RARM_JOINT4_Link": 1, "RARM_JOINT5_Link": 2}}
 
 
-def test_held_turns_name_the_fold_and_bend_where_the_replay_strays_most():
+def test_held_turns_name_the_fold_tilt_and_bend_where_the_replay_strays_most():
     # T at the origin; S 0.1 m below it; the balancer straight above: a
-    # cable folded back 180 deg at S. Then S 0.1 m beside T: a right angle
-    # and the lean of S -> B off the vertical, atan(0.1 / 1).
-    def state(slider, bending):
-        return {"slider": slider, "bending": bending, "cable": [[0, 0, 0], slider, [0, 0, 1.0]]}
-    result = {"states": [state([0, 0, -0.1], 0.0), state([0.1, 0, 0], np.radians(30)), state([0.1, 0, 0], 0.2)]}
+    # cable folded back 180 deg at S, the slider's hole upright (along the
+    # cable, the wrong way round, which is the same hole). Then S 0.1 m
+    # beside T: a right angle and the lean of S -> B off the vertical,
+    # atan(0.1 / 1), the hole tilted 40 deg off the vertical about y.
+    def state(slider, bending, hole_tilt_deg):
+        pose = np.eye(4)
+        a = np.radians(hole_tilt_deg)
+        pose[:3, :3] = [[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]]
+        pose[:3, 3] = slider
+        return {"slider": slider, "bending": bending, "cable": [[0, 0, 0], slider, [0, 0, 1.0]],
+                "slider_pose": pose.tolist()}
+    result = {"states": [state([0, 0, -0.1], 0.0, 180.0), state([0.1, 0, 0], np.radians(30), 40.0),
+                         state([0.1, 0, 0], 0.2, 90.0)]}
     report = {"states": [{"index": 0, "slider": "held", "deviation_m": 0.01},
                          {"index": 1, "slider": "held", "deviation_m": 0.04},
                          {"index": 2, "slider": "released", "deviation_m": 0.09}]}
     out = replay_summary.held_turns(result, report)
-    assert out == {"max_fold_held_deg": 180.0, "max_bend_held_deg": 30.0, "worst_held_state": 1,
-                   "fold_at_worst_held_deg": round(90.0 + np.degrees(np.arctan(0.1)), 1),
-                   "bend_at_worst_held_deg": 30.0}
+    lean = np.degrees(np.arctan(0.1))  # S -> B leans towards -x, the hole towards +x
+    assert out == {"max_fold_held_deg": 180.0, "max_bend_held_deg": 30.0, "max_tilt_held_deg": round(40.0 + lean, 1),
+                   "worst_held_state": 1, "fold_at_worst_held_deg": round(90.0 + lean, 1),
+                   "bend_at_worst_held_deg": 30.0, "tilt_at_worst_held_deg": round(40.0 + lean, 1)}
     assert replay_summary.held_turns(result, {"states": report["states"][2:]})["worst_held_state"] is None
 
 
@@ -121,7 +130,7 @@ def test_bench_sim_quick_writes_the_table(planned, tmp_path, monkeypatch, capsys
         assert not r["replayed_whole"]           # 60 of its states only
         assert {"max_deviation_held_m", "max_deviation_m", "cable_contact_states", "release_cable_contact_states",
                 "model_cable_contact_states", "cable_contact_links", "max_fold_held_deg",
-                "fold_at_worst_held_deg", "bend_at_worst_held_deg"} <= set(r)
+                "fold_at_worst_held_deg", "bend_at_worst_held_deg", "tilt_at_worst_held_deg"} <= set(r)
         assert r["model_cable_contact_states"] == replay_summary.model_contact_states(result)
     table = (tmp_path / "sim.md").read_text()
     assert "| 4 | O+C |" in table and "| 4 | O |" in table

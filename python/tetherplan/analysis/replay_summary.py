@@ -5,7 +5,8 @@ the slider is held, and over everything), and the states in which the
 simulated cable touches the robot (the first 0.04 m at T excepted, as the
 replay does), over the whole plan and in its release, beside the plan's
 own modelled cable-robot contacts, and how sharply the plan turns the held
-cable (at the slider and at T) where it strays most."""
+cable (at the slider and at T) and how far it holds the slider's hole off
+the cable, where it strays most."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..cable.at_slider import slider_folds, slider_tilts
 from ..model.robot import Robot
 from ..sim import simulate
 
@@ -48,31 +50,31 @@ def model_contact_states(result: dict) -> int:
     return sum(1 for s in result["states"] if any(n in links for pair in s["cable_contacts"] for n in pair))
 
 
-def slider_fold(cable) -> float:
-    """The planned cable's turn at the slider (rad), between T -> S and the
-    first stretch beyond S."""
-    tail, slider, beyond = (np.asarray(p, float) for p in cable[:3])
-    into, out = slider - tail, beyond - slider
-    norms = np.linalg.norm(into) * np.linalg.norm(out)
-    return float(np.arccos(np.clip(into @ out / norms, -1.0, 1.0))) if norms > 1e-18 else 0.0
-
-
 def held_turns(result: dict, report: dict) -> dict:
     """While the slider is held: the sharpest planned turns of the cable,
-    at the slider and at T (degrees), and both at the state the simulated
+    at the slider and at T, and how far the slider's hole is held off the
+    cable leaving it (degrees), and all three at the state the simulated
     cable strays most. A cable turned sharply anywhere strays from the
-    straight segments planned: the simulated one rounds every bend."""
+    straight segments planned: the simulated one rounds every bend, and a
+    bore held across it kinks it."""
     states = result["states"]
-    held = [r for r in report["states"] if r["slider"] == "held" and states[r["index"]].get("slider") is not None]
+    held = [r["index"] for r in report["states"]
+            if r["slider"] == "held" and states[r["index"]].get("slider") is not None]
     if not held:
-        return {"max_fold_held_deg": None, "max_bend_held_deg": None, "worst_held_state": None,
-                "fold_at_worst_held_deg": None, "bend_at_worst_held_deg": None}
-    folds = {r["index"]: np.degrees(slider_fold(states[r["index"]]["cable"])) for r in held}
-    bends = {r["index"]: np.degrees(float(states[r["index"]]["bending"])) for r in held}
-    worst = max(held, key=lambda r: r["deviation_m"])["index"]
-    return {"max_fold_held_deg": round(max(folds.values()), 1), "max_bend_held_deg": round(max(bends.values()), 1),
-            "worst_held_state": worst, "fold_at_worst_held_deg": round(folds[worst], 1),
-            "bend_at_worst_held_deg": round(bends[worst], 1)}
+        return {key: None for key in ("max_fold_held_deg", "max_bend_held_deg", "max_tilt_held_deg",
+                                      "worst_held_state", "fold_at_worst_held_deg", "bend_at_worst_held_deg",
+                                      "tilt_at_worst_held_deg")}
+    cables = np.array([np.asarray(states[i]["cable"], float)[:3] for i in held])
+    folds = np.degrees(slider_folds(cables))
+    tilts = np.degrees(slider_tilts([states[i]["slider_pose"] for i in held], cables))
+    bends = np.degrees([float(states[i]["bending"]) for i in held])
+    deviation = {r["index"]: r["deviation_m"] for r in report["states"]}
+    worst = int(np.argmax([deviation[i] for i in held]))
+    return {"max_fold_held_deg": round(float(folds.max()), 1), "max_bend_held_deg": round(float(bends.max()), 1),
+            "max_tilt_held_deg": round(float(tilts.max()), 1), "worst_held_state": held[worst],
+            "fold_at_worst_held_deg": round(float(folds[worst]), 1),
+            "bend_at_worst_held_deg": round(float(bends[worst]), 1),
+            "tilt_at_worst_held_deg": round(float(tilts[worst]), 1)}
 
 
 def replay_summary(result: dict, replay_states: int | None = None) -> dict:

@@ -48,7 +48,8 @@ def _m(value) -> str:
 
 
 def sim_markdown(rows) -> str:
-    lines = ["| bench | planner | replayed whole | max deviation held (m) | there: fold at S, bend at T (deg) | "
+    lines = ["| bench | planner | replayed whole | max deviation held (m) | "
+             "there: fold at S, hole off the cable, bend at T (deg) | "
              "max deviation (m) | cable-robot contact states (sim) | in the release | share | model's | "
              "links (states) |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -61,7 +62,7 @@ def sim_markdown(rows) -> str:
             (f": {r['fault']})" if r["fault"] else ")")
         links = ", ".join(f"{k} ({v})" for k, v in r["cable_contact_links"].items()) or "none"
         turns = "-" if r.get("fold_at_worst_held_deg") is None else \
-            f"{r['fold_at_worst_held_deg']:.0f}, {r['bend_at_worst_held_deg']:.0f}"
+            f"{r['fold_at_worst_held_deg']:.0f}, {r['tilt_at_worst_held_deg']:.0f}, {r['bend_at_worst_held_deg']:.0f}"
         lines.append(f"| {r['bench']} | {LABELS[r['planner']]} | {whole} | {_m(r['max_deviation_held_m'])} | {turns} | "
                      f"{_m(r['max_deviation_m'])} | {r['cable_contact_states']} of {r['states_simulated']} | "
                      f"{r['release_cable_contact_states']} | {100 * r['cable_contact_share']:.1f} % | "
