@@ -92,6 +92,7 @@ if(TETHERPLAN_BUILD_TESTS)
     cpp/tests/collision/test_joint_pair_map.cpp
     cpp/tests/planning/test_plan_arm.cpp
     cpp/tests/planning/test_nearest_neighbors.cpp
+    cpp/tests/planning/test_held_cable.cpp
     cpp/tests/cable/test_angle_accumulation.cpp
     cpp/tests/cable/test_cable_shape.cpp
     cpp/tests/cable/test_cmms_candidates.cpp

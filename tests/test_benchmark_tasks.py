@@ -10,6 +10,8 @@ import pytest
 from tetherplan.verify.check import check_result
 
 from tetherplan.analysis import replay_summary
+from tetherplan.cable.at_slider import slider_folds, slider_tilts
+from tetherplan.planners.cell import BALANCER_SLIDER_BOUNDS
 from tetherplan.paper import TASKS
 MAX_ACC = {}  # (planner, bench) -> max A_cc in degrees, filled by the tests below
 
@@ -34,6 +36,13 @@ def test_benchmark_plans_and_checks(planned, number, planner):
         assert held and not any(s["cable_contacts"] for s in held)
         # In no state, the release included, does the modelled cable touch the robot.
         assert replay_summary.model_contact_states(result) == 0
+        # Along the goals the held cable keeps within the loosest bounds at
+        # the slider (the balancer's simulated cable strays beyond them).
+        moving = [s for s in held if s["phase"] == "transfer" and s["slider"] is not None]
+        cables = np.array([np.asarray(s["cable"], float)[:3] for s in moving])
+        fold, tilt = BALANCER_SLIDER_BOUNDS[-1]
+        assert np.degrees(slider_folds(cables).max()) <= np.degrees(fold) + 0.01
+        assert np.degrees(slider_tilts([s["slider_pose"] for s in moving], cables).max()) <= np.degrees(tilt) + 0.01
 
 
 def test_cmms_at_least_halves_omms_maximum_on_average():

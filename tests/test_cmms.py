@@ -224,6 +224,31 @@ def test_bending_over_the_threshold_is_discarded(planned, monkeypatch):
     assert plain.kept.all() and plain.acc.max() == 0.0
 
 
+def test_within_a_fold_bound_a_folding_placement_is_turned_towards_b_or_the_state_dropped(planned, monkeypatch):
+    """While the cell bounds the cable's turn at the slider, each state
+    keeps a placement within the bound: Eq. 5 where it is within it, else
+    a placement turned about T towards B just enough; a state none of
+    those can hold is discarded, never kept folded."""
+    from tetherplan.cable.at_slider import slider_folds
+
+    task, cell, plan, held, sg = planned
+    unbounded = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg, relaxed=True)
+    bound = np.radians(40.0)
+    monkeypatch.setattr(cell, "slider_bounds", (bound, np.pi / 2))
+    bounded = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg, relaxed=True)
+    before, after = slider_folds(unbounded.cables), slider_folds(bounded.cables)
+    assert unbounded.kept.all() and (unbounded.placement == 0).mean() > 0.95  # Eq. 5 nearly everywhere
+    assert (before > bound).sum() >= 20, np.degrees(before.max())
+    assert (after[bounded.kept] <= bound + 1e-6).all()
+    assert bounded.kept.sum() >= (before <= bound).sum() + 15
+    # Where Eq. 5 folds too far, the placement kept is turned just enough:
+    # on the bound, not far inside it.
+    turned = bounded.kept & (before > bound)
+    assert turned.sum() >= 10
+    assert (after[turned] > bound - np.radians(1.0)).mean() > 0.9
+    assert (bounded.placement[(before <= bound) & bounded.kept] == 0).mean() > 0.9
+
+
 # -- connect (SPEC §6.3) ------------------------------------------------------
 
 def _connect(planned, candidates, **kw):
@@ -331,6 +356,32 @@ def test_connect_bridges_within_the_tight_bend_first_then_the_grasp_bound(planne
         path, slider_in_tcp = _connect(planned, c)
         _assert_synchronised_and_valid(planned, path, slider_in_tcp)
         np.testing.assert_allclose(asked, expected)
+
+
+def test_connect_within_bounds_at_the_slider_keeps_every_state_within_them(planned, monkeypatch):
+    """While the cell bounds the cable at the slider, the connected motion
+    (straight stretches and bridges) keeps the cable's turn at the slider
+    within the bound where the unbounded motion goes beyond it, and holds
+    the slider's hole within the tilt bound of the cable."""
+    from tetherplan.cable.at_slider import slider_folds, slider_tilts
+
+    task, cell, plan, held, sg = planned
+
+    def connected():
+        c = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg, relaxed=True)
+        path, slider_in_tcp = _connect(planned, c)
+        _assert_synchronised_and_valid(planned, path, slider_in_tcp)
+        sliders = cell.robot.fk_batch("left", path.q["left"]) @ slider_in_tcp
+        return slider_folds(path.cables), slider_tilts(sliders, path.cables)
+
+    free_folds, _ = connected()
+    bounds = (np.radians(100.0), np.radians(5.0))
+    assert free_folds.max() > bounds[0] + np.radians(5.0)
+    monkeypatch.setattr(cell, "slider_bounds", bounds)
+    folds, tilts = connected()
+    # (The hand reaches its IK goals within a fraction of a millimetre.)
+    assert folds.max() <= bounds[0] + 1e-4
+    assert tilts.max() <= bounds[1] + 1e-4
 
 
 def test_connect_fails_with_a_reason(planned):

@@ -117,6 +117,12 @@ PlanArmResult planArmArg(CollisionScene& scene, const std::string& arm, const Ar
                        r.nodes, r.seconds};
 }
 
+// The bridges' bounds on the cable at the slider, refused unless positive.
+void boundsArg(double max_fold, double max_tilt) {
+  if (!(max_fold > 0.0)) throw py::value_error("max_fold: expected a positive angle (rad), got " + std::to_string(max_fold));
+  if (!(max_tilt > 0.0)) throw py::value_error("max_tilt: expected a positive angle (rad), got " + std::to_string(max_tilt));
+}
+
 // The held cable's arrays into a bridge request's HeldCable part.
 void heldCableArg(HeldCable& held, const Array& tail, const Array& tail_normal, const Array& anchor,
                   const Array& slider_in_tcp, const CableShapeOptions& cable, double max_bend) {
@@ -132,7 +138,9 @@ TimedBridgeArrays timedBridgeArg(CollisionScene& scene, const std::string& arm, 
                                  const Array& goal, const Array& others, const Array& tool_poses, const Array& tail,
                                  const Array& tail_normal, const Array& anchor, const Array& slider_in_tcp,
                                  const CableShapeOptions& cable, double max_bend, double resolution,
-                                 double time_limit, std::uint64_t seed, int max_nodes) {
+                                 double time_limit, std::uint64_t seed, int max_nodes, double max_fold,
+                                 double max_tilt) {
+  boundsArg(max_fold, max_tilt);
   TimedBridgeRequest r;
   r.arm = arm;
   const int dof = scene.model().arm(arm).dof();
@@ -144,6 +152,8 @@ TimedBridgeArrays timedBridgeArg(CollisionScene& scene, const std::string& arm, 
   for (py::ssize_t i = 0; i < n; ++i) r.others.emplace_back(others.data() + i * total, others.data() + (i + 1) * total);
   r.tool_poses = poseStack(tool_poses, "tool_poses", n);
   heldCableArg(r, tail, tail_normal, anchor, slider_in_tcp, cable, max_bend);
+  r.max_fold = max_fold;
+  r.max_tilt = max_tilt;
   r.resolution = resolution;
   r.time_limit = time_limit;
   r.max_nodes = max_nodes;
@@ -161,7 +171,9 @@ DualBridgeArrays dualBridgeArg(CollisionScene& scene, const std::string& tool_ar
                                const Array& start, const Array& goal, const Array& all_arms, const Array& tool_in_tcp,
                                const Array& tail, const Array& tail_normal, const Array& anchor,
                                const Array& slider_in_tcp, const CableShapeOptions& cable, double max_bend,
-                               double resolution, double time_limit, std::uint64_t seed, int max_nodes) {
+                               double resolution, double time_limit, std::uint64_t seed, int max_nodes,
+                               double max_fold, double max_tilt) {
+  boundsArg(max_fold, max_tilt);
   DualBridgeRequest r;
   r.tool_arm = tool_arm;
   r.cable_arm = cable_arm;
@@ -171,6 +183,8 @@ DualBridgeArrays dualBridgeArg(CollisionScene& scene, const std::string& tool_ar
   r.all_arms = jointCopy(all_arms, scene.totalArmDof(), "all_arms");
   r.tool_in_tcp = poseArg(tool_in_tcp, "tool_in_tcp");
   heldCableArg(r, tail, tail_normal, anchor, slider_in_tcp, cable, max_bend);
+  r.max_fold = max_fold;
+  r.max_tilt = max_tilt;
   r.resolution = resolution;
   r.time_limit = time_limit;
   r.max_nodes = max_nodes;
@@ -238,11 +252,13 @@ void bindPlanning(py::module_& m) {
         py::arg("others"), py::arg("tool_poses"), py::arg("tail"), py::arg("tail_normal"), py::arg("anchor"),
         py::arg("slider_in_tcp"), py::arg("cable"), py::arg("max_bend"), py::arg("resolution"),
         py::arg("time_limit"), py::arg("seed"), py::arg("max_nodes") = TimedBridgeRequest().max_nodes,
+        py::arg("max_fold") = TimedBridgeRequest().max_fold, py::arg("max_tilt") = TimedBridgeRequest().max_tilt,
         "The slider arm over a CMMS gap: a TimedBridge.");
   m.def("dual_bridge", &dualBridgeArg, py::arg("scene"), py::arg("tool_arm"), py::arg("cable_arm"), py::arg("start"),
         py::arg("goal"), py::arg("all_arms"), py::arg("tool_in_tcp"), py::arg("tail"), py::arg("tail_normal"),
         py::arg("anchor"), py::arg("slider_in_tcp"), py::arg("cable"), py::arg("max_bend"), py::arg("resolution"),
         py::arg("time_limit"), py::arg("seed"), py::arg("max_nodes") = DualBridgeRequest().max_nodes,
+        py::arg("max_fold") = DualBridgeRequest().max_fold, py::arg("max_tilt") = DualBridgeRequest().max_tilt,
         "Both arms (tool arm's joints, then the cable arm's) over a CMMS stretch: a DualBridge.");
 }
 

@@ -136,6 +136,14 @@ bool cableReaches(const Eigen::Vector3d& tail, const Eigen::Vector3d& slider, co
   return !options.fixed_end || (slider - tail).norm() + (anchor - slider).norm() <= options.length;
 }
 
+double foldAtSlider(const std::vector<Eigen::Vector3d>& cable) {
+  if (cable.size() < 3) return 0.0;
+  const Eigen::Vector3d into = cable[1] - cable[0], out = cable[2] - cable[1];
+  const double norms = into.norm() * out.norm();
+  if (norms < 1e-18) return 0.0;
+  return std::acos(std::clamp(into.dot(out) / norms, -1.0, 1.0));
+}
+
 std::vector<double> flattenPoints(const std::vector<Eigen::Vector3d>& points) {
   std::vector<double> flat;
   flat.reserve(3 * points.size());

@@ -71,6 +71,68 @@ std::vector<int> placementOrder(int placements, int neighbour_placement) {
   return order;
 }
 
+// A placement's slider turned about T towards the anchor, in the plane of
+// T -> S and T -> anchor, by the least angle that brings the cable's turn
+// at the slider within max_fold (bisected: the turn shrinks as S swings
+// towards the line T -> anchor, and is gone on it). Continuous in the tool
+// pose, so a track that crosses the bound keeps moving smoothly.
+Eigen::Vector3d turnedTowardsAnchor(const SliderCandidateRequest& request, size_t i, int k,
+                                    const Eigen::Vector3d& tail_world) {
+  const SliderPlacement& placement = request.placements[k];
+  const Eigen::Vector3d d = request.tool_poses[i].linear() * placement.in_tool;
+  const Eigen::Vector3d along = d.normalized(), w = request.anchor - tail_world;
+  Eigen::Vector3d e = w - w.dot(along) * along;
+  if (e.norm() < 1e-9) e = along.unitOrthogonal();  // S straight away from the anchor: any side will do
+  e.normalize();
+  const double full = std::atan2(w.dot(e), w.dot(along));
+  auto at = [&](double turn) {
+    Eigen::Vector3d p = tail_world + d.norm() * (std::cos(turn) * along + std::sin(turn) * e);
+    p.z() = std::max(p.z() + placement.lift, request.z_min);
+    return p;
+  };
+  auto folds = [&](double turn) {
+    return foldAtSlider(cableThroughSlider(tail_world, at(turn), request.anchor, request.cable)) > request.max_fold;
+  };
+  double lo = 0.0, hi = full;
+  for (int step = 0; step < 30; ++step) {
+    const double mid = 0.5 * (lo + hi);
+    (folds(mid) ? lo : hi) = mid;
+  }
+  return at(hi);
+}
+
+// One try at a state: placement k, as it is or turned towards the anchor.
+struct PlacementTry {
+  int k;
+  Eigen::Vector3d position;
+};
+
+// The tries at a state in order: the placements as placementOrder gives
+// them; with a fold bound, each that folds the cable beyond it turned
+// towards the anchor in its place, and as it is only after all of them.
+// Without a bound the positions are made lazily (empty here), since most
+// states keep the first placement tried.
+std::vector<PlacementTry> placementTries(const SliderCandidateRequest& request, size_t i, int neighbour_placement,
+                                         const Eigen::Vector3d& tail_world) {
+  const std::vector<int> order = placementOrder(static_cast<int>(request.placements.size()), neighbour_placement);
+  std::vector<PlacementTry> tries, folded;
+  for (const int k : order) {
+    if (request.max_fold >= M_PI) {
+      tries.push_back({k, Eigen::Vector3d::Constant(NAN)});
+      continue;
+    }
+    const Eigen::Vector3d p = sliderPosition(request.tool_poses[i], request.tail, request.placements[k], request.z_min);
+    if (foldAtSlider(cableThroughSlider(tail_world, p, request.anchor, request.cable)) <= request.max_fold) {
+      tries.push_back({k, p});
+      continue;
+    }
+    tries.push_back({k, turnedTowardsAnchor(request, i, k, tail_world)});
+    folded.push_back({k, p});
+  }
+  if (request.keep_folded) tries.insert(tries.end(), folded.begin(), folded.end());
+  return tries;
+}
+
 // One variant's attempt at one state: the placements in turn until one is
 // kept, IK seeded from `seed`. The IK's random restarts depend on the state
 // and placement only, not on the variant or the order states are visited in.
@@ -80,12 +142,13 @@ TrackState evaluateState(CollisionScene& scene, const ArmChain& arm, const Slide
   IkOptions relaxed_ik = request.ik;
   relaxed_ik.max_attempts = std::min(request.ik.max_attempts, request.relaxed_ik_attempts);
   const Eigen::Vector3d tail_world = request.tool_poses[i] * request.tail;
-  const std::vector<int> order = placementOrder(static_cast<int>(request.placements.size()), neighbour_placement);
   TrackState state;
-  for (size_t attempt = 0; attempt < order.size(); ++attempt) {
-    const int k = order[attempt];
-    const Eigen::Vector3d p = sliderPosition(request.tool_poses[i], request.tail, request.placements[k],
-                                             request.z_min);
+  bool reported = false;
+  for (const PlacementTry& t : placementTries(request, i, neighbour_placement, tail_world)) {
+    const int k = t.k;
+    const Eigen::Vector3d p = std::isnan(t.position.x())
+        ? sliderPosition(request.tool_poses[i], request.tail, request.placements[k], request.z_min)
+        : t.position;
     std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail_world, p, request.anchor, request.cable);
     const Eigen::Isometry3d slider = sliderPose(p, cable[2]);  // the hole along the cable leaving S
     Eigen::VectorXd q;
@@ -94,8 +157,10 @@ TrackState evaluateState(CollisionScene& scene, const ArmChain& arm, const Slide
             ? CandidateVerdict::CableTooShort
             : tryPlacement(scene, arm, slider * request.tcp_in_slider[g], cable, request.all_arms[i], offset, seed,
                            Rng::derive(i, static_cast<uint64_t>(k)), k == 0 ? request.ik : relaxed_ik, out, q);
-    if (attempt == 0 || verdict == CandidateVerdict::Kept) {
+    // A discarded state reports the first try of Eq. 5.
+    if ((k == 0 && !reported) || verdict == CandidateVerdict::Kept) {
       state = TrackState{verdict, -1, p, slider, std::move(cable), {}};
+      reported = true;
     }
     if (verdict != CandidateVerdict::Kept) continue;
     state.placement = k;

@@ -37,7 +37,7 @@ class DualSpace {
     const double* c = q.data() + tool_dof_;
     if (!tool_.withinLimits(t)) return "the tool arm is outside its joint limits";
     if (!cable_.withinLimits(c)) return "the cable arm is outside its joint limits";
-    const Eigen::Vector3d slider = (cable_.fk(c) * r_.slider_in_tcp).translation();
+    const Eigen::Isometry3d slider = cable_.fk(c) * r_.slider_in_tcp;
     const char* why = nullptr;
     if (!heldCablePolyline(r_, tool_.fk(t) * r_.tool_in_tcp, slider, flat_, why)) return why;
     all_ = r_.all_arms;

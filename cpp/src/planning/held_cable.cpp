@@ -5,8 +5,15 @@
 
 namespace tetherplan {
 
-bool heldCablePolyline(const HeldCable& held, const Eigen::Isometry3d& tool_pose, const Eigen::Vector3d& slider,
+double sliderTilt(const Eigen::Isometry3d& slider, const std::vector<Eigen::Vector3d>& cable) {
+  const Eigen::Vector3d leaving = cable[2] - cable[1];
+  if (leaving.norm() < 1e-12) return 0.0;
+  return std::acos(std::clamp(std::abs(slider.linear().col(2).dot(leaving.normalized())), 0.0, 1.0));
+}
+
+bool heldCablePolyline(const HeldCable& held, const Eigen::Isometry3d& tool_pose, const Eigen::Isometry3d& slider_pose,
                        std::vector<double>& flat, const char*& why) {
+  const Eigen::Vector3d slider = slider_pose.translation();
   const Eigen::Vector3d tail = tool_pose * held.tail;
   const Eigen::Vector3d out = (slider - tail).normalized();
   const Eigen::Vector3d normal = (tool_pose.linear() * held.tail_normal).normalized();
@@ -18,7 +25,16 @@ bool heldCablePolyline(const HeldCable& held, const Eigen::Isometry3d& tool_pose
     why = "the cable is too short to reach its fixed end";
     return false;
   }
-  flat = flattenPoints(cableThroughSlider(tail, slider, held.anchor, held.cable));
+  const std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail, slider, held.anchor, held.cable);
+  if (held.max_fold < M_PI && foldAtSlider(cable) > held.max_fold) {
+    why = "the cable folds too far at the slider";
+    return false;
+  }
+  if (held.max_tilt < M_PI / 2 && sliderTilt(slider_pose, cable) > held.max_tilt) {
+    why = "the slider is held across the cable";
+    return false;
+  }
+  flat = flattenPoints(cable);
   return true;
 }
 

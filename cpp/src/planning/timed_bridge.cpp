@@ -32,7 +32,7 @@ class Bridge {
   // The moving arm at q while the other arm is at gap state `index`.
   bool valid(const Eigen::VectorXd& q, int index) {
     if (!arm_.withinLimits(q.data())) return false;
-    const Eigen::Vector3d slider = (arm_.fk(q.data()) * r_.slider_in_tcp).translation();
+    const Eigen::Isometry3d slider = arm_.fk(q.data()) * r_.slider_in_tcp;
     const char* why = nullptr;
     if (!heldCablePolyline(r_, r_.tool_poses[index], slider, flat_, why)) return false;
     all_ = r_.others[index];

@@ -127,3 +127,14 @@ TEST(CableShape, ThroughSliderBalancerAndFixedEnd) {
     EXPECT_NEAR((straight[k] - (slider + t * (anchor - slider))).norm(), 0.0, 1e-12);
   }
 }
+
+TEST(CableShape, FoldAtSliderIsTheTurnBetweenTheStretches) {
+  const Eigen::Vector3d tail(0, 0, 1), slider(0, 0, 0.9);  // T -> S straight down
+  EXPECT_NEAR(foldAtSlider({tail, slider, Eigen::Vector3d(0, 0, 0.5)}), 0.0, 1e-12);
+  EXPECT_NEAR(foldAtSlider({tail, slider, Eigen::Vector3d(1, 0, 0.9)}), M_PI / 2, 1e-12);
+  // Up to a balancer 1 m over and 1 m up: 135 degrees.
+  EXPECT_NEAR(foldAtSlider({tail, slider, Eigen::Vector3d(1, 0, 1.9)}), 3 * M_PI / 4, 1e-12);
+  EXPECT_NEAR(foldAtSlider({tail, slider, Eigen::Vector3d(0, 0, 2.0)}), M_PI, 1e-12);
+  EXPECT_EQ(foldAtSlider({tail, tail, Eigen::Vector3d(0, 0, 2.0)}), 0.0);  // no stretch, no turn
+  EXPECT_EQ(foldAtSlider({tail, slider}), 0.0);
+}

@@ -26,6 +26,19 @@ PARKED = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, -10.0], [0, 0, 0,
 SLACK_POINTS = 12      # points of the modelled slack cable S -> F (fixed end)
 REACH_SAMPLES = 20000  # arm configurations sampled for WorkCell.slider_reach
 REACH_MARGIN = 0.03    # of the farthest sample: the samples miss the true farthest reach a little
+# Where a balancer pulls the cable taut through the held slider, the
+# simulated cable (stiff, through a bore) strays from the planned one where
+# the plan turns it sharply at the slider or holds the slider's hole across
+# it. Over the paper's benchmarks its worst deviation while held grows with
+# the turn (T -> S against S -> B): 0.014 m below 60 deg, 0.025 m at 60-110,
+# 0.031 m at 110-130 and 0.038 m at 150-170; and with the hole's tilt off
+# the cable: at most 0.025 m below 30 deg, 0.033 m at 30-60 and 0.068 m
+# near 90 (the bound is 0.03 m); a turn near 110 deg with the hole 30 deg
+# off strays 0.033 m. The CMMS keeps the slider's placements and motions
+# within the first (turn, tilt) of these it can plan within, tightest
+# first, else within none. A slack cable beyond a fixed end's slider hangs
+# as it likes, so nothing is bounded there.
+BALANCER_SLIDER_BOUNDS = ((np.radians(90.0), np.radians(20.0)), (np.radians(110.0), np.radians(20.0)))
 
 
 @dataclass
@@ -56,6 +69,9 @@ class WorkCell:
     # While set with the stub: (lowest height, reach centre, reach radius)
     # the stub's slider end must keep (Scene.plan_arm's tool_cable bounds).
     tail_stub_bounds: tuple | None = None
+    # While set, (turn at the slider, hole off the cable) rad that the CMMS's
+    # slider placements and motions keep to (held_slider_bounds, one at a time).
+    slider_bounds: tuple | None = None
     _reach: dict = field(default_factory=dict, repr=False)
 
     def slider_reach(self, arm: str) -> tuple[np.ndarray, float]:
@@ -92,6 +108,17 @@ class WorkCell:
             self.scene.remove(TAIL_STUB_OBJECT)
         shape = {"kind": "capsule", "dims": [TAIL_STUB_RADIUS, float(self.tail_stub), 0.0]}
         self.scene.add_object(TAIL_STUB_OBJECT, [shape], PARKED)
+
+    @property
+    def held_slider_bounds(self) -> tuple:
+        """(turn at the slider, hole off the cable) rad pairs the CMMS tries
+        to keep to, tightest first, before it keeps to none; empty: none."""
+        return () if self.cable_mode == "fixed" else tuple((float(f), float(t)) for f, t in BALANCER_SLIDER_BOUNDS)
+
+    @property
+    def held_fold_bound(self) -> float:
+        """rad the slider's placements keep the held cable's turn at it within (pi: unbounded)."""
+        return float(np.pi) if self.slider_bounds is None else self.slider_bounds[0]
 
     @property
     def cable_shape(self):

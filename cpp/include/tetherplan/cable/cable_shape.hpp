@@ -33,6 +33,11 @@ std::vector<Eigen::Vector3d> cableThroughSlider(const Eigen::Vector3d& tail, con
 
 int cablePointCount(const CableShapeOptions& options);
 
+// The cable's turn at the slider (rad): between T -> S and the first
+// stretch beyond S of a polyline from cableThroughSlider. A stiff cable
+// pulled taut rounds a sharp turn there instead of following it.
+double foldAtSlider(const std::vector<Eigen::Vector3d>& cable);
+
 // False when a fixed-end cable is too short to run T -> S -> F at all.
 bool cableReaches(const Eigen::Vector3d& tail, const Eigen::Vector3d& slider, const Eigen::Vector3d& anchor,
                   const CableShapeOptions& options);

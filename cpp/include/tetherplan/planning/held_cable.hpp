@@ -19,13 +19,23 @@ struct HeldCable {
   Eigen::Isometry3d slider_in_tcp = Eigen::Isometry3d::Identity();
   CableShapeOptions cable;
   double max_bend = 0.5235987755982988;  // rad between υ and T -> S
+  // rad the cable may turn at the slider (foldAtSlider); pi bounds nothing.
+  double max_fold = 3.141592653589793;
+  // rad between the slider's hole (its z axis) and the cable leaving it:
+  // a bore held across the cable kinks it; pi/2 bounds nothing.
+  double max_tilt = 1.5707963267948966;
 };
 
 // The cable T -> S -> anchor (flattened points) with the tool at
-// `tool_pose` and the slider centre at `slider`; false, with `why` saying
-// for a person, when it bends at T beyond max_bend or cannot reach the
+// `tool_pose` and the slider at `slider`; false, with `why` saying for a
+// person, when it bends at T beyond max_bend, folds at the slider beyond
+// max_fold, leaves the slider's hole beyond max_tilt or cannot reach the
 // anchor. The scene's check of the arms with this cable is the caller's.
-bool heldCablePolyline(const HeldCable& held, const Eigen::Isometry3d& tool_pose, const Eigen::Vector3d& slider,
+bool heldCablePolyline(const HeldCable& held, const Eigen::Isometry3d& tool_pose, const Eigen::Isometry3d& slider,
                        std::vector<double>& flat, const char*& why);
+
+// rad between a slider's hole axis (z of `slider`, either way along it)
+// and the cable leaving it (cable[1] -> cable[2]).
+double sliderTilt(const Eigen::Isometry3d& slider, const std::vector<Eigen::Vector3d>& cable);
 
 }  // namespace tetherplan

@@ -7,7 +7,11 @@ solution, then per state the orientation that makes the arm's whole motion
 shortest; left-arm and cable collisions); A_cc with the cable through the slider is
 then computed over the whole path in one more call, and states over the
 threshold are discarded too. Where Eq. 5 itself cannot be held, relaxed
-placements (slider_placements) are tried in the same call. The connection
+placements (slider_placements) are tried in the same call; with a balancer,
+while the cell bounds the cable's turn at the slider (WorkCell.slider_bounds),
+a placement that turns it further is tried turned towards B just enough to
+keep within the bound, and a state no placement holds within it is
+discarded (the connection bridges it). The connection
 of kept states into a motion is cmms_connect.py."""
 
 from __future__ import annotations
@@ -157,7 +161,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
             scene.core, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
             cell.tool.tail_normal, cell.anchor, placements, lift_z, TABLE_TOP + float(clearance), tcp_in_slider,
             slider_in_tcp, robot.home(slider_arm) if seed is None else np.asarray(seed, float), cell.cable_shape,
-            max_skip=int(max_skip))
+            max_skip=int(max_skip), max_fold=cell.held_fold_bound, keep_folded=False)
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.detach(SLIDER_OBJECT)

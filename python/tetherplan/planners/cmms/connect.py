@@ -8,7 +8,10 @@ the gap has, the tool arm waits, its state repeated, so that no joint moves
 more than the resolution between two states), or along a timed bridge (core
 timed_bridge) planned against the tool arm's states one by one, waits
 included, the cable's bend at T bounded by BRIDGE_BEND where that can be
-planned. A stretch no timed bridge crosses is crossed by both arms
+planned. While the cell bounds the cable at the slider (WorkCell.
+slider_bounds: its turn there and the slider's hole off it), every straight
+motion, bridge and repair keeps within the bounds (or the motion's ends'
+own, if more). A stretch no timed bridge crosses is crossed by both arms
 together (repair.py), the tool arm leaving its OMMS path between two kept
 states. Every synchronised state is re-validated with the tool, the slider
 and the cable T -> S -> anchor, and A_cc over the whole sequence is checked
@@ -22,6 +25,7 @@ import numpy as np
 
 from ... import _core
 from ...cable import acc as acc_metric
+from ...cable.at_slider import slider_folds, slider_tilts
 from ...errors import PlanningError
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..seeds import derive_seed
@@ -41,6 +45,10 @@ BRIDGE_BEND = np.radians(35.0)  # rad at T that a timed bridge keeps to when it 
 # bend is tried soon. A gap that cannot be bridged at all is better left to
 # the next slider grasp, alpha_s or tool grasp.
 BRIDGE_NODES = (2500, 25000)
+# Within bounds at the slider (WorkCell.slider_bounds) a bridge gets the
+# small budget whatever its bend: what it cannot find quickly the next,
+# looser bounds usually can.
+BOUNDED_BRIDGE_NODES = BRIDGE_NODES[0]
 
 
 @dataclass
@@ -51,6 +59,22 @@ class SyncedPath:
     slider: np.ndarray       # (M, 3) slider centres S
     cables: np.ndarray       # (M, 3, 3) T, S, anchor
     acc: np.ndarray          # (M,) A_cc through the slider
+
+
+@dataclass(frozen=True)
+class SliderBounds:
+    """rad the held cable may turn at the slider (fold, pi: unbounded) and
+    the slider's hole may be held off the cable (tilt, pi/2: unbounded)
+    along a slider motion (cable.at_slider)."""
+    fold: float = float(np.pi)
+    tilt: float = float(np.pi / 2)
+
+    @property
+    def args(self) -> tuple[float, float]:
+        return float(self.fold), float(self.tilt)
+
+
+UNBOUNDED = SliderBounds()
 
 
 def _steps(a, b, resolution):
@@ -98,6 +122,29 @@ class _Connector:
         sliders = (robot.fk_batch(self.arm, cable_q) @ self.slider_in_tcp)[:, :3, 3]
         return self.cell.cables_through(tails, sliders)
 
+    def bounds_between(self, prev_index, prev_q, index, q_to) -> SliderBounds:
+        """The bounds a slider motion from kept state prev_index (-1: before
+        the path) to `index` keeps: the cell's while it sets them, each
+        loosened to the motion's ends' own where those are beyond it (a
+        motion need not do better than its ends, and cannot at them)."""
+        if self.cell.slider_bounds is None:
+            return UNBOUNDED
+        fold, tilt = self.cell.slider_bounds
+        folds, tilts = self.at_slider(self.tool_q_all[[max(prev_index, 0), index]], np.vstack([prev_q, q_to]))
+        return SliderBounds(max(fold, float(folds.max()) + 1e-6), max(tilt, float(tilts.max()) + 1e-6))
+
+    def at_slider(self, tool_q, cable_q):
+        """(folds, tilts) of the held cable at the slider, rad per state."""
+        cables = self.cables(tool_q, cable_q)
+        sliders = self.cell.robot.fk_batch(self.arm, cable_q) @ self.slider_in_tcp
+        return slider_folds(cables), slider_tilts(sliders, cables)
+
+    def within(self, bounds: SliderBounds, tool_q, cable_q) -> bool:
+        if bounds == UNBOUNDED:
+            return True
+        folds, tilts = self.at_slider(tool_q, cable_q)
+        return bool(folds.max() <= bounds.fold and tilts.max() <= bounds.tilt)
+
     def valid(self, tool_q, cable_q):
         scene = self.cell.scene
         cables = self.cables(tool_q, cable_q)
@@ -135,7 +182,7 @@ class BridgeError(PlanningError):
 
 def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.ndarray, tool_poses: np.ndarray,
                  slider_in_tcp: np.ndarray, max_bend: float, resolution: float, time_limit: float, seed: int,
-                 max_nodes: int = BRIDGE_NODES[-1]):
+                 max_nodes: int = BRIDGE_NODES[-1], bounds: "SliderBounds | None" = None):
     """The cable arm `arm` from q_from (at tool-arm state 0) to q_to (at the
     last), planned against the tool arm's (G+1, dof) states one by one
     (core timed_bridge). Returns (state index per planned state, (M, dof)
@@ -148,13 +195,13 @@ def timed_bridge(cell: WorkCell, arm: str, q_from, q_to, tool_arm_states: np.nda
     out = _core.timed_bridge(cell.scene.core, arm, np.asarray(q_from, float), np.asarray(q_to, float), rows,
                              np.asarray(tool_poses, float), cell.tool.tail, cell.tool.tail_normal, cell.anchor,
                              np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend), float(resolution),
-                             float(time_limit), int(seed), int(max_nodes))
+                             float(time_limit), int(seed), int(max_nodes), *(bounds or UNBOUNDED).args)
     if out.status != _core.PlanStatus.ok:
         raise BridgeError(out.status, out.reason)
     return out.index, out.q, int(out.validity_checks)
 
 
-def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend, max_nodes):
+def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend, max_nodes, bounds=None):
     """A gap the straight motion cannot cross: a timed bridge from the last
     kept state to the next, planned against the tool arm's states one by
     one, the tool arm waiting where the slider arm needs more steps; laid
@@ -166,7 +213,8 @@ def _bridge_gap(c: _Connector, prev_index, prev_q, q_to, indices, seed, max_bend
         with c.clock.stage("rrt"):
             index, cable_q, checks = timed_bridge(c.cell, c.arm, prev_q, q_to, c.tool_q_all[gap], c.tool_poses[gap],
                                                c.slider_in_tcp, max_bend, c.resolution,
-                                               c.clock.limit(c.task.planner["time_limit"]), seed, max_nodes)
+                                               c.clock.limit(c.task.planner["time_limit"]), seed, max_nodes,
+                                               bounds)
         c.clock.count("collision_checks", checks)
     except PlanningError as exc:
         reason = str(exc)
@@ -196,11 +244,16 @@ def _cross(c: _Connector, prev_index, prev_q, index, q_to, bends, seed):
     indices = np.arange(prev_index + 1, index + 1)
     tool_q, cable_q, source = _lay([prev_q, q_to], c.tool_q_all[indices], indices, c.resolution)
     ok, _ = c.valid(tool_q, cable_q)
-    if ok.all():
+    # While the cell bounds the cable at the slider, the straight motion and
+    # every bridge keep within the bounds, or the crossing fails (and the
+    # CMMS is tried again within looser ones: planner.py).
+    bounds = c.bounds_between(prev_index, prev_q, index, q_to)
+    if ok.all() and c.within(bounds, tool_q, cable_q):
         return tool_q, cable_q, source
-    for k, (bend, budget) in enumerate(zip(bends, BRIDGE_NODES[-len(bends):])):
+    budgets = BRIDGE_NODES[-len(bends):] if bounds == UNBOUNDED else [BOUNDED_BRIDGE_NODES] * len(bends)
+    for k, (bend, budget) in enumerate(zip(bends, budgets)):
         try:
-            return _bridge_gap(c, prev_index, prev_q, q_to, indices, seed, bend, budget)
+            return _bridge_gap(c, prev_index, prev_q, q_to, indices, seed, bend, budget, bounds)
         except PlanningError:
             if k == len(bends) - 1:
                 raise
@@ -226,19 +279,21 @@ def _repaired(c: _Connector, parts, kept, position, prev_index, goals, candidate
         s, e = window
         q_from = np.concatenate([c.tool_q_all[max(s, 0)], q_start if s < 0 else candidates.q[s]])
         q_to = np.concatenate([c.tool_q_all[e], candidates.q[e]])
+        dof = len(c.tool_q_all[0])
+        within = c.bounds_between(s, q_from[dof:], e, q_to[dof:])
         for k, bend in enumerate(bends):
             c.clock.require(f"a motion of both arms over states {s + 1}-{e}")
             try:
                 with c.clock.stage("repair"):
                     q, checks = dual_bridge(c.cell, c.tool_arm, c.arm, q_from, q_to, c.grasp.tool_in_tcp,
                                             c.slider_in_tcp, bend, c.resolution,
-                                            c.clock.limit(c.task.planner["time_limit"]), derive_seed(seed, k))
+                                            c.clock.limit(c.task.planner["time_limit"]), derive_seed(seed, k),
+                                            bounds=within)
                 c.clock.count("collision_checks", checks)
             except PlanningError:
                 continue
             finally:
                 c.clock.count("repair_queries")
-            dof = len(c.tool_q_all[0])
             tool_q, cable_q = q[:, :dof], q[:, dof:]
             ok, pairs = c.valid(tool_q, cable_q)
             if not ok.all():

@@ -172,17 +172,10 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
             to_pre, in_, q_rest, q_pre = slider_pick(cell, task, slider_arm, database.tcp_in_object[g], rest,
                                                       clock, derive_seed(seed, 10 + g))
             slider_in_tcp = np.linalg.inv(robot.fk(slider_arm, q_rest)) @ rest
-            clock.require(f"the slider candidates of slider grasp {g}")
-            with clock.stage("cmms_candidates"):
-                candidates = slider_candidates(cell, held, grasp, slider_arm, slider_grasp=g, alpha_s=alpha_s,
-                                               threshold=threshold, clearance=clearance, relaxed=True,
-                                               lifts=lifts, seed=q_rest, steep=steep, slider_in_tcp=slider_in_tcp)
-            scene.move_object(SLIDER_OBJECT, rest)
-            clock.count("ik_calls", candidates.ik_calls)
-            clock.count("collision_checks", candidates.collision_checks)
-            with clock.stage("cmms_connect"):
-                synced = connect(cell, task, held, grasp, candidates, slider_arm, slider_in_tcp, q_rest, clock,
-                                 seed=derive_seed(seed, 20 + g), threshold=threshold)
+            synced = _held_slider_motion(
+                cell, task, held, grasp, slider_arm, g, rest, q_rest, slider_in_tcp, clock, seed,
+                dict(alpha_s=alpha_s, threshold=threshold, clearance=clearance, relaxed=True, lifts=lifts,
+                     steep=steep))
             # The tool pick again, now with the cable arm holding the slider at rest.
             scene.attach(SLIDER_OBJECT, slider_arm, slider_in_tcp,
                          list(robot.gripper(slider_arm).finger_links + robot.gripper(slider_arm).body_links))
@@ -236,6 +229,40 @@ def _try_omms(cell, task, arm, slider_arm, k, q_goals, alpha_s, clock, seed, roo
         return states, uses
     raise NoSliderMotion("; ".join(failures + spent) or "no slider grasp ranked holds the slider at the end of "
                          "the path (the last goal) and along it", unbridged=bool(stretches))
+
+
+def _held_slider_motion(cell, task, held, grasp, slider_arm, g, rest, q_rest, slider_in_tcp, clock, seed,
+                        options):
+    """The slider arm's motion with slider grasp g along the held states,
+    within each of the cell's bounds at the slider in turn (tightest
+    first), else within none: where a balancer pulls the cable taut, the
+    cable rounds a sharp turn at the slider or a bore held across it."""
+    for bounds in cell.held_slider_bounds:
+        cell.slider_bounds = bounds
+        try:
+            return _slider_motion(cell, task, held, grasp, slider_arm, g, rest, q_rest, slider_in_tcp, clock, seed,
+                                  options)
+        except TimeBudgetSpent:
+            raise
+        except PlanningError:
+            clock.count("slider_bounds_loosened")
+        finally:
+            cell.slider_bounds = None
+    return _slider_motion(cell, task, held, grasp, slider_arm, g, rest, q_rest, slider_in_tcp, clock, seed, options)
+
+
+def _slider_motion(cell, task, held, grasp, slider_arm, g, rest, q_rest, slider_in_tcp, clock, seed, options):
+    """Slider grasp g's candidates along the held states, connected."""
+    clock.require(f"the slider candidates of slider grasp {g}")
+    with clock.stage("cmms_candidates"):
+        candidates = slider_candidates(cell, held, grasp, slider_arm, slider_grasp=g, seed=q_rest,
+                                       slider_in_tcp=slider_in_tcp, **options)
+    cell.scene.move_object(SLIDER_OBJECT, rest)
+    clock.count("ik_calls", candidates.ik_calls)
+    clock.count("collision_checks", candidates.collision_checks)
+    with clock.stage("cmms_connect"):
+        return connect(cell, task, held, grasp, candidates, slider_arm, slider_in_tcp, q_rest, clock,
+                       seed=derive_seed(seed, 20 + g), threshold=options["threshold"])
 
 
 def _carried(cell) -> bool:

@@ -31,17 +31,20 @@ GOAL_TOLERANCE = 1e-3
 
 
 def dual_bridge(cell: WorkCell, tool_arm: str, cable_arm: str, start, goal, tool_in_tcp, slider_in_tcp,
-                max_bend: float, resolution: float, time_limit: float, seed: int, max_nodes: int = REPAIR_NODES):
+                max_bend: float, resolution: float, time_limit: float, seed: int, max_nodes: int = REPAIR_NODES,
+                bounds=None):
     """Both arms from `start` to `goal` ((tool arm's joints, cable arm's)
-    each): (M, dof_tool + dof_cable) states after the start, or
-    PlanningError with the reason. The scene must hold the tool and the
+    each), within `bounds` (connect.SliderBounds) at the slider if given:
+    (M, dof_tool + dof_cable) states after the start, or PlanningError with
+    the reason. The scene must hold the tool and the
     slider attached to their hands."""
     robot = cell.robot
     all_arms = np.concatenate([robot.home(a) for a in robot.arms])
     out = _core.dual_bridge(cell.scene.core, tool_arm, cable_arm, np.asarray(start, float), np.asarray(goal, float),
                             all_arms, np.asarray(tool_in_tcp, float), cell.tool.tail, cell.tool.tail_normal,
                             cell.anchor, np.asarray(slider_in_tcp, float), cell.cable_shape, float(max_bend),
-                            float(resolution), float(time_limit), int(seed), int(max_nodes))
+                            float(resolution), float(time_limit), int(seed), int(max_nodes),
+                            *((np.pi, np.pi / 2) if bounds is None else bounds.args))
     if out.status != _core.PlanStatus.ok:
         raise PlanningError(out.reason)
     return out.q, int(out.validity_checks)
