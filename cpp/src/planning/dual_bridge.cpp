@@ -167,7 +167,11 @@ DualBridgeResult planDualBridge(CollisionScene& scene, const DualBridgeRequest& 
   std::vector<Node> trees[2] = {{{start, -1}}, {{goal, -1}}};
   int meet[2] = {-1, -1};
   Eigen::VectorXd target(dof);
-  for (int iteration = 0; static_cast<int>(trees[0].size() + trees[1].size()) < r.max_nodes; ++iteration) {
+  // Iterations are bounded as well as nodes: where the bounds leave the
+  // start or goal almost no room, extensions fail and nodes hardly grow.
+  for (int iteration = 0; static_cast<int>(trees[0].size() + trees[1].size()) < r.max_nodes &&
+                          iteration < 2 * r.max_nodes;
+       ++iteration) {
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > r.time_limit) break;
     const int a = iteration % 2, b = 1 - a;
     for (int j = 0; j < dof; ++j) target[j] = rng.uniform(space.lower(j), space.upper(j));

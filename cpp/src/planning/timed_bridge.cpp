@@ -170,7 +170,10 @@ Search growTree(Bridge& bridge, const ArmChain& arm, const TimedBridgeRequest& r
   };
   const double seconds = r.time_limit;
   Eigen::VectorXd target(dof);
-  for (int iteration = 0; static_cast<int>(tree.size() + back.size()) < r.max_nodes; ++iteration) {
+  // Iterations are bounded as well as nodes: where the bounds leave the
+  // start or goal almost no room, extensions fail and nodes hardly grow.
+  for (int iteration = 0; static_cast<int>(tree.size() + back.size()) < r.max_nodes && iteration < 2 * r.max_nodes;
+       ++iteration) {
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > seconds) break;
     // Forward: towards a sampled (joints, state) target, now and then the
     // goal; from a new node, the straight timed motion to the goal when it
