@@ -29,15 +29,16 @@ REACH_MARGIN = 0.03    # of the farthest sample: the samples miss the true farth
 # Where a balancer pulls the cable taut through the held slider, the
 # simulated cable (stiff, through a bore) strays from the planned one where
 # the plan turns it sharply at the slider or holds the slider's hole across
-# it. Over the paper's benchmarks its worst deviation while held grows with
-# the turn (T -> S against S -> B): 0.014 m below 60 deg, 0.025 m at 60-110,
-# 0.031 m at 110-130 and 0.038 m at 150-170; and with the hole's tilt off
-# the cable: at most 0.025 m below 30 deg, 0.033 m at 30-60 and 0.068 m
-# near 90 (the bound is 0.03 m); a turn near 110 deg with the hole 30 deg
-# off strays 0.033 m. The CMMS keeps the slider's placements and motions
-# within the first (turn, tilt) of these it can plan within, tightest
-# first, else within none. A slack cable beyond a fixed end's slider hangs
-# as it likes, so nothing is bounded there.
+# it. Unbounded, over the paper's benchmarks, its worst deviation while
+# held grew with the turn (T -> S against S -> B): 0.014 m below 60 deg,
+# 0.025 m at 60-110, 0.031 m at 110-130 and 0.038 m at 150-170; and with
+# the hole off the cable: 0.025 m below 30 deg, 0.033 m at 30-60 and 0.068 m
+# near 90 (the bound is 0.03 m). The CMMS keeps the slider's placements and
+# motions within the first (turn, hole) pair of these it can plan within,
+# tightest first, else within none. Chosen on those benchmarks: (110, 30)
+# alone left benchmark 1 at 0.034 m and (110, 20) alone at 0.031 m; these
+# two in turn keep all six within 0.026 m. A slack cable beyond a fixed
+# end's slider hangs as it likes, so nothing is bounded there.
 BALANCER_SLIDER_BOUNDS = ((np.radians(90.0), np.radians(20.0)), (np.radians(110.0), np.radians(20.0)))
 
 
