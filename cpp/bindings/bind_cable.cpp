@@ -117,7 +117,7 @@ SliderCandidateArrays sliderCandidatesArg(CollisionScene& scene, const std::stri
                                           const Array& anchor, const Array& placements, const Array& lifts,
                                           double z_min, const Array& tcp_in_slider, const Array& slider_in_tcp,
                                           const Array& seed, const CableShapeOptions& cable, int max_attempts,
-                                          int max_skip, double max_fold, bool keep_folded) {
+                                          int max_skip, double max_fold) {
   if (!(max_fold > 0.0)) throw py::value_error("max_fold: expected a positive angle (rad), got " + std::to_string(max_fold));
   if (max_attempts < 1) throw py::value_error("max_attempts: at least 1, got " + std::to_string(max_attempts));
   if (max_skip < 1) throw py::value_error("max_skip: at least 1 (1 tries every state), got " + std::to_string(max_skip));
@@ -129,7 +129,6 @@ SliderCandidateArrays sliderCandidatesArg(CollisionScene& scene, const std::stri
   request.ik.max_attempts = max_attempts;
   request.max_skip = max_skip;
   request.max_fold = max_fold;
-  request.keep_folded = keep_folded;
   SliderCandidates c;
   {
     py::gil_scoped_release release;
@@ -333,8 +332,7 @@ void bindCable(py::module_& m) {
         py::arg("touch_links"), py::arg("tool_poses"), py::arg("all_arms"), py::arg("tail"), py::arg("tail_normal"),
         py::arg("anchor"), py::arg("placements"), py::arg("lifts"), py::arg("z_min"), py::arg("tcp_in_slider"),
         py::arg("slider_in_tcp"), py::arg("seed"), py::arg("cable"), py::arg("max_attempts") = 20,
-        py::arg("max_skip") = 16, py::arg("max_fold") = SliderCandidateRequest().max_fold,
-        py::arg("keep_folded") = true);
+        py::arg("max_skip") = 16, py::arg("max_fold") = SliderCandidateRequest().max_fold);
   bindRope(m);
 }
 

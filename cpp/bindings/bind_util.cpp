@@ -21,7 +21,8 @@ void bindUtil(py::module_& m) {
       .value("arm_collides", CandidateVerdict::ArmCollides)
       .value("cable_collides", CandidateVerdict::CableCollides)
       .value("acc_over_threshold", CandidateVerdict::AccOverThreshold)
-      .value("cable_too_short", CandidateVerdict::CableTooShort);
+      .value("cable_too_short", CandidateVerdict::CableTooShort)
+      .value("folds_at_slider", CandidateVerdict::FoldsAtSlider);
 }
 
 }  // namespace tetherplan::bindings

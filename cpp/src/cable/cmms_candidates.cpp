@@ -109,13 +109,13 @@ struct PlacementTry {
 
 // The tries at a state in order: the placements as placementOrder gives
 // them; with a fold bound, each that folds the cable beyond it turned
-// towards the anchor in its place, and as it is only after all of them.
-// Without a bound the positions are made lazily (empty here), since most
-// states keep the first placement tried.
+// towards the anchor in its place (left out where even that folds it, the
+// slider lifted to z_min). Without a bound the positions are made lazily
+// (NaN here), since most states keep the first placement tried.
 std::vector<PlacementTry> placementTries(const SliderCandidateRequest& request, size_t i, int neighbour_placement,
                                          const Eigen::Vector3d& tail_world) {
   const std::vector<int> order = placementOrder(static_cast<int>(request.placements.size()), neighbour_placement);
-  std::vector<PlacementTry> tries, folded;
+  std::vector<PlacementTry> tries;
   for (const int k : order) {
     if (request.max_fold >= M_PI) {
       tries.push_back({k, Eigen::Vector3d::Constant(NAN)});
@@ -126,12 +126,15 @@ std::vector<PlacementTry> placementTries(const SliderCandidateRequest& request, 
       tries.push_back({k, p});
       continue;
     }
-    tries.push_back({k, turnedTowardsAnchor(request, i, k, tail_world)});
-    folded.push_back({k, p});
+    const Eigen::Vector3d turned = turnedTowardsAnchor(request, i, k, tail_world);
+    if (foldAtSlider(cableThroughSlider(tail_world, turned, request.anchor, request.cable)) <= request.max_fold) {
+      tries.push_back({k, turned});
+    }
   }
-  if (request.keep_folded) tries.insert(tries.end(), folded.begin(), folded.end());
   return tries;
 }
+
+TrackState skippedState(const SliderCandidateRequest& request, size_t i, CandidateVerdict verdict);
 
 // One variant's attempt at one state: the placements in turn until one is
 // kept, IK seeded from `seed`. The IK's random restarts depend on the state
@@ -167,6 +170,7 @@ TrackState evaluateState(CollisionScene& scene, const ArmChain& arm, const Slide
     state.q = q;
     break;
   }
+  if (!reported) state = skippedState(request, i, CandidateVerdict::FoldsAtSlider);  // Eq. 5 had no try
   return state;
 }
 

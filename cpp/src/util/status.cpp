@@ -24,6 +24,7 @@ const char* verdictName(CandidateVerdict verdict) {
     case CandidateVerdict::CableCollides: return "cable_collides";
     case CandidateVerdict::AccOverThreshold: return "acc_over_threshold";
     case CandidateVerdict::CableTooShort: return "cable_too_short";
+    case CandidateVerdict::FoldsAtSlider: return "folds_at_slider";
   }
   return "unknown";
 }

@@ -42,11 +42,10 @@ struct SliderCandidateRequest {
   // state used is tried right after the first (the motion stays smooth).
   // With a fold bound (max_fold < pi), a placement that turns the cable at
   // the slider (foldAtSlider) beyond it is tried turned about T towards the
-  // anchor just enough to keep within it, and as it is only after every
-  // placement has been tried within the bound.
+  // anchor just enough to keep within it, never as it is: a state no
+  // placement holds within the bound is discarded.
   std::vector<SliderPlacement> placements;
   double max_fold = 3.141592653589793;  // rad
-  bool keep_folded = true;  // false: a placement beyond max_fold is never kept
   double z_min = 0.947;
   CableShapeOptions cable;
   std::vector<Eigen::Isometry3d> tcp_in_slider;  // the allowed grasp variants

@@ -25,6 +25,7 @@ enum class CandidateVerdict : int {
   CableCollides = 3,     // the arm fits but a cable segment T-S-anchor hits something
   AccOverThreshold = 4,  // kept by the core, but A_cc through the slider exceeds the threshold (set by the caller)
   CableTooShort = 5,     // fixed end: T -> S -> F is longer than the cable
+  FoldsAtSlider = 6,     // within a fold bound: no placement, even turned towards the anchor, keeps to it
 };
 
 const char* statusName(PlanStatus status);

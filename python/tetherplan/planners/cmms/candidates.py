@@ -37,6 +37,7 @@ VERDICTS = {
     Verdict.cable_collides: "a cable segment collides with the robot or the environment",
     Verdict.acc_over_threshold: "A_cc over the threshold",
     Verdict.cable_too_short: "the cable is too short to pass through the slider to its fixed end",
+    Verdict.folds_at_slider: "the cable folds at the slider beyond the bound, even turned towards B",
 }
 KEPT = int(Verdict.kept)  # verdict arrays hold int(Verdict.x), so numpy masks compare with these
 # Relaxed placements (slider_placements): tilts of the cable away from υ,
@@ -161,7 +162,7 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
             scene.core, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
             cell.tool.tail_normal, cell.anchor, placements, lift_z, TABLE_TOP + float(clearance), tcp_in_slider,
             slider_in_tcp, robot.home(slider_arm) if seed is None else np.asarray(seed, float), cell.cable_shape,
-            max_skip=int(max_skip), max_fold=cell.held_fold_bound, keep_folded=False)
+            max_skip=int(max_skip), max_fold=cell.held_fold_bound)
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.detach(SLIDER_OBJECT)
