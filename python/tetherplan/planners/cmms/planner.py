@@ -5,7 +5,9 @@ so that the cable leaves the tail straight behind the tool.
 Sequence: the cable arm takes the slider where it rests on the cable; the
 tool arm picks the tool (the slider held still meanwhile); both arms move
 together through the goals, the slider placed by the CMMS stages
-(candidates.py, connect.py); the cable arm releases the slider at the end
+(candidates.py, connect.py; with a balancer, within bounds on the cable's
+turn at the slider and on the slider's hole off the cable where they can
+be kept: _held_slider_motion); the cable arm releases the slider at the end
 (release.py: it clamps the cable there) and goes home, or, where the
 cable let go at the last goal would straighten through the tool itself,
 keeps holding it (the summary's slider_held_at_end); assemble.py puts
