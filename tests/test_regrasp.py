@@ -81,6 +81,19 @@ def test_centre_of_mass_outside_the_tool_is_refused(tmp_path):
         load_tool(path)
 
 
+def test_the_centre_of_mass_check_agrees_with_trimesh_on_random_points():
+    """The tool's own inside-the-hull test (no rtree callback, so a Ctrl-C
+    is not swallowed in it) against trimesh's ray-cast `contains`."""
+    from tetherplan.world.objects import _inside_convex
+
+    hull = load_tool("screwdriver").mesh().convex_hull
+    lo, hi = hull.bounds
+    points = np.random.default_rng(3).uniform(lo - 0.01, hi + 0.01, size=(1500, 3))
+    ours = np.array([_inside_convex(hull, p) for p in points])
+    assert 100 < ours.sum() < len(points) - 100
+    assert (ours == hull.contains(points)).all()
+
+
 def test_regrasp_true_needs_a_fixed_end(tmp_path):
     path = tmp_path / "task.yaml"
     path.write_text(REGRASP_TASK.replace("cable: {mode: fixed, anchor: [0.79, -0.45, 0.907], length: 1.5}\n", "")

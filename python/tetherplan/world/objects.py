@@ -259,9 +259,17 @@ def load_tool(name_or_path="screwdriver") -> Tool:
                 str(path), tail=tail, tail_normal=normal / np.linalg.norm(normal), center_of_mass=com,
                 cable_exit=float(exit_length))
     hull = tool.mesh().convex_hull
-    if com is not None and hull.volume > 0 and not hull.contains([com])[0]:
+    if com is not None and hull.volume > 0 and not _inside_convex(hull, com):
         _fail(path, "center_of_mass", f"{com.tolist()} lies outside the tool's body (its convex hull)")
     return tool
+
+
+def _inside_convex(hull, point, tolerance: float = 1e-9) -> bool:
+    """Whether `point` is inside the convex mesh `hull` (on or behind every
+    face's plane). trimesh's own `contains` casts rays through an rtree
+    callback, in which a Ctrl-C is swallowed and the answer comes out wrong."""
+    offsets = np.asarray(point, float) - hull.triangles[:, 0]
+    return bool(np.all(np.einsum("ij,ij->i", offsets, hull.face_normals) <= tolerance))
 
 
 def tool_from_mesh(mesh_path, tail, tail_normal, name=None, scale=1.0, mass=0.5) -> Tool:
