@@ -144,6 +144,13 @@ double foldAtSlider(const std::vector<Eigen::Vector3d>& cable) {
   return std::acos(std::clamp(into.dot(out) / norms, -1.0, 1.0));
 }
 
+double sliderTilt(const Eigen::Isometry3d& slider, const std::vector<Eigen::Vector3d>& cable) {
+  if (cable.size() < 3) return 0.0;
+  const Eigen::Vector3d leaving = cable[2] - cable[1];
+  if (leaving.norm() < 1e-12) return 0.0;
+  return std::acos(std::clamp(std::abs(slider.linear().col(2).dot(leaving.normalized())), 0.0, 1.0));
+}
+
 std::vector<double> flattenPoints(const std::vector<Eigen::Vector3d>& points) {
   std::vector<double> flat;
   flat.reserve(3 * points.size());

@@ -101,35 +101,38 @@ Eigen::Vector3d turnedTowardsAnchor(const SliderCandidateRequest& request, size_
   return at(hi);
 }
 
-// One try at a state: placement k, as it is or turned towards the anchor.
+// One try at a state: placement k, as it is or turned towards the anchor,
+// with its cable once made.
 struct PlacementTry {
   int k;
   Eigen::Vector3d position;
+  std::vector<Eigen::Vector3d> cable;
 };
 
 // The tries at a state in order: the placements as placementOrder gives
 // them; with a fold bound, each that folds the cable beyond it turned
 // towards the anchor in its place (left out where even that folds it, the
-// slider lifted to z_min). Without a bound the positions are made lazily
-// (NaN here), since most states keep the first placement tried.
+// slider lifted to z_min). Without a bound the positions and cables are
+// made lazily (NaN and empty here), since most states keep the first
+// placement tried.
 std::vector<PlacementTry> placementTries(const SliderCandidateRequest& request, size_t i, int neighbour_placement,
                                          const Eigen::Vector3d& tail_world) {
   const std::vector<int> order = placementOrder(static_cast<int>(request.placements.size()), neighbour_placement);
   std::vector<PlacementTry> tries;
   for (const int k : order) {
     if (request.max_fold >= M_PI) {
-      tries.push_back({k, Eigen::Vector3d::Constant(NAN)});
+      tries.push_back({k, Eigen::Vector3d::Constant(NAN), {}});
       continue;
     }
     const Eigen::Vector3d p = sliderPosition(request.tool_poses[i], request.tail, request.placements[k], request.z_min);
-    if (foldAtSlider(cableThroughSlider(tail_world, p, request.anchor, request.cable)) <= request.max_fold) {
-      tries.push_back({k, p});
+    std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail_world, p, request.anchor, request.cable);
+    if (foldAtSlider(cable) <= request.max_fold) {
+      tries.push_back({k, p, std::move(cable)});
       continue;
     }
     const Eigen::Vector3d turned = turnedTowardsAnchor(request, i, k, tail_world);
-    if (foldAtSlider(cableThroughSlider(tail_world, turned, request.anchor, request.cable)) <= request.max_fold) {
-      tries.push_back({k, turned});
-    }
+    cable = cableThroughSlider(tail_world, turned, request.anchor, request.cable);
+    if (foldAtSlider(cable) <= request.max_fold) tries.push_back({k, turned, std::move(cable)});
   }
   return tries;
 }
@@ -147,12 +150,13 @@ TrackState evaluateState(CollisionScene& scene, const ArmChain& arm, const Slide
   const Eigen::Vector3d tail_world = request.tool_poses[i] * request.tail;
   TrackState state;
   bool reported = false;
-  for (const PlacementTry& t : placementTries(request, i, neighbour_placement, tail_world)) {
+  for (PlacementTry& t : placementTries(request, i, neighbour_placement, tail_world)) {
     const int k = t.k;
     const Eigen::Vector3d p = std::isnan(t.position.x())
         ? sliderPosition(request.tool_poses[i], request.tail, request.placements[k], request.z_min)
         : t.position;
-    std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail_world, p, request.anchor, request.cable);
+    std::vector<Eigen::Vector3d> cable =
+        t.cable.empty() ? cableThroughSlider(tail_world, p, request.anchor, request.cable) : std::move(t.cable);
     const Eigen::Isometry3d slider = sliderPose(p, cable[2]);  // the hole along the cable leaving S
     Eigen::VectorXd q;
     const CandidateVerdict verdict =

@@ -5,12 +5,6 @@
 
 namespace tetherplan {
 
-double sliderTilt(const Eigen::Isometry3d& slider, const std::vector<Eigen::Vector3d>& cable) {
-  const Eigen::Vector3d leaving = cable[2] - cable[1];
-  if (leaving.norm() < 1e-12) return 0.0;
-  return std::acos(std::clamp(std::abs(slider.linear().col(2).dot(leaving.normalized())), 0.0, 1.0));
-}
-
 bool heldCablePolyline(const HeldCable& held, const Eigen::Isometry3d& tool_pose, const Eigen::Isometry3d& slider_pose,
                        std::vector<double>& flat, const char*& why) {
   const Eigen::Vector3d slider = slider_pose.translation();

@@ -35,9 +35,9 @@ REACH_MARGIN = 0.03    # of the farthest sample: the samples miss the true farth
 # the hole off the cable: 0.025 m below 30 deg, 0.033 m at 30-60 and 0.068 m
 # near 90 (the bound is 0.03 m). The CMMS keeps the slider's placements and
 # motions within the first (turn, hole) pair of these it can plan within,
-# tightest first, else within none. Chosen on those benchmarks: (110, 30)
-# alone left benchmark 1 at 0.034 m and (110, 20) alone at 0.031 m; these
-# two in turn keep all six within 0.026 m. A slack cable beyond a fixed
+# tightest first, else within none. Chosen on those benchmarks: (90, 20)
+# then (110, 30) left benchmark 1 at 0.031 m, and so did (110, 20) alone;
+# these two in turn keep all six within 0.026 m. A slack cable beyond a fixed
 # end's slider hangs as it likes, so nothing is bounded there.
 BALANCER_SLIDER_BOUNDS = ((np.radians(90.0), np.radians(20.0)), (np.radians(110.0), np.radians(20.0)))
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace tetherplan {
 
@@ -37,6 +38,11 @@ int cablePointCount(const CableShapeOptions& options);
 // stretch beyond S of a polyline from cableThroughSlider. A stiff cable
 // pulled taut rounds a sharp turn there instead of following it.
 double foldAtSlider(const std::vector<Eigen::Vector3d>& cable);
+
+// rad between a slider's hole axis (z of `slider`, either way along it)
+// and the cable leaving it (cable[1] -> cable[2]): a bore held across a
+// taut cable kinks it.
+double sliderTilt(const Eigen::Isometry3d& slider, const std::vector<Eigen::Vector3d>& cable);
 
 // False when a fixed-end cable is too short to run T -> S -> F at all.
 bool cableReaches(const Eigen::Vector3d& tail, const Eigen::Vector3d& slider, const Eigen::Vector3d& anchor,

@@ -34,8 +34,4 @@ struct HeldCable {
 bool heldCablePolyline(const HeldCable& held, const Eigen::Isometry3d& tool_pose, const Eigen::Isometry3d& slider,
                        std::vector<double>& flat, const char*& why);
 
-// rad between a slider's hole axis (z of `slider`, either way along it)
-// and the cable leaving it (cable[1] -> cable[2]).
-double sliderTilt(const Eigen::Isometry3d& slider, const std::vector<Eigen::Vector3d>& cable);
-
 }  // namespace tetherplan

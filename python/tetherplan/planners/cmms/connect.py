@@ -115,12 +115,17 @@ class _Connector:
         own, and those of a repair's detour (repair.py)."""
         return self.cell.robot.fk_batch(self.tool_arm, tool_q) @ self.grasp.tool_in_tcp
 
-    def cables(self, tool_q, cable_q):
-        robot = self.cell.robot
+    def cables(self, tool_q, cable_q, sliders=None):
+        """The cable T -> S -> anchor per state; `sliders`: the slider poses
+        at cable_q, where the caller has them already."""
         tool = self.tool_poses_of(tool_q)
         tails = np.einsum("nij,j->ni", tool[:, :3, :3], self.cell.tool.tail) + tool[:, :3, 3]
-        sliders = (robot.fk_batch(self.arm, cable_q) @ self.slider_in_tcp)[:, :3, 3]
-        return self.cell.cables_through(tails, sliders)
+        if sliders is None:
+            sliders = self.slider_poses(cable_q)
+        return self.cell.cables_through(tails, sliders[:, :3, 3])
+
+    def slider_poses(self, cable_q):
+        return self.cell.robot.fk_batch(self.arm, cable_q) @ self.slider_in_tcp
 
     def bounds_between(self, prev_index, prev_q, index, q_to) -> SliderBounds:
         """The bounds a slider motion from kept state prev_index (-1: before
@@ -135,8 +140,8 @@ class _Connector:
 
     def at_slider(self, tool_q, cable_q):
         """(folds, tilts) of the held cable at the slider, rad per state."""
-        cables = self.cables(tool_q, cable_q)
-        sliders = self.cell.robot.fk_batch(self.arm, cable_q) @ self.slider_in_tcp
+        sliders = self.slider_poses(cable_q)
+        cables = self.cables(tool_q, cable_q, sliders)
         return slider_folds(cables), slider_tilts(sliders, cables)
 
     def within(self, bounds: SliderBounds, tool_q, cable_q) -> bool:
