@@ -38,7 +38,8 @@ import yaml
 from tetherplan.analysis.slack_deviation import (LIFTED_BOUND_M, LYING_BOUND_M, deviations, model_cables,
                                                  replay_frames, summarise)
 from tetherplan.paper import task_path
-from tetherplan.paper.table2 import cables_touching, sample_boxes, task_text
+from tetherplan.paper.table2 import boxes_near_the_line, task_text
+from tetherplan.paper.table2_boxes import cables_touching
 from tetherplan.planners.registry import plan_task
 
 MODELS = ("plan", "catenary", "laid", "rope")
@@ -113,7 +114,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        tasks = enumerate(sample_boxes(args.trials), start=1) if args.tasks == "table2" else \
+        tasks = enumerate(boxes_near_the_line(args.trials), start=1) if args.tasks == "table2" else \
             ((n, None) for n in range(1, 7))
         for index, box in tasks:
             for row in trial_rows(index, box, Path(tmp), args.replay_states):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from tetherplan.cli.main import main
-from tetherplan.paper import PAPER_TABLE_I, TASKS, table2
+from tetherplan.paper import PAPER_TABLE_I, TASKS, table2, table2_boxes
 from tetherplan.paper.reproduce import reductions
 from tetherplan.io.task import load_task
 
@@ -97,23 +97,84 @@ def test_quick_table2(tmp_path, capsys):
     assert "| O+C |" in table and "7 / 3" in table
 
 
-def test_table2_boxes_are_seeded_on_the_table_and_clear_at_rest():
-    boxes = table2.sample_boxes(4)
-    assert boxes == table2.sample_boxes(4)
-    assert boxes != table2.sample_boxes(4, seed=table2.SEED + 1)
-    cable, tool, _, _ = table2._start_geometry()
+def test_boxes_near_the_line_are_seeded_on_the_table_and_clear_at_rest():
+    boxes = table2.boxes_near_the_line(4)
+    assert boxes == table2.boxes_near_the_line(4)
+    assert boxes != table2.boxes_near_the_line(4, seed=table2.SEED + 1)
+    cable, _, _, _ = table2_boxes.start_geometry(table2.task_text(0, None))
     for b in boxes:
-        assert table2.on_table(b)
+        assert table2_boxes.on_table(b)
         assert b["center"][2] - b["size"][2] / 2 == pytest.approx(0.897, abs=1e-4)
-        assert table2.box_distance(cable, b).min() > table2.START_CLEARANCE
+        assert table2_boxes.box_distance(cable, b).min() > table2_boxes.START_CLEARANCE
+
+
+def test_swept_cells_are_the_cells_the_cable_passed_through_low_over_the_table():
+    top = table2_boxes.TABLE_TOP
+    # Lying along x from 0.401 to 0.429, then rising steeply: only the lying
+    # stretch and the rise's first few cm are under the sweep height, and
+    # the cell the rise starts in keeps the least height the cable had there.
+    lying = np.array([[0.401, 0.0051, top + 0.004], [0.429, 0.0051, top + 0.004], [0.429, 0.0051, top + 0.5]])
+    cells = table2_boxes.swept_cells([lying, lying + [0.0, 0.0, 1.0]])
+    np.testing.assert_allclose(cells, [[0.405, 0.005, 0.004], [0.415, 0.005, 0.004], [0.425, 0.005, 0.004]],
+                               atol=1e-9)
+    higher = table2_boxes.swept_cells([lying + [0.03, 0.0, 0.02]])
+    np.testing.assert_allclose(higher[:, 2], 0.024, atol=1e-9)
+    assert table2_boxes.swept_cells([]).shape == (0, 3)
+
+
+def test_a_box_drawn_over_the_sweep_covers_it_taller_than_the_cable_and_misses_what_it_must():
+    top = table2_boxes.TABLE_TOP
+    sweep = np.array([[0.405, -0.205, 0.0], [0.415, -0.205, 0.06], [0.605, -0.105, 0.0]])
+    far_cable = np.array([[0.0, 0.6, 1.0]])
+    tool = np.array([[0.1, 0.5, 1.2]])
+    rng = np.random.default_rng(3)
+
+    def covers(box, cell) -> bool:
+        point = np.array([*box["over"], top + cell[2]])
+        near = np.abs(np.asarray(box["over"]) - cell[:2]).max() <= table2_boxes.SWEEP_CELL / 2 + 1e-4
+        return near and table2_boxes.box_distance(point[None], box)[0] < 1e-3 \
+            and box["size"][2] >= cell[2] + table2_boxes.OVER_THE_CABLE - 1e-4
+
+    for _ in range(30):
+        b = table2_boxes.box_in_sweep(sweep, far_cable, tool, rng)
+        assert any(covers(b, c) for c in sweep), b
+        assert table2_boxes.on_table(b) and b["draw"] >= 1
+        assert b["center"][2] - b["size"][2] / 2 == pytest.approx(top, abs=1e-4)
+    # Where the cable at rest lies over the third cell, no box covers that one.
+    rest = np.array([[0.605, -0.105, top + 0.005]])
+    for _ in range(30):
+        b = table2_boxes.box_in_sweep(sweep, rest, tool, rng)
+        assert table2_boxes.box_distance(rest, b).min() > table2_boxes.START_CLEARANCE
+        assert any(covers(b, c) for c in sweep[:2]), b
+    with pytest.raises(table2_boxes.NoAdmissibleBox, match="no sweep"):
+        table2_boxes.box_in_sweep(np.zeros((0, 3)), far_cable, tool, rng)
+    with pytest.raises(table2_boxes.NoAdmissibleBox, match="stands clear"):
+        table2_boxes.box_in_sweep(sweep[2:], rest, tool, rng)
+
+
+def test_a_box_drawn_over_the_sweep_is_one_the_swept_cable_passes_through_in_enough_states():
+    top = table2_boxes.TABLE_TOP
+    # The cable lies across x = 0.40 in six states and across x = 0.70 in two.
+    across = lambda x: np.array([[x, -0.35, top + 0.004], [x, -0.05, top + 0.004]])  # noqa: E731
+    frames = [across(0.40)] * 6 + [across(0.70)] * 2
+    cells = table2_boxes.swept_cells(frames)
+    far = np.array([[0.0, 0.6, 1.0]])
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        b = table2_boxes.box_in_sweep(cells, far, far, rng, frames, 0.004)
+        assert b["swept_states_met"] >= table2_boxes.STATES_MET == 5
+        assert table2_boxes.cables_touching(frames[:6], b, 0.004) == 6
+        assert table2_boxes.cables_touching(frames[6:], b, 0.004) == 0
+    with pytest.raises(table2_boxes.NoAdmissibleBox, match="meets the swept cable in 5 states"):
+        table2_boxes.box_in_sweep(cells, far, far, rng, frames[4:], 0.004)
 
 
 def test_box_distance_and_on_table_by_hand():
     box = {"center": [0.5, 0.0, 1.0], "size": [0.2, 0.1, 0.1], "yaw": np.pi / 2}
     # Turned a quarter turn, the box is 0.1 deep in x and 0.2 wide in y.
     points = [[0.5, 0.0, 1.0], [0.5, 0.15, 1.0], [0.6, 0.0, 1.0], [0.5, 0.1, 1.1]]
-    np.testing.assert_allclose(table2.box_distance(points, box), [0.0, 0.05, 0.05, 0.05], atol=1e-12)
-    assert table2.on_table({"center": [0.5, 0.0, 0.95], "size": [0.1, 0.1, 0.1], "yaw": 0.0})
+    np.testing.assert_allclose(table2_boxes.box_distance(points, box), [0.0, 0.05, 0.05, 0.05], atol=1e-12)
+    assert table2_boxes.on_table({"center": [0.5, 0.0, 0.95], "size": [0.1, 0.1, 0.1], "yaw": 0.0})
     # 0.05 from the table's far edge (x = 0.79): square it fits, turned 45 degrees its corner is over.
-    assert table2.on_table({"center": [0.74, 0.0, 0.95], "size": [0.1, 0.1, 0.1], "yaw": 0.0})
-    assert not table2.on_table({"center": [0.74, 0.0, 0.95], "size": [0.1, 0.1, 0.1], "yaw": np.pi / 4})
+    assert table2_boxes.on_table({"center": [0.74, 0.0, 0.95], "size": [0.1, 0.1, 0.1], "yaw": 0.0})
+    assert not table2_boxes.on_table({"center": [0.74, 0.0, 0.95], "size": [0.1, 0.1, 0.1], "yaw": np.pi / 4})

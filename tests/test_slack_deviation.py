@@ -74,10 +74,10 @@ def test_the_carried_models_follow_the_simulated_cable_closer_than_the_per_state
     motion the laid cable strays less from the simulated one than the
     catenary of each state, and that less than the straight line; the rope
     stays within the bounds the slack model is held to in every state."""
-    from tetherplan.paper.table2 import sample_boxes, task_text
+    from tetherplan.paper.table2 import boxes_near_the_line, task_text
 
     task = tmp_path / "trial01.yaml"
-    task.write_text(task_text(1, sample_boxes(1)[0]))
+    task.write_text(task_text(1, boxes_near_the_line(1)[0]))
     result = planned(task, "omms+cmms")
     assert result["summary"]["success"], result["summary"]["failure_reason"]
     report, frames = sd.replay_frames(result, 300)

@@ -67,9 +67,10 @@ def add_parser(commands) -> None:
     bench = commands.add_parser("bench", help="reproduce the paper's experiments",
                                 description="`bench paper`: Table I (six benchmarks x O+C, O, H; max and mean A_cc "
                                             "beside the paper's, reductions) and Fig. 8, and Table II (ten "
-                                            "balancer-less trials with a box at a seeded random place, O and O+C, "
-                                            "judged by the planner's cable model and in the simulation) into a "
-                                            "folder. Exit status 1 if a result fails the checker. `bench sim`: "
+                                            "balancer-less trials, each with a box drawn where O's simulated "
+                                            "cable sweeps the table, O and O+C, judged by the planner's cable "
+                                            "model and in the simulation) into a folder. Exit status 1 if a "
+                                            "result fails the checker. `bench sim`: "
                                             "the six benchmarks' O+C and O plans replayed whole in PyBullet "
                                             "(sim.json, sim.md: replayed to the end, the cable's deviation from "
                                             "the plan while the slider is held and overall, the states in which "

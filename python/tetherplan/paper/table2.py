@@ -1,41 +1,37 @@
 """The paper's Table II: the balancer-less cable kept off a box. The cable's
 far end is fixed at a corner F of the table; the tool starts standing at its
-rest pose and visits two goals; a box stands at a seeded random place on
-the table. O and O+C plan each trial; each plan is judged twice, by the
+rest pose and visits two goals; a box stands on the table where O's cable
+goes. O and O+C plan each trial; each plan is judged twice, by the
 planner's own cable model (the polylines in the result: straight T -> F
 for O, T -> S -> F straight for O+C) and by the PyBullet replay with the
 simulated cable (did any cable segment touch the box?). The paper judged
 O's cable by execution only, since no straight line models a slack cable.
 
-A box is drawn where a slack cable would pass: its centre near the line on
-the table from below one of the goals' tail points to F (a uniform point of
-that line's middle, a uniform sideways offset), its size and yaw uniform.
-It is kept only if the task it makes is well posed: the box on the table,
-clear of the cable at rest (both the O cable hanging from T and the O+C
-cable through the resting slider) and of the tool at its start and goals.
-Whether a planner then keeps the cable off it is what the trial measures."""
+Each trial's box is drawn where an unmanaged slack cable goes, in the
+sweep of O's simulated cable over the table (table2_boxes.py), clear of
+the cable and the tool at rest and at the goals. Whether a planner then
+keeps the cable off it is what the trial measures."""
 
 from __future__ import annotations
 
 import json
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from ..analysis.slack_deviation import replay_frames
 from ..analysis.sweep import run_trials
 from ..io.result import write_result
-from ..io.task import load_task
-from ..planners.cell import build_cell
 from ..planners.registry import plan_task
 from ..sim import simulate
 from ..verify.check import check_result
-from ..world.scene import TABLE_TOP, TABLE_X, TABLE_Y
 from . import GOALS
+from .table2_boxes import (NoAdmissibleBox, box_in_sweep, cables_touching, densify, start_geometry, swept_cells)
+from .table2_boxes import boxes_near_the_line as near_the_line
 
-SEED = 7                       # the box positions
+SEED = 7                       # the boxes' draws
 TRIALS = 10
 QUICK_TRIALS = 1
 # --quick replays this many states of each plan: the tests check the
@@ -57,12 +53,6 @@ CABLE_LENGTH = 1.1
 # cable either way.
 SLACK_MODEL = "straight"
 GOAL_NUMBERS = (1, 3)          # tip down and low, then tip left: the slack cable sweeps the table
-BOX_SIDE = (0.06, 0.12)        # m, each horizontal side
-BOX_HEIGHT = (0.05, 0.10)      # m
-ALONG = (0.2, 0.9)             # where on the line from below a goal's T to F
-SIDEWAYS = 0.08                # m, the largest offset across that line
-START_CLEARANCE = 0.03         # m between the box and the cable or the tool at rest and at the goals
-TOOL_RADIUS = 0.03             # m around the tool's axis, the screwdriver's body and a margin
 PAPER_TABLE_II = {"omms": {"success": 2, "collisions": 8},
                   "omms+cmms": {"success": 7, "collisions": 3, "mean_acc_deg": 6.81}}
 PLANNERS = ("omms", "omms+cmms")
@@ -78,7 +68,7 @@ def task_text(index: int, box: dict | None) -> str:
     """A trial's task file: balancer-less (F, the cable's length and
     model above), the two goals inline, the box."""
     body = {"format": "tetherplan.task/1", "name": f"table2-trial{index:02d}",
-            "description": "Table II trial: balancer-less, a box at a seeded random place",
+            "description": "Table II trial: balancer-less, a box where O's simulated cable sweeps the table",
             "cable": {"mode": "fixed", "anchor": FIXED_END, "length": CABLE_LENGTH, "slack_model": SLACK_MODEL},
             "goals": catalogue_goals(), "seed": index}
     if box is not None:
@@ -87,87 +77,56 @@ def task_text(index: int, box: dict | None) -> str:
     return yaml.safe_dump(body, sort_keys=False, default_flow_style=None)
 
 
-def box_distance(points: np.ndarray, box: dict) -> np.ndarray:
-    """Distance of each point (N, 3) to the (yawed) box, 0 inside."""
-    c, s = np.cos(box["yaw"]), np.sin(box["yaw"])
-    local = (np.asarray(points, float) - box["center"]) @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-    outside = np.maximum(np.abs(local) - np.asarray(box["size"]) / 2, 0.0)
-    return np.linalg.norm(outside, axis=-1)
-
-
-def densify(polyline: np.ndarray, step: float = 0.005) -> np.ndarray:
-    """Points every `step` or closer along a (K, 3) polyline."""
-    line = np.asarray(polyline, float)
-    points = [a + (b - a) * np.linspace(0.0, 1.0, max(2, int(np.ceil(np.linalg.norm(b - a) / step)) + 1))[:, None]
-              for a, b in zip(line[:-1], line[1:])]
-    return np.vstack(points)
-
-
-def cables_touching(cables, box: dict, radius: float) -> int:
-    """How many of the cable polylines (with their radius) touch the box."""
-    return sum(1 for cable in cables if box_distance(densify(np.asarray(cable, float)), box).min() < radius)
-
-
 def model_touches(result: dict, box: dict) -> int:
     """States whose modelled cable (the result's polyline, with its radius) touches the box."""
     return cables_touching([s["cable"] for s in result["states"]], box, float(result["cable"]["radius"]))
 
 
-def _start_geometry():
-    """Points of the cable at rest (O's hanging from T, O+C's through the
-    resting slider) and of the tool axis at its start and at the goals."""
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "base.yaml"
-        path.write_text(task_text(0, None))
-        task = load_task(path)
-    cell = build_cell(task)
-    tail = cell.tail_world(task.initial_tool_pose)
-    cables = [cell.hanging_cable(tail, task.cable.length), cell.cables_through(tail, task.slider_rest_position())[0]]
-    axes = []
-    for pose in [task.initial_tool_pose] + [p for _, p in task.goals]:
-        t, centre = cell.tail_world(pose), pose[:3, 3]
-        axes.append(np.stack([t, 2 * centre - t]))   # tail to tip through the body centre
-    goal_tails = np.array([cell.tail_world(p) for _, p in task.goals])
-    return (np.vstack([densify(c) for c in cables]), np.vstack([densify(a) for a in axes]), goal_tails,
-            np.asarray(task.cable.anchor, float))
+def boxes_near_the_line(count: int, seed: int = SEED) -> list[dict]:
+    """The slack-cable benchmark's boxes (table2_boxes.boxes_near_the_line)."""
+    return near_the_line(count, seed, task_text(0, None))
 
 
-def on_table(box: dict) -> bool:
-    """Every corner of the box's footprint on the table top."""
-    c, s = np.cos(box["yaw"]), np.sin(box["yaw"])
-    half = np.asarray(box["size"][:2]) / 2
-    corners = np.array([[sx * half[0], sy * half[1]] for sx in (-1, 1) for sy in (-1, 1)]) @ np.array([[c, s], [-s, c]])
-    xy = corners + box["center"][:2]
-    return bool((xy[:, 0] >= TABLE_X[0]).all() and (xy[:, 0] <= TABLE_X[1]).all()
-                and (xy[:, 1] >= TABLE_Y[0]).all() and (xy[:, 1] <= TABLE_Y[1]).all())
+def _goal_states(result: dict) -> list[int]:
+    """The first state at each goal of the result's task (the tool's
+    position within 1 mm of the goal's)."""
+    at = []
+    positions = np.array([np.asarray(s["tool_pose"], float)[:3, 3] for s in result["states"]])
+    for goal in result["task"]["goals"]:
+        near = np.flatnonzero(np.linalg.norm(positions - goal["position"], axis=1) < 1e-3)
+        at += [int(near[0])] if len(near) else []
+    return at
 
 
-def sample_boxes(count: int, seed: int = SEED) -> list[dict]:
-    """`count` admissible boxes, drawn in order from one seeded stream."""
-    cable_points, tool_points, goal_tails, anchor = _start_geometry()
-    rng = np.random.default_rng(seed)
-    boxes, drawn = [], 0
-    while len(boxes) < count:
-        drawn += 1
-        if drawn > 1000 * count:
-            raise RuntimeError("no admissible box position found on the table")
-        start = goal_tails[rng.integers(len(goal_tails)), :2]
-        line = anchor[:2] - start
-        across = np.array([-line[1], line[0]]) / np.linalg.norm(line)
-        xy = start + rng.uniform(*ALONG) * line + rng.uniform(-SIDEWAYS, SIDEWAYS) * across
-        size = [float(rng.uniform(*BOX_SIDE)), float(rng.uniform(*BOX_SIDE)), float(rng.uniform(*BOX_HEIGHT))]
-        box = {"center": [round(float(xy[0]), 4), round(float(xy[1]), 4), round(TABLE_TOP + size[2] / 2, 4)],
-               "size": [round(v, 4) for v in size], "yaw": round(float(rng.uniform(-np.pi / 2, np.pi / 2)), 4)}
-        if (on_table(box) and box_distance(cable_points, box).min() > START_CLEARANCE
-                and box_distance(tool_points, box).min() > TOOL_RADIUS + START_CLEARANCE):
-            box["draw"] = drawn
-            boxes.append(box)
-    return boxes
+def trial_box(index: int, folder: Path, replay_states: int | None = None) -> dict:
+    """Trial `index`'s box, drawn in the sweep of O's simulated cable
+    (table2_boxes): O plans the trial without a box, and its plan (the
+    first `replay_states` states, if given) is replayed. The box carries
+    how many sweep cells it was drawn from."""
+    text = task_text(index, None)
+    task = folder / f"trial{index:02d}-without-box.yaml"
+    task.write_text(text)
+    result = plan_task(task, "omms", quiet=True)
+    if not result["summary"]["success"]:
+        raise NoAdmissibleBox(f"trial {index}: O did not plan the trial without a box, so it has no sweep to draw "
+                              f"the box in ({result['summary']['failure_reason']})")
+    report, frames = replay_frames(result, replay_states)
+    cells = swept_cells(frames)
+    rest, tool, _, _ = start_geometry(text)
+    # The simulated cable at rest and where the tool reaches each goal as
+    # well as the modelled one at rest (the modelled cable hanging from a
+    # goal's tail lies where the simulated one, left lying, never goes).
+    clear_of = np.vstack([rest] + [densify(frames[i]) for i in [0] + _goal_states(result) if i < len(frames)])
+    box = box_in_sweep(cells, clear_of, tool, np.random.default_rng([SEED, index]), frames,
+                       float(result["cable"]["radius"]))
+    return {**box, "sweep_cells": int(len(cells)), "sweep_states": int(report["totals"]["states_simulated"])}
 
 
-def run_trial(index: int, box: dict, folder: Path, replay_states: int | None = None) -> list[dict]:
-    """Plan the trial with O and O+C, check, judge by the model and replay
-    (the first `replay_states` states only, if given)."""
+def run_trial(index: int, folder: Path, replay_states: int | None = None) -> list[dict]:
+    """Draw the trial's box (trial_box), plan the trial with O and O+C,
+    check, judge by the model and replay (the first `replay_states` states
+    only, if given)."""
+    box = trial_box(index, folder, replay_states)
     task = folder / f"trial{index:02d}.yaml"
     task.write_text(task_text(index, box))
     rows = []
@@ -250,7 +209,7 @@ def reproduce_table2(out, quick: bool = False, progress=None, ray: str | None = 
     folder.mkdir(parents=True, exist_ok=True)
     count = QUICK_TRIALS if quick else TRIALS
     replay = QUICK_REPLAY_STATES if quick else None
-    trials = [(index, box, folder, replay) for index, box in enumerate(sample_boxes(count), start=1)]
+    trials = [(index, folder, replay) for index in range(1, count + 1)]
     rows = [row for trial in run_trials(run_trial, trials, ray=ray, progress=progress) for row in trial]
     summary = summarise(rows)
     table = {"format": "tetherplan.table2/1", "seed": SEED, "quick": quick, "goals": list(GOAL_NUMBERS),
