@@ -93,6 +93,13 @@ def test_quick_table2(tmp_path, capsys):
     assert data["omms+cmms"]["mean_acc_deg"] == pytest.approx(rows[1]["mean_acc_deg"])
     task = load_task(tmp_path / "table2" / "trial01.yaml")
     assert task.cable.mode == "fixed" and [o["name"] for o in task.obstacles] == ["box"]
+    # The box was drawn over the sweep of O's replayed cable on the same
+    # trial without it, and clear of the cable laid out at rest.
+    assert not load_task(tmp_path / "table2" / "trial01-without-box.yaml").obstacles
+    box = rows[0]["box"]
+    assert box["sweep_cells"] > 0 and box["swept_states_met"] >= table2_boxes.STATES_MET
+    rest, _, _, _ = table2_boxes.start_geometry(table2.task_text(1, None))
+    assert table2_boxes.box_distance(rest, box).min() > table2_boxes.START_CLEARANCE
     table = (tmp_path / "table2.md").read_text()
     assert "| O+C |" in table and "7 / 3" in table
 

@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cable.laid import lying_height, resting_cable
+from ..geometry.transforms import frame_along
 from ..io.task import load_task
 from ..planners.cell import build_cell
 from ..world.scene import TABLE_TOP, TABLE_X, TABLE_Y
@@ -85,15 +87,24 @@ def on_table(box: dict) -> bool:
 
 def start_geometry(task_text: str):
     """For the box-less trial task: points of the cable at rest as modelled
-    (O's hanging from T, O+C's through the resting slider) and of the tool
-    axis at its start and at the goals, the goals' tail points, and F."""
+    (O's hanging from T, O+C's through the resting slider) and as each
+    replay lays it out before it settles (a box across that layout would
+    push the settling cable aside, and the trial would start elsewhere than
+    the sweep it was drawn from), and of the tool axis at its start and at
+    the goals, the goals' tail points, and F."""
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "base.yaml"
         path.write_text(task_text)
         task = load_task(path)
     cell = build_cell(task)
     tail = cell.tail_world(task.initial_tool_pose)
-    cables = [cell.hanging_cable(tail, task.cable.length), cell.cables_through(tail, task.slider_rest_position())[0]]
+    through_slider = cell.cables_through(tail, task.slider_rest_position())[0]
+    rest_pose = frame_along(task.slider_rest_position(), task.slider_rest_direction())
+    floor = lying_height(TABLE_TOP, cell.cable_radius)
+    anchor = np.asarray(task.cable.anchor, float)
+    cables = [cell.hanging_cable(tail, task.cable.length), through_slider,
+              resting_cable(np.stack([tail, anchor]), None, task.cable.length, anchor, floor),
+              resting_cable(through_slider, rest_pose, task.cable.length, anchor, floor)]
     axes = []
     for pose in [task.initial_tool_pose] + [p for _, p in task.goals]:
         t, centre = cell.tail_world(pose), pose[:3, 3]
