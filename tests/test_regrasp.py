@@ -311,3 +311,46 @@ def test_o_plus_c_regrasps_with_the_slider_held(regrasped_with_the_slider):
     # let go) while the tool lies on the table.
     resting = [st for st in result["states"] if st["placement"] is not None]
     assert resting and all(st["slider_pose"] is not None for st in resting)
+
+
+
+# Random fixed-end task 3 of seed 0 (regrasp_tasks.py): the cable arm holds
+# the slider on a relaxed placement, 20 degrees off the tool's axis, on the
+# way to the placement.
+PUT_DOWN_TASK = """format: tetherplan.task/1
+name: put_down_along_the_axis
+description: random fixed-end task 3 of seed 0, one regrasp
+cable: {mode: fixed, anchor: [0.79, -0.45, 0.907], length: 1.1, slack_model: straight}
+goals:
+  - {name: r1, position: [0.33347, -0.05900, 1.08011], quaternion: [-0.72205, -0.19622, 0.66342, 0.00245]}
+  - {name: r2, position: [0.41305, -0.10854, 1.05630], quaternion: [-0.27137, -0.43940, 0.74752, 0.41773]}
+  - {name: r3, position: [0.53669, -0.04856, 1.06220], quaternion: [-0.28979, 0.19224, -0.15110, 0.92533]}
+seed: 0
+planner: {time_budget: 600}
+"""
+
+
+def test_o_plus_c_puts_the_tool_down_with_the_cable_along_its_axis(tmp_path, planned):
+    """Where the tool is let go on the table, the slider holds the cable
+    straight out of the tail along the tool's axis (Eq. 5), though the
+    slider came there on a relaxed placement: pulled off the axis, the
+    cable tipped a tool standing on its tip over in the replay."""
+    path = tmp_path / "put_down.yaml"
+    path.write_text(PUT_DOWN_TASK)
+    result = planned(tp.load_task(path), "omms+cmms")
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    assert s["counts"].get("put_downs_held_along_the_axis", 0) >= 1
+    assert check_result(result).ok
+    tool, states = result["tool"], result["states"]
+    put_downs = [i for i in range(1, len(states))
+                 if states[i]["placement"] is not None and states[i - 1]["placement"] is None]
+    assert put_downs
+    for i in put_downs:
+        held = states[i - 1]
+        assert held["slider_arm"] is not None
+        pose = np.asarray(held["tool_pose"], float)
+        tail = pose[:3, :3] @ np.asarray(tool["tail"]) + pose[:3, 3]
+        axis = pose[:3, :3] @ np.asarray(tool["tail_normal"])
+        out = np.asarray(held["slider_pose"], float)[:3, 3] - tail
+        assert np.degrees(np.arccos(np.clip(out @ axis / np.linalg.norm(out), -1, 1))) < 0.5, i

@@ -15,6 +15,7 @@ the slider is released (release.py) as in the single-grasp O+C."""
 from __future__ import annotations
 
 from contextlib import contextmanager
+from dataclasses import replace
 
 import numpy as np
 
@@ -376,6 +377,8 @@ class RegraspCmms:
             with clock.stage("cmms_candidates"):
                 candidates = slider_candidates(cell, held, use, self.slider_arm, slider_grasp=g, seed=q_s,
                                                slider_in_tcp=slider_in_tcp, **self.options)
+                if i < len(parts.regrasps):
+                    candidates = self._along_the_axis_at_the_put_down(candidates, held, use, g, slider_in_tcp, q_s)
             scene.move_object(SLIDER_OBJECT, self.rest)
             clock.count("ik_calls", candidates.ik_calls)
             clock.count("collision_checks", candidates.collision_checks)
@@ -406,6 +409,30 @@ class RegraspCmms:
         release = plan_release(cell, task, self.arm, self.slider_arm, parts.uses[-1], synced[-1], slider_in_tcp,
                                clock)
         return self._assemble(parts, synced, intervals, [to_pre, in_], q_rest, pick, release, holds)
+
+    def _along_the_axis_at_the_put_down(self, candidates, held, use, g, slider_in_tcp, q_before):
+        """The candidates with the slider at Eq. 5 (the cable straight out of
+        the tail along the tool's axis) where the tool is put down, if the
+        cable arm can hold it there and it was on a relaxed placement. The
+        slider is held there while the tool rests: pulled off the axis, the
+        cable tips a tool standing on its tip."""
+        if not candidates.kept[-1] or candidates.placement[-1] == 0:
+            return candidates
+        kept = np.flatnonzero(candidates.kept[:-1])
+        seed = candidates.q[kept[-1]] if len(kept) else q_before
+        options = dict(self.options, relaxed=False, lifts=())
+        end = slider_candidates(self.cell, held[-1:], use, self.slider_arm, slider_grasp=g, seed=seed,
+                                slider_in_tcp=slider_in_tcp, **options)
+        self.clock.count("ik_calls", end.ik_calls)
+        if not end.kept[0]:
+            return candidates
+        self.clock.count("put_downs_held_along_the_axis")
+        fields = {}
+        for name in ("positions", "slider_poses", "grasp", "q", "verdict", "acc", "placement", "cables"):
+            values = np.array(getattr(candidates, name), copy=True)
+            values[-1] = getattr(end, name)[0]
+            fields[name] = values
+        return replace(candidates, **fields)
 
     def _assemble(self, parts, synced, intervals, approach, q_rest, pick, release, holds):
         def motion(i):
