@@ -28,7 +28,7 @@ from ..planners.registry import plan_task
 from ..sim import simulate
 from ..verify.check import check_result
 from . import GOALS
-from .table2_boxes import (NoAdmissibleBox, box_in_sweep, cables_touching, densify, start_geometry, swept_cells)
+from .table2_boxes import NoAdmissibleBox, box_in_sweep, cables_touching, densify, start_geometry, swept_cells
 from .table2_boxes import boxes_near_the_line as near_the_line
 
 SEED = 7                       # the boxes' draws
@@ -108,8 +108,8 @@ def trial_box(index: int, folder: Path, replay_states: int | None = None) -> dic
     task.write_text(text)
     result = plan_task(task, "omms", quiet=True)
     if not result["summary"]["success"]:
-        raise NoAdmissibleBox(f"trial {index}: O did not plan the trial without a box, so it has no sweep to draw "
-                              f"the box in ({result['summary']['failure_reason']})")
+        raise NoAdmissibleBox(f"Table II trial {index}: O did not plan the trial without a box, so it has no "
+                              f"sweep to draw the box in ({result['summary']['failure_reason']})")
     report, frames = replay_frames(result, replay_states)
     cells = swept_cells(frames)
     rest, tool, _, _ = start_geometry(text)
@@ -117,8 +117,11 @@ def trial_box(index: int, folder: Path, replay_states: int | None = None) -> dic
     # well as the modelled one at rest (the modelled cable hanging from a
     # goal's tail lies where the simulated one, left lying, never goes).
     clear_of = np.vstack([rest] + [densify(frames[i]) for i in [0] + _goal_states(result) if i < len(frames)])
-    box = box_in_sweep(cells, clear_of, tool, np.random.default_rng([SEED, index]), frames,
-                       float(result["cable"]["radius"]))
+    try:
+        box = box_in_sweep(cells, clear_of, tool, np.random.default_rng([SEED, index]), frames,
+                           float(result["cable"]["radius"]))
+    except NoAdmissibleBox as exc:
+        raise NoAdmissibleBox(f"Table II trial {index}: {exc}") from None
     return {**box, "sweep_cells": int(len(cells)), "sweep_states": int(report["totals"]["states_simulated"])}
 
 

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cable.laid import lying_height, resting_cable
+from ..errors import PlanningError
 from ..geometry.transforms import frame_along
 from ..io.task import load_task
 from ..planners.cell import build_cell
@@ -50,8 +51,10 @@ MAX_DRAWS = 2000               # box draws per trial before it is given up as ha
 STATES_MET = 5
 
 
-class NoAdmissibleBox(RuntimeError):
-    """No box drawn in the sweep was admissible (or the sweep was empty)."""
+class NoAdmissibleBox(PlanningError):
+    """No box drawn in the sweep was admissible (or the sweep was empty):
+    the trial cannot be set up (the command reports it as a planning
+    failure, by name)."""
 
 
 def box_distance(points: np.ndarray, box: dict) -> np.ndarray:
