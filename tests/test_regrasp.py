@@ -354,3 +354,52 @@ def test_o_plus_c_puts_the_tool_down_with_the_cable_along_its_axis(tmp_path, pla
         axis = pose[:3, :3] @ np.asarray(tool["tail_normal"])
         out = np.asarray(held["slider_pose"], float)[:3, 3] - tail
         assert np.degrees(np.arccos(np.clip(out @ axis / np.linalg.norm(out), -1, 1))) < 0.5, i
+
+
+# Random fixed-end task 9 of seed 1 (regrasp_tasks.py): the last goal turns
+# the tail towards the robot, where no hold of the right hand's tool leaves
+# the cable off the robot; the left hand takes the tool at a placement.
+PASS_TASK = """format: tetherplan.task/1
+name: pass_between_the_hands
+description: random fixed-end task 9 of seed 1, the tool and the slider changing hands at a placement
+cable: {mode: fixed, anchor: [0.79, -0.45, 0.907], length: 1.1, slack_model: straight}
+goals:
+  - {name: r1, position: [0.50208, 0.03785, 1.36451], quaternion: [0.02118, -0.82141, 0.56352, 0.08537]}
+  - {name: r2, position: [0.37779, -0.15292, 1.40515], quaternion: [-0.83830, 0.44186, -0.15471, 0.27941]}
+  - {name: r3, position: [0.32780, -0.11275, 1.28988], quaternion: [0.74381, 0.22723, -0.38487, 0.49698]}
+seed: 0
+planner: {time_budget: 600}
+"""
+
+
+def test_o_plus_c_passes_the_tool_and_the_slider_between_the_hands(tmp_path, planned):
+    """The right hand puts the tool down and goes home while the left still
+    holds the slider; the left lets the slider go on the cable and takes
+    the tool; the right takes the slider. Every state passes the checker,
+    each stretch keeps A_cc within 30 deg, and in between nobody holds the
+    slider while it rests where it was let go."""
+    path = tmp_path / "pass.yaml"
+    path.write_text(PASS_TASK)
+    result = planned(tp.load_task(path), "omms+cmms")
+    s = result["summary"]
+    assert s["success"], s["failure_reason"]
+    assert s["counts"].get("hand_passes", 0) >= 1
+    report = check_result(result)
+    assert report.ok, report.problems[:5]
+    assert s["max_acc_deg"] <= 30.0
+    states = result["states"]
+    holders = [st["holding_arm"] for st in states]
+    sliders = [st["slider_arm"] for st in states]
+    first_left = holders.index("left")
+    last_right = max(i for i, h in enumerate(holders[:first_left]) if h == "right")
+    assert "right" not in holders[first_left:]
+    # The left hand holds the slider while the right holds the tool, and the
+    # right holds it once the left has the tool (up to the release).
+    assert {sliders[i] for i in range(len(states)) if holders[i] == "right" and sliders[i]} == {"left"}
+    assert {sliders[i] for i in range(first_left, len(states)) if sliders[i]} == {"right"}
+    between = states[last_right + 1:first_left]
+    assert all(st["placement"] is not None for st in between)
+    let_go = [st for st in between if st["slider_arm"] is None]
+    assert let_go
+    np.testing.assert_allclose([st["slider_pose"] for st in let_go], [let_go[0]["slider_pose"]] * len(let_go),
+                               atol=1e-9)

@@ -17,14 +17,16 @@ MAX_REPLANS = 8
 
 
 def first_feasible(clock: StageClock, search: Callable[[set], Any], attempt: Callable[[Any, int], Any],
-                   ban: Callable[[PlanningError, Any], Any] | None = None) -> tuple[Any, list[str]]:
+                   ban: Callable[[PlanningError, Any], Any] | None = None, banned: set | None = None,
+                   attempts: int = MAX_REPLANS) -> tuple[Any, list[str]]:
     """(what `attempt(found, k)` returned for the first sequence whose motions
-    plan, or None, and the failures met on the way). `search(banned)` gives
-    a sequence or None when none is left; `ban(exc, found)` the step to ban
-    after a failure, by default the step the error names."""
-    banned: set = set()
+    plan, or None, and the failures met on the way), after at most
+    `attempts` sequences. `search(banned)` gives a sequence or None when none
+    is left; `ban(exc, found)` the step to ban after a failure, by default
+    the step the error names; `banned`: steps banned before (added to)."""
+    banned = set() if banned is None else banned
     failures: list[str] = []
-    for k in range(MAX_REPLANS):
+    for k in range(attempts):
         with clock.stage("graph_search"):
             found = search(banned)
         if found is None:

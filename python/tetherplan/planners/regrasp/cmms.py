@@ -8,26 +8,25 @@ tool arm puts the tool down, lets go, goes round and takes it again, the
 slider stays where the last stretch's CMMS left it, and the tool arm's
 motions there are planned around that arm and the slider, the modelled
 cable T -> S -> F checked against the robot, the obstacles and the placed
-tool. The next stretch's CMMS starts from there. Its A_cc restarts at each
-regrasp; each stretch keeps within the threshold (connect.py). At the end
-the slider is released (release.py) as in the single-grasp O+C."""
+tool. The next stretch's CMMS starts from there. Where the holding hand's
+own cheapest sequence does not plan, the tool may also pass to the other
+hand at a placement, the slider changing hands the other way
+(hand_pass.py). Its A_cc restarts at each regrasp; each stretch keeps
+within the threshold (connect.py). At the end the slider is released
+(release.py) as in the single-grasp O+C."""
 
 from __future__ import annotations
-
-from contextlib import contextmanager
-from dataclasses import replace
 
 import numpy as np
 
 from ...cable.carried import CARRIED_MODELS, carry_states
 from ...errors import PlanningError
-from ...geometry.transforms import segment_pose
 from ...grasps.database import grasp_database
 from ..cell import PARKED, SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..cmms.assemble import CmmsMotion, pick_states, release_states, synced_states
 from ..cmms.candidates import rank_slider_grasps, slider_candidates, turned_grasp
 from ..cmms.connect import UnbridgedStretch, connect
-from ..cmms.release import plan_release, retreat
+from ..cmms.release import RETREAT_ANGLES, plan_release, retreat
 from ..cmms.planner import (
     CLEAR_OF_TAIL,
     FIXED_END_LIFTS,
@@ -43,72 +42,17 @@ from ..omms import plan_motion, plan_pick
 from ..seeds import derive_seed
 from ..sequence import arms_at, holding_arm, other_arm, segments_to_states, tool_held
 from ..types import Plan, PlanState, StageClock
-from ..replan import first_feasible
+from ..replan import MAX_REPLANS, first_feasible
 from .planner import RegraspSearch, with_regrasp_fallback
+from .hand_pass import pass_between_hands
+from .resting_cable import cable_obstacle, prune_for_the_cable
+from .slider_holds import RANKED, along_the_axis_at_the_put_down, first_unholdable, holds_at_the_end
 
 PLANNER = "omms+cmms"
-RANKED = 32   # slider grasps ranked on the first stretch (an even subsample)
 SLIDE_BACK = (0.0, 0.08, 0.16)   # m the slider may be slid along the cable, away from T, to clear a regrasp
 CLEARING_TRIED = 3                # of those holds, nearest first
 RETAKE_GRASPS = 64                # slider grasps (an even subsample) tried to take a let-go slider again
 RETAKES = 4                       # of those, nearest home first, planned
-
-
-RESTING_CABLE = "resting_cable"
-TAIL_TRIM = 0.03   # m of cable from T the obstacle leaves out (it touches the tool there), as the scene's cable checks
-
-
-@contextmanager
-def cable_obstacle(cell: WorkCell, polyline: np.ndarray, touch=()):
-    """The cable while the tool rests (T -> S -> F, still) as capsules in the
-    scene, so that motions planned meanwhile keep clear of it; the slider it
-    runs through and the fingers holding that may touch it."""
-    scene = cell.scene
-    points = np.asarray(polyline, float)
-    first = points[1] - points[0]
-    trim = min(TAIL_TRIM, 0.5 * np.linalg.norm(first))
-    points = np.vstack([points[0] + trim * first / np.linalg.norm(first), points[1:]])
-    shapes, offsets = [], []
-    for a, b in zip(points[:-1], points[1:]):
-        if np.linalg.norm(b - a) > 1e-6:
-            shapes.append({"kind": "capsule", "dims": [cell.cable_radius, float(np.linalg.norm(b - a)), 0.0]})
-            offsets.append(segment_pose(a, b))
-    scene.add_object(RESTING_CABLE, shapes, np.eye(4), offsets=offsets)
-    allowed = [SLIDER_OBJECT, TOOL_OBJECT] + list(touch)
-    for name in allowed:
-        scene.allow_collision(RESTING_CABLE, name)
-    try:
-        yield
-    finally:
-        for name in allowed:
-            scene.disallow_collision(RESTING_CABLE, name)
-        scene.remove(RESTING_CABLE)
-
-
-def prune_for_the_cable(cell: WorkCell, task, search: RegraspSearch, clock: StageClock) -> None:
-    """Drop the placement grasps whose hand or pre-grasp would meet the
-    cable as it leaves the placed tool (T -> T + alpha_s υ -> F, the
-    slider's nominal place): with the slider held there, the hand could
-    neither let go nor take the tool again."""
-    robot, scene = cell.robot, cell.scene
-    v = cell.tool.tail_normal
-    for placement, holders in zip(search.placements, search.graph.placements):
-        if not holders.q:
-            continue
-        pose = placement.pose
-        tail = cell.tail_world(pose)
-        cable = cell.cables_through(tail, tail + task.planner["alpha_s"] * (pose[:3, :3] @ v))[0]
-        ks = sorted(holders.q)
-        rows = np.array([holders.q[k] for k in ks] + [holders.pre[k] for k in ks])
-        home = robot.home(other_arm(robot, search.arm))
-        with cable_obstacle(cell, cable), tool_held(cell, None, False, pose):
-            ok, _ = scene.check_states(arms_at(robot, search.arm, rows, np.repeat(home[None], len(rows), 0)))
-        clock.count("collision_checks", len(rows))
-        ok = np.asarray(ok).reshape(2, len(ks)).all(axis=0)
-        for k, good in zip(ks, ok):
-            if not good:
-                del holders.q[k], holders.pre[k]
-    scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
 
 
 class _Stretches:
@@ -130,12 +74,18 @@ class RegraspCmms:
         self.slider_arm = other_arm(cell.robot, self.arm)
         self.rest = slider_rest_pose(cell, task)
         self.threshold = np.radians(task.planner["threshold_deg"])
+        self.holdable: dict = {}   # graph node -> can the cable arm hold the slider there
         self.options = dict(alpha_s=task.planner["alpha_s"], threshold=self.threshold,
                             clearance=task.planner.get("slider_clearance", 0.05), relaxed=True,
                             lifts=FIXED_END_LIFTS)
 
-    def _touch(self):
-        g = self.cell.robot.gripper(self.slider_arm)
+    def _roles(self, tool_arm: str) -> None:
+        """Which arm holds the tool and which the slider (swapped by a pass
+        between the hands)."""
+        self.arm, self.slider_arm = tool_arm, other_arm(self.cell.robot, tool_arm)
+
+    def _touch(self, slider_arm: str | None = None):
+        g = self.cell.robot.gripper(slider_arm or self.slider_arm)
         return list(g.finger_links + g.body_links)
 
     def _free_states(self, moving, path, q_still, pose, placement, slider_in_tcp, resting=None) -> list[PlanState]:
@@ -203,7 +153,10 @@ class RegraspCmms:
             scene.attach(SLIDER_OBJECT, self.slider_arm, slider_in_tcp, self._touch())
         else:
             scene.move_object(SLIDER_OBJECT, resting)
-        search.q_other = q_slider
+        # The search plans its own arm's motions around q_other; after a pass
+        # between the hands the tool arm is the other one.
+        search_arm = search.arm
+        search.arm, search.q_other = self.arm, q_slider
         pose, index = search.placements[p].pose, search.used[p]
         slider = (robot.fk(self.slider_arm, q_slider) @ slider_in_tcp if resting is None else resting)[:3, 3]
         cable = cell.cables_through(cell.tail_world(pose), slider)[0]
@@ -211,7 +164,7 @@ class RegraspCmms:
             with cable_obstacle(cell, cable, self._touch() if resting is None else ()):
                 segments = search.regrasp_motions(p, k, k2, seed)
         finally:
-            search.q_other = robot.home(self.slider_arm)
+            search.arm, search.q_other = search_arm, robot.home(other_arm(robot, search_arm))
             if resting is None:
                 scene.detach(SLIDER_OBJECT, arms_at(robot, self.slider_arm, q_slider, robot.home(self.arm)))
         states = []
@@ -263,7 +216,7 @@ class RegraspCmms:
         q = q[ok]
         return q[np.argsort(np.abs(q - q_slider).sum(axis=1), kind="stable")]
 
-    def _interval(self, key, q_slider, g, slider_in_tcp, seed):
+    def _interval(self, key, q_slider, g, slider_in_tcp, seed, ahead=None):
         """The regrasp with the cable arm holding the slider where it is;
         else first moved to hold it out of the way (_clearing_holds); else
         with the slider let go on the cable, the cable arm out of the way
@@ -274,6 +227,11 @@ class RegraspCmms:
         pose = search.placements[p].pose
         search.used.setdefault(p, len(search.used))
         q_placed, q_taken = search.graph.placements[p].q[k], search.graph.placements[p].q[k2]
+        if k2[0] != k[0]:
+            try:
+                return pass_between_hands(self, key, q_slider, slider_in_tcp, seed, ahead)
+            except PlanningError as exc:
+                raise PlanningError(f"passing the tool between the hands at placement {p}: {exc}") from None
         failures = []
         try:
             return self._tool_arm_regrasp(key, q_slider, slider_in_tcp, None, derive_seed(seed, 0)), q_slider, g, \
@@ -290,34 +248,63 @@ class RegraspCmms:
             except PlanningError as exc:
                 failures.append(f"with the slider held out of the way: {exc}")
         try:
-            return self._let_go_and_retake(key, q_slider, slider_in_tcp, q_placed, q_taken, seed)
+            return self._let_go_and_retake(key, q_slider, slider_in_tcp, q_placed, q_taken, seed, ahead)
         except PlanningError as exc:
             failures.append(f"with the slider let go: {exc}")
         raise PlanningError(f"regrasp at placement {p}: " + "; ".join(failures))
 
-    def _let_go_and_retake(self, key, q_slider, slider_in_tcp, q_placed, q_taken, seed):
+    def _let_go_and_retake(self, key, q_slider, slider_in_tcp, q_placed, q_taken, seed, ahead=None):
         """The cable arm lets the slider go where it is (it stays on the
         cable: nothing pulls a fixed-end cable), backs off and goes home;
         the tool arm regrasps; the cable arm takes the slider again, in
         whichever of its grasps is clear of the tool arm now. Returns
         (states, cable-arm joints, slider grasp, slider in its TCP)."""
-        cell, robot, task = self.cell, self.cell.robot, self.task
+        robot = self.cell.robot
         pose = self.search.placements[key[2]].pose
         index = self.search.used[key[2]]
-        resting = robot.fk(self.slider_arm, q_slider) @ slider_in_tcp
-        tcp = robot.fk(self.slider_arm, q_slider)
-        q_back = robot.ik(self.slider_arm, retreat(tcp, task.planner["approach_distance"], 0.0), seed=q_slider)
-        self.clock.count("ik_calls")
-        if q_back is None:
-            raise PlanningError("no IK solution to back off from the slider")
+        states, q_back, resting = self.let_go_of_the_slider(q_slider, slider_in_tcp, q_placed, pose, index, seed)
         home = robot.home(self.slider_arm)
-        off = self._cable_arm_motion(q_slider, q_back, q_placed, pose, resting, slider_in_tcp, derive_seed(seed, 30))
         away = self._cable_arm_motion(q_back, home, q_placed, pose, resting, slider_in_tcp, derive_seed(seed, 31))
-        states = self._free_states(self.slider_arm, off, q_placed, pose, index, slider_in_tcp, resting)
         states += self._free_states(self.slider_arm, away, q_placed, pose, index, slider_in_tcp, resting)
         states += self._tool_arm_regrasp(key, home, slider_in_tcp, resting, derive_seed(seed, 32))
+        retaken, q_hold, g, held_in_tcp = self.retake(resting, q_taken, pose, index, home, seed, ahead)
+        return states + retaken, q_hold, g, held_in_tcp
+
+    def let_go_of_the_slider(self, q_slider, slider_in_tcp, q_tool, pose, index, seed):
+        """The cable hand opens and backs off the slider, which stays where
+        it was held, the tool arm at q_tool: (states, joints backed off, the
+        slider's resting pose). Back along the approach first; where the arm
+        cannot go that way, turned sideways (RETREAT_ANGLES, the open jaws
+        slide off in that plane)."""
+        robot, task = self.cell.robot, self.task
+        resting = robot.fk(self.slider_arm, q_slider) @ slider_in_tcp
+        tcp = robot.fk(self.slider_arm, q_slider)
         failures = []
-        for g, q_hold in self._retakes(resting, q_taken, pose):
+        for n, sideways in enumerate(RETREAT_ANGLES):
+            q_back = robot.ik(self.slider_arm, retreat(tcp, task.planner["approach_distance"], sideways),
+                              seed=q_slider)
+            self.clock.count("ik_calls")
+            if q_back is None:
+                continue
+            try:
+                off = self._cable_arm_motion(q_slider, q_back, q_tool, pose, resting, slider_in_tcp,
+                                             derive_seed(seed, 30 + 100 * n))
+                states = self._free_states(self.slider_arm, off, q_tool, pose, index, slider_in_tcp, resting)
+            except PlanningError as exc:
+                failures.append(str(exc))
+                continue
+            return states, q_back, resting
+        raise PlanningError("no way to back off from the slider" + (f" ({failures[0]})" if failures else
+                                                                     ": no IK solution"))
+
+    def retake(self, resting, q_tool, pose, index, q_from, seed, ahead=None):
+        """The cable arm from q_from takes the slider resting on the cable
+        (its pre-grasp, then the grasp), the tool arm still at q_tool and the
+        tool resting at `pose`: (states, joints holding it, slider grasp, the
+        slider in the TCP). `ahead`: as _retakes."""
+        robot, task = self.cell.robot, self.task
+        failures = []
+        for g, q_hold in self._retakes(resting, q_tool, pose, ahead):
             tcp = robot.fk(self.slider_arm, q_hold)
             q_pre = robot.ik(self.slider_arm, retreat(tcp, task.planner["approach_distance"], 0.0), seed=q_hold)
             self.clock.count("ik_calls")
@@ -325,23 +312,25 @@ class RegraspCmms:
                 continue
             held_in_tcp = np.linalg.inv(tcp) @ resting
             try:
-                to = self._cable_arm_motion(home, q_pre, q_taken, pose, resting, held_in_tcp, derive_seed(seed, 33))
-                into = self._cable_arm_motion(q_pre, q_hold, q_taken, pose, resting, held_in_tcp,
+                to = self._cable_arm_motion(q_from, q_pre, q_tool, pose, resting, held_in_tcp, derive_seed(seed, 33))
+                into = self._cable_arm_motion(q_pre, q_hold, q_tool, pose, resting, held_in_tcp,
                                               derive_seed(seed, 34))
-                retake = self._free_states(self.slider_arm, to, q_taken, pose, index, held_in_tcp, resting)
-                retake += self._free_states(self.slider_arm, into, q_taken, pose, index, held_in_tcp, resting)
+                retake = self._free_states(self.slider_arm, to, q_tool, pose, index, held_in_tcp, resting)
+                retake += self._free_states(self.slider_arm, into, q_tool, pose, index, held_in_tcp, resting)
             except PlanningError as exc:
                 failures.append(f"slider grasp {g}: {exc}")
                 continue
             # The hand closes on the slider: the next stretch starts holding it there.
-            return states + retake, q_hold, g, held_in_tcp
+            return retake, q_hold, g, held_in_tcp
         raise PlanningError("the cable arm cannot take the resting slider again"
                             + (f" ({'; '.join(failures[:2])})" if failures else ": no grasp of it is clear"))
 
-    def _retakes(self, resting, q_tool, pose):
+    def _retakes(self, resting, q_tool, pose, ahead=None):
         """(slider grasp, joints) that take the slider where it rests, turned
         about the cable as the hand likes, clear of the tool arm at q_tool
-        and of the placed tool; nearest home first, RETAKES of them."""
+        and of the placed tool; nearest home first, RETAKES of them. With
+        `ahead` (the next stretch's held states and tool grasp), those that
+        hold the slider where that stretch ends come first."""
         cell, robot, scene = self.cell, self.cell.robot, self.cell.scene
         database = grasp_database(cell.slider, robot, self.slider_arm)
         ids = np.unique(np.linspace(0, len(database) - 1, min(RETAKE_GRASPS, len(database))).astype(int))
@@ -360,25 +349,32 @@ class RegraspCmms:
         scene.move_object(TOOL_OBJECT, self.task.initial_tool_pose)
         good = found[np.asarray(ok, bool)]
         home = robot.home(self.slider_arm)
-        good = good[np.argsort(np.abs(q[good] - home).sum(axis=1), kind="stable")][:RETAKES]
-        return [(variants[i][0], q[i]) for i in good]
+        good = good[np.argsort(np.abs(q[good] - home).sum(axis=1), kind="stable")]
+        if ahead is not None:
+            # A grasp the hand cannot hold the slider in where the next
+            # stretch ends would fail there, after that stretch's motions.
+            holds = holds_at_the_end(self, ahead, {variants[i][0] for i in good})
+            good = good[np.argsort([not holds[variants[i][0]] for i in good], kind="stable")]
+        return [(variants[i][0], q[i]) for i in good[:RETAKES]]
 
     def _with_slider_grasp(self, parts: _Stretches, g: int, k0: tuple, q_grasp0, seed) -> list[PlanState]:
         cell, task, robot, clock, scene = self.cell, self.task, self.cell.robot, self.clock, self.cell.scene
+        self._roles(self.search.arm)
         database = grasp_database(cell.slider, robot, self.slider_arm)
         to_pre, in_, q_rest, _ = slider_pick(cell, task, self.slider_arm, database.tcp_in_object[g], self.rest,
                                              clock, derive_seed(seed, 1))
         slider_in_tcp = np.linalg.inv(robot.fk(self.slider_arm, q_rest)) @ self.rest
-        q_s, synced, intervals, holds = q_rest, [], [], []
+        q_s, synced, intervals, holds, roles = q_rest, [], [], [], []
         first_hold = slider_in_tcp
         for i, (held, use) in enumerate(zip(parts.held, parts.uses)):
             holds.append(slider_in_tcp)
+            roles.append((self.arm, self.slider_arm))
             clock.require(f"the slider candidates of stretch {i}")
             with clock.stage("cmms_candidates"):
                 candidates = slider_candidates(cell, held, use, self.slider_arm, slider_grasp=g, seed=q_s,
                                                slider_in_tcp=slider_in_tcp, **self.options)
                 if i < len(parts.regrasps):
-                    candidates = self._along_the_axis_at_the_put_down(candidates, held, use, g, slider_in_tcp, q_s)
+                    candidates = along_the_axis_at_the_put_down(self, candidates, held, use, g, slider_in_tcp, q_s)
             scene.move_object(SLIDER_OBJECT, self.rest)
             clock.count("ik_calls", candidates.ik_calls)
             clock.count("collision_checks", candidates.collision_checks)
@@ -389,55 +385,38 @@ class RegraspCmms:
                 except UnbridgedStretch as exc:
                     exc.held_state = held[exc.first]   # for attempt() to blame the motion it is on
                     raise
+                except PlanningError as exc:
+                    if len(parts.held) == 1:
+                        raise
+                    raise PlanningError(f"stretch {i + 1} of {len(parts.held)} (the {self.arm} hand holding the "
+                                        f"tool): {exc}") from None
             synced.append(path)
             q_s = path.q[self.slider_arm][-1]
             if i < len(parts.regrasps):
                 try:
                     states, q_s, g, slider_in_tcp = self._interval(parts.regrasps[i], q_s, g, slider_in_tcp,
-                                                                   derive_seed(seed, 20 + i))
+                                                                   derive_seed(seed, 20 + i),
+                                                                   (parts.held[i + 1], parts.uses[i + 1]))
                 except PlanningError as exc:
                     exc.step = parts.regrasps[i]
                     raise
                 intervals.append(states)
                 clock.count("slider_retakes", int(not np.allclose(slider_in_tcp, holds[-1])))
-        scene.attach(SLIDER_OBJECT, self.slider_arm, first_hold, self._touch())
+        tool_arm, slider_arm = roles[0]
+        scene.attach(SLIDER_OBJECT, slider_arm, first_hold, self._touch(slider_arm))
         try:
-            pick = plan_pick(cell, task, self.arm, k0[1], q_grasp0, q_rest, derive_seed(seed, 2), clock)
+            pick = plan_pick(cell, task, tool_arm, k0[1], q_grasp0, q_rest, derive_seed(seed, 2), clock)
         finally:
-            scene.detach(SLIDER_OBJECT, arms_at(robot, self.slider_arm, q_rest, robot.home(self.arm)))
+            scene.detach(SLIDER_OBJECT, arms_at(robot, slider_arm, q_rest, robot.home(tool_arm)))
             scene.move_object(SLIDER_OBJECT, self.rest)
         release = plan_release(cell, task, self.arm, self.slider_arm, parts.uses[-1], synced[-1], slider_in_tcp,
                                clock)
-        return self._assemble(parts, synced, intervals, [to_pre, in_], q_rest, pick, release, holds)
+        return self._assemble(parts, synced, intervals, [to_pre, in_], q_rest, pick, release, holds, roles)
 
-    def _along_the_axis_at_the_put_down(self, candidates, held, use, g, slider_in_tcp, q_before):
-        """The candidates with the slider at Eq. 5 (the cable straight out of
-        the tail along the tool's axis) where the tool is put down, if the
-        cable arm can hold it there and it was on a relaxed placement. The
-        slider is held there while the tool rests: pulled off the axis, the
-        cable tips a tool standing on its tip."""
-        if not candidates.kept[-1] or candidates.placement[-1] == 0:
-            return candidates
-        kept = np.flatnonzero(candidates.kept[:-1])
-        seed = candidates.q[kept[-1]] if len(kept) else q_before
-        options = dict(self.options, relaxed=False, lifts=())
-        end = slider_candidates(self.cell, held[-1:], use, self.slider_arm, slider_grasp=g, seed=seed,
-                                slider_in_tcp=slider_in_tcp, **options)
-        self.clock.count("ik_calls", end.ik_calls)
-        if not end.kept[0]:
-            return candidates
-        self.clock.count("put_downs_held_along_the_axis")
-        fields = {}
-        for name in ("positions", "slider_poses", "grasp", "q", "verdict", "acc", "placement", "cables"):
-            values = np.array(getattr(candidates, name), copy=True)
-            values[-1] = getattr(end, name)[0]
-            fields[name] = values
-        return replace(candidates, **fields)
-
-    def _assemble(self, parts, synced, intervals, approach, q_rest, pick, release, holds):
+    def _assemble(self, parts, synced, intervals, approach, q_rest, pick, release, holds, roles):
         def motion(i):
-            return CmmsMotion(self.arm, self.slider_arm, parts.uses[i], self.rest, holds[i], approach, q_rest,
-                              pick, synced[i], release)
+            return CmmsMotion(*roles[i], parts.uses[i], self.rest, holds[i], approach, q_rest, pick, synced[i],
+                              release)
 
         states = pick_states(self.cell, self.task, motion(0))
         for i in range(len(synced)):
@@ -455,6 +434,15 @@ class RegraspCmms:
         """An O+C plan along one searched sequence; PlanningError (with the
         failing step as `step` where one is to blame) if none."""
         cell, clock = self.cell, self.clock
+        self._roles(self.search.arm)
+        doomed = first_unholdable(self, nodes)
+        if doomed is not None:
+            kind, j, p, k = doomed
+            where = f"goal {self.task.goals[j - 1][0]}" if kind == "hold" else f"placement {p}"
+            error = PlanningError(f"the {other_arm(cell.robot, k[0])} arm cannot hold the slider at {where} "
+                                  f"with the tool in the {k[0]} hand's grasp {k[1]}")
+            error.step = ("node", doomed)
+            raise error
         # The slider rests on the cable only until the cable arm takes it,
         # before the tool arm picks the tool (a pick planned again below
         # with the slider held there): the tool arm's own motions after
@@ -510,12 +498,6 @@ def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> 
     if blocked:
         return Plan(PLANNER, False, f"the cable through the resting slider already touches {', '.join(blocked)} "
                     "at the start", [], [], clock.seconds, clock.counts)
-    with clock.stage("regrasp_graph"):
-        search = RegraspSearch(cell, task, clock, holding_arm(robot, task), clear_of_tail=CLEAR_OF_TAIL,
-                               slider_rest=slider_rest_pose(cell, task))
-        prune_for_the_cable(cell, task, search, clock)
-    scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
-    planner = RegraspCmms(cell, task, clock, search)
     def ban(exc, found):
         # A motion the OMMS could not plan bans its step, and so does a
         # stretch no slider motion crosses or a regrasp the cable arm cannot
@@ -524,9 +506,28 @@ def plan_cmms_regrasp(cell: WorkCell, task, clock: StageClock | None = None) -> 
         keys = found[1]
         return getattr(exc, "step", None) or next((k for k in keys if k[0] == "regrasp"), keys[0])
 
-    planned, failures = first_feasible(
-        clock, search.graph.search,
-        lambda found, k: (found[1], planner.attempt(*found, derive_seed(task.seed, 700 + k))), ban)
+    # The holding hand's own cheapest sequence first (most tasks plan on
+    # it); where that does not plan, both hands' grasps: the same sequences
+    # less what failed (the bans carry over), and those that pass the tool
+    # between the hands at a placement (hand_pass.py). The other hand's
+    # sequences can do what the first cannot (a goal the cable arm can only
+    # hold the slider at with the hands swapped) where a search of the
+    # first hand's alone spends the budget on its failures.
+    failures, banned = [], set()
+    for both_arms, attempts in ((False, 1), (True, MAX_REPLANS)):
+        with clock.stage("regrasp_graph"):
+            search = RegraspSearch(cell, task, clock, holding_arm(robot, task), clear_of_tail=CLEAR_OF_TAIL,
+                                   slider_rest=slider_rest_pose(cell, task), both_arms=both_arms)
+            prune_for_the_cable(cell, task, search, clock)
+        scene.move_object(SLIDER_OBJECT, slider_rest_pose(cell, task))
+        planner = RegraspCmms(cell, task, clock, search)
+        planned, tried = first_feasible(
+            clock, search.graph.search,
+            lambda found, k: (found[1], planner.attempt(*found, derive_seed(task.seed, 700 + k + 50 * both_arms))),
+            ban, banned, attempts)
+        failures += tried
+        if planned is not None or clock.remaining() <= 0:
+            break
     if planned is None:
         reason = (f"no O+C plan with regrasps (A_cc within {task.planner['threshold_deg']} deg, the cable clear): "
                   + (" | ".join(failures[:4]) or "no sequence of grasps and table placements reaches every goal"))

@@ -22,7 +22,8 @@ Costs are straight-line joint distances (L1, rad), a regrasp also paying
 REGRASP_COST so that fewer regrasps win between otherwise similar
 sequences. Dijkstra from every pick to any node at the last pose gives the
 cheapest sequence that reaches every goal in order; a step whose motion
-then cannot be planned is banned and the search repeated."""
+then cannot be planned is banned and the search repeated, and so is a node
+(`("node", node)`) no sequence can pass."""
 
 from __future__ import annotations
 
@@ -91,7 +92,7 @@ class RegraspGraph:
             if node[0] == "hold" and node[1] == last:
                 return _unwind(back, node)
             for key, nxt, step in self.edges(node):
-                if key in banned:
+                if key in banned or ("node", nxt) in banned:
                     continue
                 c = cost + step
                 if c < best.get(nxt, np.inf):

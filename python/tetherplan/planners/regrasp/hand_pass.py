@@ -1,0 +1,167 @@
+"""O+C passing the tool from one hand to the other at a table placement,
+the slider changing hands the other way.
+
+The tool hand lets go of the resting tool and goes home while the cable
+hand still holds the slider (the cable stays clear of the placed tool).
+The cable hand then lets the slider go where it is (a fixed-end cable
+stays where it lies) and takes the tool, and the first hand, now the cable
+hand, takes the slider where it rests. The roles have swapped: the next
+stretch's CMMS moves the slider with the first hand. Every state is checked
+with its cable T -> S -> F against the robot, the obstacles and the placed
+tool (RegraspCmms._free_states)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...errors import PlanningError
+from ..cell import PARKED, SLIDER_OBJECT, TOOL_OBJECT
+from ..cmms.candidates import turned_grasp
+from ..cmms.release import RETREAT_ANGLES, retreat
+from ..omms import plan_motion
+from ..seeds import derive_seed
+from ..sequence import arms_at, tool_held
+from .resting_cable import cable_obstacle
+
+SLIDE_ALONG = (0.0, 0.06, 0.12, -0.04)   # m along the cable's stretch from T where the slider may be let go
+LET_GO_HOLDS = 3                          # of the holds the hand can back off from, nearest first
+BACK_OFF_SAMPLES = (0.0, 0.05, 0.15, 0.4, 1.0)   # fractions of the back-off (joint line) checked against the cable
+
+
+def pass_between_hands(planner, key, q_slider, slider_in_tcp, seed, ahead=None):
+    """The pass for regrasp step `key` (its grasps k and k2 of different
+    arms) with the cable arm holding the slider at q_slider. Returns
+    (states, the new cable arm's joints holding the slider, its slider
+    grasp, the slider in its TCP); `planner.arm` and `planner.slider_arm`
+    are swapped. `ahead`: the next stretch's held states and tool grasp
+    (the new cable hand's grasp of the slider is chosen for them).
+    PlanningError names the motion that failed."""
+    cell, robot, task, clock, search = planner.cell, planner.cell.robot, planner.task, planner.clock, planner.search
+    scene = cell.scene
+    _, _, p, k, k2 = key
+    first, second = k[0], k2[0]
+    if (first, second) != (planner.arm, planner.slider_arm):
+        raise PlanningError(f"the tool is in the {planner.arm} hand, not the {first}")
+    holders, pose = search.graph.placements[p], search.placements[p].pose
+    index = search.used.setdefault(p, len(search.used))
+    home_first = robot.home(first)
+    touch = planner._touch()
+
+    # The tool hand backs off and goes home round the held slider.
+    held = robot.fk(second, q_slider) @ slider_in_tcp
+    cable = cell.cables_through(cell.tail_world(pose), held[:3, 3])[0]
+    scene.attach(SLIDER_OBJECT, second, slider_in_tcp, touch)
+    try:
+        with cable_obstacle(cell, cable, touch), tool_held(cell, None, False, pose):
+            back = plan_motion(cell, first, holders.q[k], holders.pre[k], q_slider, derive_seed(seed, 0), task, clock,
+                               stage=f"letting go of the tool at placement {p}")
+            away = plan_motion(cell, first, holders.pre[k], home_first, q_slider, derive_seed(seed, 1), task, clock,
+                               stage=f"the {first} arm going home from placement {p}")
+    finally:
+        scene.detach(SLIDER_OBJECT, arms_at(robot, second, q_slider, home_first))
+    states = planner._free_states(first, back, q_slider, pose, index, slider_in_tcp)
+    states += planner._free_states(first, away, q_slider, pose, index, slider_in_tcp)
+
+    # The cable hand lets the slider go and takes the tool; the first hand
+    # takes the slider where it rests. Where the hand holds it now, its palm
+    # may sit in the cable (a held slider's hand may touch it): it is first
+    # moved to a hold it can back off from.
+    failures = []
+    for n, q_hold in enumerate(let_go_holds(planner, pose, q_slider, slider_in_tcp, home_first)[:LET_GO_HOLDS]):
+        try:
+            rest = _hand_over_the_slider(planner, key, q_slider, q_hold, slider_in_tcp, derive_seed(seed, 10 + n), ahead)
+        except PlanningError as exc:
+            failures.append(str(exc))
+            continue
+        clock.count("hand_passes")
+        return (states + rest[0],) + rest[1:]
+    raise PlanningError("no hold of the slider to let it go from and hand it over"
+                        + (f" ({'; '.join(failures[:2])})" if failures else ""))
+
+
+def let_go_holds(planner, pose, q_slider, slider_in_tcp, q_tool) -> np.ndarray:
+    """Cable-arm joints holding the slider turned about the cable and slid
+    along its straight stretch from T (SLIDE_ALONG), from which the open
+    hand can back off (a way of RETREAT_ANGLES) without meeting the cable
+    T -> S -> F, the tool resting at `pose` and the tool arm at q_tool; in
+    one batch. Nearest to q_slider first."""
+    cell, robot, scene, task = planner.cell, planner.cell.robot, planner.cell.scene, planner.task
+    arm = planner.slider_arm
+    held = robot.fk(arm, q_slider) @ slider_in_tcp
+    tail = cell.tail_world(pose)
+    along = (held[:3, 3] - tail) / np.linalg.norm(held[:3, 3] - tail)
+    targets = []
+    for distance in SLIDE_ALONG:
+        for turn in turned_grasp(np.eye(4)):
+            slider = held @ turn
+            slider[:3, 3] = held[:3, 3] + distance * along
+            targets.append(slider @ np.linalg.inv(slider_in_tcp))
+    targets = np.array(targets)
+    q = robot.ik_batch(arm, targets, seeds=q_slider)
+    planner.clock.count("ik_calls", len(targets))
+    found = np.flatnonzero(~np.isnan(q).any(axis=1))
+    if not len(found):
+        return np.empty((0, len(q_slider)))
+    backs = np.array([retreat(targets[i], task.planner["approach_distance"], a) for i in found
+                      for a in RETREAT_ANGLES])
+    q_backs = robot.ik_batch(arm, backs, seeds=np.repeat(q[found], len(RETREAT_ANGLES), 0))
+    planner.clock.count("ik_calls", len(backs))
+    holds = np.repeat(q[found], len(RETREAT_ANGLES), 0)
+    rows = np.concatenate([holds + f * (q_backs - holds) for f in BACK_OFF_SAMPLES])
+    sliders = np.tile((robot.fk_batch(arm, holds) @ slider_in_tcp)[:, :3, 3], (len(BACK_OFF_SAMPLES), 1))
+    reached = np.tile(~np.isnan(q_backs).any(axis=1), len(BACK_OFF_SAMPLES))
+    rows[~reached] = holds[np.flatnonzero(~reached) % len(holds)]
+    cables = cell.cables_through(np.repeat(tail[None], len(rows), 0), sliders)
+    scene.move_object(SLIDER_OBJECT, PARKED)
+    scene.move_object(TOOL_OBJECT, pose)
+    scene.set_cable(radius=cell.cable_radius, ignore=[SLIDER_OBJECT])
+    try:
+        ok, _ = scene.check_states(arms_at(robot, arm, rows, np.repeat(np.asarray(q_tool)[None], len(rows), 0)), cables)
+    finally:
+        scene.set_cable(radius=cell.cable_radius)
+        scene.move_object(TOOL_OBJECT, task.initial_tool_pose)
+    planner.clock.count("collision_checks", len(rows))
+    ok = (np.asarray(ok) & reached & cell.cables_reach(cables[:, 0], cables[:, 1]))
+    ok = ok.reshape(len(BACK_OFF_SAMPLES), len(found), len(RETREAT_ANGLES)).all(axis=0).any(axis=1)
+    good = q[found[ok]]
+    return good[np.argsort(np.abs(good - q_slider).sum(axis=1), kind="stable")]
+
+
+def _hand_over_the_slider(planner, key, q_slider, q_hold, slider_in_tcp, seed, ahead):
+    """The cable hand moves the slider to q_hold, lets it go, takes the tool;
+    the first hand takes the slider. Returns (states, joints, slider grasp,
+    slider in TCP) as pass_between_hands."""
+    cell, robot, task, clock, search = planner.cell, planner.cell.robot, planner.task, planner.clock, planner.search
+    scene = cell.scene
+    _, _, p, k, k2 = key
+    first, second = k[0], k2[0]
+    holders, pose = search.graph.placements[p], search.placements[p].pose
+    index = search.used[p]
+    home_first = robot.home(first)
+    states = []
+    if not np.allclose(q_hold, q_slider):
+        move = planner._cable_arm_motion(q_slider, q_hold, home_first, pose, None, slider_in_tcp,
+                                         derive_seed(seed, 0))
+        states += planner._free_states(second, move, home_first, pose, index, slider_in_tcp)
+    let_go, q_back, resting = planner.let_go_of_the_slider(q_hold, slider_in_tcp, home_first, pose, index,
+                                                            derive_seed(seed, 2))
+    states += let_go
+    cable = cell.cables_through(cell.tail_world(pose), resting[:3, 3])[0]
+    scene.move_object(SLIDER_OBJECT, resting)
+    with cable_obstacle(cell, cable), tool_held(cell, None, False, pose):
+        over = plan_motion(cell, second, q_back, holders.pre[k2], home_first, derive_seed(seed, 3), task, clock,
+                           stage=f"the {second} arm coming from the slider to placement {p}")
+        into = plan_motion(cell, second, holders.pre[k2], holders.q[k2], home_first, derive_seed(seed, 4), task, clock,
+                           stage=f"taking the tool at placement {p} in grasp {k2}")
+    states += planner._free_states(second, over, home_first, pose, index, slider_in_tcp, resting)
+    states += planner._free_states(second, into, home_first, pose, index, slider_in_tcp, resting)
+
+    # The first hand takes the slider where it rests: the roles have swapped.
+    planner.arm, planner.slider_arm = second, first
+    try:
+        retaken, q_taken, g, held_in_tcp = planner.retake(resting, holders.q[k2], pose, index, home_first,
+                                                          derive_seed(seed, 5), ahead)
+    except PlanningError:
+        planner.arm, planner.slider_arm = first, second
+        raise
+    return states + retaken, q_taken, g, held_in_tcp
