@@ -271,6 +271,25 @@ def test_a_state_is_blamed_on_the_step_whose_motion_it_is_on():
     assert steps == [("pick", 1)] * 3 + [("stay", 1, 1)] * 3 + [("stay", 2, 1)]
 
 
+def test_a_banned_node_is_never_passed_through():
+    # Two grasps reach both goals; grasp 0 is the cheaper way. Banning the
+    # node where grasp 0 holds the tool at the first goal sends the search
+    # through grasp 1 (at no cost of banning each step into that node).
+    from tetherplan.planners.regrasp.graph import RegraspGraph
+    from tetherplan.planners.regrasp.holders import PoseHolders
+
+    a, b = ("right", 0), ("right", 1)
+    poses = [PoseHolders({a: np.zeros(2), b: np.ones(2)}, {}),
+             PoseHolders({a: np.zeros(2), b: np.ones(2)}, {}),
+             PoseHolders({a: np.zeros(2), b: np.ones(2)}, {})]
+    graph = RegraspGraph({"right": np.zeros(2)}, poses, [])
+    nodes, _ = graph.search(set())
+    assert [n[3] for n in nodes] == [a, a, a]
+    nodes, _ = graph.search({("node", ("hold", 1, -1, a))})
+    assert [n[3] for n in nodes] == [b, b, b]
+    assert graph.search({("node", ("hold", 1, -1, a)), ("node", ("hold", 1, -1, b))}) is None
+
+
 # Random fixed-end task 1 of seed 0 (regrasp_tasks.py), with its cable (1.1
 # m, straight beyond the slider). REGRASP_TASK's goals no longer plan with
 # O+C since grasps over the cable's exit are left out: its stretches are
@@ -374,10 +393,11 @@ planner: {time_budget: 600}
 
 def test_o_plus_c_passes_the_tool_and_the_slider_between_the_hands(tmp_path, planned):
     """The right hand puts the tool down and goes home while the left still
-    holds the slider; the left lets the slider go on the cable and takes
-    the tool; the right takes the slider. Every state passes the checker,
-    each stretch keeps A_cc within 30 deg, and in between nobody holds the
-    slider while it rests where it was let go."""
+    holds the slider; the right takes the slider out of the left hand, and
+    the left takes the tool. Every state passes the checker, each stretch
+    keeps A_cc within 30 deg, and the slider is held throughout the pass
+    (let go in the air, the slack cable would fall onto the standing tool),
+    changing hands where it is."""
     path = tmp_path / "pass.yaml"
     path.write_text(PASS_TASK)
     result = planned(tp.load_task(path), "omms+cmms")
@@ -397,9 +417,10 @@ def test_o_plus_c_passes_the_tool_and_the_slider_between_the_hands(tmp_path, pla
     # right holds it once the left has the tool (up to the release).
     assert {sliders[i] for i in range(len(states)) if holders[i] == "right" and sliders[i]} == {"left"}
     assert {sliders[i] for i in range(first_left, len(states)) if sliders[i]} == {"right"}
-    between = states[last_right + 1:first_left]
-    assert all(st["placement"] is not None for st in between)
-    let_go = [st for st in between if st["slider_arm"] is None]
-    assert let_go
-    np.testing.assert_allclose([st["slider_pose"] for st in let_go], [let_go[0]["slider_pose"]] * len(let_go),
-                               atol=1e-9)
+    between = range(last_right + 1, first_left)
+    assert all(states[i]["placement"] is not None for i in between)
+    assert all(sliders[i] in ("left", "right") for i in between)
+    swaps = [i for i in between if sliders[i] == "right" and sliders[i - 1] == "left"]
+    assert len(swaps) == 1
+    i = swaps[0]
+    np.testing.assert_allclose(states[i]["slider_pose"], states[i - 1]["slider_pose"], atol=1e-6)

@@ -285,6 +285,9 @@ class Replay:
             self.holding = arm
         arm = s.get("slider_arm") if self.uses_slider else None
         if arm and arm != self.slider_arm:
+            if self.slider_arm is not None:
+                # Taken out of the other hand: that hand no longer guides the cable.
+                self._hand_touches_cable(self.slider_arm, True)
             self.clamp = None
             self.slider_in_hand = np.linalg.inv(self._tcp_frame(arm)) @ _pose(self.p, self.client, self.slider)
             self.bore.jump(_pose(self.p, self.client, self.slider))

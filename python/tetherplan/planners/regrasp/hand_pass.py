@@ -3,10 +3,10 @@ the slider changing hands the other way.
 
 The tool hand lets go of the resting tool and goes home while the cable
 hand still holds the slider (the cable stays clear of the placed tool).
-The cable hand then lets the slider go where it is (a fixed-end cable
-stays where it lies) and takes the tool, and the first hand, now the cable
-hand, takes the slider where it rests. The roles have swapped: the next
-stretch's CMMS moves the slider with the first hand. Every state is checked
+The cable hand moves the slider to a hold it can back off from without
+meeting the cable; the first hand comes and takes the slider out of it;
+the cable hand backs off and takes the tool. The roles have swapped: the
+next stretch's CMMS moves the slider with the first hand. Every state is checked
 with its cable T -> S -> F against the robot, the obstacles and the placed
 tool (RegraspCmms._free_states)."""
 
@@ -20,7 +20,7 @@ from ..cmms.candidates import turned_grasp
 from ..cmms.release import RETREAT_ANGLES, retreat
 from ..omms import plan_motion
 from ..seeds import derive_seed
-from ..sequence import arms_at, tool_held
+from ..sequence import arms_at, other_arm, tool_held
 from .resting_cable import cable_obstacle
 
 SLIDE_ALONG = (0.0, 0.06, 0.12, -0.04)   # m along the cable's stretch from T where the slider may be let go
@@ -36,8 +36,7 @@ def pass_between_hands(planner, key, q_slider, slider_in_tcp, seed, ahead=None):
     are swapped. `ahead`: the next stretch's held states and tool grasp
     (the new cable hand's grasp of the slider is chosen for them).
     PlanningError names the motion that failed."""
-    cell, robot, task, clock, search = planner.cell, planner.cell.robot, planner.task, planner.clock, planner.search
-    scene = cell.scene
+    robot, clock, search = planner.cell.robot, planner.clock, planner.search
     _, _, p, k, k2 = key
     first, second = k[0], k2[0]
     if (first, second) != (planner.arm, planner.slider_arm):
@@ -45,27 +44,19 @@ def pass_between_hands(planner, key, q_slider, slider_in_tcp, seed, ahead=None):
     holders, pose = search.graph.placements[p], search.placements[p].pose
     index = search.used.setdefault(p, len(search.used))
     home_first = robot.home(first)
-    touch = planner._touch()
 
     # The tool hand backs off and goes home round the held slider.
-    held = robot.fk(second, q_slider) @ slider_in_tcp
-    cable = cell.cables_through(cell.tail_world(pose), held[:3, 3])[0]
-    scene.attach(SLIDER_OBJECT, second, slider_in_tcp, touch)
-    try:
-        with cable_obstacle(cell, cable, touch), tool_held(cell, None, False, pose):
-            back = plan_motion(cell, first, holders.q[k], holders.pre[k], q_slider, derive_seed(seed, 0), task, clock,
-                               stage=f"letting go of the tool at placement {p}")
-            away = plan_motion(cell, first, holders.pre[k], home_first, q_slider, derive_seed(seed, 1), task, clock,
-                               stage=f"the {first} arm going home from placement {p}")
-    finally:
-        scene.detach(SLIDER_OBJECT, arms_at(robot, second, q_slider, home_first))
+    back = _arm_motion(planner, first, holders.q[k], holders.pre[k], second, q_slider, slider_in_tcp, pose,
+                       derive_seed(seed, 0), f"letting go of the tool at placement {p}")
+    away = _arm_motion(planner, first, holders.pre[k], home_first, second, q_slider, slider_in_tcp, pose,
+                       derive_seed(seed, 1), f"the {first} arm going home from placement {p}")
     states = planner._free_states(first, back, q_slider, pose, index, slider_in_tcp)
     states += planner._free_states(first, away, q_slider, pose, index, slider_in_tcp)
 
-    # The cable hand lets the slider go and takes the tool; the first hand
-    # takes the slider where it rests. Where the hand holds it now, its palm
-    # may sit in the cable (a held slider's hand may touch it): it is first
-    # moved to a hold it can back off from.
+    # The first hand takes the slider out of the cable hand, which then takes
+    # the tool. Where the cable hand holds it now, its palm may sit in the
+    # cable (a held slider's hand may touch it): it first moves the slider
+    # to a hold it can back off from.
     failures = []
     for n, q_hold in enumerate(let_go_holds(planner, pose, q_slider, slider_in_tcp, home_first)[:LET_GO_HOLDS]):
         try:
@@ -75,7 +66,7 @@ def pass_between_hands(planner, key, q_slider, slider_in_tcp, seed, ahead=None):
             continue
         clock.count("hand_passes")
         return (states + rest[0],) + rest[1:]
-    raise PlanningError("no hold of the slider to let it go from and hand it over"
+    raise PlanningError("no hold of the slider to hand it over from"
                         + (f" ({'; '.join(failures[:2])})" if failures else ""))
 
 
@@ -127,12 +118,37 @@ def let_go_holds(planner, pose, q_slider, slider_in_tcp, q_tool) -> np.ndarray:
     return good[np.argsort(np.abs(good - q_slider).sum(axis=1), kind="stable")]
 
 
-def _hand_over_the_slider(planner, key, q_slider, q_hold, slider_in_tcp, seed, ahead):
-    """The cable hand moves the slider to q_hold, lets it go, takes the tool;
-    the first hand takes the slider. Returns (states, joints, slider grasp,
-    slider in TCP) as pass_between_hands."""
-    cell, robot, task, clock, search = planner.cell, planner.cell.robot, planner.task, planner.clock, planner.search
+def _arm_motion(planner, moving, q_from, q_to, holder, q_holder, slider_in_tcp, pose, seed, stage):
+    """`moving` from q_from to q_to while `holder` holds the slider still at
+    q_holder (slider_in_tcp) and the tool rests at `pose`, round the cable
+    T -> S -> F; PlanningError naming `stage`."""
+    cell, robot = planner.cell, planner.cell.robot
     scene = cell.scene
+    touch = planner._touch(holder)
+    held = robot.fk(holder, q_holder) @ slider_in_tcp
+    cable = cell.cables_through(cell.tail_world(pose), held[:3, 3])[0]
+    scene.attach(SLIDER_OBJECT, holder, slider_in_tcp, touch)
+    try:
+        with cable_obstacle(cell, cable, touch), tool_held(cell, None, False, pose):
+            return plan_motion(cell, moving, q_from, q_to, q_holder, seed, planner.task, planner.clock, stage=stage)
+    finally:
+        scene.detach(SLIDER_OBJECT, arms_at(robot, holder, q_holder, q_from))
+
+
+def _held_by(planner, arm):
+    """Make `arm` the one holding the slider, the other the tool."""
+    planner.arm, planner.slider_arm = other_arm(planner.cell.robot, arm), arm
+
+
+def _hand_over_the_slider(planner, key, q_slider, q_hold, slider_in_tcp, seed, ahead):
+    """The cable hand moves the slider to q_hold; the first hand comes from
+    home and takes it there, out of that hand; the cable hand backs off and
+    takes the tool. The slider is never let go: let go in the air over the
+    placed tool, the slack cable falls onto it (in the replay, even a
+    weightless slider's cable moved the standing screwdriver 5 mm).
+    Returns (states, joints, slider grasp, slider in TCP) as
+    pass_between_hands."""
+    robot, task, search = planner.cell.robot, planner.task, planner.search
     _, _, p, k, k2 = key
     first, second = k[0], k2[0]
     holders, pose = search.graph.placements[p], search.placements[p].pose
@@ -143,25 +159,52 @@ def _hand_over_the_slider(planner, key, q_slider, q_hold, slider_in_tcp, seed, a
         move = planner._cable_arm_motion(q_slider, q_hold, home_first, pose, None, slider_in_tcp,
                                          derive_seed(seed, 0))
         states += planner._free_states(second, move, home_first, pose, index, slider_in_tcp)
-    let_go, q_back, resting = planner.let_go_of_the_slider(q_hold, slider_in_tcp, home_first, pose, index,
-                                                            derive_seed(seed, 2))
-    states += let_go
-    cable = cell.cables_through(cell.tail_world(pose), resting[:3, 3])[0]
-    scene.move_object(SLIDER_OBJECT, resting)
-    with cable_obstacle(cell, cable), tool_held(cell, None, False, pose):
-        over = plan_motion(cell, second, q_back, holders.pre[k2], home_first, derive_seed(seed, 3), task, clock,
-                           stage=f"the {second} arm coming from the slider to placement {p}")
-        into = plan_motion(cell, second, holders.pre[k2], holders.q[k2], home_first, derive_seed(seed, 4), task, clock,
-                           stage=f"taking the tool at placement {p} in grasp {k2}")
-    states += planner._free_states(second, over, home_first, pose, index, slider_in_tcp, resting)
-    states += planner._free_states(second, into, home_first, pose, index, slider_in_tcp, resting)
-
-    # The first hand takes the slider where it rests: the roles have swapped.
-    planner.arm, planner.slider_arm = second, first
-    try:
-        retaken, q_taken, g, held_in_tcp = planner.retake(resting, holders.q[k2], pose, index, home_first,
-                                                          derive_seed(seed, 5), ahead)
-    except PlanningError:
-        planner.arm, planner.slider_arm = first, second
-        raise
-    return states + retaken, q_taken, g, held_in_tcp
+    held = robot.fk(second, q_hold) @ slider_in_tcp
+    # The first hand's grasps of the slider where the cable hand holds it,
+    # clear of that hand (those that hold the slider where the next stretch
+    # ends first).
+    _held_by(planner, first)
+    takes = planner._retakes(held, q_hold, pose, ahead)
+    _held_by(planner, second)
+    failures = []
+    for n, (g, q_take) in enumerate(takes):
+        tcp = robot.fk(first, q_take)
+        q_pre = robot.ik(first, retreat(tcp, task.planner["approach_distance"], 0.0), seed=q_take)
+        planner.clock.count("ik_calls")
+        if q_pre is None:
+            continue
+        first_in_tcp = np.linalg.inv(tcp) @ held
+        try:
+            steps = derive_seed(seed, 10 + n)
+            to = _arm_motion(planner, first, home_first, q_pre, second, q_hold, slider_in_tcp, pose,
+                             derive_seed(steps, 0), f"the {first} arm coming to take the slider at placement {p}")
+            into = _arm_motion(planner, first, q_pre, q_take, second, q_hold, slider_in_tcp, pose,
+                               derive_seed(steps, 1), f"the {first} hand taking the slider at placement {p}")
+            taken = planner._free_states(first, to, q_hold, pose, index, slider_in_tcp)
+            taken += planner._free_states(first, into, q_hold, pose, index, slider_in_tcp)
+            # The first hand has closed on the slider where it arrives: from
+            # there on it holds it, and the cable hand lets go.
+            taken[-1].slider_arm = first
+            _held_by(planner, first)
+            tcp2 = robot.fk(second, q_hold)
+            q_back = next((q for q in (robot.ik(second, retreat(tcp2, task.planner["approach_distance"], a),
+                                                seed=q_hold) for a in RETREAT_ANGLES) if q is not None), None)
+            if q_back is None:
+                raise PlanningError("no IK solution to back off from the slider")
+            back = _arm_motion(planner, second, q_hold, q_back, first, q_take, first_in_tcp, pose,
+                               derive_seed(steps, 2), f"the {second} hand letting go of the slider at placement {p}")
+            over = _arm_motion(planner, second, q_back, holders.pre[k2], first, q_take, first_in_tcp, pose,
+                               derive_seed(steps, 3), f"the {second} arm coming to placement {p}")
+            grip = _arm_motion(planner, second, holders.pre[k2], holders.q[k2], first, q_take, first_in_tcp, pose,
+                               derive_seed(steps, 4), f"taking the tool at placement {p} in grasp {k2}")
+            for path in (back, over, grip):
+                taken += planner._free_states(second, path, q_take, pose, index, first_in_tcp)
+        except PlanningError as exc:
+            _held_by(planner, second)
+            failures.append(f"slider grasp {g}: {exc}")
+            continue
+        # The roles have swapped: the next stretch starts with the first
+        # hand holding the slider here and the cable hand closing on the tool.
+        return states + taken, q_take, g, first_in_tcp
+    raise PlanningError("the first hand cannot take the slider from the cable hand"
+                        + (f" ({'; '.join(failures[:2])})" if failures else ": no grasp of it is clear"))
