@@ -352,8 +352,8 @@ planner: {time_budget: 600}
 def test_o_plus_c_puts_the_tool_down_with_the_cable_along_its_axis(tmp_path, planned):
     """Where the tool is let go on the table, the slider holds the cable
     straight out of the tail along the tool's axis (Eq. 5), though the
-    slider came there on a relaxed placement: pulled off the axis, the
-    cable tipped a tool standing on its tip over in the replay."""
+    slider came there on a relaxed placement: held off the axis, the
+    replayed tool was put down on its own cable and tipped over."""
     path = tmp_path / "put_down.yaml"
     path.write_text(PUT_DOWN_TASK)
     result = planned(tp.load_task(path), "omms+cmms")
