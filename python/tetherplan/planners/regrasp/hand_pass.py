@@ -23,8 +23,8 @@ from ..seeds import derive_seed
 from ..sequence import arms_at, other_arm, tool_held
 from .resting_cable import cable_obstacle
 
-SLIDE_ALONG = (0.0, 0.06, 0.12, -0.04)   # m along the cable's stretch from T where the slider may be let go
-LET_GO_HOLDS = 3                          # of the holds the hand can back off from, nearest first
+SLIDE_ALONG = (0.0, 0.06, 0.12, -0.04)   # m along the cable's stretch from T where the slider may be handed over
+HAND_OVER_HOLDS = 3                       # of the holds the hand can back off from, nearest first
 BACK_OFF_SAMPLES = (0.0, 0.05, 0.15, 0.4, 1.0)   # fractions of the back-off (joint line) checked against the cable
 
 
@@ -58,7 +58,7 @@ def pass_between_hands(planner, key, q_slider, slider_in_tcp, seed, ahead=None):
     # cable (a held slider's hand may touch it): it first moves the slider
     # to a hold it can back off from.
     failures = []
-    for n, q_hold in enumerate(let_go_holds(planner, pose, q_slider, slider_in_tcp, home_first)[:LET_GO_HOLDS]):
+    for n, q_hold in enumerate(hand_over_holds(planner, pose, q_slider, slider_in_tcp, home_first)[:HAND_OVER_HOLDS]):
         try:
             rest = _hand_over_the_slider(planner, key, q_slider, q_hold, slider_in_tcp, derive_seed(seed, 10 + n), ahead)
         except PlanningError as exc:
@@ -70,7 +70,7 @@ def pass_between_hands(planner, key, q_slider, slider_in_tcp, seed, ahead=None):
                         + (f" ({'; '.join(failures[:2])})" if failures else ""))
 
 
-def let_go_holds(planner, pose, q_slider, slider_in_tcp, q_tool) -> np.ndarray:
+def hand_over_holds(planner, pose, q_slider, slider_in_tcp, q_tool) -> np.ndarray:
     """Cable-arm joints holding the slider turned about the cable and slid
     along its straight stretch from T (SLIDE_ALONG), from which the open
     hand can back off (a way of RETREAT_ANGLES) without meeting the cable
@@ -135,6 +135,26 @@ def _arm_motion(planner, moving, q_from, q_to, holder, q_holder, slider_in_tcp, 
         scene.detach(SLIDER_OBJECT, arms_at(robot, holder, q_holder, q_from))
 
 
+def _back_off(planner, arm, q_hold, holder, q_holder, slider_in_tcp, pose, seed, stage):
+    """(joints backed off, path): `arm`'s open hand backing off the slider
+    that `holder` now holds, along the approach or turned sideways
+    (RETREAT_ANGLES), the first way that plans."""
+    robot, task = planner.cell.robot, planner.task
+    tcp = robot.fk(arm, q_hold)
+    failure = "no IK solution"
+    for n, sideways in enumerate(RETREAT_ANGLES):
+        q_back = robot.ik(arm, retreat(tcp, task.planner["approach_distance"], sideways), seed=q_hold)
+        planner.clock.count("ik_calls")
+        if q_back is None:
+            continue
+        try:
+            return q_back, _arm_motion(planner, arm, q_hold, q_back, holder, q_holder, slider_in_tcp, pose,
+                                       derive_seed(seed, n), stage)
+        except PlanningError as exc:
+            failure = str(exc)
+    raise PlanningError(f"no way to back off from the slider ({failure})")
+
+
 def _held_by(planner, arm):
     """Make `arm` the one holding the slider, the other the tool."""
     planner.arm, planner.slider_arm = other_arm(planner.cell.robot, arm), arm
@@ -186,13 +206,8 @@ def _hand_over_the_slider(planner, key, q_slider, q_hold, slider_in_tcp, seed, a
             # there on it holds it, and the cable hand lets go.
             taken[-1].slider_arm = first
             _held_by(planner, first)
-            tcp2 = robot.fk(second, q_hold)
-            q_back = next((q for q in (robot.ik(second, retreat(tcp2, task.planner["approach_distance"], a),
-                                                seed=q_hold) for a in RETREAT_ANGLES) if q is not None), None)
-            if q_back is None:
-                raise PlanningError("no IK solution to back off from the slider")
-            back = _arm_motion(planner, second, q_hold, q_back, first, q_take, first_in_tcp, pose,
-                               derive_seed(steps, 2), f"the {second} hand letting go of the slider at placement {p}")
+            q_back, back = _back_off(planner, second, q_hold, first, q_take, first_in_tcp, pose, derive_seed(steps, 2),
+                                     f"the {second} hand letting go of the slider at placement {p}")
             over = _arm_motion(planner, second, q_back, holders.pre[k2], first, q_take, first_in_tcp, pose,
                                derive_seed(steps, 3), f"the {second} arm coming to placement {p}")
             grip = _arm_motion(planner, second, holders.pre[k2], holders.q[k2], first, q_take, first_in_tcp, pose,
