@@ -172,6 +172,25 @@ class RegraspCmms:
             states += self._free_states(self.arm, seg.path, q_slider, pose, index, slider_in_tcp, resting)
         return states
 
+    def moved_holds(self, q_slider, slider_in_tcp, tail, distances):
+        """(TCP targets, cable-arm joints, NaN where no IK) holding the slider
+        turned about the cable and slid `distances` along its straight
+        stretch from `tail`, from where the cable arm holds it at q_slider;
+        its direction at T kept (the placed tool feels no turn). One IK batch."""
+        robot = self.cell.robot
+        held = robot.fk(self.slider_arm, q_slider) @ slider_in_tcp
+        along = (held[:3, 3] - tail) / np.linalg.norm(held[:3, 3] - tail)
+        targets = []
+        for distance in distances:
+            for turn in turned_grasp(np.eye(4)):
+                slider = held @ turn
+                slider[:3, 3] = held[:3, 3] + distance * along
+                targets.append(slider @ np.linalg.inv(slider_in_tcp))
+        targets = np.array(targets)
+        q = robot.ik_batch(self.slider_arm, targets, seeds=q_slider)
+        self.clock.count("ik_calls", len(targets))
+        return targets, q
+
     def _clearing_holds(self, key, pose, q_slider, slider_in_tcp):
         """Cable-arm joints that hold the slider out of the tool arm's way
         for this regrasp: the slider turned about the cable and slid along
@@ -183,17 +202,8 @@ class RegraspCmms:
         _, _, p, k, k2 = key
         h = self.search.graph.placements[p]
         ends = np.array([h.q[k], h.pre[k], h.pre[k2], h.q[k2]])
-        held = robot.fk(self.slider_arm, q_slider) @ slider_in_tcp
         tail = cell.tail_world(pose)
-        along = (held[:3, 3] - tail) / np.linalg.norm(held[:3, 3] - tail)
-        targets = []
-        for distance in SLIDE_BACK:
-            for turn in turned_grasp(np.eye(4)):
-                slider = held @ turn
-                slider[:3, 3] = held[:3, 3] + distance * along
-                targets.append(slider @ np.linalg.inv(slider_in_tcp))
-        q = robot.ik_batch(self.slider_arm, np.array(targets), seeds=q_slider)
-        self.clock.count("ik_calls", len(targets))
+        _, q = self.moved_holds(q_slider, slider_in_tcp, tail, SLIDE_BACK)
         q = q[~np.isnan(q).any(axis=1)]
         if not len(q):
             return q

@@ -16,7 +16,6 @@ import numpy as np
 
 from ...errors import PlanningError
 from ..cell import PARKED, SLIDER_OBJECT, TOOL_OBJECT
-from ..cmms.candidates import turned_grasp
 from ..cmms.release import RETREAT_ANGLES, retreat
 from ..omms import plan_motion
 from ..seeds import derive_seed
@@ -78,18 +77,8 @@ def hand_over_holds(planner, pose, q_slider, slider_in_tcp, q_tool) -> np.ndarra
     one batch. Nearest to q_slider first."""
     cell, robot, scene, task = planner.cell, planner.cell.robot, planner.cell.scene, planner.task
     arm = planner.slider_arm
-    held = robot.fk(arm, q_slider) @ slider_in_tcp
     tail = cell.tail_world(pose)
-    along = (held[:3, 3] - tail) / np.linalg.norm(held[:3, 3] - tail)
-    targets = []
-    for distance in SLIDE_ALONG:
-        for turn in turned_grasp(np.eye(4)):
-            slider = held @ turn
-            slider[:3, 3] = held[:3, 3] + distance * along
-            targets.append(slider @ np.linalg.inv(slider_in_tcp))
-    targets = np.array(targets)
-    q = robot.ik_batch(arm, targets, seeds=q_slider)
-    planner.clock.count("ik_calls", len(targets))
+    targets, q = planner.moved_holds(q_slider, slider_in_tcp, tail, SLIDE_ALONG)
     found = np.flatnonzero(~np.isnan(q).any(axis=1))
     if not len(found):
         return np.empty((0, len(q_slider)))
