@@ -45,8 +45,14 @@ def regrasp_tasks(count: int, seed: int, draws: int = 200):
     return kept
 
 
-def trial(task, planner, sim=False) -> dict:
-    """One plan, checked, and with `sim` replayed."""
+# States replayed after the last rest with --sim-through-rests: the lift
+# off the table, after which nothing bears on the placed tool.
+AFTER_THE_LAST_REST = 40
+
+
+def trial(task, planner, sim=False, through_rests=False) -> dict:
+    """One plan, checked, and with `sim` replayed (with `through_rests`
+    only up to AFTER_THE_LAST_REST states past its last rest)."""
     started = time.perf_counter()
     result = plan_task(task, planner)
     seconds = time.perf_counter() - started
@@ -60,14 +66,21 @@ def trial(task, planner, sim=False) -> dict:
         row["check_ok"], row["check_problems"] = report.ok, report.problems[:5]
         if sim and result.get("placements"):
             from tetherplan.sim import simulate
+            from tetherplan.sim.placed import PLACED_DRIFT
 
+            rests = [i for i, st in enumerate(result["states"]) if st.get("placement") is not None]
+            if through_rests:
+                result = dict(result, states=result["states"][:rests[-1] + 1 + AFTER_THE_LAST_REST])
             replay = simulate(result)
-            row.update(sim_ok=replay["ok"], sim_fault=replay["fault"],
-                       max_placed_drift_m=replay["totals"].get("max_placed_drift_m"))
+            drift = replay["totals"].get("max_placed_drift_m")
+            reached = replay["totals"].get("states_simulated", 0) > rests[-1]
+            row.update(sim_ok=replay["ok"], sim_fault=replay["fault"], max_placed_drift_m=drift,
+                       sim_states=len(result["states"]), rests_replayed=reached,
+                       placed_kept=bool(reached and drift is not None and drift <= PLACED_DRIFT))
     return row
 
 
-def run(count, seed, planners, sim=False, budget=None):
+def run(count, seed, planners, sim=False, budget=None, through_rests=False):
     rows = []
     tasks = regrasp_tasks(count, seed)
     for task, common in tqdm(tasks, desc=f"seed {seed}", unit=" task", leave=False):
@@ -76,7 +89,7 @@ def run(count, seed, planners, sim=False, budget=None):
             data["planner"] = {**data["planner"], "time_budget": budget}
             task = task_from_dict(data, name=task.name)
         for planner in planners:
-            r = trial(task, planner, sim)
+            r = trial(task, planner, sim, through_rests)
             row = {"task": task.name, "seed": seed, "common_grasps": common, "planner": planner, **r}
             rows.append(row)
             print(f"{task.name:<14}{LABELS[planner]:<5}{'yes' if r['success'] else 'no':<5}"
@@ -112,6 +125,7 @@ def summary(rows, planners):
             "regrasps": sum(r["regrasps"] for r in ok), "handovers": sum(r["handovers"] for r in ok),
             "seconds_median": float(np.median([r["seconds"] for r in mine])) if mine else None,
             "replayed": len(sims), "replays_ok": sum(bool(r["sim_ok"]) for r in sims),
+            "placed_kept": sum(bool(r.get("placed_kept")) for r in sims),
             "max_placed_drift_m": max(drifts, default=None),
         }
     return out
@@ -119,16 +133,19 @@ def summary(rows, planners):
 
 def markdown(summ, planners) -> str:
     lines = ["| planner | planned | passes check | max A_cc <= 30 deg | max of max A_cc (deg) | mean A_cc (deg) | "
-             "regrasps | handovers | median s | replays ok | placed tool moved (max, mm) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "regrasps | handovers | median s | replays ok | placed tool kept within 5 mm | "
+             "placed tool moved (max, mm) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for p in planners:
         e = summ[p]
         acc = "-" if e["max_acc_deg_max"] is None else f"{e['max_acc_deg_max']:.1f}"
         mean = "-" if e["mean_acc_deg_mean"] is None else f"{e['mean_acc_deg_mean']:.1f}"
         drift = "-" if e["max_placed_drift_m"] is None else f"{1000 * e['max_placed_drift_m']:.1f}"
         replays = f"{e['replays_ok']}/{e['replayed']}" if e["replayed"] else "-"
+        kept = f"{e['placed_kept']}/{e['replayed']}" if e["replayed"] else "-"
         lines.append(f"| {LABELS[p]} | {e['planned']}/{e['tasks']} | {e['check_ok']} | {e['within_30_deg']} | {acc} | "
-                     f"{mean} | {e['regrasps']} | {e['handovers']} | {e['seconds_median']:.1f} | {replays} | {drift} |")
+                     f"{mean} | {e['regrasps']} | {e['handovers']} | {e['seconds_median']:.1f} | {replays} | {kept} | "
+                     f"{drift} |")
     return "\n".join(lines) + "\n"
 
 
@@ -138,6 +155,8 @@ def main(argv=None):
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--planners", nargs="+", default=["omms", "omms+cmms", "handover"], choices=list(LABELS))
     parser.add_argument("--sim", action="store_true", help="replay every plan that puts the tool down (slow)")
+    parser.add_argument("--sim-through-rests", action="store_true",
+                        help="with --sim, replay each plan only until the tool is lifted off its last placement")
     parser.add_argument("--time-budget", type=float, default=None,
                         help="planner.time_budget (s) for every plan (default: the task default)")
     parser.add_argument("--out", default="out/bench")
@@ -149,7 +168,8 @@ def main(argv=None):
               "by_seed": {}}
     text = []
     for seed in args.seeds:
-        rows = run(args.count, seed, args.planners, sim=args.sim, budget=args.time_budget)
+        rows = run(args.count, seed, args.planners, sim=args.sim, budget=args.time_budget,
+                   through_rests=args.sim_through_rests)
         summ = summary(rows, args.planners)
         report["by_seed"][str(seed)] = {"summary": summ, "rows": rows}
         text.append(f"### seed {seed}: {len(rows) // len(args.planners)} tasks O without regrasps fails\n\n"

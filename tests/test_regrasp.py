@@ -227,12 +227,13 @@ def test_a_placement_passes_the_tool_to_the_other_hand(handed_over_at_a_placemen
 
 def test_placement_grasps_hold_the_tool_above_the_placement_too(regrasp_task):
     # Every grasp the regrasp graph keeps at a placement can also hold the
-    # tool approach_distance straight above it (where it is lowered from
-    # and lifted to): FK of that solution, times the grasp, is the
-    # placement raised, and the lifted state is collision-free; for either
-    # hand, where the graph lets a placement pass the tool between them.
+    # tool approach_distance away from it, on a line 45 degrees from the
+    # vertical over the side F is on (where it is lowered from and lifted
+    # to): FK of that solution, times the grasp, is the placement moved
+    # there, and the lifted state is collision-free; for either hand, where
+    # the graph lets a placement pass the tool between them.
     from tetherplan.planners.cell import build_cell
-    from tetherplan.planners.regrasp.planner import RegraspSearch
+    from tetherplan.planners.regrasp.planner import RegraspSearch, lowered_from
     from tetherplan.planners.sequence import Holder, arms_at, tool_held
     from tetherplan.planners.types import StageClock
 
@@ -242,10 +243,15 @@ def test_placement_grasps_hold_the_tool_above_the_placement_too(regrasp_task):
     kept = {"right": 0, "left": 0}
     for placement, holders in zip(search.placements, search.graph.placements):
         assert set(holders.up) == set(holders.q)
+        offset = lowered_from(cell, placement, lift)
+        towards_f = np.asarray(regrasp_task.cable.anchor)[:2] - placement.pose[:2, 3]
+        assert np.linalg.norm(offset) == pytest.approx(lift)
+        assert offset[2] == pytest.approx(lift * np.cos(np.radians(45)))
+        assert offset[:2] @ towards_f / np.linalg.norm(towards_f) == pytest.approx(lift * np.sin(np.radians(45)))
         for (arm, k), q_up in holders.up.items():
             tool = cell.robot.fk(arm, q_up) @ cell.grasps[arm].object_in_tcp[k]
             want = placement.pose.copy()
-            want[2, 3] += lift
+            want[:3, 3] += offset
             assert np.allclose(tool, want, atol=1e-4)
             home = cell.robot.home("left" if arm == "right" else "right")
             with tool_held(cell, Holder(arm, k), False, regrasp_task.initial_tool_pose):
@@ -254,6 +260,35 @@ def test_placement_grasps_hold_the_tool_above_the_placement_too(regrasp_task):
     assert kept["right"] > 0 and kept["left"] > 0, kept
     # The arm asked to hold the tool is the one that picks it.
     assert {arm for arm, _ in search.graph.poses[0].q} == {"right"}
+
+
+def test_the_placed_drift_is_the_furthest_point_of_the_tool():
+    # The screwdriver (radius 0.022, length 0.22, origin at its middle):
+    # turned 10 degrees about its own axis its surface moves by the chord
+    # 2 r sin(5 deg); tilted 10 degrees about its middle, its ends' rims move
+    # by 2 sin(5 deg) |(0.11, 0.022)|; moved, by the move.
+    from tetherplan.sim.placed import PlacedTool
+    from tetherplan.verify.placement_check import tool_points
+
+    shapes = {"shapes": [{"kind": "cylinder", "dims": [0.022, 0.22]}], "offsets": [np.eye(4).tolist()]}
+    placed = PlacedTool(None, None, None, None, (0, 0, 0), tool_points(shapes))
+    assert placed.drift(np.eye(4)) is None
+    placed.placement = np.eye(4)
+
+    def turned(axis, angle):
+        from scipy.spatial.transform import Rotation
+        pose = np.eye(4)
+        pose[:3, :3] = Rotation.from_rotvec(np.radians(angle) * np.asarray(axis, float)).as_matrix()
+        return pose
+
+    chord = 2 * np.sin(np.radians(5))
+    # The cylinder's axis is its z in the shape's frame (sampled rims: the
+    # chord is met at a sample point, up to the sampling).
+    assert placed.drift(turned([0, 0, 1], 10)) == pytest.approx(chord * 0.022, rel=1e-6)
+    assert placed.drift(turned([1, 0, 0], 10)) == pytest.approx(chord * np.hypot(0.11, 0.022), rel=2e-3)
+    moved = np.eye(4)
+    moved[:3, 3] = [0.003, -0.004, 0.0]
+    assert placed.drift(moved) == pytest.approx(0.005)
 
 
 def test_a_state_is_blamed_on_the_step_whose_motion_it_is_on():
@@ -333,11 +368,10 @@ def test_o_plus_c_regrasps_with_the_slider_held(regrasped_with_the_slider):
 
 
 
-# Random fixed-end task 3 of seed 0 (regrasp_tasks.py): the cable arm holds
-# the slider on a relaxed placement, 20 degrees off the tool's axis, on the
-# way to the placement.
+# Random fixed-end task 3 of seed 0 (regrasp_tasks.py): one regrasp, the
+# cable arm holding the slider over the tool on the way to the placement.
 PUT_DOWN_TASK = """format: tetherplan.task/1
-name: put_down_along_the_axis
+name: put_down_clear_of_the_foot
 description: random fixed-end task 3 of seed 0, one regrasp
 cable: {mode: fixed, anchor: [0.79, -0.45, 0.907], length: 1.1, slack_model: straight}
 goals:
@@ -349,30 +383,34 @@ planner: {time_budget: 600}
 """
 
 
-def test_o_plus_c_puts_the_tool_down_with_the_cable_along_its_axis(tmp_path, planned):
-    """Where the tool is let go on the table, the slider holds the cable
-    straight out of the tail along the tool's axis (Eq. 5), though the
-    slider came there on a relaxed placement: held off the axis, the
-    replayed tool was put down on its own cable and tipped over."""
+def test_o_plus_c_holds_the_cable_clear_of_the_foot_where_it_puts_the_tool_down(tmp_path, planned):
+    """While the tool is lowered onto the table, the slider holds the cable
+    with S's plumb line at least FOOT_CLEARANCE from the tool's foot (the
+    cable beyond it hangs straight down from S: held over the tool, it is
+    laid where the foot comes down, and the replayed tool stood on it)."""
+    from tetherplan.planners.regrasp.slider_holds import FOOT_CLEARANCE
+
     path = tmp_path / "put_down.yaml"
     path.write_text(PUT_DOWN_TASK)
     result = planned(tp.load_task(path), "omms+cmms")
     s = result["summary"]
     assert s["success"], s["failure_reason"]
-    assert s["counts"].get("put_downs_held_along_the_axis", 0) >= 1
+    assert s["counts"].get("put_downs_held_clear_of_the_foot", 0) >= 1
     assert check_result(result).ok
-    tool, states = result["tool"], result["states"]
+    states = result["states"]
     put_downs = [i for i in range(1, len(states))
                  if states[i]["placement"] is not None and states[i - 1]["placement"] is None]
     assert put_downs
+    # The screwdriver stands on its tip, the disc opposite its tail.
+    tip = -np.asarray(result["tool"]["tail"], float)
+    radius = result["tool"]["shapes"][0]["dims"][0]
     for i in put_downs:
         held = states[i - 1]
         assert held["slider_arm"] is not None
         pose = np.asarray(held["tool_pose"], float)
-        tail = pose[:3, :3] @ np.asarray(tool["tail"]) + pose[:3, 3]
-        axis = pose[:3, :3] @ np.asarray(tool["tail_normal"])
-        out = np.asarray(held["slider_pose"], float)[:3, 3] - tail
-        assert np.degrees(np.arccos(np.clip(out @ axis / np.linalg.norm(out), -1, 1))) < 0.5, i
+        foot = pose[:3, :3] @ tip + pose[:3, 3]
+        s_xy = np.asarray(held["slider_pose"], float)[:2, 3]
+        assert np.linalg.norm(s_xy - foot[:2]) - radius >= FOOT_CLEARANCE - 1e-3, i
 
 
 # Random fixed-end task 9 of seed 1 (regrasp_tasks.py): the last goal turns

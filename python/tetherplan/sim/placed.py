@@ -11,9 +11,12 @@ PLACED_DRIFT = 0.005   # m: a placed tool further than this from its placement h
 
 
 class PlacedTool:
-    def __init__(self, p, client, tool, driver, groups, reach):
+    def __init__(self, p, client, tool, driver, groups, points):
         self.p, self.client, self.tool, self.driver = p, client, tool, driver
-        self.reach = float(reach)   # m, the tool's farthest point from its origin
+        # (N, 3) points of the tool's shapes in its frame (their extreme points
+        # among them): a rigid move takes none of its points further than it
+        # takes the farthest of these.
+        self.points = np.c_[np.asarray(points, float), np.ones(len(points))]
         self.group, self.held_mask, self.resting_mask = groups   # the tool's group, its mask held and resting
         self.placement = None   # the planned pose while it rests
 
@@ -32,11 +35,10 @@ class PlacedTool:
         self.p.setCollisionFilterGroupMask(self.tool, -1, self.group, self.held_mask, physicsClientId=self.client)
 
     def drift(self, pose) -> float | None:
-        """m: how far any point of the simulated tool is from where the plan
-        has it resting (bounded by the origin's move plus the turn times the
-        tool's reach about its origin); None while it does not rest."""
+        """m: how far the point of the simulated tool furthest from where the
+        plan has it resting is from there (a turn of the round tool about
+        its own axis moves its surface by the turn times its radius, not its
+        length); None while it does not rest."""
         if self.placement is None:
             return None
-        moved = np.linalg.norm(pose[:3, 3] - self.placement[:3, 3])
-        turned = np.linalg.norm(pose[:3, :3] - self.placement[:3, :3], ord=2)
-        return float(moved + turned * self.reach)
+        return float(np.linalg.norm(self.points @ (np.asarray(pose) - self.placement)[:3].T, axis=1).max())

@@ -126,7 +126,7 @@ class Replay:
         self._set_robot(0)
         self.tool_driver = Driver(p, c, self.tool, np.asarray(result["states"][0]["tool_pose"], float))
         self.placed = PlacedTool(p, c, self.tool, self.tool_driver, (TOOL, MASKS[TOOL], RESTING_TOOL_MASK),
-                                 np.linalg.norm(tool_points(result["tool"]), axis=1).max())
+                                 tool_points(result["tool"]))
         self.holding, self.tool_in_hand = None, None
         self._build_cable(visuals)
         self.slider_arm, self.clamp, self.slider_in_hand = None, None, None

@@ -121,7 +121,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
                       slider_grasp: int = 0, alpha_s: float = 0.12, threshold: float = acc_metric.ACC_THRESHOLD,
                       clearance: float = 0.05, relaxed: bool = False, lifts=(),
                       seed: np.ndarray | None = None, turns=None, max_skip: int = MAX_SKIP,
-                      steep: bool = False, slider_in_tcp: np.ndarray | None = None) -> SliderCandidateSet:
+                      steep: bool = False, slider_in_tcp: np.ndarray | None = None,
+                      offsets: np.ndarray | None = None) -> SliderCandidateSet:
     """Candidates for `states` (all held by `grasp`), the slider held by
     `slider_arm` with grasp `slider_grasp` of its database throughout (the
     hand does not regrasp; it may turn the slider about the cable), the
@@ -133,7 +134,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     cable the hand may use (all by default). `slider_in_tcp`: the slider in
     the hand as the hand really holds it (the grasp turned as it was taken
     at rest), with which the slider's collisions are judged, as the connect
-    stage judges them; the grasp's own by default."""
+    stage judges them; the grasp's own by default. `offsets`: (V, 3) T -> S
+    in the tool frame to try instead of slider_placements' (no lifts)."""
     robot, scene = cell.robot, cell.scene
     if any(s.holding_arm != grasp.arm for s in states):
         raise ValueError("states: every state must hold the tool with the given grasp")
@@ -151,7 +153,11 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
         scene.add_object(SLIDER_OBJECT, cell.slider.shapes, np.eye(4), offsets=cell.slider.offsets)
     if not alpha_s > 0:
         raise ValueError(f"alpha_s: expected a positive distance along the tail normal, got {alpha_s}")
-    placements, lift_z = slider_placements(cell.tool.tail_normal, alpha_s, relaxed, lifts, steep)
+    if offsets is None:
+        placements, lift_z = slider_placements(cell.tool.tail_normal, alpha_s, relaxed, lifts, steep)
+    else:
+        placements = np.asarray(offsets, float).reshape(-1, 3)
+        lift_z = np.zeros(len(placements))
     tool_poses = np.array([s.tool_pose for s in states])
     all_arms = np.array([np.concatenate([s.q[a] for a in robot.arms]) for s in states])
     scene.attach(TOOL_OBJECT, grasp.arm, grasp.tool_in_tcp)

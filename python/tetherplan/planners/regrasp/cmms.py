@@ -46,7 +46,7 @@ from ..replan import MAX_REPLANS, first_feasible
 from .planner import RegraspSearch, with_regrasp_fallback
 from .hand_pass import pass_between_hands
 from .resting_cable import cable_obstacle, prune_for_the_cable
-from .slider_holds import RANKED, along_the_axis_at_the_put_down, first_unholdable, holds_at_the_end
+from .slider_holds import RANKED, clear_of_the_foot_at_the_put_down, first_unholdable, holds_at_the_end
 
 PLANNER = "omms+cmms"
 SLIDE_BACK = (0.0, 0.08, 0.16)   # m the slider may be slid along the cable, away from T, to clear a regrasp
@@ -384,7 +384,7 @@ class RegraspCmms:
                 candidates = slider_candidates(cell, held, use, self.slider_arm, slider_grasp=g, seed=q_s,
                                                slider_in_tcp=slider_in_tcp, **self.options)
                 if i < len(parts.regrasps):
-                    candidates = along_the_axis_at_the_put_down(self, candidates, held, use, g, slider_in_tcp, q_s)
+                    candidates = clear_of_the_foot_at_the_put_down(self, candidates, held, use, g, slider_in_tcp, q_s)
             scene.move_object(SLIDER_OBJECT, self.rest)
             clock.count("ik_calls", candidates.ik_calls)
             clock.count("collision_checks", candidates.collision_checks)

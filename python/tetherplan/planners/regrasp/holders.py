@@ -44,14 +44,15 @@ def coarser(ids: np.ndarray, count: int) -> np.ndarray:
 
 
 def holders_at(cell: WorkCell, task, arm: str, pose: np.ndarray, ids: np.ndarray, clock: StageClock,
-               approachable: bool, resting: bool, lift: float | None = None) -> PoseHolders:
+               approachable: bool, resting: bool, lift: np.ndarray | None = None) -> PoseHolders:
     """Grasps `ids` that hold the tool at `pose` (IK, the tool in the hand
     clear of everything); with `approachable`, only those whose pre-grasp
     has an IK solution, and, with `resting` (the tool lying there free),
-    whose pre-grasp is clear of it; with `lift` (a table placement), only
-    those that can also hold the tool `lift` straight above it, where it is
-    lowered from and lifted to (else every sequence through the grasp fails
-    on that IK, and banning one step at a time finds the next such one)."""
+    whose pre-grasp is clear of it; with `lift` (a table placement: (3,)
+    in the world), only those that can also hold the tool moved by `lift`,
+    where it is lowered from and lifted to (else every sequence through
+    the grasp fails on that IK, and banning one step at a time finds the
+    next such one)."""
     robot, scene = cell.robot, cell.scene
     frames = pose @ cell.grasps[arm].tcp_in_object[ids]
     home = robot.home(arm)
@@ -66,7 +67,7 @@ def holders_at(cell: WorkCell, task, arm: str, pose: np.ndarray, ids: np.ndarray
         up = np.full_like(q, np.nan)
         if lift is not None and ok.any():
             raised = frames[ok].copy()
-            raised[:, 2, 3] += lift
+            raised[:, :3, 3] += np.asarray(lift, float)
             up[ok] = robot.ik_batch(arm, raised, seeds=q[ok])
             ok &= ~np.isnan(up).any(axis=1)
     clock.count("ik_calls", len(ids) * (1 + approachable + (lift is not None)))

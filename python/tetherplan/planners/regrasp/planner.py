@@ -32,6 +32,13 @@ from .holders import GRASPS_TRIED, PLACEMENT_GRASPS_TRIED, PoseHolders, coarser,
 
 CABLE_CLEARANCE = 0.04   # m on the table between a placed tool and the cable lying there
 LYING = 0.01             # m over the table top: cable this low lies on it
+# The tool is lowered onto a placement (and lifted off it) along a line
+# this far from the vertical, coming from the side its fixed end F is on.
+# Its slack cable hangs from the tail to the table and lies there; lowered
+# straight down, the foot comes down where the cable has just been laid
+# (the replays put the tool down on its own cable, and it moved or
+# tipped). Coming in from F's side, it leaves the cable behind it.
+DESCENT_TILT_DEG = 45.0
 
 
 def _segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -56,6 +63,17 @@ def clear_of_lying_cable(cell: WorkCell, task, placement) -> bool:
     if not len(foot):
         return True
     return bool(_segment_distances(foot, cable[pairs, :2], cable[pairs + 1, :2]).min() >= CABLE_CLEARANCE)
+
+
+def lowered_from(cell: WorkCell, placement, distance: float) -> np.ndarray:
+    """(3,) where the tool is lowered from onto `placement` (and lifted to
+    off it), from the placed tool: `distance` along a line DESCENT_TILT_DEG
+    from the vertical, over the side towards F."""
+    towards = np.asarray(cell.anchor, float)[:2] - placement.pose[:2, 3]
+    norm = np.linalg.norm(towards)
+    tilt = np.radians(DESCENT_TILT_DEG) if norm > 1e-6 else 0.0
+    side = towards / norm if norm > 1e-6 else np.zeros(2)
+    return float(distance) * np.r_[np.sin(tilt) * side, np.cos(tilt)]
 
 
 class RegraspSearch:
@@ -97,13 +115,13 @@ class RegraspSearch:
                                                        resting=j == 0))
             coarse = coarser(ids, PLACEMENT_GRASPS_TRIED)
             held = [h.merge(holders_at(cell, task, holder, p.pose, coarse, clock, approachable=True, resting=True,
-                                       lift=lift)) for h, p in zip(held, self.placements)]
+                                       lift=lowered_from(cell, p, lift))) for h, p in zip(held, self.placements)]
         self.graph = RegraspGraph({a: robot.home(a) for a in arms}, layers, held)
         self.used: dict[int, int] = {}   # graph placement -> index in the plan's placements
 
     def _lifted(self, k, p):
-        """The arm holding the tool in grasp k approach_distance above
-        placement p, the height it is lowered from and lifted to (solved
+        """The arm holding the tool in grasp k approach_distance from
+        placement p (lowered_from), where it is lowered from and lifted to (solved
         with the placement's grasps, holders_at)."""
         return self.graph.placements[p].up[k]
 

@@ -1,7 +1,7 @@
 """Where the cable arm of O+C with regrasps can hold the slider: at a node
 of the regrasp graph (probed before a sequence's motions are planned), at
 the end of the stretch a retaken grasp is to carry the slider along, and
-along the tool's axis where the tool is put down."""
+clear of the tool's foot where the tool is put down."""
 
 from __future__ import annotations
 
@@ -76,27 +76,105 @@ def holds_at_the_end(planner, ahead, grasps) -> dict:
     return out
 
 
-def along_the_axis_at_the_put_down(planner, candidates, held, use, g, slider_in_tcp, q_before):
-    """The candidates with the slider at Eq. 5 (the cable straight out of
-    the tail along the tool's axis) where the tool is put down, if the
-    cable arm can hold it there and it was on a relaxed placement. The
-    slider is held there while the tool rests. Held 20 degrees off the
-    axis, a replayed screwdriver was put down on its own cable and tipped
-    over; held on the axis, the replays tried kept it within 1.4 mm."""
-    if not candidates.kept[-1] or candidates.placement[-1] == 0:
-        return candidates
-    kept = np.flatnonzero(candidates.kept[:-1])
+# Where the tool is put down, the cable beyond the slider hangs straight
+# down from S to the table (a slack cable has no stiffness to carry it
+# out along the bore) and lies where it lands, and the last centimetres of
+# the lowering feed it on there. Held over the tool (on its axis), S drops
+# it onto the foot: the replays put the tool down on its own cable and it
+# moved 8-14 mm or tipped. So S is held this far (horizontally) from the
+# foot while the tool is lowered onto the table and rests there.
+FOOT_CLEARANCE = 0.06          # m from S's plumb line to the nearest point of the foot
+# m from the foot to the straight line from S's plumb line to F, along
+# which the cable lying on the table is drawn as the cable is pulled.
+LYING_LINE_CLEARANCE = 0.03
+CLEAR_TILTS_DEG = (40.0, 50.0, 60.0)   # T -> S turned from the cable's exit υ
+CLEAR_SCALES = (1.25, 1.0)              # |T -> S| in alpha_s
+CLEAR_AZIMUTHS = 12                     # directions about the vertical
+FOOT_HEIGHT = 0.005            # m above its lowest point: the tool's points that stand on the table
+# m: the lowering is a straight line in joint space, a few millimetres off
+# the line in the workspace.
+LOWERING_SWAY = 0.01
+# Of the lowering's states, the share an offset must hold the slider at
+# (the last among them); the connect stage bridges the others, as it
+# bridges any candidates' gaps.
+HELD_THROUGH_THE_LOWERING = 0.75
+
+
+def lowering_start(held, approach: float) -> int:
+    """The first of `held`'s last states that lower the tool onto its
+    placement (its last state), from approach_distance away."""
+    end = held[-1].tool_pose[:3, 3]
+    i = len(held) - 1
+    while i > 0:
+        if np.linalg.norm(held[i - 1].tool_pose[:3, 3] - end) > approach + LOWERING_SWAY:
+            break
+        i -= 1
+    return i
+
+
+def _distance_to_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    d = b - a
+    t = np.clip((points - a) @ d / max(d @ d, 1e-18), 0.0, 1.0)
+    return float(np.linalg.norm(points - (a + t[:, None] * d), axis=1).min())
+
+
+def offsets_clear_of_the_foot(cell, pose, alpha_s: float, towards) -> np.ndarray:
+    """(V, 3) T -> S in the tool frame, S's plumb line FOOT_CLEARANCE or
+    more from the foot of the tool standing at `pose` and the line from it
+    to F LYING_LINE_CLEARANCE or more; those whose S is on the side of
+    `towards` (a point in the world: the cable arm's, whose hand then stays
+    on its own side of the tool, out of the tool hand's way round it)
+    first, each way least turned from υ first."""
+    body = cell.tool.mesh().convex_hull.vertices @ pose[:3, :3].T + pose[:3, 3]
+    foot = body[body[:, 2] < body[:, 2].min() + FOOT_HEIGHT, :2]
+    centre = foot.mean(axis=0)
+    tail = pose[:3, :3] @ cell.tool.tail + pose[:3, 3]
+    up = pose[:3, :3] @ (cell.tool.tail_normal / np.linalg.norm(cell.tool.tail_normal))
+    e1 = np.cross(up, [0.0, 0.0, 1.0] if abs(up[2]) < 0.9 else [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(up, e1)
+    anchor = np.asarray(cell.anchor, float)[:2]
+    wanted = np.asarray(towards, float)[:2] - centre
+    wanted /= max(np.linalg.norm(wanted), 1e-9)
+    found = []
+    for tilt in np.radians(CLEAR_TILTS_DEG):
+        for scale in CLEAR_SCALES:
+            for az in 2 * np.pi * np.arange(CLEAR_AZIMUTHS) / CLEAR_AZIMUTHS:
+                direction = np.cos(tilt) * up + np.sin(tilt) * (np.cos(az) * e1 + np.sin(az) * e2)
+                s = tail + scale * alpha_s * direction
+                if (np.linalg.norm(foot - s[:2], axis=1).min() < FOOT_CLEARANCE
+                        or _distance_to_segment(foot, s[:2], anchor) < LYING_LINE_CLEARANCE):
+                    continue
+                out = s[:2] - centre
+                away = np.degrees(np.arccos(np.clip(out @ wanted / np.linalg.norm(out), -1.0, 1.0)))
+                found.append((round(away / (360 / CLEAR_AZIMUTHS)), tilt, -scale, pose[:3, :3].T @ (s - tail)))
+    found.sort(key=lambda f: f[:3])
+    return np.array([f[3] for f in found]).reshape(-1, 3)
+
+
+def clear_of_the_foot_at_the_put_down(planner, candidates, held, use, g, slider_in_tcp, q_before):
+    """The candidates with the slider held clear of the foot
+    (offsets_clear_of_the_foot, one offset for the whole lowering) while
+    the tool is lowered onto its placement, the first offset the cable arm
+    can hold it at at the last state and most others; as they are where
+    none can."""
+    first = lowering_start(held, planner.task.planner["approach_distance"])
+    kept = np.flatnonzero(candidates.kept[:first])
     seed = candidates.q[kept[-1]] if len(kept) else q_before
     options = dict(planner.options, relaxed=False, lifts=())
-    end = slider_candidates(planner.cell, held[-1:], use, planner.slider_arm, slider_grasp=g, seed=seed,
-                            slider_in_tcp=slider_in_tcp, **options)
-    planner.clock.count("ik_calls", end.ik_calls)
-    if not end.kept[0]:
-        return candidates
-    planner.clock.count("put_downs_held_along_the_axis")
-    fields = {}
-    for name in ("positions", "slider_poses", "grasp", "q", "verdict", "acc", "placement", "cables"):
-        values = np.array(getattr(candidates, name), copy=True)
-        values[-1] = getattr(end, name)[0]
-        fields[name] = values
-    return replace(candidates, **fields)
+    robot = planner.cell.robot
+    own_side = robot.fk(planner.slider_arm, robot.home(planner.slider_arm))[:3, 3]
+    for offset in offsets_clear_of_the_foot(planner.cell, held[-1].tool_pose, planner.options["alpha_s"], own_side):
+        found = slider_candidates(planner.cell, held[first:], use, planner.slider_arm, slider_grasp=g, seed=seed,
+                                  slider_in_tcp=slider_in_tcp, offsets=offset[None], **options)
+        planner.clock.count("ik_calls", found.ik_calls)
+        if not found.kept[-1] or found.kept.mean() < HELD_THROUGH_THE_LOWERING:
+            continue
+        planner.clock.count("put_downs_held_clear_of_the_foot")
+        fields = {}
+        for name in ("positions", "slider_poses", "grasp", "q", "verdict", "acc", "placement", "cables"):
+            values = np.array(getattr(candidates, name), copy=True)
+            values[first:] = getattr(found, name)
+            fields[name] = values
+        return replace(candidates, **fields)
+    return candidates
