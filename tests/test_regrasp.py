@@ -398,15 +398,17 @@ def test_o_plus_c_holds_the_cable_clear_of_the_foot_where_it_puts_the_tool_down(
     assert s["counts"].get("put_downs_held_clear_of_the_foot", 0) >= 1
     assert check_result(result).ok
     states = result["states"]
-    put_downs = [i for i in range(1, len(states))
-                 if states[i]["placement"] is not None and states[i - 1]["placement"] is None]
+    # The state where the hand has lowered the tool onto each placement.
+    put_downs = [next(i for i, st in enumerate(states)
+                      if np.allclose(st["tool_pose"], placement["pose"], atol=1e-4))
+                 for placement in result["placements"]]
     assert put_downs
     # The screwdriver stands on its tip, the disc opposite its tail.
     tip = -np.asarray(result["tool"]["tail"], float)
     radius = result["tool"]["shapes"][0]["dims"][0]
     for i in put_downs:
-        held = states[i - 1]
-        assert held["slider_arm"] is not None
+        held = states[i]
+        assert held["holding_arm"] is not None and held["slider_arm"] is not None
         pose = np.asarray(held["tool_pose"], float)
         foot = pose[:3, :3] @ tip + pose[:3, 3]
         s_xy = np.asarray(held["slider_pose"], float)[:2, 3]

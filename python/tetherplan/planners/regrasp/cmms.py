@@ -49,7 +49,11 @@ from .resting_cable import cable_obstacle, prune_for_the_cable
 from .slider_holds import RANKED, clear_of_the_foot_at_the_put_down, first_unholdable, holds_at_the_end
 
 PLANNER = "omms+cmms"
-SLIDE_BACK = (0.0, 0.08, 0.16)   # m the slider may be slid along the cable, away from T, to clear a regrasp
+# m the slider may be slid along the cable's stretch from T to clear a
+# regrasp: towards T only. Slid away from T, it draws the cable taut from
+# the tail, and the standing tool, let go, is pulled over (a replayed one
+# tipped 58 deg after the slider was slid 0.16 m out).
+SLIDE_BACK = (0.0, -0.04)
 CLEARING_TRIED = 3                # of those holds, nearest first
 RETAKE_GRASPS = 64                # slider grasps (an even subsample) tried to take a let-go slider again
 RETAKES = 4                       # of those, nearest home first, planned
@@ -194,7 +198,7 @@ class RegraspCmms:
     def _clearing_holds(self, key, pose, q_slider, slider_in_tcp):
         """Cable-arm joints that hold the slider out of the tool arm's way
         for this regrasp: the slider turned about the cable and slid along
-        its straight stretch from T (SLIDE_BACK), its direction at T kept
+        its straight stretch towards T (SLIDE_BACK), its direction at T kept
         (the placed tool feels no turn); each checked, in one batch, with
         the tool arm at the four ends of its regrasp motions and the cable
         T -> S -> F. Nearest to q_slider first."""
@@ -252,7 +256,13 @@ class RegraspCmms:
             try:
                 move = self._cable_arm_motion(q_slider, q_s, q_placed, pose, None, slider_in_tcp,
                                               derive_seed(seed, 1 + n))
-                states = self._free_states(self.slider_arm, move, q_placed, pose, search.used[p], slider_in_tcp)
+                held = self.cell.robot.fk(k[0], q_placed) @ self.cell.grasps[k[0]].object_in_tcp[k[1]]
+                states = self._free_states(self.slider_arm, move, q_placed, held, search.used[p], slider_in_tcp)
+                # The tool hand holds the put-down tool until the slider is
+                # out of the way: nothing the slider's move does to the cable
+                # moves the tool before it stands alone.
+                for state in states:
+                    state.holding_arm, state.placement, state.phase = k[0], None, "place"
                 states += self._tool_arm_regrasp(key, q_s, slider_in_tcp, None, derive_seed(seed, 10 + n))
                 return states, q_s, g, slider_in_tcp
             except PlanningError as exc:
@@ -410,6 +420,9 @@ class RegraspCmms:
                 except PlanningError as exc:
                     exc.step = parts.regrasps[i]
                     raise
+                for state in states:
+                    if state.holding_arm is not None and state.grasp is None:
+                        state.grasp = i   # held still by this stretch's grasp before it is let go
                 intervals.append(states)
                 clock.count("slider_retakes", int(not np.allclose(slider_in_tcp, holds[-1])))
         tool_arm, slider_arm = roles[0]
