@@ -82,7 +82,7 @@ def holds_at_the_end(planner, ahead, grasps) -> dict:
 # the lowering feed it on there. Held over the tool (on its axis), S drops
 # it onto the foot: the replays put the tool down on its own cable and it
 # moved 8-14 mm or tipped. So S is held this far (horizontally) from the
-# foot while the tool is lowered onto the table and rests there.
+# foot while the tool is lowered onto the table.
 FOOT_CLEARANCE = 0.06          # m from S's plumb line to the nearest point of the foot
 # m from the foot to the straight line from S's plumb line to F, along
 # which the cable lying on the table is drawn as the cable is pulled.
@@ -155,9 +155,10 @@ def offsets_clear_of_the_foot(cell, pose, alpha_s: float, towards) -> np.ndarray
 def clear_of_the_foot_at_the_put_down(planner, candidates, held, use, g, slider_in_tcp, q_before):
     """The candidates with the slider held clear of the foot
     (offsets_clear_of_the_foot, one offset for the whole lowering) while
-    the tool is lowered onto its placement, the first offset the cable arm
-    can hold it at at the last state and most others; as they are where
-    none can."""
+    the tool is lowered onto its placement: the first offset at which the
+    cable arm can hold it in the last state and in most others (one core
+    call per offset tried, each over the whole lowering); the candidates
+    as they are where none can."""
     first = lowering_start(held, planner.task.planner["approach_distance"])
     kept = np.flatnonzero(candidates.kept[:first])
     seed = candidates.q[kept[-1]] if len(kept) else q_before
