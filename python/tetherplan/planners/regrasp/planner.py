@@ -39,6 +39,10 @@ LYING = 0.01             # m over the table top: cable this low lies on it
 # (the replays put the tool down on its own cable, and it moved or
 # tipped). Coming in from F's side, it leaves the cable behind it.
 DESCENT_TILT_DEG = 45.0
+# States the hand holds the tool still on the placement before it opens:
+# the arm settles on its target. Let go while the arm still trailed the
+# slanted lowering, a replayed tool was left 2.4 mm short and tilted 1 deg.
+SETTLE_STATES = 10
 
 
 def _segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -146,9 +150,11 @@ class RegraspSearch:
     def _put_down(self, k, p, q_from, seed):
         q_placed = self.graph.placements[p].q[k]
         q_up = self._lifted(k, p)
+        lowering = self._transfer(k, q_up, q_placed, derive_seed(seed, 1), f"lowering the tool onto placement {p}",
+                                  phase="place")
+        lowering.path = np.vstack([lowering.path, np.repeat(np.asarray(q_placed)[None], SETTLE_STATES, 0)])
         return [self._transfer(k, q_from, q_up, derive_seed(seed, 0), f"carrying the tool to placement {p}"),
-                self._transfer(k, q_up, q_placed, derive_seed(seed, 1), f"lowering the tool onto placement {p}",
-                               phase="place")]
+                lowering]
 
     def regrasp_motions(self, p, k, k2, seed):
         """Let go of the resting tool, go round to grasp k2 and close; where
