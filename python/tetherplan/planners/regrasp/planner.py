@@ -45,7 +45,7 @@ DESCENT_TILT_DEG = 45.0
 SETTLE_STATES = 10
 
 
-def _segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(P, S) distances in the plane from points to segments a -> b."""
     d = b - a
     t = np.clip(np.einsum("psk,sk->ps", points[:, None] - a[None], d) / np.maximum((d * d).sum(1), 1e-18), 0, 1)
@@ -66,7 +66,7 @@ def clear_of_lying_cable(cell: WorkCell, task, placement) -> bool:
     foot = body[body[:, 2] < TABLE_TOP + 0.05, :2]
     if not len(foot):
         return True
-    return bool(_segment_distances(foot, cable[pairs, :2], cable[pairs + 1, :2]).min() >= CABLE_CLEARANCE)
+    return bool(segment_distances(foot, cable[pairs, :2], cable[pairs + 1, :2]).min() >= CABLE_CLEARANCE)
 
 
 def lowered_from(cell: WorkCell, placement, distance: float) -> np.ndarray:

@@ -15,6 +15,7 @@ from ..cmms.candidates import slider_candidates
 from ..measure import grasp_use
 from ..sequence import other_arm
 from ..types import PlanState
+from .planner import segment_distances
 
 RANKED = 32   # slider grasps (an even subsample) ranked on the first stretch, and probed at a node
 
@@ -112,12 +113,6 @@ def lowering_start(held, approach: float) -> int:
     return i
 
 
-def _distance_to_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    d = b - a
-    t = np.clip((points - a) @ d / max(d @ d, 1e-18), 0.0, 1.0)
-    return float(np.linalg.norm(points - (a + t[:, None] * d), axis=1).min())
-
-
 def offsets_clear_of_the_foot(cell, pose, alpha_s: float, towards) -> np.ndarray:
     """(V, 3) T -> S in the tool frame, S's plumb line FOOT_CLEARANCE or
     more from the foot of the tool standing at `pose` and the line from it
@@ -143,7 +138,7 @@ def offsets_clear_of_the_foot(cell, pose, alpha_s: float, towards) -> np.ndarray
                 direction = np.cos(tilt) * up + np.sin(tilt) * (np.cos(az) * e1 + np.sin(az) * e2)
                 s = tail + scale * alpha_s * direction
                 if (np.linalg.norm(foot - s[:2], axis=1).min() < FOOT_CLEARANCE
-                        or _distance_to_segment(foot, s[:2], anchor) < LYING_LINE_CLEARANCE):
+                        or segment_distances(foot, s[None, :2], anchor[None]).min() < LYING_LINE_CLEARANCE):
                     continue
                 out = s[:2] - centre
                 away = np.degrees(np.arccos(np.clip(out @ wanted / np.linalg.norm(out), -1.0, 1.0)))
