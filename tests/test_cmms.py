@@ -629,3 +629,41 @@ def test_retreats_slide_the_open_jaws_off_without_pushing_a_finger_in():
         assert abs(step @ tcp[:3, 1]) < 1e-12   # never along the jaw axis
         assert step @ tcp[:3, 2] < 1e-12        # never further into the grasp
         np.testing.assert_allclose(moved[:3, :3], tcp[:3, :3])
+
+
+def test_the_slack_hanging_from_the_slider_is_kept_off_the_tool_arm(planned, tmp_path):
+    """With a fixed end the slack beyond S hangs from it (a catenary of the
+    length left, touching down on the table). `hang_clear_of` keeps it off
+    the tool arm: judged on the kept states by the scene's path check of
+    those hanging polylines, which finds some of them on the arm among the
+    states kept without the rule, and none with it."""
+    from tetherplan.planners.cmms.laid_cable import arm_links
+
+    task, _, plan, held, sg = planned
+    path = tmp_path / "fixed.yaml"
+    path.write_text(TASK + "cable: {mode: fixed, anchor: [0.79, -0.45, 0.907], length: 1.1, slack_model: straight}\n")
+    cell = build_cell(tp.load_task(path))
+    tool_arm = arm_links(cell.robot, "right")
+    clearance = 0.01
+
+    def on_the_arm(c):
+        kept = np.flatnonzero(c.kept)
+        tails = np.array([s.tool_pose[:3, :3] @ cell.tool.tail + s.tool_pose[:3, 3] for s in held])[kept]
+        hanging = np.array([cell.hanging_cable(p, cell.cable_length - np.linalg.norm(p - t))
+                            for p, t in zip(c.positions[kept], tails)])
+        cell.scene.set_cable(radius=cell.cable_radius + clearance - 1e-4, tail_trim=0.0)
+        try:
+            _, pairs = cell.scene.check_path(np.array([held[i].q["right"] for i in kept]), c.q[kept],
+                                             cables=hanging)
+        finally:
+            cell.scene.set_cable(radius=cell.cable_radius)
+        return [i for i, found in zip(kept, pairs) if any("cable" in p and set(p) & set(tool_arm) for p in found)]
+
+    plain = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg, relaxed=True)
+    ruled = slider_candidates(cell, held, plan.grasps[0], "left", slider_grasp=sg, relaxed=True,
+                              hang_clear_of=tool_arm, hang_clearance=clearance)
+    assert on_the_arm(plain), "the small task's slack should hang onto the right arm somewhere"
+    assert ruled.kept.any() and not on_the_arm(ruled)
+    with pytest.raises(ValueError, match="hang_clear_of: no link named"):
+        slider_candidates(cell, held[:2], plan.grasps[0], "left", slider_grasp=sg, hang_clear_of=["NO_SUCH_LINK"],
+                          hang_clearance=clearance)

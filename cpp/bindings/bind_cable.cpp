@@ -117,7 +117,8 @@ SliderCandidateArrays sliderCandidatesArg(CollisionScene& scene, const std::stri
                                           const Array& anchor, const Array& placements, const Array& lifts,
                                           double z_min, const Array& tcp_in_slider, const Array& slider_in_tcp,
                                           const Array& seed, const CableShapeOptions& cable, int max_attempts,
-                                          int max_skip, double max_fold) {
+                                          int max_skip, double max_fold, const std::vector<std::string>& hang_clear_of,
+                                          double hang_radius) {
   if (!(max_fold > 0.0)) throw py::value_error("max_fold: expected a positive angle (rad), got " + std::to_string(max_fold));
   if (max_attempts < 1) throw py::value_error("max_attempts: at least 1, got " + std::to_string(max_attempts));
   if (max_skip < 1) throw py::value_error("max_skip: at least 1 (1 tries every state), got " + std::to_string(max_skip));
@@ -129,6 +130,16 @@ SliderCandidateArrays sliderCandidatesArg(CollisionScene& scene, const std::stri
   request.ik.max_attempts = max_attempts;
   request.max_skip = max_skip;
   request.max_fold = max_fold;
+  if (!hang_clear_of.empty() && !(hang_radius > 0.0)) {
+    throw py::value_error("hang_radius: expected a positive distance with hang_clear_of, got " +
+                          std::to_string(hang_radius));
+  }
+  for (const std::string& link : hang_clear_of) {
+    const int index = scene.model().linkIndex(link);
+    if (index < 0) throw py::value_error("hang_clear_of: no link named '" + link + "' in the robot model");
+    request.hang_clear_of.push_back(index);
+  }
+  request.hang_radius = hang_radius;
   SliderCandidates c;
   {
     py::gil_scoped_release release;
@@ -332,7 +343,8 @@ void bindCable(py::module_& m) {
         py::arg("touch_links"), py::arg("tool_poses"), py::arg("all_arms"), py::arg("tail"), py::arg("tail_normal"),
         py::arg("anchor"), py::arg("placements"), py::arg("lifts"), py::arg("z_min"), py::arg("tcp_in_slider"),
         py::arg("slider_in_tcp"), py::arg("seed"), py::arg("cable"), py::arg("max_attempts") = 20,
-        py::arg("max_skip") = 16, py::arg("max_fold") = SliderCandidateRequest().max_fold);
+        py::arg("max_skip") = 16, py::arg("max_fold") = SliderCandidateRequest().max_fold,
+        py::arg("hang_clear_of") = std::vector<std::string>{}, py::arg("hang_radius") = 0.0);
   bindRope(m);
 }
 

@@ -22,7 +22,8 @@ void bindUtil(py::module_& m) {
       .value("cable_collides", CandidateVerdict::CableCollides)
       .value("acc_over_threshold", CandidateVerdict::AccOverThreshold)
       .value("cable_too_short", CandidateVerdict::CableTooShort)
-      .value("folds_at_slider", CandidateVerdict::FoldsAtSlider);
+      .value("folds_at_slider", CandidateVerdict::FoldsAtSlider)
+      .value("hangs_on_arm", CandidateVerdict::HangsOnArm);
 }
 
 }  // namespace tetherplan::bindings

@@ -22,17 +22,23 @@ inline RobotModel nextageModel() {
   return model;
 }
 
+// The URDF element's primitive shape; false for a mesh (left out of the scene).
+inline bool primitiveShape(const CollisionElement& e, Shape& shape) {
+  switch (e.kind) {
+    case CollisionElement::Kind::Box: shape = Shape::box(e.dims); return true;
+    case CollisionElement::Kind::Cylinder: shape = Shape::cylinder(e.dims.x(), e.dims.y()); return true;
+    case CollisionElement::Kind::Sphere: shape = Shape::sphere(e.dims.x()); return true;
+    case CollisionElement::Kind::Mesh: return false;
+  }
+  return false;
+}
+
 inline void addRobotGeometry(CollisionScene& scene) {
   const RobotModel& model = scene.model();
   std::set<std::string> with_geometry;
   for (const CollisionElement& e : model.collisionElements()) {
     Shape shape;
-    switch (e.kind) {
-      case CollisionElement::Kind::Box: shape = Shape::box(e.dims); break;
-      case CollisionElement::Kind::Cylinder: shape = Shape::cylinder(e.dims.x(), e.dims.y()); break;
-      case CollisionElement::Kind::Sphere: shape = Shape::sphere(e.dims.x()); break;
-      case CollisionElement::Kind::Mesh: continue;
-    }
+    if (!primitiveShape(e, shape)) continue;
     scene.addLinkShape(e.link, shape, e.origin);
     with_geometry.insert(e.link);
   }

@@ -39,10 +39,22 @@ struct TrackState {
   Eigen::VectorXd q;
 };
 
+// The slack beyond S hanging from it (request.hang_clear_of): S and the
+// catenary of the length left, touching down on the floor.
+std::vector<double> hangingSlack(const SliderCandidateRequest& request, const Eigen::Vector3d& tail,
+                                 const Eigen::Vector3d& slider) {
+  CableShapeOptions hanging = request.cable;
+  hanging.catenary = true;
+  const std::vector<Eigen::Vector3d> cable = cableThroughSlider(tail, slider, request.anchor, hanging);
+  return flattenPoints(std::vector<Eigen::Vector3d>(cable.begin() + 1, cable.end()));
+}
+
 // One placement at one state for one variant: IK from the track's previous
-// solution, then the arm and the cable checked.
+// solution, then the arm, the cable and (with request.hang_clear_of) the
+// hanging slack checked.
 CandidateVerdict tryPlacement(CollisionScene& scene, const ArmChain& arm, const Eigen::Isometry3d& tcp_goal,
-                              const std::vector<Eigen::Vector3d>& cable, std::vector<double> all, int offset,
+                              const std::vector<Eigen::Vector3d>& cable, const std::vector<double>& hang,
+                              const SliderCandidateRequest& request, std::vector<double> all, int offset,
                               const std::vector<double>& previous, uint64_t stream, const IkOptions& ik,
                               SliderCandidates& out, Eigen::VectorXd& q) {
   const IkResult r = solveIk(arm, tcp_goal, previous.data(), stream, ik);
@@ -55,6 +67,13 @@ CandidateVerdict tryPlacement(CollisionScene& scene, const ArmChain& arm, const 
   ++out.collision_checks;
   if (!scene.isValid(all.data(), CablePolyline{flat.data(), static_cast<int>(cable.size())})) {
     return CandidateVerdict::CableCollides;
+  }
+  if (!hang.empty()) {
+    ++out.collision_checks;
+    if (scene.polylineMeetsLinks(all.data(), CablePolyline{hang.data(), static_cast<int>(hang.size() / 3)},
+                                 request.hang_radius, request.hang_clear_of)) {
+      return CandidateVerdict::HangsOnArm;
+    }
   }
   q = r.q;
   return CandidateVerdict::Kept;
@@ -159,11 +178,15 @@ TrackState evaluateState(CollisionScene& scene, const ArmChain& arm, const Slide
         t.cable.empty() ? cableThroughSlider(tail_world, p, request.anchor, request.cable) : std::move(t.cable);
     const Eigen::Isometry3d slider = sliderPose(p, cable[2]);  // the hole along the cable leaving S
     Eigen::VectorXd q;
+    const bool reaches = cableReaches(tail_world, p, request.anchor, request.cable);
+    const std::vector<double> hang =
+        reaches && request.cable.fixed_end && !request.hang_clear_of.empty() ? hangingSlack(request, tail_world, p)
+                                                                             : std::vector<double>{};
     const CandidateVerdict verdict =
-        !cableReaches(tail_world, p, request.anchor, request.cable)
-            ? CandidateVerdict::CableTooShort
-            : tryPlacement(scene, arm, slider * request.tcp_in_slider[g], cable, request.all_arms[i], offset, seed,
-                           Rng::derive(i, static_cast<uint64_t>(k)), k == 0 ? request.ik : relaxed_ik, out, q);
+        !reaches ? CandidateVerdict::CableTooShort
+                 : tryPlacement(scene, arm, slider * request.tcp_in_slider[g], cable, hang, request,
+                                request.all_arms[i], offset, seed, Rng::derive(i, static_cast<uint64_t>(k)),
+                                k == 0 ? request.ik : relaxed_ik, out, q);
     // A discarded state reports the first try of Eq. 5.
     if ((k == 0 && !reported) || verdict == CandidateVerdict::Kept) {
       state = TrackState{verdict, -1, p, slider, std::move(cable), {}};

@@ -336,39 +336,40 @@ void CollisionScene::poseBodies(const double* arm_q) {
   }
 }
 
+std::unique_ptr<CollisionScene::Body> CollisionScene::cableBody(double radius) {
+  auto body = std::make_unique<Body>();
+  body->kind = Body::Kind::Cable;
+  body->owner = "cable";
+  body->owner_id = 0;
+  body->geometry = std::make_shared<fcl::Capsuled>(radius, 0.0);
+  return body;
+}
+
+void CollisionScene::poseSegment(Body& body, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double length,
+                                 double radius) {
+  auto* capsule = static_cast<fcl::Capsuled*>(body.geometry.get());
+  capsule->radius = radius;
+  capsule->lz = length;
+  capsule->computeLocalAABB();
+  body.world = segmentPose(a, b);
+  body.world_posed = true;
+  body.bound_radius = radius + 0.5 * length;
+  body.world_center = body.world.translation();
+  Volumes& v = body.world_volumes;
+  v.outer_count = v.inner_count = 1;
+  v.outer[0] = v.inner[0] = Volume::capsule(a, b, radius);
+  v.exact = true;
+  body.volumes_posed = true;
+}
+
 void CollisionScene::poseCable(const CablePolyline& cable) {
   active_cable_segments_ = 0;
   if (cable.count == 0) return;
   if (cable.count < 2) throw std::invalid_argument("a cable needs at least 2 points");
   const int segments = cable.count - 1;
-  const auto cable_body = [](double radius) {
-    auto body = std::make_unique<Body>();
-    body->kind = Body::Kind::Cable;
-    body->owner = "cable";
-    body->owner_id = 0;
-    body->geometry = std::make_shared<fcl::Capsuled>(radius, 0.0);
-    return body;
-  };
-  // One segment's body: the capsule a -> b of `length`.
-  const auto pose_segment = [](Body& body, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double length,
-                               double radius) {
-    auto* capsule = static_cast<fcl::Capsuled*>(body.geometry.get());
-    capsule->radius = radius;
-    capsule->lz = length;
-    capsule->computeLocalAABB();
-    body.world = segmentPose(a, b);
-    body.world_posed = true;
-    body.bound_radius = radius + 0.5 * length;
-    body.world_center = body.world.translation();
-    Volumes& v = body.world_volumes;
-    v.outer_count = v.inner_count = 1;
-    v.outer[0] = v.inner[0] = Volume::capsule(a, b, radius);
-    v.exact = true;
-    body.volumes_posed = true;
-  };
   while (static_cast<int>(cable_bodies_.size()) < segments) {
-    cable_bodies_.push_back(cable_body(cable_radius_));
-    cable_halo_bodies_.push_back(cable_body(cable_radius_ + cable_robot_margin_));
+    cable_bodies_.push_back(cableBody(cable_radius_));
+    cable_halo_bodies_.push_back(cableBody(cable_radius_ + cable_robot_margin_));
   }
   for (int s = 0; s < segments; ++s) {
     Eigen::Vector3d a(cable.points + 3 * s), b(cable.points + 3 * (s + 1));
@@ -385,9 +386,9 @@ void CollisionScene::poseCable(const CablePolyline& cable) {
       length -= cable_tail_trim_;
     }
     const int k = active_cable_segments_++;
-    pose_segment(*cable_bodies_[k], a, b, length, cable_radius_);
+    poseSegment(*cable_bodies_[k], a, b, length, cable_radius_);
     if (cable_robot_margin_ > 0.0) {
-      pose_segment(*cable_halo_bodies_[k], a, b, length, cable_radius_ + cable_robot_margin_);
+      poseSegment(*cable_halo_bodies_[k], a, b, length, cable_radius_ + cable_robot_margin_);
     }
   }
 }

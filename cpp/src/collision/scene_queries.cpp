@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <set>
+#include <stdexcept>
 
 #include "narrow_phase.hpp"
 #include "scene_body.hpp"
@@ -258,6 +260,31 @@ DistanceAnswer CollisionScene::distance(const double* arm_q, const CablePolyline
     return true;
   });
   return best;
+}
+
+bool CollisionScene::polylineMeetsLinks(const double* arm_q, const CablePolyline& line, double radius,
+                                        const std::vector<int>& links) {
+  if (line.count < 2) throw std::invalid_argument("a polyline needs at least 2 points");
+  if (!(radius > 0.0)) throw std::invalid_argument("polyline radius: expected a positive number");
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++check_count_;
+  poseBodies(arm_q);
+  const std::unique_ptr<Body> segment = cableBody(radius);
+  for (int s = 0; s + 1 < line.count; ++s) {
+    const Eigen::Vector3d a(line.points + 3 * s), b(line.points + 3 * (s + 1));
+    if (!a.allFinite() || !b.allFinite()) throw std::invalid_argument("polyline point is not finite");
+    const double length = (b - a).norm();
+    if (length < 1e-12) continue;
+    poseSegment(*segment, a, b, length, radius);
+    for (const auto& body : bodies_) {
+      if (body->kind != Body::Kind::Link ||
+          std::find(links.begin(), links.end(), body->link) == links.end()) {
+        continue;
+      }
+      if (bodiesCollide(*segment, *body)) return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace tetherplan

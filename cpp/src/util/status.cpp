@@ -25,6 +25,7 @@ const char* verdictName(CandidateVerdict verdict) {
     case CandidateVerdict::AccOverThreshold: return "acc_over_threshold";
     case CandidateVerdict::CableTooShort: return "cable_too_short";
     case CandidateVerdict::FoldsAtSlider: return "folds_at_slider";
+    case CandidateVerdict::HangsOnArm: return "hangs_on_arm";
   }
   return "unknown";
 }

@@ -121,6 +121,67 @@ TEST(Collision, CapsulePairsMatchSegmentDistance) {
   }
 }
 
+// polylineMeetsLinks against brute force: the capsule's distance to every
+// URDF shape of the chosen links, posed by the model's own link poses, on
+// random lines near the right hand. Other links and objects play no part.
+TEST(Collision, PolylineMeetsOnlyTheChosenLinks) {
+  CollisionScene scene(nextageModel());
+  addRobotGeometry(scene);
+  const RobotModel& model = scene.model();
+  const std::vector<double> q = home();
+  Eigen::VectorXd full = model.jointPositions();
+  for (const std::string& arm : model.armNames()) {
+    const std::vector<std::string>& names = model.arm(arm).jointNames();
+    for (size_t j = 0; j < names.size(); ++j) full[model.movableJointIndex(names[j])] = q[model.armOffset(arm) + j];
+  }
+  std::vector<Eigen::Isometry3d> poses;
+  model.linkPoses(full, poses);
+  std::vector<int> right, left;
+  for (const std::string& link : model.linkNames()) {
+    if (link.rfind("RARM_", 0) == 0) right.push_back(model.linkIndex(link));
+    if (link.rfind("LARM_", 0) == 0) left.push_back(model.linkIndex(link));
+  }
+  // Nearest distance from the capsule a -> b of radius r to the links' shapes (negative: they meet).
+  const auto brute = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r, const std::vector<int>& links) {
+    double nearest = INFINITY;
+    for (const CollisionElement& e : model.collisionElements()) {
+      if (std::find(links.begin(), links.end(), model.linkIndex(e.link)) == links.end()) continue;
+      Shape shape;
+      if (!primitiveShape(e, shape)) continue;
+      const DistanceAnswer d = shapeDistance(Shape::capsule(r, (b - a).norm()), segmentPose(a, b), shape,
+                                             poses[model.linkIndex(e.link)] * e.origin);
+      nearest = std::min(nearest, d.in_collision ? -1.0 : d.distance);
+    }
+    return nearest;
+  };
+  // A post the lines pass through: objects are not among the chosen links.
+  scene.addObject("post", {Shape::box(Eigen::Vector3d(0.4, 0.4, 0.6))}, {Eigen::Isometry3d::Identity()},
+                  scene.model().arm("right").fk(q.data()));
+  const Eigen::Vector3d tcp = scene.model().arm("right").fk(q.data()).translation();
+  Rng rng(11);
+  int met = 0, clear = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::Vector3d a = tcp + Eigen::Vector3d(rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), 0.25);
+    const Eigen::Vector3d b = tcp + Eigen::Vector3d(rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), -0.25);
+    const Eigen::Vector3d mid = 0.5 * (a + b) + Eigen::Vector3d(0, 0, rng.uniform(-0.05, 0.05));
+    const double points[] = {a.x(), a.y(), a.z(), mid.x(), mid.y(), mid.z(), b.x(), b.y(), b.z()};
+    const double r = rng.uniform(0.004, 0.03);
+    const double d = std::min(brute(a, mid, r, right), brute(mid, b, r, right));
+    if (std::abs(d) < 1e-4) continue;  // at contact either answer is right
+    const bool meets = scene.polylineMeetsLinks(q.data(), CablePolyline{points, 3}, r, right);
+    EXPECT_EQ(meets, d < 0.0) << "trial " << trial << ": brute-force distance " << d;
+    (meets ? met : clear) += 1;
+    const double far = std::min(brute(a, mid, r, left), brute(mid, b, r, left));
+    if (std::abs(far) > 1e-4) EXPECT_EQ(scene.polylineMeetsLinks(q.data(), CablePolyline{points, 3}, r, left), far < 0.0);
+  }
+  EXPECT_GT(met, 20);
+  EXPECT_GT(clear, 20);
+  const double one[] = {0.4, 0.0, 1.2};
+  EXPECT_THROW(scene.polylineMeetsLinks(q.data(), CablePolyline{one, 1}, 0.01, right), std::invalid_argument);
+  const double two[] = {0.4, 0.0, 1.2, 0.4, 0.0, 1.0};
+  EXPECT_THROW(scene.polylineMeetsLinks(q.data(), CablePolyline{two, 2}, 0.0, right), std::invalid_argument);
+}
+
 TEST(Collision, BadInputIsRejected) {
   CollisionScene scene(nextageModel());
   EXPECT_THROW(scene.addLinkShape("NO_LINK", Shape::sphere(0.1), Eigen::Isometry3d::Identity()),

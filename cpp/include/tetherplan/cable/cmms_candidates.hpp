@@ -59,6 +59,14 @@ struct SliderCandidateRequest {
   // Longest stride a variant's track looks ahead over states it cannot
   // hold (1: every state tried).
   int max_skip = 16;
+  // Fixed end: robot links (indices into the model's links) that the slack
+  // beyond S must hang clear of, and the radius it is kept at from them.
+  // The slack hangs as a catenary of the length beyond S (touching down on
+  // the floor), whatever shape `cable` records: a cable drawn straight to
+  // F would pass where the hanging one does not, and the hanging one drops
+  // onto what lies below the slider. None: no such check.
+  std::vector<int> hang_clear_of;
+  double hang_radius = 0.0;
 };
 
 struct SliderCandidates {

@@ -119,6 +119,11 @@ class CollisionScene {
   // with no name compared or copied per state.
   PathContacts contactsAlong(const double* arm_qs, int count, const CablePolyline* cables);
   DistanceAnswer distance(const double* arm_q, const CablePolyline& cable);
+  // Whether the polyline, as capsules of `radius`, meets any shape of the
+  // given robot links (indices into the model's links) at arm_q: the rest
+  // of the scene, and the cable options, play no part.
+  bool polylineMeetsLinks(const double* arm_q, const CablePolyline& line, double radius,
+                          const std::vector<int>& links);
   // Every colliding pair of robot links, with no allowed-collision filter
   // except same-link pairs: used to build the allowed-collision matrix.
   std::vector<NamePair> allRobotContacts(const double* arm_q);
@@ -148,6 +153,10 @@ class CollisionScene {
   enum class Filter { Matrix, Every, SelfOnly };
   void poseBodies(const double* arm_q);
   void poseCable(const CablePolyline& cable);
+  static std::unique_ptr<Body> cableBody(double radius);
+  // The capsule a -> b (`length` apart) of `radius` as `body`, posed in the world.
+  static void poseSegment(Body& body, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double length,
+                          double radius);
   void rebuildPairs();
   void rebuildTree();
   void rebuildOwners();

@@ -26,6 +26,7 @@ enum class CandidateVerdict : int {
   AccOverThreshold = 4,  // kept by the core, but A_cc through the slider exceeds the threshold (set by the caller)
   CableTooShort = 5,     // fixed end: T -> S -> F is longer than the cable
   FoldsAtSlider = 6,     // within a fold bound: no placement, even turned towards the anchor, keeps to it
+  HangsOnArm = 7,        // fixed end: the slack beyond S, hanging, meets the links it must hang clear of
 };
 
 const char* statusName(PlanStatus status);

@@ -38,6 +38,7 @@ VERDICTS = {
     Verdict.acc_over_threshold: "A_cc over the threshold",
     Verdict.cable_too_short: "the cable is too short to pass through the slider to its fixed end",
     Verdict.folds_at_slider: "the cable folds at the slider beyond the bound, even turned towards B",
+    Verdict.hangs_on_arm: "the slack cable beyond the slider hangs onto the tool arm",
 }
 KEPT = int(Verdict.kept)  # verdict arrays hold int(Verdict.x), so numpy masks compare with these
 # Relaxed placements (slider_placements): tilts of the cable away from υ,
@@ -122,7 +123,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
                       clearance: float = 0.05, relaxed: bool = False, lifts=(),
                       seed: np.ndarray | None = None, turns=None, max_skip: int = MAX_SKIP,
                       steep: bool = False, slider_in_tcp: np.ndarray | None = None,
-                      offsets: np.ndarray | None = None) -> SliderCandidateSet:
+                      offsets: np.ndarray | None = None, hang_clear_of=(),
+                      hang_clearance: float = 0.0) -> SliderCandidateSet:
     """Candidates for `states` (all held by `grasp`), the slider held by
     `slider_arm` with grasp `slider_grasp` of its database throughout (the
     hand does not regrasp; it may turn the slider about the cable), the
@@ -135,7 +137,10 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
     the hand as the hand really holds it (the grasp turned as it was taken
     at rest), with which the slider's collisions are judged, as the connect
     stage judges them; the grasp's own by default. `offsets`: (V, 3) T -> S
-    in the tool frame to try instead of slider_placements' (no lifts)."""
+    in the tool frame to try instead of slider_placements' (no lifts).
+    `hang_clear_of`: with a fixed end, robot links the slack beyond S,
+    hanging as a catenary from S to where it touches down, must keep
+    `hang_clearance` from (verdict hangs_on_arm where it does not)."""
     robot, scene = cell.robot, cell.scene
     if any(s.holding_arm != grasp.arm for s in states):
         raise ValueError("states: every state must hold the tool with the given grasp")
@@ -168,7 +173,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
             scene.core, slider_arm, SLIDER_OBJECT, touch, tool_poses, all_arms, cell.tool.tail,
             cell.tool.tail_normal, cell.anchor, placements, lift_z, TABLE_TOP + float(clearance), tcp_in_slider,
             slider_in_tcp, robot.home(slider_arm) if seed is None else np.asarray(seed, float), cell.cable_shape,
-            max_skip=int(max_skip), max_fold=cell.held_fold_bound)
+            max_skip=int(max_skip), max_fold=cell.held_fold_bound, hang_clear_of=list(hang_clear_of),
+            hang_radius=cell.cable_radius + float(hang_clearance) if hang_clear_of else 0.0)
     finally:
         scene.set_cable(radius=cell.cable_radius)
         scene.detach(SLIDER_OBJECT)

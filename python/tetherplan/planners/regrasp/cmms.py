@@ -26,6 +26,7 @@ from ..cell import PARKED, SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..cmms.assemble import CmmsMotion, pick_states, release_states, synced_states
 from ..cmms.candidates import rank_slider_grasps, slider_candidates, turned_grasp
 from ..cmms.connect import UnbridgedStretch, connect
+from ..cmms.laid_cable import arm_links
 from ..cmms.release import RETREAT_ANGLES, plan_release, retreat
 from ..cmms.planner import (
     CLEAR_OF_TAIL,
@@ -46,7 +47,7 @@ from ..replan import MAX_REPLANS, first_feasible
 from .planner import RegraspSearch, with_regrasp_fallback
 from .hand_pass import pass_between_hands
 from .resting_cable import cable_obstacle, prune_for_the_cable
-from .slider_holds import RANKED, clear_of_the_foot_at_the_put_down, first_unholdable, holds_at_the_end
+from .slider_holds import RANKED, clear_of_the_foot_at_the_put_down, first_unholdable, retake_grasps
 
 PLANNER = "omms+cmms"
 # m the slider may be slid along the cable's stretch from T to clear a
@@ -54,9 +55,14 @@ PLANNER = "omms+cmms"
 # the tail, and the standing tool, let go, is pulled over (a replayed one
 # tipped 58 deg after the slider was slid 0.16 m out).
 SLIDE_BACK = (0.0, -0.04)
+# m the slack beyond the slider, hanging from it to the table, is kept
+# from the tool arm at each held state's slider candidate. Drawn straight
+# to F, the modelled cable passed over a tool held tail-up below the
+# slider; the replayed one hung onto the hand, was caught between the
+# gripper and the tool or the wrist and thrown (4 of 20 plans' first
+# stretches faulted so).
+HANG_CLEARANCE = 0.01
 CLEARING_TRIED = 3                # of those holds, nearest first
-RETAKE_GRASPS = 64                # slider grasps (an even subsample) tried to take a let-go slider again
-RETAKES = 4                       # of those, nearest home first, planned
 
 
 class _Stretches:
@@ -321,10 +327,10 @@ class RegraspCmms:
         """The cable arm from q_from takes the slider resting on the cable
         (its pre-grasp, then the grasp), the tool arm still at q_tool and the
         tool resting at `pose`: (states, joints holding it, slider grasp, the
-        slider in the TCP). `ahead`: as _retakes."""
+        slider in the TCP). `ahead`: as slider_holds.retake_grasps."""
         robot, task = self.cell.robot, self.task
         failures = []
-        for g, q_hold in self._retakes(resting, q_tool, pose, ahead):
+        for g, q_hold in retake_grasps(self, resting, q_tool, pose, ahead):
             tcp = robot.fk(self.slider_arm, q_hold)
             q_pre = robot.ik(self.slider_arm, retreat(tcp, task.planner["approach_distance"], 0.0), seed=q_hold)
             self.clock.count("ik_calls")
@@ -345,38 +351,6 @@ class RegraspCmms:
         raise PlanningError("the cable arm cannot take the resting slider again"
                             + (f" ({'; '.join(failures[:2])})" if failures else ": no grasp of it is clear"))
 
-    def _retakes(self, resting, q_tool, pose, ahead=None):
-        """(slider grasp, joints) that take the slider where it rests, turned
-        about the cable as the hand likes, clear of the tool arm at q_tool
-        and of the placed tool; nearest home first, RETAKES of them. With
-        `ahead` (the next stretch's held states and tool grasp), those that
-        hold the slider where that stretch ends come first."""
-        cell, robot, scene = self.cell, self.cell.robot, self.cell.scene
-        database = grasp_database(cell.slider, robot, self.slider_arm)
-        ids = np.unique(np.linspace(0, len(database) - 1, min(RETAKE_GRASPS, len(database))).astype(int))
-        variants = [(int(g), t) for g in ids for t in turned_grasp(database.tcp_in_object[g])]
-        q = robot.ik_batch(self.slider_arm, np.array([resting @ t for _, t in variants]),
-                           seeds=robot.home(self.slider_arm))
-        self.clock.count("ik_calls", len(variants))
-        found = np.flatnonzero(~np.isnan(q).any(axis=1))
-        if not len(found):
-            return []
-        scene.move_object(SLIDER_OBJECT, resting)
-        with tool_held(cell, None, False, pose):
-            ok, _ = scene.check_states(arms_at(robot, self.slider_arm, q[found],
-                                               np.repeat(np.asarray(q_tool)[None], len(found), 0)))
-        self.clock.count("collision_checks", len(found))
-        scene.move_object(TOOL_OBJECT, self.task.initial_tool_pose)
-        good = found[np.asarray(ok, bool)]
-        home = robot.home(self.slider_arm)
-        good = good[np.argsort(np.abs(q[good] - home).sum(axis=1), kind="stable")]
-        if ahead is not None:
-            # A grasp the hand cannot hold the slider in where the next
-            # stretch ends would fail there, after that stretch's motions.
-            holds = holds_at_the_end(self, ahead, {variants[i][0] for i in good})
-            good = good[np.argsort([not holds[variants[i][0]] for i in good], kind="stable")]
-        return [(variants[i][0], q[i]) for i in good[:RETAKES]]
-
     def _with_slider_grasp(self, parts: _Stretches, g: int, k0: tuple, q_grasp0, seed) -> list[PlanState]:
         cell, task, robot, clock, scene = self.cell, self.task, self.cell.robot, self.clock, self.cell.scene
         self._roles(self.search.arm)
@@ -389,27 +363,7 @@ class RegraspCmms:
         for i, (held, use) in enumerate(zip(parts.held, parts.uses)):
             holds.append(slider_in_tcp)
             roles.append((self.arm, self.slider_arm))
-            clock.require(f"the slider candidates of stretch {i}")
-            with clock.stage("cmms_candidates"):
-                candidates = slider_candidates(cell, held, use, self.slider_arm, slider_grasp=g, seed=q_s,
-                                               slider_in_tcp=slider_in_tcp, **self.options)
-                if i < len(parts.regrasps):
-                    candidates = clear_of_the_foot_at_the_put_down(self, candidates, held, use, g, slider_in_tcp, q_s)
-            scene.move_object(SLIDER_OBJECT, self.rest)
-            clock.count("ik_calls", candidates.ik_calls)
-            clock.count("collision_checks", candidates.collision_checks)
-            with clock.stage("cmms_connect"):
-                try:
-                    path = connect(cell, task, held, use, candidates, self.slider_arm, slider_in_tcp, q_s, clock,
-                                   seed=derive_seed(seed, 10 + i), threshold=self.threshold)
-                except UnbridgedStretch as exc:
-                    exc.held_state = held[exc.first]   # for attempt() to blame the motion it is on
-                    raise
-                except PlanningError as exc:
-                    if len(parts.held) == 1:
-                        raise
-                    raise PlanningError(f"stretch {i + 1} of {len(parts.held)} (the {self.arm} hand holding the "
-                                        f"tool): {exc}") from None
+            path = self._stretch_motion(i, parts, held, use, g, slider_in_tcp, q_s, seed)
             synced.append(path)
             q_s = path.q[self.slider_arm][-1]
             if i < len(parts.regrasps):
@@ -435,6 +389,35 @@ class RegraspCmms:
         release = plan_release(cell, task, self.arm, self.slider_arm, parts.uses[-1], synced[-1], slider_in_tcp,
                                clock)
         return self._assemble(parts, synced, intervals, [to_pre, in_], q_rest, pick, release, holds, roles)
+
+    def _stretch_motion(self, i, parts, held, use, g, slider_in_tcp, q_s, seed):
+        """Stretch i's slider motion (its held states, tool grasp `use`)
+        with slider grasp g, from the cable arm at q_s: the candidates, the
+        slack beyond S hanging clear of the tool arm, connected."""
+        cell, task, clock, scene = self.cell, self.task, self.clock, self.cell.scene
+        clock.require(f"the slider candidates of stretch {i}")
+        with clock.stage("cmms_candidates"):
+            candidates = slider_candidates(cell, held, use, self.slider_arm, slider_grasp=g, seed=q_s,
+                                           slider_in_tcp=slider_in_tcp, hang_clear_of=arm_links(cell.robot, self.arm),
+                                           hang_clearance=HANG_CLEARANCE, **self.options)
+            if i < len(parts.regrasps):
+                candidates = clear_of_the_foot_at_the_put_down(self, candidates, held, use, g, slider_in_tcp, q_s)
+        scene.move_object(SLIDER_OBJECT, self.rest)
+        clock.count("ik_calls", candidates.ik_calls)
+        clock.count("collision_checks", candidates.collision_checks)
+        with clock.stage("cmms_connect"):
+            try:
+                path = connect(cell, task, held, use, candidates, self.slider_arm, slider_in_tcp, q_s, clock,
+                               seed=derive_seed(seed, 10 + i), threshold=self.threshold)
+            except UnbridgedStretch as exc:
+                exc.held_state = held[exc.first]   # for attempt() to blame the motion it is on
+                raise
+            except PlanningError as exc:
+                if len(parts.held) == 1:
+                    raise
+                raise PlanningError(f"stretch {i + 1} of {len(parts.held)} (the {self.arm} hand holding the "
+                                    f"tool): {exc}") from None
+        return path
 
     def _assemble(self, parts, synced, intervals, approach, q_rest, pick, release, holds, roles):
         def motion(i):

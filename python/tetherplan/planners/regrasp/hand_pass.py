@@ -21,6 +21,7 @@ from ..omms import plan_motion
 from ..seeds import derive_seed
 from ..sequence import arms_at, other_arm, tool_held
 from .resting_cable import cable_obstacle
+from .slider_holds import retake_grasps
 
 SLIDE_ALONG = (0.0, 0.06, 0.12, -0.04)   # m along the cable's stretch from T where the slider may be handed over
 HAND_OVER_HOLDS = 3                       # of the holds the hand can back off from, nearest first
@@ -173,7 +174,7 @@ def _hand_over_the_slider(planner, key, q_slider, q_hold, slider_in_tcp, seed, a
     # clear of that hand (those that hold the slider where the next stretch
     # ends first).
     _held_by(planner, first)
-    takes = planner._retakes(held, q_hold, pose, ahead)
+    takes = retake_grasps(planner, held, q_hold, pose, ahead)
     _held_by(planner, second)
     failures = []
     for n, (g, q_take) in enumerate(takes):

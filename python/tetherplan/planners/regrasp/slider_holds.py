@@ -1,7 +1,8 @@
 """Where the cable arm of O+C with regrasps can hold the slider: at a node
 of the regrasp graph (probed before a sequence's motions are planned), at
 the end of the stretch a retaken grasp is to carry the slider along, and
-clear of the tool's foot where the tool is put down."""
+clear of the tool's foot where the tool is put down, and the grasps that
+take it again where it was let go on the cable."""
 
 from __future__ import annotations
 
@@ -10,14 +11,16 @@ from dataclasses import replace
 import numpy as np
 
 from ...grasps.database import grasp_database
-from ..cell import SLIDER_OBJECT
-from ..cmms.candidates import slider_candidates
+from ..cell import SLIDER_OBJECT, TOOL_OBJECT
+from ..cmms.candidates import slider_candidates, turned_grasp
 from ..measure import grasp_use
-from ..sequence import other_arm
+from ..sequence import arms_at, other_arm, tool_held
 from ..types import PlanState
 from .planner import segment_distances
 
 RANKED = 32   # slider grasps (an even subsample) ranked on the first stretch, and probed at a node
+RETAKE_GRASPS = 64   # slider grasps (an even subsample) tried to take a let-go slider again
+RETAKES = 4          # of those, nearest home first, planned
 
 
 def slider_holdable_at(planner, node) -> bool:
@@ -174,3 +177,36 @@ def clear_of_the_foot_at_the_put_down(planner, candidates, held, use, g, slider_
             fields[name] = values
         return replace(candidates, **fields)
     return candidates
+
+
+def retake_grasps(planner, resting, q_tool, pose, ahead=None):
+    """(slider grasp, joints) with which `planner`'s cable arm takes the
+    slider where it rests, turned about the cable as the hand likes, clear
+    of the tool arm at q_tool and of the placed tool; nearest home first,
+    RETAKES of them. With `ahead` (the next stretch's held states and tool
+    grasp), those that hold the slider where that stretch ends come first."""
+    cell, robot, scene = planner.cell, planner.cell.robot, planner.cell.scene
+    database = grasp_database(cell.slider, robot, planner.slider_arm)
+    ids = np.unique(np.linspace(0, len(database) - 1, min(RETAKE_GRASPS, len(database))).astype(int))
+    variants = [(int(g), t) for g in ids for t in turned_grasp(database.tcp_in_object[g])]
+    q = robot.ik_batch(planner.slider_arm, np.array([resting @ t for _, t in variants]),
+                       seeds=robot.home(planner.slider_arm))
+    planner.clock.count("ik_calls", len(variants))
+    found = np.flatnonzero(~np.isnan(q).any(axis=1))
+    if not len(found):
+        return []
+    scene.move_object(SLIDER_OBJECT, resting)
+    with tool_held(cell, None, False, pose):
+        ok, _ = scene.check_states(arms_at(robot, planner.slider_arm, q[found],
+                                           np.repeat(np.asarray(q_tool)[None], len(found), 0)))
+    planner.clock.count("collision_checks", len(found))
+    scene.move_object(TOOL_OBJECT, planner.task.initial_tool_pose)
+    good = found[np.asarray(ok, bool)]
+    home = robot.home(planner.slider_arm)
+    good = good[np.argsort(np.abs(q[good] - home).sum(axis=1), kind="stable")]
+    if ahead is not None:
+        # A grasp the hand cannot hold the slider in where the next
+        # stretch ends would fail there, after that stretch's motions.
+        holds = holds_at_the_end(planner, ahead, {variants[i][0] for i in good})
+        good = good[np.argsort([not holds[variants[i][0]] for i in good], kind="stable")]
+    return [(variants[i][0], q[i]) for i in good[:RETAKES]]
