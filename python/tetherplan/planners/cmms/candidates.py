@@ -26,6 +26,7 @@ from ...cable import acc as acc_metric
 from ...grasps.database import grasp_database
 from ...world.scene import TABLE_TOP
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
+from .laid_cable import arm_links
 from ..types import GraspUse, PlanState, StageClock
 
 TURNS = 16           # slider orientations about the cable tried per state
@@ -56,6 +57,12 @@ TILTS_DEG = (12.0, 20.0, 28.0)
 STEEP_TILTS_DEG = (45.0, 65.0, 85.0)
 AZIMUTHS = 8
 SCALES = (0.75, 1.3, 1.8)
+# m the slack beyond the slider (a fixed end), hanging from it to the
+# table, is kept from the tool arm at each held state. Drawn straight to F,
+# the modelled cable passed over a tool held tail-up below the slider; the
+# replayed one hung onto the tool hand and was caught between the gripper
+# and the tool or the wrist, and thrown.
+HANG_CLEARANCE = 0.01
 MAX_SKIP = 16  # states; an orientation's runs of states it cannot hold are mostly wrist limits, tens of states long
 
 
@@ -80,6 +87,15 @@ class SliderCandidateSet:
     def reasons(self) -> dict[str, int]:
         values, counts = np.unique(self.verdict, return_counts=True)
         return {VERDICTS[Verdict(int(v))]: int(c) for v, c in zip(values, counts)}
+
+
+def hanging_clear_of(cell: WorkCell, tool_arm: str) -> dict:
+    """slider_candidates' options that keep the slack hanging beyond S off
+    `tool_arm` (its chain, hand and fingers): with a fixed end, where it
+    hangs; none with a balancer, which pulls it straight up."""
+    if cell.cable_mode != "fixed":
+        return {}
+    return dict(hang_clear_of=arm_links(cell.robot, tool_arm), hang_clearance=HANG_CLEARANCE)
 
 
 def turned_grasp(tcp_in_slider: np.ndarray, turns: int = TURNS) -> np.ndarray:

@@ -24,9 +24,8 @@ from ...errors import PlanningError
 from ...grasps.database import grasp_database
 from ..cell import PARKED, SLIDER_OBJECT, TOOL_OBJECT, WorkCell
 from ..cmms.assemble import CmmsMotion, pick_states, release_states, synced_states
-from ..cmms.candidates import rank_slider_grasps, slider_candidates, turned_grasp
+from ..cmms.candidates import hanging_clear_of, rank_slider_grasps, slider_candidates, turned_grasp
 from ..cmms.connect import UnbridgedStretch, connect
-from ..cmms.laid_cable import arm_links
 from ..cmms.release import RETREAT_ANGLES, plan_release, retreat
 from ..cmms.planner import (
     CLEAR_OF_TAIL,
@@ -55,13 +54,6 @@ PLANNER = "omms+cmms"
 # the tail, and the standing tool, let go, is pulled over (a replayed one
 # tipped 58 deg after the slider was slid 0.16 m out).
 SLIDE_BACK = (0.0, -0.04)
-# m the slack beyond the slider, hanging from it to the table, is kept
-# from the tool arm at each held state's slider candidate. Drawn straight
-# to F, the modelled cable passed over a tool held tail-up below the
-# slider; the replayed one hung onto the hand, was caught between the
-# gripper and the tool or the wrist and thrown (4 of 20 plans' first
-# stretches faulted so).
-HANG_CLEARANCE = 0.01
 CLEARING_TRIED = 3                # of those holds, nearest first
 
 
@@ -398,8 +390,8 @@ class RegraspCmms:
         clock.require(f"the slider candidates of stretch {i}")
         with clock.stage("cmms_candidates"):
             candidates = slider_candidates(cell, held, use, self.slider_arm, slider_grasp=g, seed=q_s,
-                                           slider_in_tcp=slider_in_tcp, hang_clear_of=arm_links(cell.robot, self.arm),
-                                           hang_clearance=HANG_CLEARANCE, **self.options)
+                                           slider_in_tcp=slider_in_tcp, **hanging_clear_of(cell, self.arm),
+                                           **self.options)
             if i < len(parts.regrasps):
                 candidates = clear_of_the_foot_at_the_put_down(self, candidates, held, use, g, slider_in_tcp, q_s)
         scene.move_object(SLIDER_OBJECT, self.rest)
