@@ -667,3 +667,6 @@ def test_the_slack_hanging_from_the_slider_is_kept_off_the_tool_arm(planned, tmp
     with pytest.raises(ValueError, match="hang_clear_of: no link named"):
         slider_candidates(cell, held[:2], plan.grasps[0], "left", slider_grasp=sg, hang_clear_of=["NO_SUCH_LINK"],
                           hang_clearance=clearance)
+    with pytest.raises(ValueError, match="hang_clearance: expected a distance of 0 m or more"):
+        slider_candidates(cell, held[:2], plan.grasps[0], "left", slider_grasp=sg, hang_clear_of=tool_arm,
+                          hang_clearance=float("nan"))

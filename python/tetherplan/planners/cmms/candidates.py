@@ -26,8 +26,8 @@ from ...cable import acc as acc_metric
 from ...grasps.database import grasp_database
 from ...world.scene import TABLE_TOP
 from ..cell import SLIDER_OBJECT, TOOL_OBJECT, WorkCell
-from .laid_cable import arm_links
 from ..types import GraspUse, PlanState, StageClock
+from .laid_cable import arm_links
 
 TURNS = 16           # slider orientations about the cable tried per state
 Verdict = _core.Verdict
@@ -174,6 +174,8 @@ def slider_candidates(cell: WorkCell, states: list[PlanState], grasp: GraspUse, 
         scene.add_object(SLIDER_OBJECT, cell.slider.shapes, np.eye(4), offsets=cell.slider.offsets)
     if not alpha_s > 0:
         raise ValueError(f"alpha_s: expected a positive distance along the tail normal, got {alpha_s}")
+    if not (np.isfinite(hang_clearance) and hang_clearance >= 0.0):
+        raise ValueError(f"hang_clearance: expected a distance of 0 m or more, got {hang_clearance}")
     if offsets is None:
         placements, lift_z = slider_placements(cell.tool.tail_normal, alpha_s, relaxed, lifts, steep)
     else:
