@@ -49,12 +49,14 @@ std::vector<double> hangingSlack(const SliderCandidateRequest& request, const Ei
   return flattenPoints(std::vector<Eigen::Vector3d>(cable.begin() + 1, cable.end()));
 }
 
-// One placement at one state for one variant: IK from the track's previous
-// solution, then the arm, the cable and (with request.hang_clear_of) the
-// hanging slack checked.
+// One placement at one state for one variant (S at `slider`, T at `tail`):
+// IK from the track's previous solution, then the arm, the cable and (with
+// a fixed end and request.hang_clear_of) the hanging slack checked, each
+// only once the one before has passed.
 CandidateVerdict tryPlacement(CollisionScene& scene, const ArmChain& arm, const Eigen::Isometry3d& tcp_goal,
-                              const std::vector<Eigen::Vector3d>& cable, const std::vector<double>& hang,
-                              const SliderCandidateRequest& request, std::vector<double> all, int offset,
+                              const std::vector<Eigen::Vector3d>& cable, const Eigen::Vector3d& tail,
+                              const Eigen::Vector3d& slider, const SliderCandidateRequest& request,
+                              std::vector<double> all, int offset,
                               const std::vector<double>& previous, uint64_t stream, const IkOptions& ik,
                               SliderCandidates& out, Eigen::VectorXd& q) {
   const IkResult r = solveIk(arm, tcp_goal, previous.data(), stream, ik);
@@ -68,7 +70,8 @@ CandidateVerdict tryPlacement(CollisionScene& scene, const ArmChain& arm, const 
   if (!scene.isValid(all.data(), CablePolyline{flat.data(), static_cast<int>(cable.size())})) {
     return CandidateVerdict::CableCollides;
   }
-  if (!hang.empty()) {
+  if (request.cable.fixed_end && !request.hang_clear_of.empty()) {
+    const std::vector<double> hang = hangingSlack(request, tail, slider);
     ++out.collision_checks;
     if (scene.polylineMeetsLinks(all.data(), CablePolyline{hang.data(), static_cast<int>(hang.size() / 3)},
                                  request.hang_radius, request.hang_clear_of)) {
@@ -178,15 +181,12 @@ TrackState evaluateState(CollisionScene& scene, const ArmChain& arm, const Slide
         t.cable.empty() ? cableThroughSlider(tail_world, p, request.anchor, request.cable) : std::move(t.cable);
     const Eigen::Isometry3d slider = sliderPose(p, cable[2]);  // the hole along the cable leaving S
     Eigen::VectorXd q;
-    const bool reaches = cableReaches(tail_world, p, request.anchor, request.cable);
-    const std::vector<double> hang =
-        reaches && request.cable.fixed_end && !request.hang_clear_of.empty() ? hangingSlack(request, tail_world, p)
-                                                                             : std::vector<double>{};
     const CandidateVerdict verdict =
-        !reaches ? CandidateVerdict::CableTooShort
-                 : tryPlacement(scene, arm, slider * request.tcp_in_slider[g], cable, hang, request,
-                                request.all_arms[i], offset, seed, Rng::derive(i, static_cast<uint64_t>(k)),
-                                k == 0 ? request.ik : relaxed_ik, out, q);
+        !cableReaches(tail_world, p, request.anchor, request.cable)
+            ? CandidateVerdict::CableTooShort
+            : tryPlacement(scene, arm, slider * request.tcp_in_slider[g], cable, tail_world, p, request,
+                           request.all_arms[i], offset, seed, Rng::derive(i, static_cast<uint64_t>(k)),
+                           k == 0 ? request.ik : relaxed_ik, out, q);
     // A discarded state reports the first try of Eq. 5.
     if ((k == 0 && !reported) || verdict == CandidateVerdict::Kept) {
       state = TrackState{verdict, -1, p, slider, std::move(cable), {}};

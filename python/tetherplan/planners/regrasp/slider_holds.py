@@ -1,8 +1,8 @@
 """Where the cable arm of O+C with regrasps can hold the slider: at a node
 of the regrasp graph (probed before a sequence's motions are planned), at
-the end of the stretch a retaken grasp is to carry the slider along, and
-clear of the tool's foot where the tool is put down, and the grasps that
-take it again where it was let go on the cable."""
+the end of the stretch a retaken grasp is to carry the slider along, clear
+of the tool's foot where the tool is put down, and with which grasps it
+takes the slider again where it was let go on the cable."""
 
 from __future__ import annotations
 
